@@ -1,0 +1,48 @@
+# Shipboard manipulator simulator: `make demo`, `make test`, `make bench`.
+# Each creates .venv when missing and installs the pinned dependencies and the packages.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+PACKAGES := ship_motion_pkg arm_dynamics_pkg controllers_pkg recording_pkg bringup_scripts
+STAMP := $(VENV)/.installed
+# Every test run gets its own DDS domain and stays on loopback (tests/conftest.py refines).
+export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
+
+.PHONY: demo test bench install lock clean
+
+install: $(STAMP)
+
+# A real (not editable) install: editable wheels skip data_files, and lib/<pkg>/<exe>,
+# the ament marker and share/ are data files. Any source change reinstalls the packages.
+SOURCES := $(shell find $(PACKAGES) -type f -not -path '*/build/*' -not -path '*.egg-info*' -not -name '*.pyc')
+DEPS_STAMP := $(VENV)/.dependencies
+
+$(DEPS_STAMP): requirements.txt
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt
+	touch $@
+
+$(STAMP): $(DEPS_STAMP) $(SOURCES)
+	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation --force-reinstall $(foreach p,$(PACKAGES),./$(p))
+	touch $@
+
+test: $(STAMP)
+	./env.sh $(PY) -m pytest -q tests $(PYTEST_ARGS)
+
+demo: $(STAMP)
+	./env.sh $(PY) -m bringup_scripts.demo_command --output runs/demo
+
+bench: $(STAMP)
+	./env.sh $(PY) -m bench.run --output bench/results.json
+
+lock:
+	rm -rf /tmp/shipsim-lock && $(PYTHON) -m venv /tmp/shipsim-lock
+	/tmp/shipsim-lock/bin/pip install --quiet --dry-run --ignore-installed --report /tmp/shipsim-lock/report.json -r requirements.in
+	{ echo "# Exact versions of every dependency: what pip resolves for requirements.in."; \
+	  echo "# Regenerate with 'make lock'; install only from this file."; \
+	  /tmp/shipsim-lock/bin/python -c "import json; r = json.load(open('/tmp/shipsim-lock/report.json')); \
+	  print('\n'.join(sorted((i['metadata']['name'] + '==' + i['metadata']['version'] for i in r['install']), key=str.lower)))"; \
+	} > requirements.txt
+
+clean:
+	rm -rf $(VENV) build */build */*.egg-info

@@ -1,0 +1,1 @@
+"""Exact Pinocchio dynamics of a URDF arm on a moving deck; the simulator node."""

@@ -1,0 +1,55 @@
+"""ament_python package arm_dynamics_pkg.
+
+Executables are launchers installed as data files into lib/arm_dynamics_pkg/, so a stock
+`ros2 run arm_dynamics_pkg <exe>` finds them after colcon build and after a pip install alike
+(a wheel ignores setup.cfg's install_scripts, so console_scripts would land in bin/).
+"""
+import os
+
+from setuptools import find_packages, setup
+
+PACKAGE = "arm_dynamics_pkg"
+EXECUTABLES = {
+    "simulator": "arm_dynamics_pkg.simulator_node:main",
+}
+
+
+def launchers():
+    folder = os.path.join("build", "launchers")
+    os.makedirs(folder, exist_ok=True)
+    paths = []
+    for exe, target in EXECUTABLES.items():
+        module, function = target.split(":")
+        path = os.path.join(folder, exe)
+        with open(path, "w") as f:
+            f.write(f"#!/usr/bin/env python3\nimport sys\nfrom {module} import {function}\nsys.exit({function}())\n")
+        os.chmod(path, 0o755)
+        paths.append(path)
+    return paths
+
+
+def share_files(folder):
+    out = []
+    for root, _, files in os.walk(os.path.join(PACKAGE, folder)):
+        rel = os.path.relpath(root, PACKAGE)
+        out.append((os.path.join("share", PACKAGE, rel), [os.path.join(root, f) for f in files]))
+    return out
+
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    package_data={PACKAGE: ["models/*", "scenarios/*"]},
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
+        ("share/" + PACKAGE, ["package.xml"]),
+        ("lib/" + PACKAGE, launchers()),
+    ] + share_files("models") + share_files("scenarios"),
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="Shipboard manipulator simulator maintainers",
+    maintainer_email="maintainers@shipsim.dev",
+    description="Exact Pinocchio dynamics of a URDF arm on a moving deck; the simulator node.",
+    license="MIT",
+)

@@ -1,0 +1,1 @@
+"""Scenarios, the in-process runner, the demo and the venv launcher."""

@@ -1,0 +1,1 @@
+"""Joint torque controllers (PD, RLC, adaptive RLC, ship-motion feedforward, gravity hold)."""

@@ -1,0 +1,1 @@
+"""MCAP recorder, replay and analysis of simulator runs."""
