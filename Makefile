@@ -3,7 +3,7 @@
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
-PACKAGES := ship_motion_pkg arm_dynamics_pkg controllers_pkg recording_pkg bringup_scripts
+PACKAGES := shipsim_common ship_motion_pkg arm_dynamics_pkg controllers_pkg recording_pkg bringup_scripts
 STAMP := $(VENV)/.installed
 # Every test run gets its own DDS domain and stays on loopback (tests/conftest.py refines).
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST

@@ -1,0 +1,1 @@
+"""Shared node plumbing: parameter specs with ranges, QoS of the contract topics, sim-time stamps, node main."""
