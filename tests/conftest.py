@@ -26,6 +26,8 @@ os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ["PYTHONPATH"] = os.pathsep.join(SOURCE_ROOTS + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p])
 os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
 os.environ["PYTHONUNBUFFERED"] = "1"
+# Every process this run starts inherits the token, so a test can find leftovers.
+RUN_TOKEN = os.environ.setdefault("SHIPSIM_TEST_RUN", f"{os.getpid()}-{time.time_ns()}")
 
 _started = []
 

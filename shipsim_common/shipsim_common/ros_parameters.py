@@ -4,22 +4,17 @@ Values are validated at start-up (a bad one raises ParameterError, which `run_no
 turns into one line and a non-zero exit) and on every later set (refused with the
 reason; the node keeps running with the old value).
 """
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 
 from shipsim_common.parameter_spec import ParameterError, resolve
 
 
 def _descriptor(spec):
-    descriptor = ParameterDescriptor(
+    # Dynamic typing so `-p h:=3` works for a float, and no rcl range fields: rcl would
+    # refuse first with a terser message; ParameterSpec.coerce checks type and range.
+    return ParameterDescriptor(
         name=spec.name, description=spec.description,
-        additional_constraints=f"allowed: {spec.allowed()}",
-        # Dynamic typing so `-p h:=3` works for a float; ParameterSpec.coerce checks types.
-        dynamic_typing=True)
-    if spec.kind is float and spec.minimum is not None and spec.maximum is not None:
-        descriptor.floating_point_range = [FloatingPointRange(from_value=float(spec.minimum), to_value=float(spec.maximum))]
-    if spec.kind is int and spec.minimum is not None and spec.maximum is not None:
-        descriptor.integer_range = [IntegerRange(from_value=int(spec.minimum), to_value=int(spec.maximum), step=1)]
-    return descriptor
+        additional_constraints=f"allowed: {spec.allowed()}", dynamic_typing=True)
 
 
 def declare_parameters(node, specs, on_change=None):

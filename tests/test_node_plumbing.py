@@ -1,0 +1,94 @@
+"""shipsim_common.ros_parameters and node_main on a real rclpy node (in this process)."""
+import rclpy
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from shipsim_common.node_main import ConfigurationError, NodeExit, run_node
+from shipsim_common.parameter_spec import ParameterError, ParameterSpec
+from shipsim_common.ros_parameters import declare_parameters
+
+SPECS = [ParameterSpec("gain", 1.0, "a gain", minimum=0.0, maximum=10.0),
+         ParameterSpec("mode", "a", "a mode", choices=("a", "b"))]
+
+
+def _with_node(overrides, on_change=None):
+    rclpy.init(args=["--ros-args"] + [a for k, v in overrides.items() for a in ("-p", f"{k}:={v}")])
+    node = Node("plumbing_test")
+    try:
+        return node, declare_parameters(node, SPECS, on_change)
+    except Exception:
+        node.destroy_node()
+        rclpy.try_shutdown()
+        raise
+
+
+def _close(node):
+    node.destroy_node()
+    rclpy.try_shutdown()
+
+
+def test_integer_accepted_for_double_from_command_line():
+    node, values = _with_node({"gain": 3})
+    try:
+        assert values["gain"] == 3.0
+        descriptor = node.describe_parameter("gain")
+        assert "a gain" in descriptor.description and "[0, 10]" in descriptor.additional_constraints
+    finally:
+        _close(node)
+
+
+def test_out_of_range_at_start_raises_parameter_error():
+    try:
+        _with_node({"gain": 11.0})
+    except ParameterError as error:
+        assert "parameter 'gain'" in str(error) and "[0, 10]" in str(error)
+    else:
+        raise AssertionError("a gain of 11 was accepted")
+
+
+def test_run_time_change_out_of_range_refused_in_range_applied():
+    changes = []
+    node, _ = _with_node({}, on_change=lambda name, value: changes.append((name, value)))
+    try:
+        refused = node.set_parameters([Parameter("gain", value=-1.0)])[0]
+        assert not refused.successful and "parameter 'gain'" in refused.reason
+        assert node.get_parameter("gain").value == 1.0
+        accepted = node.set_parameters([Parameter("gain", value=2)])[0]
+        assert accepted.successful and changes == [("gain", 2)]
+    finally:
+        _close(node)
+
+
+def test_fixed_parameters_refuse_run_time_change():
+    node, _ = _with_node({})
+    try:
+        result = node.set_parameters([Parameter("mode", value="b")])[0]
+        assert not result.successful and "fixed" in result.reason
+    finally:
+        _close(node)
+
+
+class _BadStart(Node):
+    def __init__(self):
+        raise ConfigurationError("rao_file '/nope.csv' cannot be read")
+
+
+class _Stops(Node):
+    def __init__(self):
+        super().__init__("stops")
+        self.create_timer(0.01, self._stop)
+
+    def _stop(self):
+        raise NodeExit(3, "NaN state")
+
+
+def test_run_node_turns_configuration_error_into_one_line_and_status_2(capsys):
+    assert run_node(_BadStart, args=[]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["_BadStart: rao_file '/nope.csv' cannot be read"]
+
+
+def test_run_node_node_exit_status_and_clean_shutdown(capsys):
+    assert run_node(_Stops, args=[]) == 3
+    assert "NaN state" in capsys.readouterr().err
+    assert not rclpy.ok()
