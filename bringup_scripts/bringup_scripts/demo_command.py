@@ -1,0 +1,104 @@
+"""`make demo`: the project's main job, run through the node graph (separate processes).
+
+Each experiment starts sea_state, simulator, the controllers it uses and the recorder as
+their own processes (logs in <output>/logs/<experiment>/), switches controllers by
+publishing on /arm/active_controller at the scheduled sim times, stops when /clock passes
+the duration, then analyses every recording into metrics.json and report.md.
+"""
+import argparse
+import os
+import random
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from bringup_scripts.experiments import EXPERIMENTS
+from bringup_scripts.graph_bringup import GraphProcesses
+from bringup_scripts.scenario import scenario_path
+from bringup_scripts.supervisor import Supervisor
+
+
+@dataclass
+class Outcome:
+    name: str
+    recording: Path
+    reached: float
+    failure: str = ""
+
+
+def run_experiment(experiment, output, wall_timeout):
+    """Run one experiment through the graph; return its Outcome."""
+    scenario = scenario_path(experiment.scenario)
+    recording = output / f"{experiment.name}.mcap"
+    graph = GraphProcesses(output / "logs" / experiment.name)
+    supervisor = Supervisor(experiment.schedule)
+    failure = ""
+    try:
+        graph.start("recording_pkg", "recorder", "recorder", scenario,
+                    arguments=["--output", str(recording), "--overwrite"])
+        supervisor.wait_for_node("/recorder", 30.0)
+        graph.start("ship_motion_pkg", "sea_state", "sea_state", scenario)
+        for controller in experiment.controllers:
+            graph.start("controllers_pkg", controller, controller, scenario)
+        graph.start("arm_dynamics_pkg", "simulator", "simulator", scenario)
+        failure = supervisor.run_until(experiment.duration, wall_timeout, graph.dead, progress=_progress(experiment))
+    finally:
+        reached = supervisor.clock
+        supervisor.close()
+        statuses = graph.stop()
+    bad = {name: status for name, status in statuses.items() if status not in (0, -2)}
+    if bad and not failure:
+        failure = f"nodes exited with {bad}; logs in {graph.log_dir}"
+    return Outcome(experiment.name, recording, reached, failure)
+
+
+def _progress(experiment):
+    last = [0.0]
+
+    def show(clock, duration):
+        now = time.monotonic()
+        if now - last[0] > 1.0 or clock >= duration:
+            last[0] = now
+            print(f"\r  {experiment.name}: sim time {clock:6.1f} / {duration:.1f} s", end="", flush=True)
+    return show
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(
+        prog="demo", description="Run the project's experiments through the node graph, record them to MCAP "
+                                 "and write metrics.json and report.md.")
+    parser.add_argument("--output", default="runs/demo", help="output directory (default: runs/demo)")
+    parser.add_argument("--only", nargs="*", default=None, metavar="NAME",
+                        help=f"run only these experiments (of: {', '.join(e.name for e in EXPERIMENTS)})")
+    parser.add_argument("--wall-timeout", type=float, default=600.0,
+                        help="give up an experiment after this many wall-clock seconds (default 600)")
+    args = parser.parse_args(argv)
+    selected = [e for e in EXPERIMENTS if args.only is None or e.name in args.only]
+    unknown = set(args.only or []) - {e.name for e in EXPERIMENTS}
+    if unknown:
+        parser.error(f"unknown experiment(s) {', '.join(sorted(unknown))}")
+    output = Path(args.output)
+    output.mkdir(parents=True, exist_ok=True)
+    os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(1, 100)))
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    print(f"demo: {len(selected)} experiment(s), ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']}, output {output}/")
+    outcomes = []
+    for experiment in selected:
+        outcome = run_experiment(experiment, output, args.wall_timeout)
+        print()
+        if outcome.failure:
+            print(f"demo: {experiment.name} failed: {outcome.failure}", file=sys.stderr)
+            return 1
+        outcomes.append(outcome)
+    from recording_pkg.analysis_report import write_analysis
+
+    written = write_analysis([o.recording for o in outcomes], output)
+    print("demo: recordings " + ", ".join(str(o.recording) for o in outcomes))
+    for path in written:
+        print(f"demo: wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,47 @@
+"""Evaluate sums of harmonics and their exact time derivatives, vectorised.
+
+Channel j of the sum is x_j(t) = Re Σ_k c_kj·exp(i ω_k t) with signed frequencies ω_k.
+Its rate and acceleration multiply each term by iω_k and −ω_k². All three are one
+matrix product of [cos ω_k t, sin ω_k t] with real constants precomputed once, which
+is what makes a single sample of hundreds of components cost microseconds.
+"""
+import numpy as np
+
+# Rows of the cos/sin block evaluated at once; bounds memory for long records.
+_CHUNK_ELEMENTS = 1 << 21
+
+
+class HarmonicSum:
+    """Sum of K harmonics over m channels: `frequencies` (K,), `coefficients` complex (K, m)."""
+
+    def __init__(self, frequencies, coefficients):
+        omega = np.asarray(frequencies, dtype=float)
+        c = np.asarray(coefficients, dtype=complex)
+        if c.ndim != 2 or c.shape[0] != omega.shape[0] or omega.ndim != 1:
+            raise ValueError(f"coefficients must be (K, m) for K = {omega.shape} frequencies, got {c.shape}")
+        self.frequencies = omega
+        self.coefficients = c
+        self.channels = c.shape[1]
+        w = omega[:, None]
+        # Re{c e^{iωt}} = cr cos − ci sin; rate: −ω(ci cos + cr sin); acceleration: −ω² value.
+        on_cos = np.hstack([c.real, -w * c.imag, -w ** 2 * c.real])
+        on_sin = np.hstack([-c.imag, -w * c.real, w ** 2 * c.imag])
+        self._weights = np.ascontiguousarray(np.vstack([on_cos, on_sin]))
+
+    def evaluate(self, t):
+        """(value, rate, acceleration) at times `t` (n,), each (n, m)."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        out = np.empty((t.shape[0], 3 * self.channels))
+        step = max(1, _CHUNK_ELEMENTS // max(1, self.frequencies.shape[0]))
+        for start in range(0, t.shape[0], step):
+            phase = np.multiply.outer(t[start:start + step], self.frequencies)
+            out[start:start + step] = np.hstack([np.cos(phase), np.sin(phase)]) @ self._weights
+        m = self.channels
+        return out[:, :m], out[:, m:2 * m], out[:, 2 * m:]
+
+    def evaluate_one(self, t):
+        """(value, rate, acceleration) at the single time `t`, each (m,)."""
+        phase = self.frequencies * float(t)
+        out = np.concatenate([np.cos(phase), np.sin(phase)]) @ self._weights
+        m = self.channels
+        return out[:m], out[m:2 * m], out[2 * m:]
