@@ -1,0 +1,171 @@
+"""Exact dynamics of a serial arm on a prescribed 6-DOF moving deck (paper Eq. 20-21).
+
+The deck is the root of a Pinocchio free-flyer model whose motion is prescribed, not
+integrated. With q_s the deck pose, the arm rows of Eq. (20) read
+
+    M_rr(q_r) q''_r + [M_rs q''_s + NLT_r] = Q_r + J^T(q_r) F_ext           (Eq. 20)
+
+and the bracket, every term the deck's pose, velocity and acceleration bring (gravity
+in the deck's attitude, translational and Euler acceleration, Coriolis and centrifugal
+terms of the deck's rotation), is the inverse dynamics (RNEA) of the free-flyer model
+with the arm's acceleration set to zero. M_rr depends on q_r only (a rotation and
+translation of the whole arm do not change its kinetic energy metric), so Eq. (21)
+
+    q''_r = M_rr^-1 [Q_r + J^T F_ext - (M_rs q''_s + NLT_r)]                  (Eq. 21)
+
+is solved on the fixed-base arm model: Pinocchio's articulated-body algorithm with zero
+velocity and zero gravity returns exactly M_rr^-1 x in O(n), without forming M_rr.
+
+Deck motion enters as a `BaseMotion`: the Pinocchio free-flyer configuration, its
+body-frame twist and spatial acceleration, computed once per deck sample (the RK4
+stages of consecutive steps share samples).
+"""
+import math
+from typing import NamedTuple
+
+import numpy as np
+import pinocchio
+
+
+class BaseMotion(NamedTuple):
+    """Deck state in Pinocchio's free-flyer convention.
+
+    configuration: [position (world), quaternion x, y, z, w]; twist: [R^T p', R^T omega]
+    (body frame); acceleration: its time derivative, [R^T p'' - omega_b x v_b, R^T omega'];
+    rotation: R (deck to world).
+    """
+
+    configuration: np.ndarray
+    twist: np.ndarray
+    acceleration: np.ndarray
+    rotation: np.ndarray
+
+
+def _floats(vector):
+    return vector.tolist() if isinstance(vector, np.ndarray) else [float(c) for c in vector]
+
+
+def rotation_rows(roll, pitch, yaw):
+    """Rows of R = Rz(yaw) Ry(pitch) Rx(roll), the contract's space-fixed roll, pitch, yaw (Eq. 7)."""
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    return ((cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr),
+            (sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr),
+            (-sp, cp * sr, cp * cr))
+
+
+def deck_quaternion(roll, pitch, yaw):
+    """[x, y, z, w] of the same rotation: q = q_z(yaw) q_y(pitch) q_x(roll)."""
+    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
+    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
+    return (sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy)
+
+
+def base_motion(deck):
+    """The `BaseMotion` of one deck sample (world-frame DeckMotion fields, shape (3,) each)."""
+    roll, pitch, yaw = _floats(deck.orientation_rpy)
+    rows = rotation_rows(roll, pitch, yaw)
+    # Scalar arithmetic: numpy's per-call cost dominates 3-vectors (this runs per deck sample).
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rows
+
+    def to_deck(vector):
+        x, y, z = _floats(vector)
+        return r00 * x + r10 * y + r20 * z, r01 * x + r11 * y + r21 * z, r02 * x + r12 * y + r22 * z
+
+    vx, vy, vz = to_deck(deck.linear_velocity)
+    wx, wy, wz = to_deck(deck.angular_velocity)
+    ax, ay, az = to_deck(deck.linear_acceleration)
+    x, y, z = _floats(deck.position)
+    configuration = np.array((x, y, z) + deck_quaternion(roll, pitch, yaw))
+    twist = np.array((vx, vy, vz, wx, wy, wz))
+    acceleration = np.array((ax - (wy * vz - wz * vy), ay - (wz * vx - wx * vz), az - (wx * vy - wy * vx))
+                            + to_deck(deck.angular_acceleration))
+    return BaseMotion(configuration, twist, acceleration, np.array(rows))
+
+
+class MovingBaseDynamics:
+    """Eq. (20)-(21) terms of the arm in `urdf_text` bolted (root link) to the moving deck.
+
+    Joint vectors are in the order of Pinocchio's model (the URDF chain, root to tip).
+    Not thread-safe: one instance holds its Pinocchio data and scratch arrays.
+    """
+
+    def __init__(self, urdf_text, tip_link, gravity):
+        self.floating = pinocchio.buildModelFromXML(urdf_text, pinocchio.JointModelFreeFlyer())
+        self.floating.gravity = pinocchio.Motion(np.array([0.0, 0.0, -gravity]), np.zeros(3))
+        # Fixed-base arm without gravity: its ABA at zero velocity is M_rr^-1 (see module doc).
+        self.fixed = pinocchio.buildModelFromXML(urdf_text)
+        self.fixed.gravity = pinocchio.Motion.Zero()
+        self.floating_data = self.floating.createData()
+        self.fixed_data = self.fixed.createData()
+        self.tip_frame = self.floating.getFrameId(tip_link)
+        self.joint_names = list(self.fixed.names[1:])
+        self.dof = self.fixed.nv
+        self._q = np.zeros(self.floating.nq)
+        self._v = np.zeros(self.floating.nv)
+        self._a = np.zeros(self.floating.nv)
+        self._zero = np.zeros(self.dof)
+
+    def _load(self, q, v, base):
+        self._q[:7] = base.configuration
+        self._q[7:] = q
+        self._v[:6] = base.twist
+        self._v[6:] = v
+        self._a[:6] = base.acceleration
+
+    def mass_matrix(self, q):
+        """M_rr(q), n x n (Eq. 20); independent of the deck pose and motion."""
+        mass = pinocchio.crba(self.fixed, self.fixed_data, np.asarray(q, dtype=float)).copy()
+        return np.triu(mass) + np.triu(mass, 1).T
+
+    def bias(self, q, v, base):
+        """M_rs q''_s + NLT_r (Eq. 20): the joint torques that hold q''_r = 0 on this deck motion."""
+        self._load(q, v, base)
+        return pinocchio.rnea(self.floating, self.floating_data, self._q, self._v, self._a)[6:]
+
+    def gravity_torque(self, q, base):
+        """Joint torques of gravity alone in the deck's attitude (no deck or joint motion)."""
+        self._q[:7] = base.configuration
+        self._q[7:] = q
+        return pinocchio.computeGeneralizedGravity(self.floating, self.floating_data, self._q)[6:].copy()
+
+    def tip_jacobian(self, q, base):
+        """6 x n tip Jacobian of the arm joints: [tip point velocity; angular velocity] in world axes."""
+        self._q[:7] = base.configuration
+        self._q[7:] = q
+        jacobian = pinocchio.computeFrameJacobian(self.floating, self.floating_data, self._q, self.tip_frame,
+                                                  pinocchio.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        return jacobian[:, 6:].copy()
+
+    def tip_generalized_force(self, q, base, force, moment):
+        """J^T [F; M] (Eq. 15): joint torques of a world-frame force and moment at the tip point."""
+        return self.tip_jacobian(q, base).T @ np.concatenate([force, moment])
+
+    def solve_mass_matrix(self, q, rhs):
+        """M_rr(q)^-1 rhs by the articulated-body algorithm (zero velocity, zero gravity)."""
+        return pinocchio.aba(self.fixed, self.fixed_data, q, self._zero, rhs)
+
+    def joint_accelerations(self, q, v, generalized_force, base):
+        """q''_r of Eq. (21) for joint-space force Q_r + J^T F_ext = `generalized_force`."""
+        self._load(q, v, base)
+        bias = pinocchio.rnea(self.floating, self.floating_data, self._q, self._v, self._a)
+        return pinocchio.aba(self.fixed, self.fixed_data, q, self._zero, generalized_force - bias[6:])
+
+    def tip_placement(self, q, base):
+        """(position, rotation) of the tip frame in world."""
+        self._q[:7] = base.configuration
+        self._q[7:] = q
+        pinocchio.framesForwardKinematics(self.floating, self.floating_data, self._q)
+        placement = self.floating_data.oMf[self.tip_frame]
+        return placement.translation.copy(), placement.rotation.copy()
+
+    def link_positions(self, q, base):
+        """World positions of every joint origin and of the tip, root to tip (for markers)."""
+        self._q[:7] = base.configuration
+        self._q[7:] = q
+        pinocchio.framesForwardKinematics(self.floating, self.floating_data, self._q)
+        joints = [self.floating_data.oMi[i].translation.copy() for i in range(2, self.floating.njoints)]
+        return joints + [self.floating_data.oMf[self.tip_frame].translation.copy()]

@@ -1,0 +1,109 @@
+"""What every control law promises (the contract the nodes and the in-process runner use).
+
+- `set_target(joint_target, joint_velocity=None)`: the joint target [rad] (and its rate,
+  for a target that moves with the deck); ValueError, target unchanged, when refused.
+- `start(t, q, v)`: the law becomes active at the measured state. Its dynamic state is
+  reset so its first command is a function of the measured state only (bumpless: no
+  integral wind-up, no derivative kick, no learned memory from a loop it did not close);
+  without a target it holds the measured position.
+- `update(t, q, v, ship)` -> τ [N·m]: the command for the state at sim time t; `ship` a
+  DeckSample-like object (world frame) or None. The same t again (a lockstep re-send)
+  returns the same command without advancing the law; t earlier than the last (a
+  simulator reset) restarts it. A non-finite input, or a non-finite result, gives the
+  safe command (gravity hold) instead, with `last_fault` saying why; `last_fault` is
+  None after a normal update. The law's state does not advance on a faulted input.
+"""
+import numpy as np
+
+from controllers_pkg.safe_hold import SafeHold
+
+DECK_FIELDS = ("position", "orientation_rpy", "linear_velocity", "angular_velocity",
+               "linear_acceleration", "angular_acceleration")
+
+
+def non_finite_input(t, q, v, ship):
+    """Why the inputs cannot be used (a short phrase), or None when they are all finite."""
+    if not np.isfinite(t):
+        return "non-finite time"
+    for label, value in (("joint position", q), ("joint velocity", v)):
+        if not np.all(np.isfinite(value)):
+            return f"non-finite {label}"
+    if ship is not None:
+        for field in DECK_FIELDS:
+            if not np.all(np.isfinite(getattr(ship, field))):
+                return f"non-finite deck {field.replace('_', ' ')}"
+    return None
+
+
+class ControlLaw:
+    """Base of the laws; a subclass implements `_reset(t, q, v)` and `_command(t, q, v, ship)`."""
+
+    name = None
+    needs_ship = False  # True when the law degrades without a deck sample
+
+    def __init__(self, arm, params):
+        self.arm = arm
+        self.params = params
+        self.joint_count = len(arm.joint_names)
+        self.target = None
+        self.target_velocity = np.zeros(self.joint_count)
+        self.last_fault = None
+        self._safe = SafeHold(arm, params["hold_damping"])
+        self._started = False
+        self._last_time = None
+        self._last_command = None
+
+    def set_target(self, joint_target, joint_velocity=None):
+        target = np.array(joint_target, dtype=float)
+        velocity = np.zeros(self.joint_count) if joint_velocity is None else np.array(joint_velocity, dtype=float)
+        for label, value in (("joint target", target), ("joint target velocity", velocity)):
+            if value.shape != (self.joint_count,) or not np.all(np.isfinite(value)):
+                raise ValueError(f"{label} must be {self.joint_count} finite numbers, got {value.tolist()}")
+        self._target_changed(target)
+        self.target, self.target_velocity = target, velocity
+
+    def start(self, t, q, v):
+        q = np.asarray(q, dtype=float)
+        if self.target is None and np.all(np.isfinite(q)):
+            self.set_target(q)
+        self._reset(t, q, np.asarray(v, dtype=float))
+        self._started = True
+        self._last_time = None
+
+    def update(self, t, q, v, ship=None):
+        fault = non_finite_input(t, q, v, ship)
+        if fault is not None:
+            return self._fault(fault, q, v, ship)
+        if self._started and self._last_time is not None:
+            if t == self._last_time:
+                return self._last_command.copy()
+            if t < self._last_time:
+                self._started = False
+        q = np.asarray(q, dtype=float)
+        v = np.asarray(v, dtype=float)
+        if not self._started:
+            self.start(t, q, v)
+        torque = self._command(t, q, v, ship)
+        if not np.all(np.isfinite(torque)):
+            return self._fault("non-finite command", q, v, ship)
+        self.last_fault = None
+        self._last_time = t
+        self._last_command = torque
+        return torque.copy()
+
+    def safe_command(self, q, v, ship=None):
+        """The gravity hold for this state (what a fault falls back to)."""
+        return self._safe.command(q, v, ship)
+
+    def _fault(self, reason, q, v, ship):
+        self.last_fault = f"{reason}: safe command (gravity hold)"
+        return self._safe.command(q, v, ship)
+
+    def _target_changed(self, target):
+        """Hook: a new target is about to be taken (raise ValueError to refuse it)."""
+
+    def _reset(self, t, q, v):
+        raise NotImplementedError
+
+    def _command(self, t, q, v, ship):
+        raise NotImplementedError

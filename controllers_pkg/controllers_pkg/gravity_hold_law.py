@@ -1,0 +1,14 @@
+"""gravity_hold: the safe fallback as a law of its own (gravity compensation plus damping)."""
+from controllers_pkg.control_law import ControlLaw
+
+
+class GravityHoldLaw(ControlLaw):
+    """τ = G(q) − M(q)·c·v (safe_hold); ignores the target, has no state."""
+
+    name = "gravity_hold"
+
+    def _reset(self, t, q, v):
+        pass
+
+    def _command(self, t, q, v, ship):
+        return self.safe_command(q, v, ship)

@@ -1,0 +1,63 @@
+"""The controllers by name: `make_law(name, params, arm)` builds one (see control_law for
+the contract every law keeps). `params` uses the controller node's parameter names
+(parameters.LAW_PARAMETERS[name]); missing ones take their defaults, a bad one raises
+ParameterError naming it and its allowed range.
+"""
+from shipsim_common.parameter_spec import ParameterError, resolve
+
+from controllers_pkg.gravity_hold_law import GravityHoldLaw
+from controllers_pkg.learning_laws import AdaptiveRepetitiveLearningLaw, RepetitiveLearningLaw
+from controllers_pkg.parameters import LAW_PARAMETERS
+from controllers_pkg.pd_design import DesignError, loop_delay, rate_gains
+from controllers_pkg.position_hold_law import PositionHoldLaw
+from controllers_pkg.repetitive_learning import shortest_delay
+from controllers_pkg.ship_feedforward_law import ShipFeedforwardLaw
+
+CONTROLLER_NAMES = ("pd", "rlc", "adaptive_rlc", "ship_ff", "gravity_hold")
+
+_LAWS = {law.name: law for law in (PositionHoldLaw, RepetitiveLearningLaw, AdaptiveRepetitiveLearningLaw,
+                                   ShipFeedforwardLaw, GravityHoldLaw)}
+
+
+def law_parameters(name):
+    """The ParameterSpec table of controller `name`; ValueError for an unknown name."""
+    if name not in _LAWS:
+        raise ValueError(f"unknown controller {name!r}; known: {', '.join(CONTROLLER_NAMES)}")
+    return LAW_PARAMETERS[name]
+
+
+def resolve_law_parameters(name, params):
+    """`params` validated for controller `name`, including the checks between parameters."""
+    values = resolve(law_parameters(name), params)
+    if "crossover_frequency" in values:
+        try:
+            rate_gains(values["crossover_frequency"], values["phase_margin"], loop_delay(values["dt"]),
+                       values["integral_time"])
+        except DesignError as error:
+            raise ParameterError("crossover_frequency", str(error)) from None
+    if "q_filter_cutoff" in values:
+        _check_learning(values)
+    return values
+
+
+def _check_learning(values):
+    dt, cutoff = values["dt"], values["q_filter_cutoff"]
+    if cutoff > 0.5 / dt:
+        raise ParameterError("q_filter_cutoff", f"{cutoff:g} Hz is above the Nyquist frequency "
+                                                f"{0.5 / dt:g} Hz of dt = {dt:g} s")
+    shortest = shortest_delay(cutoff, dt)
+    low, high = values.get("period_min", shortest), values.get("period_max", float("inf"))
+    if "period_min" in values and low < shortest:
+        raise ParameterError("period_min", f"{low:g} s is shorter than the delay loop supports at this "
+                                           f"q_filter_cutoff and dt ({shortest:g} s)")
+    if high < low:
+        raise ParameterError("period_max", f"{high:g} s is below period_min = {low:g} s")
+    if not low <= values["delay_period"] <= high:
+        raise ParameterError("delay_period", f"{values['delay_period']:g} s outside [{low:g}, {high:g}] s "
+                                             f"(period_min, period_max and the q filter's support)")
+
+
+def make_law(name, params, arm):
+    """The ControlLaw `name` (one of CONTROLLER_NAMES) for `arm` with `params`."""
+    values = resolve_law_parameters(name, params)
+    return _LAWS[name](arm, values)

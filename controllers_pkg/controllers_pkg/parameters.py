@@ -1,0 +1,82 @@
+"""The controllers' parameters: one table per law, read by its node and by `make_law`.
+
+`dt` and `hold_damping` carry the simulator's names on purpose, so the scenario's shared
+`/**` section sets the control step and the safe hold identically for simulator and
+controllers. Frequencies in rad/s unless the name says Hz; angles of margins in degrees
+and gains in dB because that is how loop margins are specified.
+"""
+from shipsim_common.parameter_spec import ParameterSpec
+
+SHIP_SOURCES = ("odom_accel", "imu")
+
+SAFE_HOLD = [
+    ParameterSpec("hold_damping", 5.0,
+                  "safe command (gravity hold) damping rate [1/s]: torque G(q) - M(q) * rate * velocity, used on "
+                  "NaN input and by gravity_hold", minimum=0.0, maximum=1000.0),
+]
+
+SAMPLING = [
+    ParameterSpec("dt", 0.01, "control step [s]: the simulator step the command is held for (zero-order hold)",
+                  minimum=1e-4, maximum=0.1),
+]
+
+PD_DESIGN = [
+    ParameterSpec("crossover_frequency", 10.0,
+                  "loop gain crossover [rad/s] of every joint loop; default 10 rad/s, ten times the sea state 5 "
+                  "wave frequency (2 pi / 6 s) and well below a hydraulic handler's valve bandwidth",
+                  minimum=0.0, maximum=1000.0, min_exclusive=True),
+    ParameterSpec("phase_margin", 60.0, "phase margin [deg] the PD is designed for (the paper: 60 deg), "
+                  "including the zero-order hold and one step of computation delay",
+                  minimum=20.0, maximum=85.0),
+    ParameterSpec("gain_margin", 10.0, "smallest gain margin [dB] accepted (the paper: 10 dB); a design "
+                  "below it is refused", minimum=0.0, maximum=60.0),
+    ParameterSpec("integral_time", 0.0, "integral time T_i [s] of the optional integral action "
+                  "(Ki = Kp / T_i); 0 disables it", minimum=0.0, maximum=1e4),
+]
+
+LEARNING = [
+    ParameterSpec("delay_period", 6.0,
+                  "RLC delay T_d [s] (Fig. 5); default 6 s, the paper's sea state 5 wave period; for adaptive_rlc "
+                  "the initial period estimate", minimum=0.0, maximum=120.0, min_exclusive=True),
+    ParameterSpec("learning_gain", 0.5,
+                  "learning gain k_r of b(s) = k_r * (inverse closed joint loop); 1 learns a periodic disturbance "
+                  "in one period, smaller is slower and less sensitive to non-periodic disturbance",
+                  minimum=0.0, maximum=1.0, min_exclusive=True),
+    ParameterSpec("q_filter_cutoff", 5.0,
+                  "-3 dB frequency [Hz] of the zero-phase low-pass q of the delay loop (robustness above it)",
+                  minimum=0.0, maximum=500.0, min_exclusive=True),
+]
+
+PERIOD_TRACKING = [
+    ParameterSpec("period_min", 2.0, "shortest wave period [s] the estimator accepts",
+                  minimum=0.1, maximum=120.0),
+    ParameterSpec("period_max", 20.0, "longest wave period [s] the estimator accepts (sizes the memory)",
+                  minimum=0.1, maximum=120.0),
+    ParameterSpec("period_adaptation", 0.3,
+                  "weight of each newly measured period (zero crossings of the deck's vertical acceleration) "
+                  "in the running estimate", minimum=0.0, maximum=1.0, min_exclusive=True),
+]
+
+FEEDFORWARD = [
+    ParameterSpec("feedforward", True, "feed the measured deck motion forward (Eq. 21's M_rs q_s'' + NLT_r); "
+                  "false leaves computed torque with gravity on a level deck only"),
+]
+
+LAW_PARAMETERS = {
+    "gravity_hold": SAFE_HOLD,
+    "pd": SAMPLING + PD_DESIGN + SAFE_HOLD,
+    "rlc": SAMPLING + PD_DESIGN + LEARNING + SAFE_HOLD,
+    "adaptive_rlc": SAMPLING + PD_DESIGN + LEARNING + PERIOD_TRACKING + SAFE_HOLD,
+    "ship_ff": SAMPLING + PD_DESIGN + FEEDFORWARD + SAFE_HOLD,
+}
+
+# What every controller node adds to its law's table: where the deck sample comes from.
+NODE_PARAMETERS = [
+    ParameterSpec("ship_source", "odom_accel",
+                  "deck motion source: odom_accel (/ship/odom + /ship/accel, exact) or imu (/ship/imu: orientation, "
+                  "angular rate and specific force; no deck position, so world-frame setpoints are refused)",
+                  choices=SHIP_SOURCES),
+    ParameterSpec("imu_rate_cutoff", 3.0,
+                  "imu source: cutoff [Hz] of the filter that differentiates the angular rate into angular "
+                  "acceleration", minimum=0.01, maximum=1000.0),
+]

@@ -1,0 +1,93 @@
+"""The repetitive learning memory of the paper's Fig. 5, discretised.
+
+Structure (Srinivasan & Shaw, "Analysis and Design of Repetitive Control Systems Using
+the Regeneration Spectrum", J. Dyn. Sys. Meas. Control 113:216–222, 1991, the paper's
+ref. [19]): a delay loop of period T_d closed through a low-pass q and fed by the
+tracking error through a learning filter b,
+
+    w(t) = q * [ w(t − T_d) + b * e(t − T_d) ],
+
+w being added to the PD torque. With e = −H (w + d) for a torque disturbance d (H the
+closed PD loop from torque to error), one pass round the loop maps w to
+q (I − b H) w: Srinivasan & Shaw's regeneration spectrum R(ω) = |q(jω)(1 − b(jω)H(jω))|
+must stay below 1 at every frequency, and the periodic disturbance is learned at the
+rate R at its harmonics. Here
+
+- b(s) = k_r H(s)⁻¹ = k_r (M s² + K_d s + K_p + K_g), the inverse of the delay-free closed
+  joint loop of the PD design (pd_design), so R ≈ |q| (1 − k_r) where the model holds;
+  its derivatives are central differences, possible because b acts on stored data.
+- q is a zero-phase Gaussian FIR (sum of positive weights = 1, so |q| ≤ 1 everywhere
+  and no phase error inside the loop), also non-causal over K samples, also possible
+  because it acts on data at least T_d − K·T old.
+- the delay may be fractional (adaptive RLC): r(t − T_d) is linearly interpolated
+  between samples, which only lowers |q| at high frequency (cos(ωT/2) at worst).
+"""
+import numpy as np
+
+from controllers_pkg.delay_line import DelayLine
+
+
+def q_filter_weights(cutoff_hz, dt):
+    """Weights g_−K … g_K of the zero-phase Gaussian low-pass with its −3 dB point at
+    `cutoff_hz`: |q(ω)| = exp(−ω²σ²/2) with σ = √(ln 2)/(2π f_c), truncated at ±3σ."""
+    sigma = np.sqrt(np.log(2.0)) / (2.0 * np.pi * cutoff_hz) / dt  # in samples
+    half_width = int(np.ceil(3.0 * sigma))
+    j = np.arange(-half_width, half_width + 1)
+    weights = np.exp(-0.5 * (j / sigma) ** 2) if sigma > 0 else np.ones(1)
+    return weights / weights.sum()
+
+
+def shortest_delay(cutoff_hz, dt):
+    """The shortest T_d [s] the memory supports: the q filter's half support plus the
+    samples its interpolation and the central differences of b look ahead."""
+    return ((len(q_filter_weights(cutoff_hz, dt)) - 1) // 2 + 3) * dt
+
+
+class RepetitiveMemory:
+    """w[n] = Σ_j g_j r(n − N + j), r[k] = w[k] + b{e}[k], N = T_d / dt (real)."""
+
+    def __init__(self, joint_count, dt, max_delay, q_cutoff_hz, learning_gain):
+        self.dt = dt
+        self.learning_gain = learning_gain
+        self._weights = q_filter_weights(q_cutoff_hz, dt)
+        self._half_width = (len(self._weights) - 1) // 2
+        # Linear interpolation at fraction f: (1 − f)·[g, 0] + f·[0, g] over r[i0 − K … i0 + K + 1].
+        self._kernel_0 = np.append(self._weights, 0.0)
+        self._kernel_step = np.insert(self._weights, 0, 0.0) - self._kernel_0
+        self.min_delay = shortest_delay(q_cutoff_hz, dt)
+        if max_delay < self.min_delay:
+            raise ValueError(f"delay {max_delay:g} s is shorter than the q filter's support "
+                             f"({self.min_delay:g} s at this cutoff and dt)")
+        self._memory = DelayLine(int(np.ceil(max_delay / dt)) + self._half_width + 4, joint_count)
+        self.max_delay = max_delay
+        self._mass = self._damping = self._stiffness = np.zeros((joint_count, joint_count))
+        self._errors = np.zeros((3, joint_count))  # e[n−2], e[n−1], e[n]
+        self._output = np.zeros(joint_count)  # w[n−1]
+
+    def set_learning_filter(self, mass, damping, stiffness):
+        """b(s) = k_r (M s² + K_d s + K) with K = K_p + K_g: the closed joint loop it inverts."""
+        self._mass = self.learning_gain * np.asarray(mass) / self.dt ** 2
+        self._damping = self.learning_gain * np.asarray(damping) / (2.0 * self.dt)
+        self._stiffness = self.learning_gain * np.asarray(stiffness)
+
+    def reset(self, error):
+        """Forget everything learned; the error history starts flat at `error`."""
+        self._memory.clear()
+        self._errors[:] = error
+        self._output[:] = 0.0
+
+    def step(self, error, delay):
+        """Take e[n], return w[n] for the delay T_d = `delay` [s] (min_delay … max_delay)."""
+        errors = self._errors
+        errors[0], errors[1], errors[2] = errors[1], errors[2], error
+        # r[n−1] needs e[n] for its central differences, so the memory lags one sample.
+        learned = (self._mass @ (errors[2] - 2.0 * errors[1] + errors[0])
+                   + self._damping @ (errors[2] - errors[0]) + self._stiffness @ errors[1])
+        self._memory.push(self._output + learned)
+        position = self._memory.count - delay / self.dt  # fractional index of r(t − T_d)
+        first = int(np.floor(position))
+        fraction = position - first
+        kernel = self._kernel_0 + fraction * self._kernel_step
+        window = self._memory.window(first - self._half_width, len(kernel))
+        self._output = kernel @ window
+        return self._output

@@ -1,0 +1,40 @@
+"""The arm linearised at the joint target, and the PD designed on it (pd_design).
+
+Redesigning costs milliseconds, so the gains are kept while the target stays within
+REDESIGN_DISTANCE of where they were designed (a target that swings with the deck
+keeps its gains); the gravity torque G(q*) fed forward is recomputed for every target.
+"""
+import numpy as np
+
+from controllers_pkg.arm_terms import gravity_stiffness, gravity_torque
+from controllers_pkg.pd_design import design_for_margins
+
+# Over 0.05 rad the gravity stiffness of a 2–3 m arm changes by ~5 % of m·g·l; the
+# margins' sensitivity to that is a fraction of a degree.
+REDESIGN_DISTANCE = 0.05
+
+
+class SetpointLinearisation:
+    """M(q*), K_g(q*), G(q*) and the PdGains with their per-joint LoopMargins."""
+
+    def __init__(self, arm, params):
+        self.arm = arm
+        self.params = params
+        self.design_point = None
+        self.gains = self.margins = self.mass = self.stiffness = None
+        self.gravity = None
+
+    def design_for(self, target):
+        """Take `target`; return True when the gains were redesigned. DesignError (a
+        ValueError) leaves everything as it was."""
+        redesign = self.design_point is None or np.max(np.abs(target - self.design_point)) > REDESIGN_DISTANCE
+        if redesign:
+            p = self.params
+            mass = self.arm.mass_matrix(target)
+            stiffness = gravity_stiffness(self.arm, target)
+            gains, margins = design_for_margins(mass, stiffness, p["dt"], p["crossover_frequency"],
+                                                p["phase_margin"], p["gain_margin"], p["integral_time"])
+            self.design_point, self.mass, self.stiffness = target.copy(), mass, stiffness
+            self.gains, self.margins = gains, margins
+        self.gravity = gravity_torque(self.arm, target)
+        return redesign

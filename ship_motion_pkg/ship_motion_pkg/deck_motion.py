@@ -1,0 +1,109 @@
+"""6-DOF motion of the deck (the robot mount) in `world`, evaluated analytically.
+
+The ship's reference point moves by surge, sway, heave along world x, y, z and turns
+by roll, pitch, yaw (R = Rz·Ry·Rx); the mount sits at the lever arm r (ship axes) from
+it, so p = p0 + R r, v = v0 + ω × R r, a = a0 + α × R r + ω × (ω × R r). Rates and
+accelerations are the exact derivatives of the harmonic sum, and ω, α follow exactly
+from roll, pitch, yaw and their derivatives (they are not the rpy rates).
+"""
+from dataclasses import dataclass, fields
+from typing import Optional
+
+import numpy as np
+from shipsim_common.parameter_spec import resolve
+
+from ship_motion_pkg.attitude import angular_acceleration, angular_velocity, rotation_matrix
+from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
+from ship_motion_pkg.ship_motion import ELEVATION, ship_motion
+
+
+@dataclass(frozen=True)
+class DeckSample:
+    """The deck at one instant, each field (3,) in `world`: position [m], orientation_rpy
+    [rad], linear_velocity [m/s], angular_velocity (ω of the deck) [rad/s],
+    linear_acceleration [m/s²], angular_acceleration (dω/dt) [rad/s²]."""
+
+    position: np.ndarray
+    orientation_rpy: np.ndarray
+    linear_velocity: np.ndarray
+    angular_velocity: np.ndarray
+    linear_acceleration: np.ndarray
+    angular_acceleration: np.ndarray
+
+
+SAMPLE_FIELDS = tuple(f.name for f in fields(DeckSample))
+
+
+@dataclass(frozen=True)
+class DeckMotion:
+    """The deck at the times `t` (n,): the DeckSample fields, each (n, 3) in `world`,
+    and the wave elevation at the ship reference point (n,) [m] when there is a wave."""
+
+    t: np.ndarray
+    position: np.ndarray
+    orientation_rpy: np.ndarray
+    linear_velocity: np.ndarray
+    angular_velocity: np.ndarray
+    linear_acceleration: np.ndarray
+    angular_acceleration: np.ndarray
+    wave_elevation: Optional[np.ndarray] = None
+
+    def __len__(self):
+        return len(self.t)
+
+    def sample(self, i):
+        """The DeckSample at index `i`."""
+        return DeckSample(*(getattr(self, name)[i].copy() for name in SAMPLE_FIELDS))
+
+
+def _cross(a, b):
+    """a × b over the last axis (np.cross costs ~20 µs per call on one vector)."""
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+
+
+class DeckMotionModel:
+    """A ship motion (HarmonicSum of 6 DOF + wave elevation) seen at a mount offset."""
+
+    def __init__(self, harmonics, mount_offset=(0.0, 0.0, 0.0)):
+        self.harmonics = harmonics
+        self.mount_offset = np.asarray(mount_offset, dtype=float)
+
+    @classmethod
+    def from_parameters(cls, params, response=None):
+        """The model of the sea_state parameters `params` (validated against the table)."""
+        values = resolve(SEA_STATE_PARAMETERS, params)
+        return cls(ship_motion(values, response), values["mount_offset"])
+
+    def _kinematics(self, x, xd, xdd):
+        rpy = x[..., 3:6]
+        omega = angular_velocity(rpy, xd[..., 3:6])
+        alpha = angular_acceleration(rpy, xd[..., 3:6], xdd[..., 3:6])
+        arm = rotation_matrix(rpy) @ self.mount_offset
+        position = x[..., 0:3] + arm
+        velocity = xd[..., 0:3] + _cross(omega, arm)
+        acceleration = xdd[..., 0:3] + _cross(alpha, arm) + _cross(omega, _cross(omega, arm))
+        return position, rpy, velocity, omega, acceleration, alpha
+
+    def evaluate(self, t):
+        """DeckMotion at the times `t` [s] (any finite 1-D array)."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        if t.ndim != 1 or not np.all(np.isfinite(t)):
+            raise ValueError("t must be a finite 1-D array of times [s]")
+        x, xd, xdd = self.harmonics.evaluate(t)
+        return DeckMotion(t.copy(), *(np.ascontiguousarray(a) for a in self._kinematics(x, xd, xdd)),
+                          wave_elevation=x[:, ELEVATION].copy())
+
+    def sample_at(self, t):
+        """(DeckSample, wave elevation) at the single time `t` [s]."""
+        x, xd, xdd = self.harmonics.evaluate_one(t)
+        return DeckSample(*self._kinematics(x, xd, xdd)), float(x[ELEVATION])
+
+
+def deck_motion(params, t, response=None):
+    """DeckMotion of the sea_state parameters `params` (node parameter names; missing ones
+    take their defaults) at the times `t` [s]. A bad parameter raises ParameterError
+    naming it and its allowed range. `response` replaces the ship response the
+    parameters name (any object with `transfer(omega, heading, speed)`)."""
+    return DeckMotionModel.from_parameters(params, response).evaluate(t)

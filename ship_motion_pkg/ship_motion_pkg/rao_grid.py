@@ -1,0 +1,84 @@
+"""Tabulated RAOs over wave frequency, relative heading and speed, interpolated on demand.
+
+The file readers (`rao_mss`, `rao_table`) convert their data to the contract axes and
+phase convention of `ship_response` and hand it to `RaoGrid`; this module only decides
+how to look values up between and beyond the tabulated points:
+
+- Between points: linear in the real and imaginary parts (no phase unwrapping needed),
+  over frequency, over heading (periodic in 360°) and over speed.
+- Headings: a table covering the full circle is used as it is; one covering only
+  0°–180° is completed by port/starboard symmetry, H_j(−μ) = s_j·H_j(μ) with
+  s = (+1, −1, +1, −1, +1, −1) for (surge, sway, heave, roll, pitch, yaw).
+- Below the lowest frequency ω₀: the long-wave asymptote — translations keep their
+  value at ω₀, rotations scale with the wave slope, H(ω) = H(ω₀)·(ω/ω₀)².
+- Above the highest frequency: zero (waves short against the hull move it negligibly;
+  both MSS files end at 2 s periods, where every RAO is below 0.07).
+- Speeds outside the tabulated range are refused (ParameterError on `ship_speed`):
+  the RAOs of a ship change with speed in ways no extrapolation captures.
+"""
+import numpy as np
+from shipsim_common.parameter_spec import ParameterError
+
+from ship_motion_pkg.ship_response import ShipResponse
+
+MIRROR_SIGNS = np.array([1.0, -1.0, 1.0, -1.0, 1.0, -1.0])
+ROTATIONS = np.array([False, False, False, True, True, True])
+SPEED_TOLERANCE = 1e-6  # m/s: a single-speed table accepts its own speed to rounding
+
+
+def complete_headings(headings, values):
+    """Headings [rad] sorted in [0, 2π) and values (nω, nμ, nV, 6); mirror a 0–π table."""
+    headings = np.asarray(headings, dtype=float)
+    if headings.max() <= np.pi + 1e-9:
+        interior = (headings > 1e-9) & (headings < np.pi - 1e-9)
+        headings = np.concatenate([headings, 2.0 * np.pi - headings[interior][::-1]])
+        values = np.concatenate([values, values[:, interior][:, ::-1] * MIRROR_SIGNS], axis=1)
+    return headings, values
+
+
+class RaoGrid(ShipResponse):
+    """Complex RAOs `values[i_ω, i_μ, i_V, dof]` in the contract axes of `ship_response`."""
+
+    def __init__(self, omega, headings, speeds, values, source):
+        self.omega = np.asarray(omega, dtype=float)
+        self.headings, values = complete_headings(headings, np.asarray(values, dtype=complex))
+        self.speeds = np.asarray(speeds, dtype=float)
+        self.source = source
+        # Close the heading circle so interpolation wraps from 350° to 360° = 0°.
+        self.headings = np.append(self.headings, self.headings[0] + 2.0 * np.pi)
+        self.values = np.concatenate([values, values[:, :1]], axis=1)
+
+    @property
+    def speed_range(self):
+        return float(self.speeds[0]), float(self.speeds[-1])
+
+    def _at_speed(self, speed):
+        low, high = self.speed_range
+        if not low - SPEED_TOLERANCE <= speed <= high + SPEED_TOLERANCE:
+            raise ParameterError("ship_speed", f"{speed:g} m/s outside [{low:g}, {high:g}] m/s, "
+                                               f"the speeds tabulated in {self.source}")
+        if len(self.speeds) == 1:
+            return self.values[:, :, 0]
+        j = int(np.clip(np.searchsorted(self.speeds, speed) - 1, 0, len(self.speeds) - 2))
+        w = (speed - self.speeds[j]) / (self.speeds[j + 1] - self.speeds[j])
+        return (1.0 - w) * self.values[:, :, j] + w * self.values[:, :, j + 1]
+
+    def transfer(self, omega, relative_heading, speed):
+        omega = np.asarray(omega, dtype=float)
+        mu = np.mod(np.broadcast_to(np.asarray(relative_heading, dtype=float), omega.shape), 2.0 * np.pi)
+        table = self._at_speed(float(speed))
+        grid = self.omega
+        clipped = np.clip(omega, grid[0], grid[-1])
+        i = np.clip(np.searchsorted(grid, clipped) - 1, 0, len(grid) - 2)
+        wi = ((clipped - grid[i]) / (grid[i + 1] - grid[i]))[:, None]
+        # μ below the first tabulated heading wraps to the closing point at +2π.
+        mu = np.where(mu < self.headings[0], mu + 2.0 * np.pi, mu)
+        h = np.clip(np.searchsorted(self.headings, mu) - 1, 0, len(self.headings) - 2)
+        wh = ((mu - self.headings[h]) / (self.headings[h + 1] - self.headings[h]))[:, None]
+        result = ((1 - wi) * (1 - wh) * table[i, h] + wi * (1 - wh) * table[i + 1, h]
+                  + (1 - wi) * wh * table[i, h + 1] + wi * wh * table[i + 1, h + 1])
+        below = omega < grid[0]
+        scale = np.where(ROTATIONS, (omega[below, None] / grid[0]) ** 2, 1.0)
+        result[below] *= scale
+        result[omega > grid[-1]] = 0.0
+        return result

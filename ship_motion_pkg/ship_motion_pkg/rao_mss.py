@@ -1,0 +1,83 @@
+"""Motion RAOs from an MSS vessel file (Fossen's Marine Systems Simulator, `vessel` struct).
+
+What is read: `vessel.motionRAO.amp{1..6}` and `.phase{1..6}`, each indexed
+(frequency, heading, speed) over `motionRAO.w` [rad/s, wave frequency],
+`vessel.headings` [rad] and `vessel.velocities` [m/s] (MSS pads the speed axis of the
+arrays beyond len(velocities); the padding is ignored). Rotations are in rad/m.
+
+MSS conventions, established from the S175 and supply files themselves (long-wave
+limits, where the answer is known) and converted here:
+
+- Axes: MSS uses x forward, y starboard, z down, angles by the right-hand rule about
+  those axes (pitch > 0 bow up, yaw > 0 bow to starboard). The contract axes (x bow,
+  y port, z up) are the MSS axes turned 180° about x, so surge and roll keep their sign
+  and sway, heave, pitch and yaw change sign.
+- Phase: motion = amp·cos(ω_e t + phase) against the wave elevation cos(ω_e t) at the
+  origin, i.e. H = amp·e^{i·phase} — the same form as the contract. (Checked: in long
+  head seas MSS heave has phase 180° (z down) and pitch +90° (bow up leads the slope).)
+- Heading: MSS β is the angle from x to the direction the waves travel, positive
+  towards starboard; β = 180° head seas, β = 90° waves travelling to starboard (sway
+  phase −90° in long waves, the water's orbital displacement). The contract measures μ
+  towards port, so μ = −β (mod 360°).
+"""
+import numpy as np
+import scipy.io
+from shipsim_common.node_main import ConfigurationError
+
+from ship_motion_pkg.rao_grid import RaoGrid
+
+MSS_TO_CONTRACT = np.array([1.0, -1.0, -1.0, 1.0, -1.0, -1.0])
+
+
+def _field(struct, name, path):
+    try:
+        return getattr(struct, name)
+    except AttributeError:
+        raise ConfigurationError(f"rao_file '{path}': not an MSS vessel file (no field '{name}')") from None
+
+
+def _vector(value, name, path):
+    array = np.atleast_1d(np.asarray(value, dtype=float)).ravel()
+    if array.size == 0 or not np.all(np.isfinite(array)):
+        raise ConfigurationError(f"rao_file '{path}': {name} is empty or not finite")
+    if array.size > 1 and not np.all(np.diff(array) > 0):
+        raise ConfigurationError(f"rao_file '{path}': {name} is not strictly increasing")
+    return array
+
+
+def load_mss_response(path):
+    """A RaoGrid from the MSS .mat file at `path`; ConfigurationError naming the file."""
+    try:
+        contents = scipy.io.loadmat(str(path), squeeze_me=True, struct_as_record=False)
+    except Exception as error:  # scipy raises several types for unreadable files
+        raise ConfigurationError(f"rao_file '{path}': not a readable .mat file ({error})") from None
+    if "vessel" not in contents:
+        raise ConfigurationError(f"rao_file '{path}': not an MSS vessel file (no variable 'vessel')")
+    vessel = contents["vessel"]
+    rao = _field(vessel, "motionRAO", path)
+    omega = _vector(_field(rao, "w", path), "motionRAO.w", path)
+    if omega.size < 2:
+        raise ConfigurationError(f"rao_file '{path}': motionRAO.w needs at least 2 frequencies")
+    beta = _vector(_field(vessel, "headings", path), "headings", path)
+    speeds = _vector(_field(vessel, "velocities", path), "velocities", path)
+    amplitudes, phases = _field(rao, "amp", path), _field(rao, "phase", path)
+    shape = (omega.size, beta.size)
+    values = np.empty(shape + (speeds.size, 6), dtype=complex)
+    for dof in range(6):
+        try:
+            amp = np.asarray(amplitudes[dof], dtype=float)
+            phase = np.asarray(phases[dof], dtype=float)
+        except (IndexError, TypeError, ValueError):
+            raise ConfigurationError(f"rao_file '{path}': motionRAO.amp/phase need 6 numeric arrays") from None
+        amp, phase = (a.reshape(a.shape + (1,) * (3 - a.ndim)) for a in (amp, phase))
+        if amp.shape[:2] != shape or phase.shape != amp.shape or amp.shape[2] < speeds.size:
+            raise ConfigurationError(
+                f"rao_file '{path}': motionRAO amp/phase for DOF {dof + 1} have shape {amp.shape}, "
+                f"need ({omega.size}, {beta.size}, >= {speeds.size}) for (w, headings, velocities)")
+        amp, phase = amp[:, :, :speeds.size], phase[:, :, :speeds.size]
+        if not (np.all(np.isfinite(amp)) and np.all(np.isfinite(phase))):
+            raise ConfigurationError(f"rao_file '{path}': motionRAO for DOF {dof + 1} holds NaN or inf")
+        values[..., dof] = MSS_TO_CONTRACT[dof] * amp * np.exp(1j * phase)
+    mu = np.mod(-beta, 2.0 * np.pi)
+    order = np.argsort(mu)
+    return RaoGrid(omega, mu[order], speeds, values[:, order], source=f"rao_file '{path}'")

@@ -1,0 +1,137 @@
+"""RAOs of a ship from its main dimensions (no hydrodynamic database needed).
+
+Heave and pitch use the sectional closed-form expressions of Jensen, Mansour & Olsen,
+"Estimation of ship motions using closed-form expressions", Ocean Engineering 31 (2004)
+61–85 (JMO): for each cross-section of waterline breadth b and draught T_e, added mass
+equal to the displaced mass, wave damping from the 2-D amplitude ratio A, the
+relative-motion excitation with the Smith correction κ. JMO integrate them over a box;
+here they are integrated over `STATIONS` Gauss–Legendre stations of a waterplane with
+finite waterplane coefficient C_wp (default (1 + 2 C_b)/3, Schneekluth & Bertram, "Ship
+Design for Efficiency and Economy", 1998), because the box's rectangular waterplane
+cancels the excitation exactly when the wave length equals the ship length and so
+underestimates heave and pitch in the short seas of the paper's sea states 4–6 (against
+the MSS strip-theory RAOs of the S175 container ship, see tests/test_rao_parametric.py).
+
+Waterplane: b(x) = B (1 − |2x/L|ⁿ), n = C_wp/(1 − C_wp); sections are boxes of draught
+T_e = T C_b/C_wp, so the hull displaces ρ C_b L B T. Per section, with
+k = ω²/g, k_x = k cos μ, k_y = k sin μ, ω_e = ω − k V cos μ (paper Eq. 4, signed),
+k_e = ω_e²/g:
+
+    c = ρ g b,  m = a = ρ b T_e,  A = 2 sin(k_e b/2) exp(−k_e T_e),  b₃₃ = ρ g² A²/|ω_e|³
+    F(x) = κ [c − ω² a + i sgn(ω_e) ω b₃₃] e^{−i k_x x} sinc(k_y b/2),  κ = exp(−|k_x| T_e)
+    D(x) = c − ω_e² (m + a) + i ω_e b₃₃
+    heave = ∫F / ∫D,   pitch = −∫x F / ∫x² D   (fore-aft symmetric hull: no coupling)
+
+(The JMO amplitude forms f and η are ∫F/∫c and ∫c/∫D of a box.) The beam-wise sinc is
+our addition so that heave also vanishes in short beam waves.
+
+Roll: one degree of freedom driven by the wave slope across the waterplane (weighted by
+the sections' b³, their share of the transverse waterplane inertia), natural frequency
+ω_φ = √(g·GM)/r₄₄ and a linearised (viscous plus wave) damping ratio ζ_φ:
+    roll = −i s_eff / (1 − (ω_e/ω_φ)² + 2 i ζ_φ ω_e/ω_φ),
+    s_eff = ∫ b³ G(k_y, b) e^{−i k_x x} / ∫ b³,  G(q, ℓ) = 24[sin(qℓ/2) − (qℓ/2)cos(qℓ/2)]/(q²ℓ³)
+so roll → wave slope k sin μ in long waves and peaks at ω_e = ω_φ near s_eff/(2ζ_φ).
+It overestimates roll above resonance (no sway–roll coupling: about 1.5× the MSS S175
+RAO at ω = 0.5 rad/s).
+
+Surge, sway, yaw: the hull follows the horizontal orbital displacement of the water,
+averaged over its sections (depth average (1 − e^{−kT_e})/(kT_e), breadth sinc, weight
+b); yaw is the least-squares rotation of that sway field along the length. No dynamics
+and no speed effect: adequate for the small horizontal motions a deck robot sees, not
+for manoeuvring.
+
+Axes and phases are those of `ship_response` (x bow, y port, z up; reference point
+amidships on the waterline): a wave ζ = Re{ζ_a e^{i(ω_e t − k_x x − k_y y)}}.
+"""
+import numpy as np
+
+from ship_motion_pkg.ship_response import ShipResponse
+
+GRAVITY = 9.80665
+WATER_DENSITY = 1025.0
+# Enough for the oscillation of e^{−i k_x x} along the hull wherever κ has not already
+# removed it (|k_x| T_e < 7 gives |k_x| L/2 < 80 rad for L/T_e < 23): ~4 stations a cycle.
+STATIONS = 96
+
+
+def waterplane_coefficient_estimate(block_coefficient):
+    """C_wp ≈ (1 + 2 C_b)/3 (Schneekluth & Bertram 1998)."""
+    return (1.0 + 2.0 * block_coefficient) / 3.0
+
+
+def slope_fit(q, span):
+    """G(q, ℓ): e^{−iqs} over a span ℓ is best fitted by a rigid tilt −i·G (G → q for qℓ → 0)."""
+    x = q * span / 2.0
+    small = np.abs(x) < 1e-3
+    xs = np.where(small, 1.0, x)
+    exact = 3.0 * (np.sin(xs) - xs * np.cos(xs)) / xs ** 3 * q
+    series = q * (1.0 - x ** 2 / 10.0)  # 3(sin x − x cos x)/x³ = 1 − x²/10 + O(x⁴)
+    return np.where(small, series, exact)
+
+
+def sinc_half(q, span):
+    """sin(qℓ/2)/(qℓ/2), 1 at q = 0."""
+    return np.sinc(q * span / (2.0 * np.pi))
+
+
+class ParametricResponse(ShipResponse):
+    """RAOs from L, B, T, C_b, GM, roll gyration and damping (see the module docstring)."""
+
+    def __init__(self, length, beam, draught, block_coefficient, metacentric_height,
+                 roll_damping_ratio=0.1, roll_gyration_ratio=0.4, waterplane_coefficient=0.0,
+                 gravity=GRAVITY):
+        self.length = float(length)
+        self.beam = float(beam)
+        self.block_coefficient = float(block_coefficient)
+        self.waterplane_coefficient = float(waterplane_coefficient) or waterplane_coefficient_estimate(
+            self.block_coefficient)
+        if not self.block_coefficient <= self.waterplane_coefficient < 1.0:
+            raise ValueError(f"waterplane coefficient {self.waterplane_coefficient:g} must lie in "
+                             f"[C_b, 1) = [{self.block_coefficient:g}, 1)")
+        self.section_draught = float(draught) * self.block_coefficient / self.waterplane_coefficient
+        self.roll_damping_ratio = float(roll_damping_ratio)
+        self.gravity = float(gravity)
+        self.roll_natural_frequency = np.sqrt(gravity * metacentric_height) / (roll_gyration_ratio * beam)
+        nodes, weights = np.polynomial.legendre.leggauss(STATIONS)
+        exponent = self.waterplane_coefficient / (1.0 - self.waterplane_coefficient)
+        self.x = nodes * self.length / 2.0
+        self.dx = weights * self.length / 2.0
+        self.breadth = self.beam * (1.0 - np.abs(nodes) ** exponent)
+
+    def transfer(self, omega, relative_heading, speed):
+        omega = np.asarray(omega, dtype=float)
+        mu = np.broadcast_to(np.asarray(relative_heading, dtype=float), omega.shape)
+        g, te, rho = self.gravity, self.section_draught, WATER_DENSITY
+        x, dx, b = self.x, self.dx, self.breadth
+        k = omega ** 2 / g
+        kx, ky = k * np.cos(mu), k * np.sin(mu)
+        omega_e = omega - k * speed * np.cos(mu)
+        col = (lambda a: a[:, None])
+        wave = np.exp(-1j * col(kx) * x)
+        across = sinc_half(col(ky), b)
+
+        ke = col(omega_e ** 2 / g)
+        amplitude_ratio = 2.0 * np.sin(ke * b / 2.0) * np.exp(-ke * te)
+        # b33 ~ ρ g² (k_e b)²/|ω_e|³ → 0 as ω_e → 0, so that limit is taken exactly.
+        abs_we = col(np.abs(omega_e))
+        damping = np.where(abs_we > 0, rho * g ** 2 * amplitude_ratio ** 2 / np.where(abs_we > 0, abs_we, 1.0) ** 3, 0.0)
+        restoring, mass = rho * g * b, rho * b * te
+        kappa = np.exp(-np.abs(col(kx)) * te)
+        force = kappa * (restoring - col(omega ** 2) * mass + 1j * col(np.sign(omega_e) * omega) * damping) * wave * across
+        dynamic = restoring - col(omega_e ** 2) * 2.0 * mass + 1j * col(omega_e) * damping
+        heave = (force @ dx) / (dynamic @ dx)
+        pitch = -(force @ (x * dx)) / (dynamic @ (x * x * dx))
+
+        inertia = b ** 3 * dx
+        slope = (slope_fit(col(ky), b) * wave) @ inertia / inertia.sum()
+        r = omega_e / self.roll_natural_frequency
+        roll = -1j * slope / (1.0 - r ** 2 + 2j * self.roll_damping_ratio * r)
+
+        kt = k * te
+        depth_mean = np.where(kt > 1e-9, -np.expm1(-kt) / np.where(kt > 1e-9, kt, 1.0), 1.0)
+        field = depth_mean * ((across * wave) @ (b * dx)) / (b @ dx)
+        tilt = depth_mean * ((across * wave) @ (x * b * dx)) / ((x * x * b) @ dx)
+        surge = -1j * np.cos(mu) * field
+        sway = -1j * np.sin(mu) * field
+        yaw = -1j * np.sin(mu) * tilt
+        return np.stack([surge, sway, heave, roll, pitch, yaw], axis=-1).astype(complex)

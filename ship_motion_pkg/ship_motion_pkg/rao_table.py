@@ -1,0 +1,128 @@
+"""RAOs from a plain CSV table that a user fills from their own seakeeping code.
+
+Format (one RAO value per row; `#` starts a comment line; blank lines are skipped):
+
+    # S175 from my strip-theory code, 2024-05-01
+    omega,heading_deg,speed,dof,amplitude,phase_deg
+    0.20,180,0.0,surge,0.972,89.0
+    0.20,180,0.0,sway,0.0,0.0
+    0.20,180,0.0,heave,0.989,0.0
+    ...
+
+Columns (this header, in this order):
+- `omega` [rad/s]: wave (absolute) frequency, > 0.
+- `heading_deg` [deg]: relative wave heading μ of the contract, in [0, 360): the angle
+  from the bow to the direction the waves travel, counter-clockwise seen from above;
+  180 head seas, 0 following, 90 waves from starboard (travelling to port).
+- `speed` [m/s]: ship forward speed, ≥ 0.
+- `dof`: surge, sway, heave, roll, pitch or yaw.
+- `amplitude`: |H| per unit wave amplitude, m/m for surge/sway/heave, rad/m (not deg/m)
+  for roll/pitch/yaw; ≥ 0.
+- `phase_deg` [deg]: φ in motion = amplitude·cos(ω_e t + φ) when the wave elevation at
+  the reference point is cos(ω_e t) — a lead is positive.
+
+Axes are the contract's: x bow, y port, z up; roll > 0 starboard down, pitch > 0 bow
+down, yaw > 0 bow to port. (From z-down, y-starboard axes negate sway, heave, pitch and
+yaw; from a cos(ωt − φ) phase convention negate the phase.)
+
+The table must be a full grid: every (speed, heading, omega) with all six DOFs, the same
+frequencies for every series, and within each (speed, heading, dof) series the rows in
+strictly increasing omega. Headings must include 0 and either reach 180 (then the port
+side is filled by symmetry) or go beyond 180 (a full circle). Interpolation and the
+handling of frequencies and speeds outside the table are those of `rao_grid`.
+Any violation is refused with one line naming the file and line.
+"""
+import csv
+import math
+
+import numpy as np
+from shipsim_common.node_main import ConfigurationError
+
+from ship_motion_pkg.rao_grid import RaoGrid
+
+COLUMNS = ("omega", "heading_deg", "speed", "dof", "amplitude", "phase_deg")
+DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
+
+
+def _rows(path):
+    """(line number, fields) of the data rows after the header; errors name the file."""
+    try:
+        with open(path, newline="", encoding="utf-8") as stream:
+            lines = [(n, line) for n, line in enumerate(stream, start=1)
+                     if line.strip() and not line.lstrip().startswith("#")]
+    except (OSError, UnicodeDecodeError) as error:
+        raise ConfigurationError(f"rao_file '{path}': cannot be read ({error})") from None
+    if not lines:
+        raise ConfigurationError(f"rao_file '{path}': empty, needs the header {','.join(COLUMNS)} and rows")
+    parsed = list(zip((n for n, _ in lines), csv.reader(line for _, line in lines)))
+    number, header = parsed[0]
+    if tuple(cell.strip() for cell in header) != COLUMNS:
+        raise ConfigurationError(f"rao_file '{path}', line {number}: header is {','.join(header)!r}, "
+                                 f"needs {','.join(COLUMNS)}")
+    if len(parsed) == 1:
+        raise ConfigurationError(f"rao_file '{path}': no data rows after the header")
+    return parsed[1:]
+
+
+def _parse(path, number, fields):
+    where = f"rao_file '{path}', line {number}"
+    if len(fields) != len(COLUMNS):
+        raise ConfigurationError(f"{where}: {len(fields)} columns, needs {len(COLUMNS)} ({','.join(COLUMNS)})")
+    values = {}
+    for name, text in zip(COLUMNS, fields):
+        text = text.strip()
+        if name == "dof":
+            if text not in DOFS:
+                raise ConfigurationError(f"{where}: dof {text!r} is not one of {', '.join(DOFS)}")
+            values[name] = text
+            continue
+        try:
+            value = float(text)
+        except ValueError:
+            raise ConfigurationError(f"{where}: {name} {text!r} is not a number") from None
+        if not math.isfinite(value):
+            raise ConfigurationError(f"{where}: {name} is {text}, needs a finite number")
+        values[name] = value
+    checks = [("omega", values["omega"] > 0, "> 0 rad/s"),
+              ("heading_deg", 0 <= values["heading_deg"] < 360, "in [0, 360)"),
+              ("speed", values["speed"] >= 0, ">= 0 m/s"),
+              ("amplitude", values["amplitude"] >= 0, ">= 0")]
+    for name, ok, allowed in checks:
+        if not ok:
+            raise ConfigurationError(f"{where}: {name} {values[name]:g} outside the allowed range, {allowed}")
+    return values
+
+
+def load_table_response(path):
+    """A RaoGrid from the CSV table at `path` (format above); ConfigurationError if malformed."""
+    series = {}
+    for number, fields in _rows(path):
+        row = _parse(path, number, fields)
+        key = (row["speed"], row["heading_deg"], row["dof"])
+        points = series.setdefault(key, [])
+        if points and row["omega"] <= points[-1][0]:
+            raise ConfigurationError(f"rao_file '{path}', line {number}: omega {row['omega']:g} does not increase "
+                                     f"(previous {points[-1][0]:g}) in the series speed {key[0]:g}, "
+                                     f"heading {key[1]:g}, {key[2]}")
+        points.append((row["omega"], row["amplitude"] * np.exp(1j * math.radians(row["phase_deg"]))))
+    speeds = sorted({key[0] for key in series})
+    headings = sorted({key[1] for key in series})
+    omega = [w for w, _ in next(iter(series.values()))]
+    for speed in speeds:
+        for heading in headings:
+            for dof in DOFS:
+                points = series.get((speed, heading, dof))
+                if points is None:
+                    raise ConfigurationError(f"rao_file '{path}': no rows for speed {speed:g}, "
+                                             f"heading {heading:g}, {dof} (the table must be a full grid)")
+                if [w for w, _ in points] != omega:
+                    raise ConfigurationError(f"rao_file '{path}': the frequencies for speed {speed:g}, heading "
+                                             f"{heading:g}, {dof} differ from those of the first series")
+    if len(omega) < 2:
+        raise ConfigurationError(f"rao_file '{path}': needs at least 2 frequencies per series, has {len(omega)}")
+    if headings[0] != 0 or headings[-1] < 180:
+        raise ConfigurationError(f"rao_file '{path}': headings {headings[0]:g}..{headings[-1]:g} deg must "
+                                 "include 0 and reach 180 (mirrored) or beyond (full circle)")
+    values = np.array([[[[series[(s, h, d)][i][1] for d in DOFS] for s in speeds] for h in headings]
+                       for i in range(len(omega))])
+    return RaoGrid(omega, np.radians(headings), speeds, values, source=f"rao_file '{path}'")
