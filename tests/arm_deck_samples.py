@@ -1,13 +1,12 @@
-"""Deck samples for the arm tests: the DeckMotion sample fields as plain attributes."""
-from types import SimpleNamespace
-
+"""Deck samples for the arm and simulator tests (ship_motion_pkg's DeckSample, world frame)."""
 import numpy as np
+from ship_motion_pkg.deck_motion import DeckSample
 
 
 def deck_sample(position=(0, 0, 0), orientation_rpy=(0, 0, 0), linear_velocity=(0, 0, 0), angular_velocity=(0, 0, 0),
                 linear_acceleration=(0, 0, 0), angular_acceleration=(0, 0, 0)):
-    """One deck sample (world frame), every field a float array of shape (3,)."""
-    return SimpleNamespace(**{k: np.array(v, dtype=float) for k, v in locals().items()})
+    """One DeckSample, every field a float array of shape (3,); unnamed fields zero."""
+    return DeckSample(**{k: np.array(v, dtype=float) for k, v in locals().items()})
 
 
 def random_deck(rng):

@@ -11,8 +11,9 @@ import pinocchio
 import pytest
 
 from arm_deck_samples import deck_sample, random_deck
+from ship_motion_pkg.attitude import quaternion_from_rpy, rotation_matrix
 from arm_dynamics_pkg import load_arm
-from arm_dynamics_pkg.moving_base_dynamics import rotation_rows
+from arm_dynamics_pkg.moving_base_dynamics import base_motion
 from arm_dynamics_pkg.urdf_models import packaged_model_urdf
 from shipsim_common.node_main import ConfigurationError
 from shipsim_common.parameter_spec import ParameterError
@@ -44,7 +45,7 @@ def test_stationary_deck_equals_fixed_base_forward_dynamics(arm):
         # A deck held still at a tilt sees gravity R^T g in its own axes.
         rpy = rng.uniform(-0.4, 0.4, 3)
         tilted = deck_sample(orientation_rpy=rpy)
-        gravity_in_deck = np.array(rotation_rows(*rpy)).T @ [0, 0, -arm.gravity]
+        gravity_in_deck = rotation_matrix(rpy).T @ [0, 0, -arm.gravity]
         _close(arm.forward_dynamics(q, v, tau, tilted), _fixed_base_aba(arm, q, v, tau, gravity_in_deck), 1.0)
 
 
@@ -55,7 +56,7 @@ def test_deck_in_pure_translation_equals_gravity_minus_deck_acceleration(arm):
         rpy, acceleration = rng.uniform(-0.4, 0.4, 3), rng.normal(size=3) * 4.0
         deck = deck_sample(position=rng.normal(size=3), orientation_rpy=rpy, linear_velocity=rng.normal(size=3) * 3,
                            linear_acceleration=acceleration)
-        apparent = np.array(rotation_rows(*rpy)).T @ (np.array([0, 0, -arm.gravity]) - acceleration)
+        apparent = rotation_matrix(rpy).T @ (np.array([0, 0, -arm.gravity]) - acceleration)
         _close(arm.forward_dynamics(q, v, tau, deck), _fixed_base_aba(arm, q, v, tau, apparent), 1.0)
 
 
@@ -64,9 +65,22 @@ def test_rotating_deck_is_not_apparent_gravity(arm):
     q, v, tau = np.array([0.3, -0.8, 0.5]), np.zeros(3), np.zeros(3)
     deck = deck_sample(orientation_rpy=[0.1, 0.05, 0], angular_velocity=[0.4, 0.2, 0.1],
                        angular_acceleration=[0.3, 0.2, 0])
-    apparent = np.array(rotation_rows(0.1, 0.05, 0)).T @ [0, 0, -arm.gravity]
+    apparent = rotation_matrix([0.1, 0.05, 0]).T @ [0, 0, -arm.gravity]
     difference = arm.forward_dynamics(q, v, tau, deck) - _fixed_base_aba(arm, q, v, tau, apparent)
     assert np.max(np.abs(difference)) > 0.05
+
+
+def test_base_motion_follows_the_contract_attitude():
+    """The scalar fast conversion against ship_motion_pkg.attitude (vectorised, independent)."""
+    rng = np.random.default_rng(10)
+    for _ in range(20):
+        deck = random_deck(rng)
+        base = base_motion(deck)
+        rotation = rotation_matrix(deck.orientation_rpy)
+        assert np.allclose(base.rotation, rotation, atol=1e-15)
+        assert np.allclose(base.configuration[3:], quaternion_from_rpy(deck.orientation_rpy), atol=1e-15)
+        assert np.allclose(base.twist, np.concatenate([rotation.T @ deck.linear_velocity,
+                                                       rotation.T @ deck.angular_velocity]), atol=1e-14)
 
 
 def test_mass_matrix_symmetric_positive_and_base_independent(arm):

@@ -21,6 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 import sympy
 
+from arm_dynamics_pkg.euler_rates import rpy_rates
+
 
 @dataclass(frozen=True)
 class Body:
@@ -136,29 +138,6 @@ def derive(arm, payload_mass, payload_inertia, gravity):
     return symbols, mass_matrix, bias
 
 
-def euler_rates(deck):
-    """(rpy, rpy', rpy'') of a deck sample from its world angular velocity and acceleration.
-
-    omega = E(rpy) rpy' with E's columns Rz Ry x, Rz y, z; inverted in closed form
-    (regular while |pitch| < 90 deg).
-    """
-    roll, pitch, yaw = (float(a) for a in deck.orientation_rpy)
-    cp, sp, cy, sy = math.cos(pitch), math.sin(pitch), math.cos(yaw), math.sin(yaw)
-
-    def solve(wx, wy, wz):
-        roll_rate = (cy * wx + sy * wy) / cp
-        return roll_rate, -sy * wx + cy * wy, wz + sp * roll_rate
-
-    rates = solve(*(float(w) for w in deck.angular_velocity))
-    rd, pd, yd = rates
-    # d(omega)/dt = E rpy'' + (dE/dt) rpy'
-    e_dot_rates = (((-sy * cp * yd - cy * sp * pd) * rd - cy * yd * pd),
-                   ((cy * cp * yd - sy * sp * pd) * rd - sy * yd * pd),
-                   (-cp * pd * rd))
-    accelerations = solve(*(float(w) - e for w, e in zip(deck.angular_acceleration, e_dot_rates)))
-    return (roll, pitch, yaw), rates, accelerations
-
-
 class SymbolicLagrangeArm:
     """Numeric evaluation of `derive(...)`: joint accelerations by Eq. (21).
 
@@ -173,8 +152,9 @@ class SymbolicLagrangeArm:
 
     def terms(self, q, v, deck, tip_wrench=None):
         """(M_rr, M_rs q''_s + NLT_r - J^T F_ext) at joint state (q, v) on a deck sample."""
-        rpy, rates, accelerations = euler_rates(deck)
-        s = list(rpy) + [float(x) for x in deck.position]
+        rpy = [float(a) for a in deck.orientation_rpy]
+        rates, accelerations = rpy_rates(rpy, deck.angular_velocity, deck.angular_acceleration)
+        s = rpy + [float(x) for x in deck.position]
         sd = list(rates) + [float(x) for x in deck.linear_velocity]
         sdd = list(accelerations) + [float(x) for x in deck.linear_acceleration]
         force, moment = tip_wrench if tip_wrench is not None else ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))

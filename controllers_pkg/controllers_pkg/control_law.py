@@ -13,8 +13,11 @@
   safe command (gravity hold) instead, with `last_fault` saying why; `last_fault` is
   None after a normal update. The law's state does not advance on a faulted input.
 """
+import math
+
 import numpy as np
 
+from controllers_pkg.finite import all_finite
 from controllers_pkg.safe_hold import SafeHold
 
 DECK_FIELDS = ("position", "orientation_rpy", "linear_velocity", "angular_velocity",
@@ -23,14 +26,14 @@ DECK_FIELDS = ("position", "orientation_rpy", "linear_velocity", "angular_veloci
 
 def non_finite_input(t, q, v, ship):
     """Why the inputs cannot be used (a short phrase), or None when they are all finite."""
-    if not np.isfinite(t):
+    if not math.isfinite(t):
         return "non-finite time"
     for label, value in (("joint position", q), ("joint velocity", v)):
-        if not np.all(np.isfinite(value)):
+        if not all_finite(value):
             return f"non-finite {label}"
     if ship is not None:
         for field in DECK_FIELDS:
-            if not np.all(np.isfinite(getattr(ship, field))):
+            if not all_finite(getattr(ship, field)):
                 return f"non-finite deck {field.replace('_', ' ')}"
     return None
 
@@ -84,7 +87,7 @@ class ControlLaw:
         if not self._started:
             self.start(t, q, v)
         torque = self._command(t, q, v, ship)
-        if not np.all(np.isfinite(torque)):
+        if not all_finite(torque):
             return self._fault("non-finite command", q, v, ship)
         self.last_fault = None
         self._last_time = t

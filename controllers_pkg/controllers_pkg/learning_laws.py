@@ -7,15 +7,22 @@ this law did not cause, and apply it all at once on the switch. A new target kee
 memory: what was learned compensates the deck's disturbance, which changes little with
 a small move, and is relearned within a few periods after a large one.
 
-adaptive_rlc (beyond the paper) measures the wave period on line from the deck's
-vertical acceleration (wave_period) and lets the delay follow it with a time constant of
-one period, read between samples (fractional delay), so learning follows a drifting
-period. The period estimate keeps running while the law is inactive: it depends on the
-sea only. Without a deck sample it keeps its last delay.
+adaptive_rlc (beyond the paper) estimates on line, from the measured deck motion, the
+period and the periodicity of the disturbance the deck puts on the joints
+(disturbance_period): the signal is M(q*)⁻¹ [h(q*, 0, deck) − G(q*)], the joint
+accelerations the deck motion alone would cause at the target. The delay is that period,
+read between samples (fractional delay), so learning follows a drifting period; the
+learning gain is scaled by the periodicity ρ (clipped to [0, 1]), because learning from
+one period ago removes disturbance only in proportion to how much of it repeats (when the
+correlation m periods back is ρ^m, the best gain is close to ρ), and adds what does not. The estimate
+keeps running while the law is inactive: it depends on the sea only. Without a deck
+sample it keeps its last period and periodicity.
 """
+import numpy as np
+
+from controllers_pkg.disturbance_period import DisturbancePeriodEstimator
 from controllers_pkg.position_hold_law import PositionHoldLaw
 from controllers_pkg.repetitive_learning import RepetitiveMemory
-from controllers_pkg.wave_period import WavePeriodEstimator
 
 
 class RepetitiveLearningLaw(PositionHoldLaw):
@@ -26,6 +33,7 @@ class RepetitiveLearningLaw(PositionHoldLaw):
     def __init__(self, arm, params):
         super().__init__(arm, params)
         self.delay = params["delay_period"]
+        self.gain_scale = 1.0
         self.memory = RepetitiveMemory(self.joint_count, params["dt"], self._longest_delay(),
                                        params["q_filter_cutoff"], params["learning_gain"])
 
@@ -47,32 +55,40 @@ class RepetitiveLearningLaw(PositionHoldLaw):
         dt = self.params["dt"]
         steps = 1 if self._last_time is None else max(1, round((t - self._last_time) / dt))
         # Samples the loop skipped (a lost state in real-time mode) repeat the present error.
+        delay, gain_scale = self._learning(t, ship)
         for _ in range(steps):
-            learned = self.memory.step(error, self._current_delay(t, ship, steps * dt))
+            learned = self.memory.step(error, delay, gain_scale)
         return torque + learned
 
-    def _current_delay(self, t, ship, elapsed):
-        return self.delay
+    def _learning(self, t, ship):
+        """(delay [s], learning gain scale) for this sample."""
+        return self.delay, self.gain_scale
 
 
 class AdaptiveRepetitiveLearningLaw(RepetitiveLearningLaw):
-    """RLC whose delay follows the on-line wave period estimate."""
+    """RLC whose delay and learning gain follow the on-line period and periodicity."""
 
     name = "adaptive_rlc"
     needs_ship = True
 
     def __init__(self, arm, params):
         super().__init__(arm, params)
-        self.estimator = WavePeriodEstimator(params["delay_period"], params["period_min"], params["period_max"],
-                                             params["period_adaptation"])
-        self._estimated_at = None
+        self.estimator = DisturbancePeriodEstimator(self.joint_count, params["dt"], params["delay_period"],
+                                                    params["period_min"], params["period_max"],
+                                                    params["period_averaging"])
+        self._inverse_mass = None
 
     def _longest_delay(self):
         return self.params["period_max"]
 
-    def _current_delay(self, t, ship, elapsed):
-        if ship is not None and t != self._estimated_at:
-            self._estimated_at = t
-            period = self.estimator.update(t, float(ship.linear_acceleration[2]))
-            self.delay += (period - self.delay) * min(1.0, elapsed / self.delay)
-        return min(max(self.delay, self.memory.min_delay), self.memory.max_delay)
+    def _target_changed(self, target):
+        super()._target_changed(target)
+        self._inverse_mass = np.linalg.inv(self.linearisation.mass)
+
+    def _learning(self, t, ship):
+        if ship is not None:
+            design = self.linearisation
+            disturbance = self.arm.bias(self.target, np.zeros(self.joint_count), ship) - design.gravity
+            self.delay, periodicity = self.estimator.update(self._inverse_mass @ disturbance)
+            self.gain_scale = min(1.0, max(0.0, periodicity))
+        return min(max(self.delay, self.memory.min_delay), self.memory.max_delay), self.gain_scale

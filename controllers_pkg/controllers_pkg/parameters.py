@@ -38,23 +38,29 @@ LEARNING = [
     ParameterSpec("delay_period", 6.0,
                   "RLC delay T_d [s] (Fig. 5); default 6 s, the paper's sea state 5 wave period; for adaptive_rlc "
                   "the initial period estimate", minimum=0.0, maximum=120.0, min_exclusive=True),
-    ParameterSpec("learning_gain", 0.5,
-                  "learning gain k_r of b(s) = k_r * (inverse closed joint loop); 1 learns a periodic disturbance "
-                  "in one period, smaller is slower and less sensitive to non-periodic disturbance",
-                  minimum=0.0, maximum=1.0, min_exclusive=True),
     ParameterSpec("q_filter_cutoff", 5.0,
                   "-3 dB frequency [Hz] of the zero-phase low-pass q of the delay loop (robustness above it)",
                   minimum=0.0, maximum=500.0, min_exclusive=True),
 ]
+
+FIXED_LEARNING_GAIN = ParameterSpec(
+    "learning_gain", 0.5,
+    "learning gain k_r of b(s) = k_r * (inverse closed joint loop): 1 learns a periodic disturbance in one period; "
+    "0.5 halves the error each period; a white non-repeating disturbance grows by 2/(2 - k_r) in variance",
+    minimum=0.0, maximum=1.0, min_exclusive=True)
+ADAPTIVE_LEARNING_GAIN = ParameterSpec(
+    "learning_gain", 1.0,
+    "learning gain k_r at periodicity 1; the gain applied is k_r * periodicity, close to the best one-period "
+    "learning gain for a disturbance of that periodicity", minimum=0.0, maximum=1.0, min_exclusive=True)
 
 PERIOD_TRACKING = [
     ParameterSpec("period_min", 2.0, "shortest wave period [s] the estimator accepts",
                   minimum=0.1, maximum=120.0),
     ParameterSpec("period_max", 20.0, "longest wave period [s] the estimator accepts (sizes the memory)",
                   minimum=0.1, maximum=120.0),
-    ParameterSpec("period_adaptation", 0.3,
-                  "weight of each newly measured period (zero crossings of the deck's vertical acceleration) "
-                  "in the running estimate", minimum=0.0, maximum=1.0, min_exclusive=True),
+    ParameterSpec("period_averaging", 60.0,
+                  "time constant [s] of the running difference function the period and periodicity are taken from: "
+                  "longer is steadier, shorter follows a drifting sea faster", minimum=1.0, maximum=3600.0),
 ]
 
 FEEDFORWARD = [
@@ -65,8 +71,8 @@ FEEDFORWARD = [
 LAW_PARAMETERS = {
     "gravity_hold": SAFE_HOLD,
     "pd": SAMPLING + PD_DESIGN + SAFE_HOLD,
-    "rlc": SAMPLING + PD_DESIGN + LEARNING + SAFE_HOLD,
-    "adaptive_rlc": SAMPLING + PD_DESIGN + LEARNING + PERIOD_TRACKING + SAFE_HOLD,
+    "rlc": SAMPLING + PD_DESIGN + LEARNING + [FIXED_LEARNING_GAIN] + SAFE_HOLD,
+    "adaptive_rlc": SAMPLING + PD_DESIGN + LEARNING + [ADAPTIVE_LEARNING_GAIN] + PERIOD_TRACKING + SAFE_HOLD,
     "ship_ff": SAMPLING + PD_DESIGN + FEEDFORWARD + SAFE_HOLD,
 }
 

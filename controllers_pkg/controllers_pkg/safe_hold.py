@@ -9,6 +9,7 @@ any), without a finite v the damping is left out.
 import numpy as np
 
 from controllers_pkg.arm_terms import LEVEL_DECK, deck_at_rest, gravity_torque
+from controllers_pkg.finite import all_finite
 
 
 class SafeHold:
@@ -21,13 +22,13 @@ class SafeHold:
         """The hold torque [N·m] for the measured q, v and deck sample (any may be non-finite)."""
         q = np.asarray(q, dtype=float)
         v = np.asarray(v, dtype=float)
-        if q.shape != self._last.shape or not np.all(np.isfinite(q)):
+        if q.shape != self._last.shape or not all_finite(q):
             return self._last.copy()
         rpy = None if ship is None else np.asarray(ship.orientation_rpy, dtype=float)
-        deck = deck_at_rest(rpy) if rpy is not None and np.all(np.isfinite(rpy)) else LEVEL_DECK
-        mass = self.arm.mass_matrix(q)
+        deck = deck_at_rest(rpy) if rpy is not None and all_finite(rpy) else LEVEL_DECK
         torque = gravity_torque(self.arm, q, deck)
-        if v.shape == q.shape and np.all(np.isfinite(v)):
+        if v.shape == q.shape and all_finite(v):
+            mass = self.arm.mass_matrix(q)
             torque = torque - self.damping_rate * (mass @ v)
         self._last = torque
         return torque.copy()

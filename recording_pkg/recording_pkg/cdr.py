@@ -144,8 +144,8 @@ def layout(data, table, type_name):
     return value, found
 
 
-def header_stamp_ns(data):
-    """header.stamp in ns of a message whose first field is a std_msgs/Header."""
+def leading_time_ns(data):
+    """The Time a message starts with, in ns: header.stamp (std_msgs/Header first) or Clock.clock."""
     sec, nanosec = struct.unpack_from("<iI" if data[1] & 1 else ">iI", data, 4)
     return sec * 1_000_000_000 + nanosec
 

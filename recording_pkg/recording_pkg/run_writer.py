@@ -154,8 +154,12 @@ class RunWriter:
         log_time = int(log_time_ns)
         self._append(entry, data, log_time, log_time if publish_time_ns is None else int(publish_time_ns))
         if self._tf is not None and topic in self._tf.source_topics:
-            for tf_data, tf_stamp in self._tf.offer(topic, data):
-                self._append(self._tf_topic(), tf_data, log_time, tf_stamp)
+            self.offer_tf_source(topic, data, log_time)
+
+    def offer_tf_source(self, topic, data, log_time_ns):
+        """Write the /tf messages a source message gives, without writing the message itself."""
+        for tf_data, tf_stamp in self._tf.offer(topic, data):
+            self._append(self._tf_topic(), tf_data, int(log_time_ns), tf_stamp)
 
     def _tf_topic(self):
         entry = self._topics.get(self._tf.topic)

@@ -98,8 +98,9 @@ class _TopicReader:
             nanosec = _primitives(raw, starts, layout.spans[path + ".nanosec"], order)[:, 0].astype(np.int64)
             return sec * 1_000_000_000 + nanosec
         if span is not None and span.type not in ("string", "wstring") and not span.is_array:
-            leaves = [s for p, s in layout.spans.items() if p.startswith(path + ".")]
-            if all(s.type in PRIMITIVE_SIZES and not s.is_array for s in leaves):
+            inside = [s for p, s in layout.spans.items() if p.startswith(path + ".")]
+            leaves = [s for s in inside if s.type in PRIMITIVE_SIZES]
+            if all(not s.is_array and s.type not in ("string", "wstring") for s in inside):
                 return np.column_stack([_primitives(raw, starts, s, order)[:, 0].astype(np.float64) for s in leaves])
         # Decode each distinct value once: its bytes (or the whole message's) are the key.
         begin, end = (span.start, span.end) if span is not None else (0, length)
@@ -161,12 +162,13 @@ def _pick(message, path):
 
 def _check_path(table, type_name, path, topic):
     current = type_name
-    for name in path.split("."):
+    names = path.split(".")
+    for depth, name in enumerate(names):
         fields = {f.name: f for f in table.get(current, [])} if current else {}
         if name not in fields:
             raise KeyError(f"{topic}: type {type_name} has no field '{path}'")
         field = fields[name]
-        if field.array is not None and not path.endswith(name):
+        if field.array is not None and depth < len(names) - 1:
             raise KeyError(f"{topic}: '{path}' goes into the array '{name}'; request '{name}' instead")
         current = field.type if field.nested else None
 

@@ -60,15 +60,20 @@ def load_mss_response(path):
         raise ConfigurationError(f"rao_file '{path}': motionRAO.w needs at least 2 frequencies")
     beta = _vector(_field(vessel, "headings", path), "headings", path)
     speeds = _vector(_field(vessel, "velocities", path), "velocities", path)
-    amplitudes, phases = _field(rao, "amp", path), _field(rao, "phase", path)
+    amplitudes, phases = (np.atleast_1d(_field(rao, name, path)) for name in ("amp", "phase"))
+    for name, cell in (("amp", amplitudes), ("phase", phases)):
+        if cell.dtype != object or cell.size != 6:
+            raise ConfigurationError(f"rao_file '{path}': motionRAO.{name} holds {cell.size} arrays, "
+                                     "needs a cell of 6 (one per DOF)")
     shape = (omega.size, beta.size)
     values = np.empty(shape + (speeds.size, 6), dtype=complex)
     for dof in range(6):
         try:
             amp = np.asarray(amplitudes[dof], dtype=float)
             phase = np.asarray(phases[dof], dtype=float)
-        except (IndexError, TypeError, ValueError):
-            raise ConfigurationError(f"rao_file '{path}': motionRAO.amp/phase need 6 numeric arrays") from None
+        except (TypeError, ValueError):
+            raise ConfigurationError(f"rao_file '{path}': motionRAO amp/phase for DOF {dof + 1} "
+                                     "are not numeric arrays") from None
         amp, phase = (a.reshape(a.shape + (1,) * (3 - a.ndim)) for a in (amp, phase))
         if amp.shape[:2] != shape or phase.shape != amp.shape or amp.shape[2] < speeds.size:
             raise ConfigurationError(

@@ -5,7 +5,7 @@ Heave and pitch use the sectional closed-form expressions of Jensen, Mansour & O
 61–85 (JMO): for each cross-section of waterline breadth b and draught T_e, added mass
 equal to the displaced mass, wave damping from the 2-D amplitude ratio A, the
 relative-motion excitation with the Smith correction κ. JMO integrate them over a box;
-here they are integrated over `STATIONS` Gauss–Legendre stations of a waterplane with
+here they are integrated over 2 × `STATIONS` Gauss–Legendre stations of a waterplane with
 finite waterplane coefficient C_wp (default (1 + 2 C_b)/3, Schneekluth & Bertram, "Ship
 Design for Efficiency and Economy", 1998), because the box's rectangular waterplane
 cancels the excitation exactly when the wave length equals the ship length and so
@@ -31,8 +31,14 @@ the sections' b³, their share of the transverse waterplane inertia), natural fr
     roll = −i s_eff / (1 − (ω_e/ω_φ)² + 2 i ζ_φ ω_e/ω_φ),
     s_eff = ∫ b³ G(k_y, b) e^{−i k_x x} / ∫ b³,  G(q, ℓ) = 24[sin(qℓ/2) − (qℓ/2)cos(qℓ/2)]/(q²ℓ³)
 so roll → wave slope k sin μ in long waves and peaks at ω_e = ω_φ near s_eff/(2ζ_φ).
-It overestimates roll above resonance (no sway–roll coupling: about 1.5× the MSS S175
-RAO at ω = 0.5 rad/s).
+
+Accuracy against the MSS strip-theory RAOs of the S175 (L = 175 m), zero speed: head-sea
+heave and pitch within 0.05 (heave) and 0.1·k (pitch) up to λ ≈ L; in shorter waves
+heave falls off faster than strip theory (no second hump near the heave resonance), so
+the significant heave in the short seas of sea states 4–5 is 0.25–0.5 of the S175's.
+Beam-sea roll above resonance is too large (no sway–roll coupling: 1.35× at 0.5 rad/s,
+3× at 0.8 rad/s; significant roll 2–3× in sea states 4–6); oblique-sea roll is within
+about ±35 %.
 
 Surge, sway, yaw: the hull follows the horizontal orbital displacement of the water,
 averaged over its sections (depth average (1 − e^{−kT_e})/(kT_e), breadth sinc, weight
@@ -49,9 +55,9 @@ from ship_motion_pkg.ship_response import ShipResponse
 
 GRAVITY = 9.80665
 WATER_DENSITY = 1025.0
-# Enough for the oscillation of e^{−i k_x x} along the hull wherever κ has not already
-# removed it (|k_x| T_e < 7 gives |k_x| L/2 < 80 rad for L/T_e < 23): ~4 stations a cycle.
-STATIONS = 96
+# Stations on each half of the hull: enough for the oscillation of cos(k_x x) wherever κ
+# has not already removed it (|k_x| T_e < 7 gives |k_x| L/2 < 80 rad for L/T_e < 23).
+STATIONS = 48
 
 
 def waterplane_coefficient_estimate(block_coefficient):
@@ -92,11 +98,14 @@ class ParametricResponse(ShipResponse):
         self.roll_damping_ratio = float(roll_damping_ratio)
         self.gravity = float(gravity)
         self.roll_natural_frequency = np.sqrt(gravity * metacentric_height) / (roll_gyration_ratio * beam)
+        # The hull is fore-aft symmetric, so ∫ P(x) e^{−i k_x x} dx over the length is
+        # 2∫₀ P cos(k_x x) for an even P and −2i∫₀ P sin(k_x x) for an odd one: half the
+        # stations and real trigonometry only.
         nodes, weights = np.polynomial.legendre.leggauss(STATIONS)
         exponent = self.waterplane_coefficient / (1.0 - self.waterplane_coefficient)
-        self.x = nodes * self.length / 2.0
-        self.dx = weights * self.length / 2.0
-        self.breadth = self.beam * (1.0 - np.abs(nodes) ** exponent)
+        self.x = (nodes + 1.0) * self.length / 4.0
+        self.dx = weights * self.length / 4.0
+        self.breadth = self.beam * (1.0 - (2.0 * self.x / self.length) ** exponent)
 
     def transfer(self, omega, relative_heading, speed):
         omega = np.asarray(omega, dtype=float)
@@ -107,7 +116,8 @@ class ParametricResponse(ShipResponse):
         kx, ky = k * np.cos(mu), k * np.sin(mu)
         omega_e = omega - k * speed * np.cos(mu)
         col = (lambda a: a[:, None])
-        wave = np.exp(-1j * col(kx) * x)
+        phase = col(kx) * x
+        even, odd = np.cos(phase), np.sin(phase)
         across = sinc_half(col(ky), b)
 
         ke = col(omega_e ** 2 / g)
@@ -116,22 +126,24 @@ class ParametricResponse(ShipResponse):
         abs_we = col(np.abs(omega_e))
         damping = np.where(abs_we > 0, rho * g ** 2 * amplitude_ratio ** 2 / np.where(abs_we > 0, abs_we, 1.0) ** 3, 0.0)
         restoring, mass = rho * g * b, rho * b * te
-        kappa = np.exp(-np.abs(col(kx)) * te)
-        force = kappa * (restoring - col(omega ** 2) * mass + 1j * col(np.sign(omega_e) * omega) * damping) * wave * across
-        dynamic = restoring - col(omega_e ** 2) * 2.0 * mass + 1j * col(omega_e) * damping
-        heave = (force @ dx) / (dynamic @ dx)
-        pitch = -(force @ (x * dx)) / (dynamic @ (x * x * dx))
+        kappa = np.exp(-np.abs(col(kx)) * te) * across
+        force_real = kappa * (restoring - col(omega ** 2) * mass)
+        force_imag = kappa * col(np.sign(omega_e) * omega) * damping
+        dynamic = (restoring - col(omega_e ** 2) * 2.0 * mass) + 1j * col(omega_e) * damping
+        heave = ((force_real * even) @ dx + 1j * ((force_imag * even) @ dx)) / (dynamic @ dx)
+        # pitch = −∫x F / ∫x² D, and ∫ x P e^{−i k_x x} = −2i ∫₀ x P sin(k_x x).
+        pitch = 1j * ((force_real * odd) @ (x * dx) + 1j * ((force_imag * odd) @ (x * dx))) / (dynamic @ (x * x * dx))
 
         inertia = b ** 3 * dx
-        slope = (slope_fit(col(ky), b) * wave) @ inertia / inertia.sum()
+        slope = (slope_fit(col(ky), b) * even) @ inertia / inertia.sum()
         r = omega_e / self.roll_natural_frequency
         roll = -1j * slope / (1.0 - r ** 2 + 2j * self.roll_damping_ratio * r)
 
         kt = k * te
         depth_mean = np.where(kt > 1e-9, -np.expm1(-kt) / np.where(kt > 1e-9, kt, 1.0), 1.0)
-        field = depth_mean * ((across * wave) @ (b * dx)) / (b @ dx)
-        tilt = depth_mean * ((across * wave) @ (x * b * dx)) / ((x * x * b) @ dx)
+        field = depth_mean * ((across * even) @ (b * dx)) / (b @ dx)
+        tilt = depth_mean * ((across * odd) @ (x * b * dx)) / ((x * x * b) @ dx)  # times −i
         surge = -1j * np.cos(mu) * field
         sway = -1j * np.sin(mu) * field
-        yaw = -1j * np.sin(mu) * tilt
+        yaw = -np.sin(mu) * tilt
         return np.stack([surge, sway, heave, roll, pitch, yaw], axis=-1).astype(complex)

@@ -34,6 +34,7 @@ Any violation is refused with one line naming the file and line.
 """
 import csv
 import math
+from collections import Counter
 
 import numpy as np
 from shipsim_common.node_main import ConfigurationError
@@ -104,10 +105,11 @@ def load_table_response(path):
             raise ConfigurationError(f"rao_file '{path}', line {number}: omega {row['omega']:g} does not increase "
                                      f"(previous {points[-1][0]:g}) in the series speed {key[0]:g}, "
                                      f"heading {key[1]:g}, {key[2]}")
-        points.append((row["omega"], row["amplitude"] * np.exp(1j * math.radians(row["phase_deg"]))))
+        points.append((row["omega"], row["amplitude"] * np.exp(1j * math.radians(row["phase_deg"])), number))
     speeds = sorted({key[0] for key in series})
     headings = sorted({key[1] for key in series})
-    omega = [w for w, _ in next(iter(series.values()))]
+    # The frequency set most series share; the odd one out is the one to report.
+    omega = list(Counter(tuple(w for w, _, _ in points) for points in series.values()).most_common(1)[0][0])
     for speed in speeds:
         for heading in headings:
             for dof in DOFS:
@@ -115,9 +117,12 @@ def load_table_response(path):
                 if points is None:
                     raise ConfigurationError(f"rao_file '{path}': no rows for speed {speed:g}, "
                                              f"heading {heading:g}, {dof} (the table must be a full grid)")
-                if [w for w, _ in points] != omega:
-                    raise ConfigurationError(f"rao_file '{path}': the frequencies for speed {speed:g}, heading "
-                                             f"{heading:g}, {dof} differ from those of the first series")
+                if [w for w, _, _ in points] != omega:
+                    line = next((n for (w, _, n), o in zip(points, omega) if w != o), points[-1][2])
+                    raise ConfigurationError(
+                        f"rao_file '{path}', line {line}: the frequencies for speed {speed:g}, heading "
+                        f"{heading:g}, {dof} differ from those of the other series "
+                        f"({', '.join(f'{o:g}' for o in omega)})")
     if len(omega) < 2:
         raise ConfigurationError(f"rao_file '{path}': needs at least 2 frequencies per series, has {len(omega)}")
     if headings[0] != 0 or headings[-1] < 180:

@@ -35,6 +35,12 @@ def wave_spectrum(params):
     return bretschneider_spectrum(height, period, kind)
 
 
+def sea_components(params):
+    """The WaveComponents of the resolved `params` (spectrum, N, heading, spreading, seed)."""
+    return wave_components(wave_spectrum(params), params["component_count"], params["wave_heading"],
+                           params["direction_count"], params["seed"])
+
+
 def irregular_motion(components, response, speed, gravity):
     """HarmonicSum of the ship's response to `components` (WaveComponents)."""
     omega_e = encounter_frequency(components.frequency, speed, components.heading, gravity)
@@ -58,6 +64,4 @@ def ship_motion(params, response=None):
         return regular_motion(params["regular_amplitudes"], params["regular_periods"], params["regular_phases"])
     if response is None:
         response = load_ship_response(params)
-    components = wave_components(wave_spectrum(params), params["component_count"], params["wave_heading"],
-                                 params["direction_count"], params["seed"])
-    return irregular_motion(components, response, params["ship_speed"], params["gravity"])
+    return irregular_motion(sea_components(params), response, params["ship_speed"], params["gravity"])

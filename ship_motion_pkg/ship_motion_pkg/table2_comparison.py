@@ -31,7 +31,9 @@ from ship_motion_pkg.spectra import bretschneider_spectrum
 from ship_motion_pkg.vessels import FOOT, GRAVITY, VESSELS
 
 COMPARISON_SPEED = 10.0 * 1852.0 / 3600.0  # 10 kn
-FREQUENCIES = np.linspace(0.05, 4.0, 4000)  # rad/s; Bretschneider SS4-6 holds > 99.99 % of m0 here
+# rad/s, 0.34 % apart (a roll resonance of ζ = 0.1 spans ~60 points). Bretschneider m0 above
+# ω is m0·(1 − exp(−B/ω⁴)), B = 691/T1⁴: 0.03 % above 8 rad/s for T1 = 4.95 s.
+FREQUENCIES = np.geomspace(0.05, 8.0, 1500)
 
 # Table 2 (Love, Jansen & Pin): per sea state, the wave height [ft]; by length band
 # (upper bound ft): pitch [deg], pitch period [s], heave [ft], heave acceleration [g];

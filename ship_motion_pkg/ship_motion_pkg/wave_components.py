@@ -44,7 +44,8 @@ def bin_energies(spectrum, edges):
 def frequency_range(spectrum, tail=RANGE_TAIL):
     """(ω_min, ω_max) with a fraction `tail` of m0 = Hs²/16 below and above."""
     wp = spectrum.peak_frequency
-    edges = np.linspace(0.0, 40.0 * wp, 8001)
+    # geometric steps of 0.1 %: fine where the low-frequency flank rises steeply
+    edges = np.concatenate([[0.0], np.geomspace(0.05 * wp, 40.0 * wp, 6700)])
     cumulative = np.concatenate([[0.0], np.cumsum(bin_energies(spectrum, edges))])
     m0 = spectrum.significant_height ** 2 / 16.0
     low, high = np.interp([tail * m0, (1.0 - tail) * m0], cumulative, edges)

@@ -1,0 +1,97 @@
+"""Which controller's torque the simulator applies, and whether it may be trusted.
+
+Every configured controller publishes its own command; the arbiter validates each one
+(finite, known joint names, one effort per joint), keeps the newest valid command per
+controller, and hands the step the active controller's command in force: the newest
+valid one stamped at or before the step time and at most `timeout_ns` old. A rejected
+command therefore leaves the previous valid one in force until that age runs out, when
+the caller applies its watchdog policy. Switching goes only to a known controller that
+is publishing (a valid command within the timeout of the current step).
+"""
+import math
+from collections import Counter
+
+import numpy as np
+
+
+class CommandArbiter:
+    """Validation, per-controller latest command, active-controller selection; pure."""
+
+    def __init__(self, joint_names, controllers, active, timeout_ns):
+        self.joint_names = list(joint_names)
+        self._index = {name: i for i, name in enumerate(self.joint_names)}
+        self.controllers = list(controllers)
+        if active not in self.controllers:
+            raise ValueError(f"active controller {active!r} is not one of {', '.join(self.controllers)}")
+        self.active = active
+        self.timeout_ns = int(timeout_ns)
+        self._latest = {}     # controller -> (stamp_ns, effort)
+        self._answered = {}   # controller -> newest stamp answered, valid or not
+        self.rejected = Counter()  # reason -> count
+        self.last_rejection = ""
+
+    def offer(self, controller, stamp_ns, names, efforts):
+        """Take a command; return None when accepted, else the reason it was rejected."""
+        reason = self._problem(names, efforts)
+        if controller not in self.controllers:
+            reason = f"controller {controller!r} is not configured"
+        previous = self._answered.get(controller)
+        self._answered[controller] = stamp_ns if previous is None else max(previous, stamp_ns)
+        if reason is not None:
+            self.rejected[reason.split(":")[0]] += 1
+            self.last_rejection = f"{controller} @ {stamp_ns} ns: {reason}"
+            return reason
+        if names:
+            position = {name: i for i, name in enumerate(names)}
+            effort = np.array([efforts[position[joint]] for joint in self.joint_names], dtype=float)
+        else:
+            effort = np.array(efforts, dtype=float)
+        latest = self._latest.get(controller)
+        if latest is None or stamp_ns >= latest[0]:
+            self._latest[controller] = (stamp_ns, effort)
+        return None
+
+    def _problem(self, names, efforts):
+        n = len(self.joint_names)
+        if names:
+            unknown = [name for name in names if name not in self._index]
+            if unknown:
+                return f"unknown joint names: {', '.join(map(str, unknown))} (joints: {', '.join(self.joint_names)})"
+            if len(names) != n or len(set(names)) != n:
+                return f"wrong length: names {list(names)}, needs each of {', '.join(self.joint_names)} once"
+            if len(efforts) != n:
+                return f"wrong length: {len(efforts)} efforts for {n} names"
+        elif len(efforts) != n:
+            return f"wrong length: {len(efforts)} efforts without names, needs {n} in joint order"
+        if not all(math.isfinite(e) for e in efforts):
+            return f"non-finite effort: {list(efforts)}"
+        return None
+
+    def answered(self, t_ns):
+        """True when the active controller has answered (validly or not) the state stamped `t_ns`."""
+        return self._answered.get(self.active, -1) >= t_ns
+
+    def command_for(self, t_ns):
+        """The active controller's effort in force at `t_ns`, or None (watchdog)."""
+        latest = self._latest.get(self.active)
+        if latest is None or latest[0] > t_ns or t_ns - latest[0] > self.timeout_ns:
+            return None
+        return latest[1]
+
+    def publishing(self, controller, t_ns):
+        """True when `controller` has a valid command no older than the timeout at `t_ns`."""
+        latest = self._latest.get(controller)
+        return latest is not None and t_ns - latest[0] <= self.timeout_ns
+
+    def select(self, controller, t_ns):
+        """Make `controller` active; return (accepted, message for the log and /diagnostics)."""
+        if controller not in self.controllers:
+            return False, (f"refused switch to {controller!r}: not a configured controller "
+                           f"({', '.join(self.controllers)}); {self.active!r} stays active")
+        if controller == self.active:
+            return True, f"{controller!r} is already active"
+        if not self.publishing(controller, t_ns):
+            return False, (f"refused switch to {controller!r}: it has sent no valid command in the last "
+                           f"{self.timeout_ns * 1e-9:g} s; {self.active!r} stays active")
+        previous, self.active = self.active, controller
+        return True, f"switched from {previous!r} to {controller!r} at t = {t_ns * 1e-9:.6f} s"

@@ -1,0 +1,113 @@
+"""Deck motion samples by integer-nanosecond stamp, for the stages of the integrators.
+
+Ship motion is exogenous and may arrive ahead of the clock; the simulator (and the
+in-process runner, through the same class) buffers it. A stage takes the sample stamped
+exactly at its time when there is one (sea_state publishes on the grid dt/2, so RK4's
+t, t + dt/2, t + dt are on it). Otherwise it takes a quintic Hermite interpolation
+between the two neighbouring samples matching position, velocity and acceleration at
+both ends: translation per axis, attitude on the roll, pitch, yaw angles (their rates
+and accelerations follow from omega and omega', the angles unwrapped across +-pi).
+
+Accuracy: for motion of amplitude A and highest frequency w between samples h apart,
+the value is within A (w h)^6 / 46080 (Hermite remainder f^(6) (s(1-s)h)^3 / 720 at
+s = 1/2); velocity and acceleration lose one and two orders of h. At w = 2 rad/s and
+h = 0.1 s that is 1.4e-8 A. The deck angular velocity and acceleration returned are the
+exact derivatives of the interpolated attitude.
+"""
+import bisect
+import math
+
+import numpy as np
+from ship_motion_pkg.attitude import angular_acceleration, angular_velocity
+from ship_motion_pkg.deck_motion import DeckSample
+
+from arm_dynamics_pkg.euler_rates import rpy_rates
+
+
+def _hermite(value0, rate0, acc0, value1, rate1, acc1, h, s):
+    """Quintic Hermite on [0, h] at fraction s: (value, d/dt, d2/dt2), numpy arrays."""
+    c1, c2 = h * rate0, 0.5 * h * h * acc0
+    f = value1 - value0 - c1 - c2
+    d = h * rate1 - c1 - 2.0 * c2
+    a = h * h * acc1 - 2.0 * c2
+    c3, c4, c5 = 10.0 * f - 4.0 * d + 0.5 * a, -15.0 * f + 7.0 * d - a, 6.0 * f - 3.0 * d + 0.5 * a
+    value = value0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5))))
+    rate = (c1 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)))) / h
+    acc = (2.0 * c2 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5))) / (h * h)
+    return value, rate, acc
+
+
+def _wrapped(angle):
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def interpolate(t0_ns, sample0, t1_ns, sample1, t_ns):
+    """The DeckSample at `t_ns` between two samples (quintic Hermite, see module doc)."""
+    h = (t1_ns - t0_ns) * 1e-9
+    s = (t_ns - t0_ns) / (t1_ns - t0_ns)
+    position, velocity, acceleration = _hermite(
+        np.asarray(sample0.position, dtype=float), np.asarray(sample0.linear_velocity, dtype=float),
+        np.asarray(sample0.linear_acceleration, dtype=float), np.asarray(sample1.position, dtype=float),
+        np.asarray(sample1.linear_velocity, dtype=float), np.asarray(sample1.linear_acceleration, dtype=float), h, s)
+    rpy0 = np.asarray(sample0.orientation_rpy, dtype=float)
+    rpy1 = rpy0 + np.array([_wrapped(b - a) for a, b in zip(rpy0, np.asarray(sample1.orientation_rpy, dtype=float))])
+    rates0, accs0 = rpy_rates(rpy0, sample0.angular_velocity, sample0.angular_acceleration)
+    rates1, accs1 = rpy_rates(np.asarray(sample1.orientation_rpy, dtype=float), sample1.angular_velocity,
+                              sample1.angular_acceleration)
+    rpy, rpy_rate, rpy_acc = _hermite(rpy0, np.array(rates0), np.array(accs0), rpy1, np.array(rates1),
+                                      np.array(accs1), h, s)
+    return DeckSample(position=position, orientation_rpy=np.array([_wrapped(a) for a in rpy]),
+                      linear_velocity=velocity, angular_velocity=angular_velocity(rpy, rpy_rate),
+                      linear_acceleration=acceleration, angular_acceleration=angular_acceleration(rpy, rpy_rate, rpy_acc))
+
+
+class DeckMotionBuffer:
+    """Deck samples keyed by stamp (int ns); exact lookup, else interpolation between neighbours."""
+
+    def __init__(self):
+        self._stamps = []
+        self._samples = {}
+
+    def __len__(self):
+        return len(self._stamps)
+
+    def add(self, t_ns, sample):
+        """Store `sample` at `t_ns`; a stamp already held keeps its first sample (returns False)."""
+        t_ns = int(t_ns)
+        if t_ns in self._samples:
+            return False
+        self._samples[t_ns] = sample
+        if not self._stamps or t_ns > self._stamps[-1]:
+            self._stamps.append(t_ns)
+        else:
+            bisect.insort(self._stamps, t_ns)
+        return True
+
+    @property
+    def newest_ns(self):
+        """The latest stamp held, or None."""
+        return self._stamps[-1] if self._stamps else None
+
+    def covers(self, t_ns):
+        """True when `sample(t_ns)` can answer: an exact stamp or samples on both sides."""
+        return t_ns in self._samples or (bool(self._stamps) and self._stamps[0] < t_ns < self._stamps[-1])
+
+    def sample(self, t_ns):
+        """The DeckSample at `t_ns`; LookupError when the buffer does not cover it."""
+        exact = self._samples.get(t_ns)
+        if exact is not None:
+            return exact
+        if not self.covers(t_ns):
+            span = f"[{self._stamps[0]}, {self._stamps[-1]}] ns" if self._stamps else "nothing"
+            raise LookupError(f"no deck motion at {t_ns} ns (buffer holds {span})")
+        i = bisect.bisect_left(self._stamps, t_ns)
+        t0, t1 = self._stamps[i - 1], self._stamps[i]
+        return interpolate(t0, self._samples[t0], t1, self._samples[t1], t_ns)
+
+    def discard_before(self, t_ns):
+        """Forget samples no stage at or after `t_ns` can need (keeps the one at or before it)."""
+        i = bisect.bisect_right(self._stamps, t_ns) - 1
+        if i > 0:
+            for stamp in self._stamps[:i]:
+                del self._samples[stamp]
+            del self._stamps[:i]

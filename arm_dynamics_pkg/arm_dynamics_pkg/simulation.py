@@ -1,0 +1,224 @@
+"""One control step of the arm on the moving deck: the simulator's core, free of ROS.
+
+The simulator node and the in-process runner both drive an `ArmSimulation`, so they
+integrate the same trajectory: feed deck samples (`deck.add`), controller commands
+(`offer_command`), tip wrenches (`offer_tip_wrench`), then `step()` once `ready()`.
+
+A step from t_k to t_k+1 applies, held over the step, the active controller's command in
+force at t_k (see CommandArbiter), or the watchdog policy when there is none or the
+caller says the wait for it timed out; saturates it at the URDF effort limits; adds
+the tip wrench stamped at or before t_k; integrates with the deck motion at the
+integrator's stage times; stops a joint that reaches a URDF position limit (inelastic
+stop: position clamped, velocity into the limit removed). A non-finite state or a
+joint speed above its URDF limit raises SimulationStopped and leaves the state as it
+was. `reset()` restores the initial joint state but keeps the clock running forward:
+/clock never jumps back for the other nodes.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+from shipsim_common.node_main import ConfigurationError
+from shipsim_common.parameter_spec import ParameterError
+from shipsim_common.stamps import seconds_to_ns
+
+from arm_dynamics_pkg.command_arbiter import CommandArbiter
+from arm_dynamics_pkg.deck_buffer import DeckMotionBuffer
+from arm_dynamics_pkg.integrators import INTEGRATORS, STAGES
+from arm_dynamics_pkg.moving_base_dynamics import base_motion
+from arm_dynamics_pkg.parameters import controller_names, joint_values
+
+WATCHDOG = "watchdog"
+WRENCH_FRAMES = ("world", "deck")
+
+
+class SimulationStopped(Exception):
+    """The state cannot be advanced (non-finite, or a joint above its speed limit)."""
+
+
+@dataclass(frozen=True)
+class StepRecord:
+    """What one step did: the new time, the effort applied over the step and its source
+    (the controller's name or 'watchdog'), and whether it was saturated."""
+
+    t_ns: int
+    effort: np.ndarray
+    source: str
+    saturated: bool
+
+
+class ArmSimulation:
+    """The arm's state and the lockstep bookkeeping around `Arm` (see module doc).
+
+    `params`: resolved simulator parameters (arm_dynamics_pkg.parameters).
+    """
+
+    def __init__(self, arm, params):
+        self.arm = arm
+        self.dt_ns = seconds_to_ns(params["dt"])
+        if self.dt_ns % 2:
+            raise ConfigurationError(f"parameter 'dt': {params['dt']!r} s is not a whole number of 2 ns "
+                                     "(RK4's half step must fall on the integer-ns grid)")
+        self.dt = self.dt_ns * 1e-9
+        self._integrate = INTEGRATORS[params["integrator"]]
+        self._stage_offsets = tuple(int(round(f * self.dt_ns)) for f in STAGES[params["integrator"]])
+        self.deck = DeckMotionBuffer()
+        self._bases = {}
+        controllers = controller_names(params["controllers"])
+        if params["active_controller"] not in controllers:
+            raise ParameterError("active_controller", f"{params['active_controller']!r} is not one of the "
+                                 f"controllers: {', '.join(controllers)}")
+        self.commands = CommandArbiter(arm.joint_names, controllers, params["active_controller"],
+                                       seconds_to_ns(params["command_timeout"]))
+        self.watchdog_policy = params["watchdog_policy"]
+        self.hold_damping = params["hold_damping"]
+        self.initial_positions = self._initial("initial_positions", params)
+        self.initial_velocities = self._initial("initial_velocities", params)
+        outside = [n for n, q, lo, hi in zip(arm.joint_names, self.initial_positions, arm.lower_limits,
+                                            arm.upper_limits) if not lo <= q <= hi]
+        if outside:
+            raise ConfigurationError(f"parameter 'initial_positions': joint {outside[0]!r} starts outside its "
+                                     "URDF position limits")
+        self.t_ns = 0
+        self.q = self.initial_positions.copy()
+        self.v = self.initial_velocities.copy()
+        self.effort = np.zeros(arm.dof)
+        self._wrenches = []
+        self._wrench = None
+        self.steps = 0
+        self.watchdog_active = False
+        self.watchdog_steps = 0
+        self.watchdog_events = 0
+        self.saturated_steps = 0
+        self.limit_stops = 0
+        self.rejected_wrenches = 0
+        self.events = []  # transitions worth a log line, drained by the caller
+
+    def _initial(self, name, params):
+        values = joint_values(name, params[name], self.arm.joint_names)
+        return np.array([values.get(joint, 0.0) for joint in self.arm.joint_names])
+
+    def stage_times(self):
+        """Stamps (ns) of the deck samples the next step uses."""
+        return [self.t_ns + offset for offset in self._stage_offsets]
+
+    def ready(self):
+        """True when the deck buffer covers every stage of the next step."""
+        return all(self.deck.covers(t) for t in self.stage_times())
+
+    def offer_command(self, controller, stamp_ns, names, efforts):
+        """A controller's torque command; None when accepted, else the rejection reason."""
+        return self.commands.offer(controller, stamp_ns, names, efforts)
+
+    def offer_tip_wrench(self, stamp_ns, frame, force, moment):
+        """An external tip force and moment (frame 'world' or 'deck'), applied from step `stamp_ns` on.
+
+        None when accepted, else the rejection reason.
+        """
+        values = list(force) + list(moment)
+        if frame not in WRENCH_FRAMES or not all(np.isfinite(values)):
+            self.rejected_wrenches += 1
+            return f"tip wrench needs frame_id in {WRENCH_FRAMES} and finite values, got {frame!r} {values}"
+        self._wrenches.append((stamp_ns, frame, np.array(force, dtype=float), np.array(moment, dtype=float)))
+        self._wrenches.sort(key=lambda w: w[0])
+        return None
+
+    def _base(self, t_ns):
+        base = self._bases.get(t_ns)
+        if base is None:
+            base = self._bases[t_ns] = base_motion(self.deck.sample(t_ns))
+        return base
+
+    def _tip_wrench(self, start):
+        while self._wrenches and self._wrenches[0][0] <= self.t_ns:
+            _, frame, force, moment = self._wrenches.pop(0)
+            if frame == "deck":
+                force, moment = start.rotation @ force, start.rotation @ moment
+            self._wrench = None if not (force.any() or moment.any()) else (force, moment)
+        return self._wrench
+
+    def _watchdog_effort(self, start):
+        if self.watchdog_policy == "zero_torque":
+            return np.zeros(self.arm.dof)
+        damping = self.arm.mass_matrix(self.q) @ (self.hold_damping * self.v)
+        return self.arm.dynamics.gravity_torque(self.q, start) - damping
+
+    def _command(self, timed_out, start):
+        effort = None if timed_out else self.commands.command_for(self.t_ns)
+        if effort is not None:
+            if self.watchdog_active:
+                self.watchdog_active = False
+                self.events.append(f"watchdog lifted at t = {self.t_ns * 1e-9:.6f} s: "
+                                   f"{self.commands.active!r} commands again")
+            return effort, self.commands.active
+        if not self.watchdog_active:
+            self.watchdog_active = True
+            self.watchdog_events += 1
+            why = "timed out waiting for" if timed_out else "no valid recent command from"
+            self.events.append(f"watchdog at t = {self.t_ns * 1e-9:.6f} s: {why} {self.commands.active!r}; "
+                               f"applying {self.watchdog_policy}")
+        self.watchdog_steps += 1
+        return self._watchdog_effort(start), WATCHDOG
+
+    def step(self, timed_out=False):
+        """Advance one step (see module doc); `timed_out`: the wait for the command expired."""
+        times = self.stage_times()
+        bases = [self._base(t) for t in times]
+        start = bases[0]
+        effort, source = self._command(timed_out, start)
+        limits = self.arm.effort_limits
+        saturated = bool(np.any(np.abs(effort) > limits))
+        if saturated:
+            effort = np.clip(effort, -limits, limits)
+            self.saturated_steps += 1
+        wrench = self._tip_wrench(start)
+        arm = self.arm
+
+        def acceleration(q, v, base):
+            return arm.joint_accelerations(q, v, effort, base, wrench)
+
+        q, v = self._integrate(acceleration, self.q, self.v, self.dt, bases)
+        self._check(q, v)
+        q, v = self._stop_at_limits(q, v)
+        self.q, self.v, self.effort = q, v, effort
+        self.t_ns += self.dt_ns
+        self.steps += 1
+        for stamp in [t for t in self._bases if t < self.t_ns]:
+            del self._bases[stamp]
+        self.deck.discard_before(self.t_ns)
+        return StepRecord(self.t_ns, effort, source, saturated)
+
+    def _check(self, q, v):
+        t = (self.t_ns + self.dt_ns) * 1e-9
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+            raise SimulationStopped(f"non-finite joint state at t = {t:.6f} s (q = {q.tolist()}, v = {v.tolist()}); "
+                                    "stopped")
+        fast = np.abs(v) > self.arm.velocity_limits
+        if np.any(fast):
+            i = int(np.argmax(fast))
+            raise SimulationStopped(f"joint {self.arm.joint_names[i]!r} speed {abs(v[i]):.4g} above its limit "
+                                    f"{self.arm.velocity_limits[i]:.4g} at t = {t:.6f} s; stopped")
+
+    def _stop_at_limits(self, q, v):
+        low, high = q < self.arm.lower_limits, q > self.arm.upper_limits
+        if not (np.any(low) or np.any(high)):
+            return q, v
+        self.limit_stops += 1
+        q = np.clip(q, self.arm.lower_limits, self.arm.upper_limits)
+        v = np.where(low, np.maximum(v, 0.0), np.where(high, np.minimum(v, 0.0), v))
+        return q, v
+
+    def tip_placement(self):
+        """(position, rotation) of the tip in world at the current time (needs the deck sample)."""
+        return self.arm.dynamics.tip_placement(self.q, self._base(self.t_ns))
+
+    def current_base(self):
+        """BaseMotion of the deck at the current time."""
+        return self._base(self.t_ns)
+
+    def reset(self):
+        """Initial joint state again, watchdog cleared; time and the commands held go on."""
+        self.q = self.initial_positions.copy()
+        self.v = self.initial_velocities.copy()
+        self.effort = np.zeros(self.arm.dof)
+        self.watchdog_active = False
+        self.events.append(f"reset to the initial joint state at t = {self.t_ns * 1e-9:.6f} s")

@@ -1,0 +1,353 @@
+"""Node `simulator`: the arm on the moving deck, the only /clock source (issue 4, point 5).
+
+Lockstep (docs/design.md): once the ship motion covers the next step, publish /clock
+and the state at t_k, wait for the active controller's command stamped t_k (re-sending
+the state every `resend_period`, the watchdog after `command_timeout`), step. Real time:
+a wall timer steps every dt / real_time_factor with the command then in force.
+All stepping logic is ArmSimulation's; this file wires topics, services and timers.
+
+Subscribes /ship/odom + /ship/accel (paired by stamp), /controllers/<name>/joint_torque,
+/arm/active_controller (latched), /arm/tip_wrench. Publishes /clock, /joint_states,
+/arm/tip_pose, /arm/tip_pose_world, /arm/markers, /robot_description and
+/arm/active_controller_state (latched), /diagnostics. Services ~/pause, ~/resume,
+~/step (one step while paused), ~/reset (initial joint state from the next step on).
+Stops with a non-zero status on a non-finite state or a joint over its speed limit.
+"""
+import math
+import time
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import AccelStamped, PoseStamped, WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMessage
+from sensor_msgs.msg import JointState
+from ship_motion_pkg.deck_messages import messages_to_sample
+from shipsim_common import qos
+from shipsim_common.node_main import NodeExit, run_node
+from shipsim_common.ros_parameters import declare_parameters
+from shipsim_common.stamps import seconds_to_ns, time_to_ns
+from std_msgs.msg import String
+from std_srvs.srv import Trigger
+from visualization_msgs.msg import MarkerArray
+
+from arm_dynamics_pkg.arm import load_arm
+from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS
+from arm_dynamics_pkg.simulation import ArmSimulation, SimulationStopped
+from arm_dynamics_pkg.simulator_messages import (clock_message, diagnostics_message, joint_state_message,
+                                                 marker_array, tip_pose_messages)
+
+STOP_STATUS = 1
+PENDING_LIMIT = 10000
+FLUSH_SECONDS = 0.5  # wall time for the last messages to reach subscribers before exiting
+
+
+class SimulatorNode(Node):
+    """Thin shell around ArmSimulation; see the module doc for topics and timing."""
+
+    def __init__(self):
+        super().__init__("simulator")
+        self.params = declare_parameters(self, SIMULATOR_PARAMETERS)
+        self.arm = load_arm(self.params)
+        self.sim = ArmSimulation(self.arm, self.params)
+        self.lockstep = self.params["mode"] == "lockstep"
+        self.duration_ns = seconds_to_ns(self.params["duration"])
+        self.marker_every = max(1, round(self.params["marker_period"] / self.sim.dt))
+        self.wall = Clock(clock_type=ClockType.STEADY_TIME)
+
+        self._published_ns = None
+        self._waiting_since = None
+        self._last_send = 0.0
+        self._paused = False
+        self._single_steps = 0
+        self._reset_pending = False
+        self._stopping = False
+        self._pending_odom, self._pending_accel = {}, {}
+        self.rejected_ship_motion = 0
+        self._last_problem = ""
+        self._rejections_logged = 0
+        self._report_wall, self._report_sim_ns = time.monotonic(), 0
+        self._real_time_factor = float("nan")
+
+        self.clock_pub = self.create_publisher(ClockMessage, "/clock", qos.CLOCK)
+        self.joint_pub = self.create_publisher(JointState, "/joint_states", qos.STATE)
+        self.tip_pub = self.create_publisher(PoseStamped, "/arm/tip_pose", qos.STATE)
+        self.tip_world_pub = self.create_publisher(PoseStamped, "/arm/tip_pose_world", qos.STATE)
+        self.marker_pub = self.create_publisher(MarkerArray, "/arm/markers", qos.STATE)
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, "/diagnostics", qos.STATE)
+        self.description_pub = self.create_publisher(String, "/robot_description", qos.LATCHED)
+        self.active_pub = self.create_publisher(String, "/arm/active_controller_state", qos.LATCHED)
+        self.description_pub.publish(String(data=self.arm.urdf))
+        self.active_pub.publish(String(data=self.sim.commands.active))
+
+        self.create_subscription(Odometry, "/ship/odom", self._on_odom, qos.SHIP_MOTION)
+        self.create_subscription(AccelStamped, "/ship/accel", self._on_accel, qos.SHIP_MOTION)
+        for name in self.sim.commands.controllers:
+            self.create_subscription(JointState, f"/controllers/{name}/joint_torque",
+                                     lambda message, name=name: self._on_command(name, message), qos.STATE)
+        self.create_subscription(String, "/arm/active_controller", self._on_select, qos.LATCHED)
+        self.create_subscription(WrenchStamped, "/arm/tip_wrench", self._on_wrench, qos.STATE)
+        for service, handler in (("pause", self._on_pause), ("resume", self._on_resume), ("step", self._on_step),
+                                 ("reset", self._on_reset)):
+            self.create_service(Trigger, f"~/{service}", handler)
+
+        if self.lockstep:
+            tick = max(0.001, min(self.params["resend_period"], self.params["command_timeout"]) / 4)
+            self.create_timer(tick, self._on_lockstep_tick, clock=self.wall)
+        else:
+            self.create_timer(self.sim.dt / self.params["real_time_factor"], self._on_real_time_tick, clock=self.wall)
+        self.create_timer(self.params["diagnostics_period"], self._report, clock=self.wall)
+        self.get_logger().info(
+            f"{self.params['model']} ({', '.join(self.arm.joint_names)}), payload {self.params['payload_mass']:g} kg, "
+            f"{self.params['integrator']} at dt = {self.sim.dt:g} s, {self.params['mode']}, "
+            f"active controller {self.sim.commands.active!r}")
+
+    # --- inputs -------------------------------------------------------------------------
+
+    def _on_odom(self, message):
+        self._pair(time_to_ns(message.header.stamp), self._pending_odom, message, self._pending_accel)
+
+    def _on_accel(self, message):
+        self._pair(time_to_ns(message.header.stamp), self._pending_accel, message, self._pending_odom)
+
+    def _pair(self, t_ns, mine, message, other):
+        if t_ns < self.sim.t_ns:
+            return  # behind the clock: no step needs it (late joiner re-delivery)
+        if len(mine) > PENDING_LIMIT:  # halves that never found a partner
+            for stale in [t for t in mine if t < self.sim.t_ns]:
+                del mine[stale]
+        partner = other.pop(t_ns, None)
+        if partner is None:
+            mine[t_ns] = message
+            return
+        odom, accel = (message, partner) if isinstance(message, Odometry) else (partner, message)
+        try:
+            stamp, sample = messages_to_sample(odom, accel)
+        except ValueError as error:
+            self._count_ship_problem(str(error))
+            return
+        if not all(np.all(np.isfinite(getattr(sample, f))) for f in ("position", "orientation_rpy", "linear_velocity",
+                                                                        "angular_velocity", "linear_acceleration",
+                                                                        "angular_acceleration")):
+            self._count_ship_problem(f"non-finite ship motion at {stamp} ns")
+            return
+        self.sim.deck.add(stamp, sample)
+        self._advance()
+
+    def _count_ship_problem(self, reason):
+        self.rejected_ship_motion += 1
+        self._last_problem = f"ship motion rejected: {reason}"
+
+    def _on_command(self, controller, message):
+        reason = self.sim.offer_command(controller, time_to_ns(message.header.stamp), list(message.name),
+                                        list(message.effort))
+        if reason is None or controller == self.sim.commands.active:
+            self._advance()
+
+    def _on_select(self, message):
+        accepted, text = self.sim.commands.select(message.data.strip(), self.sim.t_ns)
+        if accepted:
+            self.get_logger().info(text)
+            self.active_pub.publish(String(data=self.sim.commands.active))
+        else:
+            self.get_logger().warning(text)
+        self._publish_diagnostics(DiagnosticStatus.OK if accepted else DiagnosticStatus.WARN, text)
+        self._advance()
+
+    def _on_wrench(self, message):
+        wrench = message.wrench
+        reason = self.sim.offer_tip_wrench(time_to_ns(message.header.stamp), message.header.frame_id,
+                                           (wrench.force.x, wrench.force.y, wrench.force.z),
+                                           (wrench.torque.x, wrench.torque.y, wrench.torque.z))
+        if reason is not None:
+            self._last_problem = reason
+
+    # --- services -----------------------------------------------------------------------
+
+    def _on_pause(self, request, response):
+        self._paused = True
+        response.success, response.message = True, f"paused at t = {self.sim.t_ns * 1e-9:.6f} s"
+        return response
+
+    def _on_resume(self, request, response):
+        self._paused, self._single_steps = False, 0
+        response.success, response.message = True, f"resumed at t = {self.sim.t_ns * 1e-9:.6f} s"
+        self._advance()
+        return response
+
+    def _on_step(self, request, response):
+        if not self._paused:
+            response.success, response.message = False, "not paused: call ~/pause first"
+            return response
+        self._single_steps += 1
+        before = self.sim.t_ns
+        self._advance()
+        response.success = True
+        response.message = (f"stepped to t = {self.sim.t_ns * 1e-9:.6f} s" if self.sim.t_ns != before else
+                            f"one step queued at t = {before * 1e-9:.6f} s (waiting for its inputs)")
+        return response
+
+    def _on_reset(self, request, response):
+        self._reset_pending = True
+        if self._published_ns != self.sim.t_ns:
+            self._apply_reset()
+        response.success = True
+        response.message = "reset to the initial joint state" + (
+            "" if not self._reset_pending else " after the step in progress")
+        return response
+
+    def _apply_reset(self):
+        self._reset_pending = False
+        self.sim.reset()
+        self._drain_events()
+
+    # --- stepping -----------------------------------------------------------------------
+
+    def _may_step(self):
+        return not self._stopping and (not self._paused or self._single_steps > 0)
+
+    def _advance(self, timed_out=False):
+        """Lockstep: publish and step for as long as the inputs allow."""
+        if not self.lockstep:
+            return
+        while not self._stopping:
+            if self._published_ns != self.sim.t_ns:
+                if not self.sim.ready():
+                    self._waiting_since = self._waiting_since or time.monotonic()
+                    return
+                self._publish_state()
+            if not self._may_step() or not (timed_out or self.sim.commands.answered(self.sim.t_ns)):
+                return
+            self._step(timed_out)
+            timed_out = False
+
+    def _on_lockstep_tick(self):
+        if self._stopping or self._published_ns != self.sim.t_ns:
+            self._warn_if_ship_motion_stale()
+            return
+        now = time.monotonic()
+        # While the watchdog holds, wait only one resend period, so a dead controller does
+        # not slow every step to command_timeout; a returning one is heard within a step.
+        patience = self.params["resend_period"] if self.sim.watchdog_active else self.params["command_timeout"]
+        if self._may_step() and now - self._waiting_since >= patience:
+            self._advance(timed_out=True)
+        elif now - self._last_send >= self.params["resend_period"]:
+            self._publish_state()
+
+    def _on_real_time_tick(self):
+        if not self._may_step():
+            return
+        if self._published_ns != self.sim.t_ns:  # the first state, once its deck motion is there
+            if not self.sim.ready():
+                self._waiting_since = self._waiting_since or time.monotonic()
+                self._warn_if_ship_motion_stale()
+                return
+            self._publish_state()
+            return
+        if not self.sim.ready():
+            self._waiting_since = self._waiting_since or time.monotonic()
+            self._warn_if_ship_motion_stale()
+            return
+        self._step(False)
+        if not self._stopping:
+            self._publish_state()
+
+    def _warn_if_ship_motion_stale(self):
+        if self._waiting_since and time.monotonic() - self._waiting_since > self.params["ship_motion_timeout"] \
+                and not self.sim.ready():
+            self._last_problem = (f"waiting {time.monotonic() - self._waiting_since:.0f} s for ship motion up to "
+                                  f"t = {self.sim.stage_times()[-1] * 1e-9:.6f} s (newest: "
+                                  f"{'none' if self.sim.deck.newest_ns is None else self.sim.deck.newest_ns * 1e-9})")
+
+    def _step(self, timed_out):
+        if self._paused:
+            self._single_steps -= 1
+        try:
+            self.sim.step(timed_out)
+        except SimulationStopped as stop:
+            self._stop(STOP_STATUS, str(stop))
+            return
+        self._drain_events()
+        if self._reset_pending:
+            self._apply_reset()
+        if self.duration_ns and self.sim.t_ns >= self.duration_ns:
+            self._publish_state()
+            self._stop(0, f"finished: t = {self.sim.t_ns * 1e-9:.6f} s reached duration")
+
+    def _publish_state(self):
+        sim = self.sim
+        self.clock_pub.publish(clock_message(sim.t_ns))
+        self.joint_pub.publish(joint_state_message(sim))
+        tip, tip_world = tip_pose_messages(sim)
+        self.tip_pub.publish(tip)
+        self.tip_world_pub.publish(tip_world)
+        if sim.steps % self.marker_every == 0 and self._published_ns != sim.t_ns:
+            self.marker_pub.publish(marker_array(sim))
+        self._published_ns = sim.t_ns
+        self._waiting_since = time.monotonic()
+        self._last_send = self._waiting_since
+
+    def _stop(self, status, reason):
+        self._stopping = True
+        level = DiagnosticStatus.OK if status == 0 else DiagnosticStatus.ERROR
+        (self.get_logger().info if status == 0 else self.get_logger().error)(reason)
+        self._publish_diagnostics(level, reason)
+        timer = None
+
+        def leave():
+            timer.cancel()
+            raise NodeExit(status, reason)
+
+        timer = self.create_timer(FLUSH_SECONDS, leave, clock=self.wall)
+
+    # --- reporting ----------------------------------------------------------------------
+
+    def _drain_events(self):
+        for event in self.sim.events:
+            self.get_logger().warning(event) if "watchdog at" in event else self.get_logger().info(event)
+        self.sim.events.clear()
+
+    def _report(self):
+        if self._stopping:
+            return
+        now = time.monotonic()
+        self._real_time_factor = (self.sim.t_ns - self._report_sim_ns) * 1e-9 / max(now - self._report_wall, 1e-9)
+        self._report_wall, self._report_sim_ns = now, self.sim.t_ns
+        rejected = sum(self.sim.commands.rejected.values())
+        new_rejections = rejected - self._rejections_logged
+        if new_rejections:
+            self.get_logger().warning(f"{new_rejections} command(s) rejected in the last "
+                                      f"{self.params['diagnostics_period']:g} s; last: {self.sim.commands.last_rejection}")
+            self._rejections_logged = rejected
+        problems = new_rejections or self.sim.watchdog_active or self._last_problem
+        summary = ("watchdog: " + self.params["watchdog_policy"] if self.sim.watchdog_active else
+                   self._last_problem or ("paused" if self._paused else "running"))
+        self._publish_diagnostics(DiagnosticStatus.WARN if problems else DiagnosticStatus.OK, summary)
+        self._last_problem = ""
+
+    def _publish_diagnostics(self, level, summary):
+        sim = self.sim
+        values = {
+            "t": f"{sim.t_ns * 1e-9:.6f}", "steps": sim.steps, "mode": self.params["mode"],
+            "real_time_factor": f"{self._real_time_factor:.3f}" if math.isfinite(self._real_time_factor) else "n/a",
+            "paused": self._paused, "active_controller": sim.commands.active,
+            "watchdog_active": sim.watchdog_active, "watchdog_policy": self.params["watchdog_policy"],
+            "watchdog_events": sim.watchdog_events, "watchdog_steps": sim.watchdog_steps,
+            "rejected_commands": sum(sim.commands.rejected.values()),
+            **{f"rejected_commands.{reason}": count for reason, count in sorted(sim.commands.rejected.items())},
+            "last_rejection": sim.commands.last_rejection, "saturated_steps": sim.saturated_steps,
+            "limit_stops": sim.limit_stops, "rejected_tip_wrenches": sim.rejected_wrenches,
+            "rejected_ship_motion": self.rejected_ship_motion,
+            "ship_motion_newest": "none" if sim.deck.newest_ns is None else f"{sim.deck.newest_ns * 1e-9:.6f}",
+        }
+        self.diagnostics_pub.publish(diagnostics_message(sim.t_ns, level, summary, values, self.params["model"]))
+
+
+def main(args=None):
+    return run_node(SimulatorNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

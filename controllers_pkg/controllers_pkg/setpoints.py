@@ -1,0 +1,140 @@
+"""/arm/setpoint resolved into the joint target a control law holds.
+
+A setpoint is a joint target (frame "joint") or a tip point in the frame "deck" (hold the
+payload still relative to the deck, the paper's case) or "world" (hold it still in space,
+as an active heave compensator would). Tip points are solved by inverse kinematics on
+the Arm (damped least squares on Arm.tip_position / Arm.tip_jacobian, kept inside the
+joint limits, from the present joints and from a few fixed seeds; the solution closest
+to the present joints wins).
+
+- deck: the target is fixed in the deck frame, so the joint target is solved once.
+- world: the target is fixed in space, so in deck coordinates it moves with the ship:
+  p_deck = Rᵀ (p_world − p_mount). `joint_target(ship)` re-solves it every control step
+  from the deck sample of that step (warm-started Newton steps, microseconds), and gives
+  the joint rate that keeps the tip still, q̇* = J⁺ ṗ_deck with
+  ṗ_deck = −Rᵀ (ω × (p_world − p_mount) + v_mount). If the deck moves the target out of
+  reach the last reachable joint target is kept and `problem` says so.
+
+A setpoint that is unreachable, outside the joint limits, malformed, or (world) given
+without a deck pose is refused with SetpointRefused; the previous one stays in force.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from controllers_pkg.arm_terms import LEVEL_DECK
+from controllers_pkg.finite import all_finite
+from ship_motion_pkg.attitude import rotation_matrix
+
+FRAMES = ("joint", "deck", "world")
+TOLERANCE = 1e-6  # [m]: far below any tip error of interest (≥ 0.1 mm), reached in a few steps
+_DAMPING = 1e-4  # [m] Levenberg–Marquardt damping: only matters near a singular Jacobian
+_ITERATIONS = 100
+
+
+class SetpointRefused(ValueError):
+    """The setpoint cannot be held; the message says why."""
+
+
+@dataclass(frozen=True)
+class Setpoint:
+    frame: str  # one of FRAMES
+    value: np.ndarray  # joint positions [rad] or a tip point [m]
+
+
+class SetpointResolver:
+    """The setpoint in force and its joint target for an Arm."""
+
+    def __init__(self, arm):
+        self.arm = arm
+        self.lower = np.asarray(arm.lower_limits, dtype=float)
+        self.upper = np.asarray(arm.upper_limits, dtype=float)
+        self.setpoint = None
+        self.problem = None
+        self._target = None
+        self._velocity = np.zeros(len(arm.joint_names))
+
+    def request(self, setpoint, q_now, ship=None):
+        """Take `setpoint` (refusing it with SetpointRefused); return the joint target."""
+        value = np.asarray(setpoint.value, dtype=float)
+        if setpoint.frame not in FRAMES:
+            raise SetpointRefused(f"frame '{setpoint.frame}' is not one of {', '.join(FRAMES)}")
+        size = len(self.lower) if setpoint.frame == "joint" else 3
+        if value.shape != (size,) or not all_finite(value):
+            raise SetpointRefused(f"a {setpoint.frame} setpoint needs {size} finite numbers, got {value.tolist()}")
+        q_now = np.clip(np.asarray(q_now, dtype=float), self.lower, self.upper)
+        if setpoint.frame == "joint":
+            self._check_limits(value)
+            target, velocity = value.copy(), np.zeros(len(value))
+        else:
+            if setpoint.frame == "world" and ship is None:
+                raise SetpointRefused("a world-frame setpoint needs the deck pose, and no deck sample has come "
+                                      "(with ship_source imu there is none: use odom_accel)")
+            target, velocity = self._solve_globally(setpoint.frame, value, q_now, ship)
+        self.setpoint, self._target, self._velocity, self.problem = Setpoint(setpoint.frame, value), target, velocity, None
+        return target
+
+    def joint_target(self, ship=None):
+        """(joint target, joint target rate) for this control step; None before any setpoint."""
+        if self.setpoint is None:
+            return None
+        if self.setpoint.frame == "world" and ship is not None and all_finite(ship.position):
+            point = self._deck_point(self.setpoint.value, ship)
+            solution, miss = self._newton(point, self._target)
+            if miss <= TOLERANCE:
+                self._target, self.problem = solution, None
+                self._velocity = self._tip_rate_to_joints(solution, self._deck_point_rate(self.setpoint.value, ship))
+            else:
+                self.problem = (f"world setpoint {self.setpoint.value.tolist()} m out of reach from the present deck "
+                                f"pose ({miss:.3g} m short): holding the last reachable joint target")
+        return self._target.copy(), self._velocity.copy()
+
+    def _check_limits(self, q):
+        for name, value, low, high in zip(self.arm.joint_names, q, self.lower, self.upper):
+            if not low <= value <= high:
+                raise SetpointRefused(f"joint '{name}' target {value:.4g} rad outside its limits [{low:.4g}, {high:.4g}]")
+
+    @staticmethod
+    def _deck_point(point, ship):
+        rotation = rotation_matrix(ship.orientation_rpy)
+        return rotation.T @ (point - np.asarray(ship.position, dtype=float))
+
+    @staticmethod
+    def _deck_point_rate(point, ship):
+        rotation = rotation_matrix(ship.orientation_rpy)
+        lever = point - np.asarray(ship.position, dtype=float)
+        return -rotation.T @ (np.cross(ship.angular_velocity, lever) + np.asarray(ship.linear_velocity, dtype=float))
+
+    def _tip_rate_to_joints(self, q, tip_rate):
+        return np.linalg.lstsq(self.arm.tip_jacobian(q, LEVEL_DECK)[:3], tip_rate, rcond=None)[0]
+
+    def _solve_globally(self, frame, value, q_now, ship):
+        point = value if frame == "deck" else self._deck_point(value, ship)
+        seeds = [q_now, 0.5 * (self.lower + self.upper)]
+        # Fixed seeds at ¼ and ¾ of every joint's range: one per branch of a 3-DOF arm's solutions.
+        for corner in range(2 ** len(self.lower)):
+            fractions = np.array([0.25 if corner >> j & 1 else 0.75 for j in range(len(self.lower))])
+            seeds.append(self.lower + fractions * (self.upper - self.lower))
+        solutions = [self._newton(point, seed) for seed in seeds]
+        reached = [q for q, miss in solutions if miss <= TOLERANCE]
+        if not reached:
+            closest = min(miss for _, miss in solutions)
+            raise SetpointRefused(f"tip target {value.tolist()} m in {frame} is out of reach within the joint limits: "
+                                  f"the closest tip is {closest:.3g} m away")
+        best = min(reached, key=lambda q: float(np.linalg.norm(q - q_now)))
+        rate = np.zeros(len(best)) if frame == "deck" else self._tip_rate_to_joints(best, self._deck_point_rate(value, ship))
+        return best, rate
+
+    def _newton(self, point, q):
+        """Damped least squares from q toward tip = point (deck frame), inside the limits: (q, miss [m])."""
+        q = np.clip(np.array(q, dtype=float), self.lower, self.upper)
+        miss = np.inf
+        for _ in range(_ITERATIONS):
+            residual = point - self.arm.tip_position(q, LEVEL_DECK)
+            miss = float(np.linalg.norm(residual))
+            if miss <= TOLERANCE:
+                break
+            jacobian = self.arm.tip_jacobian(q, LEVEL_DECK)[:3]
+            step = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + _DAMPING ** 2 * np.eye(3), residual)
+            q = np.clip(q + step, self.lower, self.upper)
+        return q, miss

@@ -1,0 +1,153 @@
+"""recorder: every topic (or a list, or a regex) of the live graph into one MCAP run file.
+
+Subscriptions are raw (the exact CDR bytes), each with QoS compatible with what its
+publishers offer, which is stored as `offered_qos_profiles`. Topics that appear later
+are picked up by looking at the graph every `graph_poll_period`; a volatile topic loses
+what it publishes before that look, so start the recorder first. SIGINT and SIGTERM
+finalise the file; see run_writer for what a SIGKILL can lose. A write that fails
+(disk full) stops the recorder with status 1 and a one-line error; the chunks written
+stay readable.
+"""
+import sys
+import time
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+
+from shipsim_common.node_main import ConfigurationError, NodeExit, run_node
+from shipsim_common.ros_parameters import declare_parameters
+
+from recording_pkg import cdr, mcap_layout
+from recording_pkg.message_definitions import DefinitionError, parse_schema, schema_text, short_name
+from recording_pkg.recorder_settings import RECORDER_PARAMETERS, TopicSelection, ros_arguments, subscription_qos
+from recording_pkg.ros_bridge import message_class, offered_profile, qos_from_profile
+from recording_pkg.run_metadata import RECORD_NAME, describe_run
+from recording_pkg.run_writer import RunWriteError, RunWriter
+from recording_pkg.tf_synthesis import TfSynthesizer
+
+CLOCK_TOPIC = "/clock"
+
+
+class RecorderNode(Node):
+    """Records the selected topics; log time is sim time (latest /clock) under use_sim_time."""
+
+    def __init__(self):
+        super().__init__("recorder")
+        self.settings = declare_parameters(self, RECORDER_PARAMETERS)
+        if not self.settings["output"]:
+            raise ConfigurationError("parameter 'output': required, the MCAP file to write (recorder -o run.mcap)")
+        self.selection = TopicSelection(self.settings["topics"], self.settings["regex"], self.settings["exclude"])
+        self.sim_time = self.get_parameter("use_sim_time").value
+        self.tf = TfSynthesizer(self.settings["tf_rate"]) if self.settings["synthesize_tf"] else None
+        try:
+            self.writer = RunWriter(self.settings["output"], overwrite=self.settings["overwrite"],
+                                    metadata={RECORD_NAME: describe_run(self.settings, sys.argv)},
+                                    chunk_size=self.settings["chunk_size"],
+                                    compression=self.settings["compression"], tf=self.tf)
+        except RunWriteError as error:
+            raise ConfigurationError(str(error)) from None
+        self.now_ns = 0
+        self.subscribed = {}
+        self.skipped = set()
+        self.failure = None
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(self.settings["graph_poll_period"], self.poll_graph, clock=steady)
+        if self.settings["chunk_period"] > 0:
+            self.create_timer(min(0.1, self.settings["chunk_period"] / 2), self.close_old_chunk, clock=steady)
+        self.poll_graph()
+        self.get_logger().info(f"recording into {self.writer.path}")
+
+    def poll_graph(self):
+        """Subscribe to every wanted topic that has a publisher and no subscription yet."""
+        self.check_failure()
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self.subscribed or topic in self.skipped:
+                continue
+            record = self.records(topic)
+            if not record and not self.feeds_timing_or_tf(topic):
+                continue
+            publishers = self.get_publishers_info_by_topic(topic)
+            if not publishers:
+                continue   # QoS is not known before a publisher exists
+            self.subscribe(topic, types[0], publishers, record)
+
+    def records(self, topic):
+        return self.selection.wants(topic) or (self.tf is not None and topic == self.tf.description_topic)
+
+    def feeds_timing_or_tf(self, topic):
+        return (self.sim_time and topic == CLOCK_TOPIC) or (self.tf is not None and topic in self.tf.source_topics)
+
+    def subscribe(self, topic, type_name, publishers, record):
+        message_type = message_class(type_name)
+        if message_type is None:
+            self.skip(topic, f"type {type_name} is not installed")
+            return
+        try:
+            stamped = cdr.has_header(parse_schema(type_name, schema_text(type_name)), short_name(type_name))
+        except DefinitionError as error:
+            self.skip(topic, str(error))
+            return
+        offered = [offered_profile(p.qos_profile) for p in publishers]
+        if record:
+            self.writer.add_topic(topic, type_name, mcap_layout.qos_profiles_yaml(offered),
+                                  str(publishers[0].topic_type_hash))
+        tick = topic == CLOCK_TOPIC and self.sim_time
+        source = self.tf is not None and topic in self.tf.source_topics and not record
+        callback = self.make_callback(topic, stamped, record, tick, source)
+        qos = qos_from_profile(subscription_qos(offered, self.settings["queue_depth"]))
+        self.subscribed[topic] = self.create_subscription(message_type, topic, callback, qos, raw=True)
+        self.get_logger().info(f"{'recording' if record else 'following'} {topic} [{type_name}]")
+
+    def skip(self, topic, reason):
+        self.skipped.add(topic)
+        self.get_logger().warning(f"not recording {topic}: {reason}")
+
+    def make_callback(self, topic, stamped, record, tick, source):
+        writer = self.writer
+        wall = not self.sim_time
+
+        def on_message(data):
+            if tick:
+                self.now_ns = cdr.leading_time_ns(data)
+            log_time = time.time_ns() if wall else self.now_ns
+            try:
+                if record:
+                    writer.write(topic, data, log_time, cdr.leading_time_ns(data) if stamped else log_time)
+                elif source:
+                    writer.offer_tf_source(topic, data, log_time)
+            except RunWriteError as error:
+                self.failure = str(error)
+        return on_message
+
+    def close_old_chunk(self):
+        self.check_failure()
+        if self.writer.chunk_age >= self.settings["chunk_period"]:
+            try:
+                self.writer.close_chunk()
+            except RunWriteError as error:
+                self.failure = str(error)
+
+    def check_failure(self):
+        if self.failure is not None:
+            raise NodeExit(1, self.failure)
+
+    def destroy_node(self):
+        writer = getattr(self, "writer", None)
+        if writer is not None:
+            try:
+                writer.close()
+                counts = ", ".join(f"{t} {n}" for t, (_, n) in sorted(writer.topics().items()))
+                self.get_logger().info(f"wrote {writer.path}: {counts or 'no messages'}")
+            except RunWriteError as error:
+                print(f"recorder: {error}", file=sys.stderr)
+        super().destroy_node()
+
+
+def main(args=None):
+    from rclpy.experimental import EventsExecutor
+    # The events executor dispatches raw messages several times faster than the default one.
+    return run_node(RecorderNode, ros_arguments(sys.argv if args is None else args), executor=EventsExecutor())
+
+
+if __name__ == "__main__":
+    sys.exit(main())

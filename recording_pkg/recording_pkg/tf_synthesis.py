@@ -1,0 +1,92 @@
+"""/tf for 3D viewers, derived from the recorded ship and arm state (the graph has no tf2).
+
+- From /ship/odom: `world` -> `deck` (the Odometry's frame_id -> child_frame_id, its pose).
+- From /joint_states and the URDF on /robot_description: every URDF joint's parent ->
+  child link transform (Pinocchio forward kinematics), and `deck` -> the URDF's root
+  link as identity when the root has another name (the arm is bolted at the `deck`
+  origin, ARCHITECTURE.md "Frames").
+Each TFMessage carries the stamp of the message it comes from. Viewers need far less
+than the control rate, so each source is decimated to `rate_hz` on its header stamps
+(the first message at or after each multiple of 1/rate_hz; 0 keeps every message).
+"""
+from recording_pkg import cdr, mcap_layout, message_definitions, tf_message
+from recording_pkg.urdf_kinematics import UrdfError, UrdfKinematics
+
+_IDENTITY = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
+
+
+class _Decimator:
+    def __init__(self, rate_hz):
+        self.period = round(1e9 / rate_hz) if rate_hz > 0 else 0
+        self.next = None
+
+    def due(self, stamp):
+        if self.period == 0:
+            return True
+        if self.next is not None and self.next - self.period <= stamp < self.next:
+            return False
+        self.next = (stamp // self.period + 1) * self.period
+        return True
+
+
+def _table(type_name):
+    return message_definitions.parse_schema(type_name, message_definitions.schema_text(type_name))
+
+
+class TfSynthesizer:
+    """Turn raw source messages into TFMessage CDR: `offer(topic, data) -> [(cdr, stamp_ns)]`."""
+
+    topic = "/tf"
+    type_name = tf_message.TYPE_NAME
+    # tf2_ros' dynamic broadcaster QoS: reliable, volatile, keep last 100.
+    qos_yaml = mcap_layout.qos_profiles_yaml([mcap_layout.qos_profile(depth=100)])
+
+    def __init__(self, rate_hz=50.0, odometry_topic="/ship/odom", joint_states_topic="/joint_states",
+                 description_topic="/robot_description", mount_frame="deck"):
+        if rate_hz < 0:
+            raise ValueError(f"tf rate {rate_hz} Hz must be >= 0 (0 keeps every message)")
+        tf_message.register()
+        self.definition = message_definitions.schema_text(self.type_name)
+        self.type_hash = message_definitions.type_hash(self.type_name)
+        self.odometry_topic, self.joint_states_topic, self.description_topic = (
+            odometry_topic, joint_states_topic, description_topic)
+        self.source_topics = frozenset((odometry_topic, joint_states_topic, description_topic))
+        self.mount_frame = mount_frame
+        self._odometry = _table("nav_msgs/msg/Odometry")
+        self._joint_state = _table("sensor_msgs/msg/JointState")
+        self._string = _table("std_msgs/msg/String")
+        self._odometry_due = _Decimator(rate_hz)
+        self._joints_due = _Decimator(rate_hz)
+        self.kinematics = None
+        self.problem = None       # why the last robot description gave no arm transforms
+
+    def offer(self, topic, data):
+        """The TFMessages (CDR, stamp ns) that the source message `data` on `topic` gives."""
+        if topic == self.description_topic:
+            urdf = cdr.decode(data, self._string, "std_msgs/String")["data"]
+            try:
+                self.kinematics, self.problem = UrdfKinematics(urdf), None
+            except UrdfError as error:
+                self.kinematics, self.problem = None, f"no arm transforms on {self.topic}: {error}"
+            return []
+        if topic == self.odometry_topic:
+            stamp = cdr.leading_time_ns(data)
+            if not self._odometry_due.due(stamp):
+                return []
+            odometry = cdr.decode(data, self._odometry, "nav_msgs/Odometry")
+            pose = odometry["pose"]["pose"]
+            translation = [pose["position"][k] for k in "xyz"]
+            rotation = [pose["orientation"][k] for k in "xyzw"]
+            return [(tf_message.encode_tf_message(
+                [(stamp, odometry["header"]["frame_id"], odometry["child_frame_id"], translation, rotation)]), stamp)]
+        if topic == self.joint_states_topic and self.kinematics is not None:
+            stamp = cdr.leading_time_ns(data)
+            if not self._joints_due.due(stamp):
+                return []
+            state = cdr.decode(data, self._joint_state, "sensor_msgs/JointState")
+            transforms = [(stamp, parent, child, xyz, quaternion) for parent, child, xyz, quaternion
+                          in self.kinematics.joint_transforms(state["name"], state["position"])]
+            if self.kinematics.root_link != self.mount_frame:
+                transforms.insert(0, (stamp, self.mount_frame, self.kinematics.root_link, *_IDENTITY))
+            return [(tf_message.encode_tf_message(transforms), stamp)]
+        return []
