@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from ship_motion_pkg import DeckSample
-from ship_motion_pkg.deck_messages import (imu_message, messages_to_sample, sample_to_messages,
+from ship_motion_pkg import deck_motion
+from ship_motion_pkg.deck_messages import (imu_message, messages_to_sample, motion_to_messages, sample_to_messages,
                                            wave_elevation_message)
 
 FIELDS = ("position", "orientation_rpy", "linear_velocity", "angular_velocity", "linear_acceleration",
@@ -28,6 +29,15 @@ def test_round_trip_keeps_every_field_and_the_stamp_exactly():
         for name in FIELDS:
             # quaternion and rotation round trips lose a few ulps
             np.testing.assert_allclose(getattr(back, name), getattr(sample, name), rtol=0, atol=1e-13)
+
+
+def test_batch_conversion_gives_the_same_messages_as_one_at_a_time():
+    motion = deck_motion({"sea_state": 6, "direction_count": 4, "mount_offset": [3.0, 1.0, 2.0]},
+                         np.linspace(0.0, 5.0, 7))
+    stamps = [k * 833_333_333 for k in range(7)]
+    for i, (odom, accel) in enumerate(motion_to_messages(stamps, motion)):
+        one_odom, one_accel = sample_to_messages(stamps[i], motion.sample(i))
+        assert odom == one_odom and accel == one_accel
 
 
 def test_twist_and_acceleration_are_expressed_in_the_deck_frame():

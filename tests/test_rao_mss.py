@@ -127,6 +127,19 @@ def test_generated_file_interpolates_linearly_and_ignores_padding(small_vessel):
     assert np.abs(grid).max() <= 2.0 + 1e-12
 
 
+def test_one_sided_file_is_completed_by_port_starboard_symmetry(tmp_path):
+    """MSS β = 0, 90, 180° only (waves travelling to starboard): the waves travelling to
+    port (μ = 90°) get H_j(−μ) = s_j H_j(μ), sway and roll (and yaw) changing sign."""
+    amp, phase = mss_axes_values()
+    three = write_vessel(tmp_path / "half.mat", amp=[a[:, :3] for a in amp], phase=[p[:, :3] for p in phase],
+                         headings=np.radians(BETA_DEG[:3]))
+    response = load_mss_response(three)
+    starboard = response.transfer(FREQS, math.radians(270), 0.0)
+    port = response.transfer(FREQS, math.radians(90), 0.0)
+    np.testing.assert_allclose(port, starboard * np.array([1, -1, 1, -1, 1, -1]), atol=1e-12)
+    assert np.abs(port[:, 1]).min() == pytest.approx(1.0)
+
+
 def test_frequencies_outside_the_table(small_vessel):
     """Below the lowest frequency the long-wave asymptote (translations constant,
     rotations ∝ wave slope ∝ ω²); above the highest, zero."""
@@ -163,6 +176,7 @@ def write_bytes(path, data):
     (lambda p: write_vessel(p, amp=[np.where(np.arange(3)[:, None, None] == 1, np.nan, a)
                                     for a in mss_axes_values()[0]]), "NaN or inf"),
     (lambda p: write_vessel(p, amp=mss_axes_values()[0][:5]), "motionRAO.amp holds 5 arrays"),
+    (lambda p: write_vessel(p, headings=np.radians([0.0, 90.0, 180.0, 360.0])), "headings repeat modulo 360"),
 ])
 def test_malformed_files_are_refused_in_one_line_naming_the_file(tmp_path, make, expected):
     path = make(tmp_path / "bad.mat")

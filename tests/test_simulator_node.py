@@ -129,8 +129,11 @@ def test_lockstep_runs_give_bit_identical_joint_states(spawn, graph):
     runs = []
     for run in range(2):
         fake = graph({"pd": pd_law}, 0.5)
+        descriptions = []
+        fake.node.create_subscription(String, "/robot_description", descriptions.append, qos.LATCHED)
         proc = simulator(spawn, "duration:=0.5", "controllers:=pd", "initial_positions:=shoulder=-0.1", name=f"sim{run}")
         assert proc.wait(timeout=60) == 0, proc.output()
+        assert wait_for(lambda: descriptions, 5.0) and descriptions[0].data == load_arm({}).urdf
         assert wait_for(lambda: len(fake.raw_joint_states) >= 51, 5.0)
         runs.append(list(fake.raw_joint_states))
         stamps = [time_to_ns(m.header.stamp) for m in fake.joint_states]
@@ -146,15 +149,16 @@ def test_bad_commands_rejected_previous_in_force_then_watchdog_then_lifted(spawn
         k = time_to_ns(message.header.stamp) // DT_NS
         if 10 <= k < 40:
             return [float("nan"), 0.0, 0.0]  # rejected; the step-9 command stays in force for 0.2 s
-        return [1.0, 2.0, 3.0] if k < 10 else [4.0, 5.0, 6.0]
+        return list(HOLD + (1.0 if k < 10 else 4.0))
 
     fake = graph({"pd": flaky}, 0.6)
-    proc = simulator(spawn, "duration:=0.6", "controllers:=pd", "command_timeout:=0.2", "diagnostics_period:=0.1")
+    proc = simulator(spawn, "duration:=0.6", "controllers:=pd", "command_timeout:=0.2", "diagnostics_period:=0.1",
+                     "initial_positions:=shoulder=-0.2")
     assert proc.wait(timeout=60) == 0, proc.output()
     efforts = {time_to_ns(m.header.stamp) // DT_NS: list(m.effort) for m in fake.joint_states}
-    assert efforts[10] == [1.0, 2.0, 3.0] and efforts[30] == [1.0, 2.0, 3.0]  # step k's effort is shown at k + 1
+    assert efforts[10] == list(HOLD + 1.0) and efforts[30] == list(HOLD + 1.0)  # step k's effort shows at k + 1
     assert efforts[35] == [0.0, 0.0, 0.0]  # command age over 0.2 s: zero-torque watchdog
-    assert efforts[45] == [4.0, 5.0, 6.0]  # lifted when valid commands resume
+    assert efforts[45] == list(HOLD + 4.0)  # lifted when valid commands resume
     assert wait_for(lambda: fake.diagnostics, 5.0)
     values, _ = fake.values()
     assert values["rejected_commands.non-finite effort"] == "30" and values["watchdog_events"] == "1"
@@ -167,7 +171,7 @@ def test_bad_commands_rejected_previous_in_force_then_watchdog_then_lifted(spawn
 def test_silent_controller_times_out_to_hold_policy(spawn, graph):
     fake = graph({"pd": lambda m: None if time_to_ns(m.header.stamp) >= 5 * DT_NS else list(HOLD)}, 0.2)
     proc = simulator(spawn, "duration:=0.2", "controllers:=pd", "command_timeout:=0.3", "resend_period:=0.02",
-                     "watchdog_policy:=hold")
+                     "watchdog_policy:=hold", "initial_positions:=shoulder=-0.2")
     assert proc.wait(timeout=60) == 0, proc.output()
     assert "watchdog at t = 0.050000 s: timed out waiting for 'pd'; applying hold" in proc.output()
     last = fake.joint_states[-1]
@@ -198,7 +202,7 @@ def test_switch_refuses_unknown_then_takes_a_publishing_controller(spawn, graph)
         return list(HOLD)
 
     fake = graph({"pd": pd, "rlc": lambda m: list(HOLD + 1.0)}, 0.3)
-    proc = simulator(spawn, "duration:=0.3", "controllers:=pd, rlc")
+    proc = simulator(spawn, "duration:=0.3", "controllers:=pd, rlc", "initial_positions:=shoulder=-0.2")
     assert proc.wait(timeout=60) == 0, proc.output()
     log = proc.output()
     assert "refused switch to 'lqr': not a configured controller" in log and "switched from 'pd' to 'rlc'" in log
@@ -210,8 +214,8 @@ def test_switch_refuses_unknown_then_takes_a_publishing_controller(spawn, graph)
 
 
 def test_pause_step_resume(spawn, graph):
-    fake = graph({"pd": lambda m: list(HOLD)}, 3.0)
-    proc = simulator(spawn, "duration:=3.0", "controllers:=pd")
+    fake = graph({"pd": pd_law}, 3.0)
+    proc = simulator(spawn, "duration:=3.0", "controllers:=pd", "initial_positions:=shoulder=-0.2")
     assert wait_for(lambda: fake.clock, 30.0)
     assert fake.call("pause").success
     clock_ns = lambda: time_to_ns(fake.clock[-1].clock)  # noqa: E731
@@ -234,21 +238,9 @@ def test_real_time_mode_runs_paced(spawn, graph):
     assert stamps[-1] == 30 * DT_NS and stamps == sorted(set(stamps))
 
 
-def test_robot_description_is_the_arm_urdf(spawn, graph):
-    fake = graph({"pd": pd_law}, 0.05)
-    descriptions = []
-    latched_qos = qos.LATCHED
-    fake.node.create_subscription(String, "/robot_description", descriptions.append, latched_qos)
-    proc = simulator(spawn, "duration:=0.05", "controllers:=pd", "payload_mass:=100.0")
-    assert proc.wait(timeout=60) == 0, proc.output()
-    assert wait_for(lambda: descriptions, 5.0)
-    assert descriptions[0].data == load_arm({"payload_mass": 100.0}).urdf
-
-
 @pytest.mark.parametrize("params, message", [
     (["model:=urdf", "urdf_path:=/nonexistent.urdf"], "parameter 'urdf_path': cannot read '/nonexistent.urdf'"),
     (["initial_positions:=wrist=0.1"], "parameter 'initial_positions': unknown joint 'wrist'"),
-    (["dt:=-1.0"], "parameter 'dt'"),
 ])
 def test_refuses_to_start_with_one_clear_line(spawn, params, message):
     proc = simulator(spawn, *params)

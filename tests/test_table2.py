@@ -6,15 +6,17 @@ have short mean periods (T1 = 4.95, 5.9, 7.05 s, peak wave lengths 64–130 m), 
 hulls bridge the waves and their heave and pitch excitation cancels along the length,
 and their long natural roll periods (11.5–14.8 s) lie where those spectra hold little
 energy. Table 2's values for the large ships imply much longer waves. The same shortfall
-appears with the independent strip-theory RAOs of the S175 (see the report in the task
-notes), so it is not a defect of the parametric model alone.
+appears with the independent strip-theory RAOs of the S175 (the last test), so it is not
+a defect of the parametric model alone.
 """
 import math
 
 import numpy as np
 import pytest
+from conftest import MSS_DATA
 
-from ship_motion_pkg.ship_response import ShipResponse
+from ship_motion_pkg.sea_states import sea_state
+from ship_motion_pkg.ship_response import ShipResponse, load_ship_response
 from ship_motion_pkg.table2_comparison import (QUANTITIES, TABLE_2, comparison_markdown, significant_motions,
                                                table2_comparison, table2_row)
 from ship_motion_pkg.vessels import FOOT, GRAVITY, VESSELS
@@ -103,3 +105,21 @@ def test_markdown_table_has_a_row_per_vessel_and_sea_state(rows):
     assert len(lines) == 2 + len(VESSELS) * 3
     assert lines[0].startswith("| vessel | sea state | pitch_deg")
     assert "| coastal_patrol | 6 |" in table
+
+
+S175 = MSS_DATA / "s175.mat"
+
+
+@pytest.mark.skipif(not S175.is_file(), reason=f"MSS data not found at {MSS_DATA}")
+def test_strip_theory_rao_of_a_575_ft_ship_falls_short_of_table_2_too():
+    """The S175 (175 m = 574 ft, beam 83 ft: Table 2's 500–700 ft and 75–105 ft rows) with
+    its MSS strip-theory RAOs, in the same recipe: every quantity below Table 2's value in
+    sea states 4–6, and below half of it in sea state 4 — the shortfall of the large
+    presets is the short-period sea, not the closed-form model."""
+    response = load_ship_response({"rao_source": "mss", "rao_file": str(S175)})
+    for number in (4, 5, 6):
+        table = table2_row(number, 175.0 / FOOT, 25.4 / FOOT)
+        computed = significant_motions(response, TABLE_2[number]["wave_height_ft"] * FOOT,
+                                       sea_state(number).mean_period)
+        ratios = [computed[q] / table[q] for q in QUANTITIES]
+        assert max(ratios) < (0.5 if number == 4 else 1.0), ratios

@@ -52,7 +52,7 @@ class Arm:
 
     def joint_accelerations(self, q, v, tau, base, tip_wrench=None):
         """Eq. (21) for a precomputed `BaseMotion` (the hot path of the integrators)."""
-        force = np.asarray(tau, dtype=float)
+        force = tau if isinstance(tau, np.ndarray) else np.asarray(tau, dtype=float)
         if self.friction.active:
             force = force + self.friction.torque(v)
         if tip_wrench is not None:

@@ -21,24 +21,29 @@ body-frame twist and spatial acceleration, computed once per deck sample (the RK
 stages of consecutive steps share samples).
 """
 import math
-from typing import NamedTuple
-
 import numpy as np
 import pinocchio
 
 
-class BaseMotion(NamedTuple):
+class BaseMotion:
     """Deck state in Pinocchio's free-flyer convention.
 
     configuration: [position (world), quaternion x, y, z, w]; twist: [R^T p', R^T omega]
     (body frame); acceleration: its time derivative, [R^T p'' - omega_b x v_b, R^T omega'];
-    rotation: R (deck to world).
+    rotation: R (deck to world), built on first use (the hot path does not need it).
     """
 
-    configuration: np.ndarray
-    twist: np.ndarray
-    acceleration: np.ndarray
-    rotation: np.ndarray
+    __slots__ = ("configuration", "twist", "acceleration", "_rows", "_rotation")
+
+    def __init__(self, configuration, twist, acceleration, rows):
+        self.configuration, self.twist, self.acceleration = configuration, twist, acceleration
+        self._rows, self._rotation = rows, None
+
+    @property
+    def rotation(self):
+        if self._rotation is None:
+            self._rotation = np.array(self._rows)
+        return self._rotation
 
 
 def _floats(vector):
@@ -83,7 +88,7 @@ def base_motion(deck):
     twist = np.array((vx, vy, vz, wx, wy, wz))
     acceleration = np.array((ax - (wy * vz - wz * vy), ay - (wz * vx - wx * vz), az - (wx * vy - wy * vx))
                             + to_deck(deck.angular_acceleration))
-    return BaseMotion(configuration, twist, acceleration, np.array(rows))
+    return BaseMotion(configuration, twist, acceleration, rows)
 
 
 class MovingBaseDynamics:
@@ -108,13 +113,22 @@ class MovingBaseDynamics:
         self._v = np.zeros(self.floating.nv)
         self._a = np.zeros(self.floating.nv)
         self._zero = np.zeros(self.dof)
+        self._loaded = None  # the BaseMotion in the scratch arrays (RK4 stages share them)
 
     def _load(self, q, v, base):
-        self._q[:7] = base.configuration
+        if base is not self._loaded:
+            self._q[:7] = base.configuration
+            self._v[:6] = base.twist
+            self._a[:6] = base.acceleration
+            self._loaded = base
         self._q[7:] = q
-        self._v[:6] = base.twist
         self._v[6:] = v
-        self._a[:6] = base.acceleration
+
+    def _load_configuration(self, q, base):
+        if base is not self._loaded:
+            self._q[:7] = base.configuration
+            self._loaded = None  # twist and acceleration not loaded
+        self._q[7:] = q
 
     def mass_matrix(self, q):
         """M_rr(q), n x n (Eq. 20); independent of the deck pose and motion."""
@@ -128,14 +142,12 @@ class MovingBaseDynamics:
 
     def gravity_torque(self, q, base):
         """Joint torques of gravity alone in the deck's attitude (no deck or joint motion)."""
-        self._q[:7] = base.configuration
-        self._q[7:] = q
+        self._load_configuration(q, base)
         return pinocchio.computeGeneralizedGravity(self.floating, self.floating_data, self._q)[6:].copy()
 
     def tip_jacobian(self, q, base):
         """6 x n tip Jacobian of the arm joints: [tip point velocity; angular velocity] in world axes."""
-        self._q[:7] = base.configuration
-        self._q[7:] = q
+        self._load_configuration(q, base)
         jacobian = pinocchio.computeFrameJacobian(self.floating, self.floating_data, self._q, self.tip_frame,
                                                   pinocchio.ReferenceFrame.LOCAL_WORLD_ALIGNED)
         return jacobian[:, 6:].copy()
@@ -156,16 +168,14 @@ class MovingBaseDynamics:
 
     def tip_placement(self, q, base):
         """(position, rotation) of the tip frame in world."""
-        self._q[:7] = base.configuration
-        self._q[7:] = q
+        self._load_configuration(q, base)
         pinocchio.framesForwardKinematics(self.floating, self.floating_data, self._q)
         placement = self.floating_data.oMf[self.tip_frame]
         return placement.translation.copy(), placement.rotation.copy()
 
     def link_positions(self, q, base):
         """World positions of every joint origin and of the tip, root to tip (for markers)."""
-        self._q[:7] = base.configuration
-        self._q[7:] = q
+        self._load_configuration(q, base)
         pinocchio.framesForwardKinematics(self.floating, self.floating_data, self._q)
         joints = [self.floating_data.oMi[i].translation.copy() for i in range(2, self.floating.njoints)]
         return joints + [self.floating_data.oMf[self.tip_frame].translation.copy()]

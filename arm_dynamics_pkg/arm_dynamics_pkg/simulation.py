@@ -166,7 +166,7 @@ class ArmSimulation:
         start = bases[0]
         effort, source = self._command(timed_out, start)
         limits = self.arm.effort_limits
-        saturated = bool(np.any(np.abs(effort) > limits))
+        saturated = bool((np.abs(effort) > limits).any())
         if saturated:
             effort = np.clip(effort, -limits, limits)
             self.saturated_steps += 1
@@ -182,25 +182,25 @@ class ArmSimulation:
         self.q, self.v, self.effort = q, v, effort
         self.t_ns += self.dt_ns
         self.steps += 1
-        for stamp in [t for t in self._bases if t < self.t_ns]:
-            del self._bases[stamp]
+        self._bases = {times[-1]: bases[-1]} if times[-1] == self.t_ns else {}
         self.deck.discard_before(self.t_ns)
         return StepRecord(self.t_ns, effort, source, saturated)
 
     def _check(self, q, v):
+        # One comparison each for the common case; NaN fails every comparison.
+        if (np.abs(v) <= self.arm.velocity_limits).all() and np.isfinite(q).all():
+            return
         t = (self.t_ns + self.dt_ns) * 1e-9
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+        if not (np.isfinite(q).all() and np.isfinite(v).all()):
             raise SimulationStopped(f"non-finite joint state at t = {t:.6f} s (q = {q.tolist()}, v = {v.tolist()}); "
                                     "stopped")
-        fast = np.abs(v) > self.arm.velocity_limits
-        if np.any(fast):
-            i = int(np.argmax(fast))
-            raise SimulationStopped(f"joint {self.arm.joint_names[i]!r} speed {abs(v[i]):.4g} above its limit "
-                                    f"{self.arm.velocity_limits[i]:.4g} at t = {t:.6f} s; stopped")
+        i = int(np.argmax(np.abs(v) > self.arm.velocity_limits))
+        raise SimulationStopped(f"joint {self.arm.joint_names[i]!r} speed {abs(v[i]):.4g} above its limit "
+                                f"{self.arm.velocity_limits[i]:.4g} at t = {t:.6f} s; stopped")
 
     def _stop_at_limits(self, q, v):
         low, high = q < self.arm.lower_limits, q > self.arm.upper_limits
-        if not (np.any(low) or np.any(high)):
+        if not (low.any() or high.any()):
             return q, v
         self.limit_stops += 1
         q = np.clip(q, self.arm.lower_limits, self.arm.upper_limits)

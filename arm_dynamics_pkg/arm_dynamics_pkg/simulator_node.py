@@ -277,17 +277,19 @@ class SimulatorNode(Node):
             self._stop(0, f"finished: t = {self.sim.t_ns * 1e-9:.6f} s reached duration")
 
     def _publish_state(self):
+        """/clock and the state at the current time; a re-send keeps the wait's start."""
         sim = self.sim
         self.clock_pub.publish(clock_message(sim.t_ns))
         self.joint_pub.publish(joint_state_message(sim))
         tip, tip_world = tip_pose_messages(sim)
         self.tip_pub.publish(tip)
         self.tip_world_pub.publish(tip_world)
-        if sim.steps % self.marker_every == 0 and self._published_ns != sim.t_ns:
-            self.marker_pub.publish(marker_array(sim))
-        self._published_ns = sim.t_ns
-        self._waiting_since = time.monotonic()
-        self._last_send = self._waiting_since
+        self._last_send = time.monotonic()
+        if self._published_ns != sim.t_ns:
+            if sim.steps % self.marker_every == 0:
+                self.marker_pub.publish(marker_array(sim))
+            self._published_ns = sim.t_ns
+            self._waiting_since = self._last_send
 
     def _stop(self, status, reason):
         self._stopping = True

@@ -6,6 +6,7 @@ sample. The gravity torque G(q) is h for the deck at rest (level, or tilted to a
 attitude) and zero joint velocity; K_g = ∂G/∂q by central differences.
 """
 import numpy as np
+from arm_dynamics_pkg.moving_base_dynamics import base_motion
 from ship_motion_pkg.deck_motion import DeckSample
 
 _ZERO = np.zeros(3)
@@ -20,6 +21,19 @@ def deck_at_rest(orientation_rpy=_ZERO):
 
 
 LEVEL_DECK = deck_at_rest()
+# The level deck's Pinocchio base state, computed once: Arm.tip_position(q, LEVEL_DECK)
+# would convert the same sample on every call of the IK's inner loop.
+_LEVEL_BASE = base_motion(LEVEL_DECK)
+
+
+def deck_tip_position(arm, q):
+    """The tip point in deck coordinates [m] (= Arm.tip_position on the level deck at the origin)."""
+    return arm.dynamics.tip_placement(q, _LEVEL_BASE)[0]
+
+
+def deck_tip_jacobian(arm, q):
+    """3 × n: tip point velocity in deck axes per joint rate (Arm.tip_jacobian's linear rows)."""
+    return arm.dynamics.tip_jacobian(q, _LEVEL_BASE)[:3]
 
 
 def gravity_torque(arm, q, deck=LEVEL_DECK):

@@ -5,7 +5,7 @@
 - `start(t, q, v)`: the law becomes active at the measured state. Its dynamic state is
   reset so its first command is a function of the measured state only (bumpless: no
   integral wind-up, no derivative kick, no learned memory from a loop it did not close);
-  without a target it holds the measured position.
+  without a setpoint (no `set_target` yet) it holds the position measured at start.
 - `update(t, q, v, ship)` -> τ [N·m]: the command for the state at sim time t; `ship` a
   DeckSample-like object (world frame) or None. The same t again (a lockstep re-send)
   returns the same command without advancing the law; t earlier than the last (a
@@ -49,6 +49,7 @@ class ControlLaw:
         self.params = params
         self.joint_count = len(arm.joint_names)
         self.target = None
+        self._holding_start_position = True
         self.target_velocity = np.zeros(self.joint_count)
         self.last_fault = None
         self._safe = SafeHold(arm, params["hold_damping"])
@@ -64,12 +65,17 @@ class ControlLaw:
                 raise ValueError(f"{label} must be {self.joint_count} finite numbers, got {value.tolist()}")
         self._target_changed(target)
         self.target, self.target_velocity = target, velocity
+        self._holding_start_position = False
 
     def start(self, t, q, v):
-        q = np.asarray(q, dtype=float)
-        if self.target is None and np.all(np.isfinite(q)):
+        q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
+        if not (all_finite(q) and all_finite(v)):
+            self._started = False  # the next finite update starts it
+            return
+        if self._holding_start_position:
             self.set_target(q)
-        self._reset(t, q, np.asarray(v, dtype=float))
+            self._holding_start_position = True
+        self._reset(t, q, v)
         self._started = True
         self._last_time = None
 

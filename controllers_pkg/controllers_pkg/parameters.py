@@ -76,8 +76,17 @@ LAW_PARAMETERS = {
     "ship_ff": SAMPLING + PD_DESIGN + FEEDFORWARD + SAFE_HOLD,
 }
 
-# What every controller node adds to its law's table: where the deck sample comes from.
+SETPOINT_FRAMES = ("none", "joint", "deck", "world")
+
+# What every controller node adds to its law's table: the deck motion source and the
+# setpoint to hold from the start (later ones come on /arm/setpoint, /arm/setpoint_joints).
 NODE_PARAMETERS = [
+    ParameterSpec("setpoint_frame", "none",
+                  "setpoint held from the start: none (hold the measured position when activated), joint (setpoint "
+                  "= joint positions, rad), deck or world (setpoint = tip point x, y, z in that frame, m)",
+                  choices=SETPOINT_FRAMES),
+    ParameterSpec("setpoint", [0.0, 0.0, 0.0], "the start setpoint's numbers (see setpoint_frame)",
+                  minimum=-1000.0, maximum=1000.0),
     ParameterSpec("ship_source", "odom_accel",
                   "deck motion source: odom_accel (/ship/odom + /ship/accel, exact) or imu (/ship/imu: orientation, "
                   "angular rate and specific force; no deck position, so world-frame setpoints are refused)",

@@ -3,7 +3,7 @@
 A setpoint is a joint target (frame "joint") or a tip point in the frame "deck" (hold the
 payload still relative to the deck, the paper's case) or "world" (hold it still in space,
 as an active heave compensator would). Tip points are solved by inverse kinematics on
-the Arm (damped least squares on Arm.tip_position / Arm.tip_jacobian, kept inside the
+the Arm (damped least squares on its tip position and Jacobian in the deck frame, kept inside the
 joint limits, from the present joints and from a few fixed seeds; the solution closest
 to the present joints wins).
 
@@ -18,13 +18,15 @@ to the present joints wins).
 A setpoint that is unreachable, outside the joint limits, malformed, or (world) given
 without a deck pose is refused with SetpointRefused; the previous one stays in force.
 """
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from controllers_pkg.arm_terms import LEVEL_DECK
+from arm_dynamics_pkg.moving_base_dynamics import base_motion
+
+from controllers_pkg.arm_terms import deck_tip_jacobian, deck_tip_position
 from controllers_pkg.finite import all_finite
-from ship_motion_pkg.attitude import rotation_matrix
 
 FRAMES = ("joint", "deck", "world")
 TOLERANCE = 1e-6  # [m]: far below any tip error of interest (≥ 0.1 mm), reached in a few steps
@@ -54,8 +56,12 @@ class SetpointResolver:
         self._target = None
         self._velocity = np.zeros(len(arm.joint_names))
 
-    def request(self, setpoint, q_now, ship=None):
-        """Take `setpoint` (refusing it with SetpointRefused); return the joint target."""
+    def request(self, setpoint, q_now, ship=None, accept=None):
+        """Take `setpoint`, or refuse it with SetpointRefused; return the joint target.
+
+        `accept(target, rate)`, when given, is called before the setpoint is taken; a
+        ValueError from it (a law that cannot be designed there) refuses the setpoint too.
+        """
         value = np.asarray(setpoint.value, dtype=float)
         if setpoint.frame not in FRAMES:
             raise SetpointRefused(f"frame '{setpoint.frame}' is not one of {', '.join(FRAMES)}")
@@ -71,6 +77,11 @@ class SetpointResolver:
                 raise SetpointRefused("a world-frame setpoint needs the deck pose, and no deck sample has come "
                                       "(with ship_source imu there is none: use odom_accel)")
             target, velocity = self._solve_globally(setpoint.frame, value, q_now, ship)
+        if accept is not None:
+            try:
+                accept(target, velocity)
+            except ValueError as error:
+                raise SetpointRefused(str(error)) from None
         self.setpoint, self._target, self._velocity, self.problem = Setpoint(setpoint.frame, value), target, velocity, None
         return target
 
@@ -79,11 +90,11 @@ class SetpointResolver:
         if self.setpoint is None:
             return None
         if self.setpoint.frame == "world" and ship is not None and all_finite(ship.position):
-            point = self._deck_point(self.setpoint.value, ship)
-            solution, miss = self._newton(point, self._target)
+            point, rate = self._deck_point_and_rate(self.setpoint.value, ship)
+            solution, miss, jacobian = self._newton(point, self._target)
             if miss <= TOLERANCE:
                 self._target, self.problem = solution, None
-                self._velocity = self._tip_rate_to_joints(solution, self._deck_point_rate(self.setpoint.value, ship))
+                self._velocity = self._joint_rate(jacobian, rate)
             else:
                 self.problem = (f"world setpoint {self.setpoint.value.tolist()} m out of reach from the present deck "
                                 f"pose ({miss:.3g} m short): holding the last reachable joint target")
@@ -95,46 +106,47 @@ class SetpointResolver:
                 raise SetpointRefused(f"joint '{name}' target {value:.4g} rad outside its limits [{low:.4g}, {high:.4g}]")
 
     @staticmethod
-    def _deck_point(point, ship):
-        rotation = rotation_matrix(ship.orientation_rpy)
-        return rotation.T @ (point - np.asarray(ship.position, dtype=float))
+    def _deck_point_and_rate(point, ship):
+        """The world point in deck coordinates and its rate as the deck moves."""
+        rotation = base_motion(ship).rotation
+        lever = point - np.asarray(ship.position, dtype=float)
+        (wx, wy, wz), (lx, ly, lz) = ship.angular_velocity, lever
+        swept = np.array([wy * lz - wz * ly, wz * lx - wx * lz, wx * ly - wy * lx])  # ω × lever
+        return rotation.T @ lever, -rotation.T @ (swept + np.asarray(ship.linear_velocity, dtype=float))
 
     @staticmethod
-    def _deck_point_rate(point, ship):
-        rotation = rotation_matrix(ship.orientation_rpy)
-        lever = point - np.asarray(ship.position, dtype=float)
-        return -rotation.T @ (np.cross(ship.angular_velocity, lever) + np.asarray(ship.linear_velocity, dtype=float))
-
-    def _tip_rate_to_joints(self, q, tip_rate):
-        return np.linalg.lstsq(self.arm.tip_jacobian(q, LEVEL_DECK)[:3], tip_rate, rcond=None)[0]
+    def _joint_rate(jacobian, tip_rate):
+        """J⁺ ṗ (minimum-norm joint rate for a redundant arm, least squares for a deficient one)."""
+        return np.linalg.pinv(jacobian) @ tip_rate if jacobian.shape[0] != jacobian.shape[1] \
+            else np.linalg.solve(jacobian, tip_rate)
 
     def _solve_globally(self, frame, value, q_now, ship):
-        point = value if frame == "deck" else self._deck_point(value, ship)
+        point, rate = (value, None) if frame == "deck" else self._deck_point_and_rate(value, ship)
         seeds = [q_now, 0.5 * (self.lower + self.upper)]
         # Fixed seeds at ¼ and ¾ of every joint's range: one per branch of a 3-DOF arm's solutions.
         for corner in range(2 ** len(self.lower)):
             fractions = np.array([0.25 if corner >> j & 1 else 0.75 for j in range(len(self.lower))])
             seeds.append(self.lower + fractions * (self.upper - self.lower))
         solutions = [self._newton(point, seed) for seed in seeds]
-        reached = [q for q, miss in solutions if miss <= TOLERANCE]
+        reached = [(q, jacobian) for q, miss, jacobian in solutions if miss <= TOLERANCE]
         if not reached:
-            closest = min(miss for _, miss in solutions)
+            closest = min(miss for _, miss, _ in solutions)
             raise SetpointRefused(f"tip target {value.tolist()} m in {frame} is out of reach within the joint limits: "
                                   f"the closest tip is {closest:.3g} m away")
-        best = min(reached, key=lambda q: float(np.linalg.norm(q - q_now)))
-        rate = np.zeros(len(best)) if frame == "deck" else self._tip_rate_to_joints(best, self._deck_point_rate(value, ship))
-        return best, rate
+        best, jacobian = min(reached, key=lambda solution: float(np.linalg.norm(solution[0] - q_now)))
+        return best, np.zeros(len(best)) if rate is None else self._joint_rate(jacobian, rate)
 
     def _newton(self, point, q):
-        """Damped least squares from q toward tip = point (deck frame), inside the limits: (q, miss [m])."""
+        """Damped least squares from q toward tip = point (deck frame), inside the limits:
+        (q, miss [m], the 3 × n tip Jacobian at q)."""
         q = np.clip(np.array(q, dtype=float), self.lower, self.upper)
-        miss = np.inf
+        jacobian = deck_tip_jacobian(self.arm, q)
         for _ in range(_ITERATIONS):
-            residual = point - self.arm.tip_position(q, LEVEL_DECK)
-            miss = float(np.linalg.norm(residual))
+            residual = point - deck_tip_position(self.arm, q)
+            miss = math.sqrt(float(residual @ residual))
             if miss <= TOLERANCE:
                 break
-            jacobian = self.arm.tip_jacobian(q, LEVEL_DECK)[:3]
             step = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + _DAMPING ** 2 * np.eye(3), residual)
             q = np.clip(q + step, self.lower, self.upper)
-        return q, miss
+            jacobian = deck_tip_jacobian(self.arm, q)
+        return q, miss, jacobian

@@ -24,7 +24,7 @@ DECK_FRAME = "deck"
 
 
 def _set_vector(target, values):
-    target.x, target.y, target.z = (float(v) for v in values)
+    target.x, target.y, target.z = map(float, values)
 
 
 def _vector(source):
@@ -32,31 +32,52 @@ def _vector(source):
 
 
 def _set_quaternion(target, quaternion):
-    target.x, target.y, target.z, target.w = (float(v) for v in quaternion)
+    target.x, target.y, target.z, target.w = map(float, quaternion)
 
 
 def _quaternion(source):
     return np.array([source.x, source.y, source.z, source.w])
 
 
-def sample_to_messages(t_ns, sample):
-    """(Odometry, AccelStamped) of the DeckSample `sample` stamped `t_ns` (int ns)."""
+def _deck_frame(rpy, world_vectors):
+    """Rᵀ·v for each (..., 3) vector in `world_vectors`, R = R(rpy)."""
+    rotation_t = np.swapaxes(rotation_matrix(rpy), -1, -2)
+    return [np.einsum("...ij,...j->...i", rotation_t, v) for v in world_vectors]
+
+
+def _messages(t_ns, position, quaternion, velocity, rate, acceleration, angular_acceleration):
     stamp = ns_to_time(int(t_ns))
-    rotation_t = rotation_matrix(sample.orientation_rpy).T
     odom = Odometry()
     odom.header.stamp = stamp
     odom.header.frame_id = WORLD_FRAME
     odom.child_frame_id = DECK_FRAME
-    _set_vector(odom.pose.pose.position, sample.position)
-    _set_quaternion(odom.pose.pose.orientation, quaternion_from_rpy(sample.orientation_rpy))
-    _set_vector(odom.twist.twist.linear, rotation_t @ sample.linear_velocity)
-    _set_vector(odom.twist.twist.angular, rotation_t @ sample.angular_velocity)
+    _set_vector(odom.pose.pose.position, position)
+    _set_quaternion(odom.pose.pose.orientation, quaternion)
+    _set_vector(odom.twist.twist.linear, velocity)
+    _set_vector(odom.twist.twist.angular, rate)
     accel = AccelStamped()
     accel.header.stamp = stamp
     accel.header.frame_id = DECK_FRAME
-    _set_vector(accel.accel.linear, rotation_t @ sample.linear_acceleration)
-    _set_vector(accel.accel.angular, rotation_t @ sample.angular_acceleration)
+    _set_vector(accel.accel.linear, acceleration)
+    _set_vector(accel.accel.angular, angular_acceleration)
     return odom, accel
+
+
+def sample_to_messages(t_ns, sample):
+    """(Odometry, AccelStamped) of the DeckSample `sample` stamped `t_ns` (int ns)."""
+    deck = _deck_frame(sample.orientation_rpy, [sample.linear_velocity, sample.angular_velocity,
+                                                sample.linear_acceleration, sample.angular_acceleration])
+    return _messages(t_ns, sample.position, quaternion_from_rpy(sample.orientation_rpy), *deck)
+
+
+def motion_to_messages(stamps_ns, motion):
+    """[(Odometry, AccelStamped)] for each row of the DeckMotion `motion`, stamped
+    `stamps_ns`; the same messages as `sample_to_messages`, rotations done at once."""
+    deck = _deck_frame(motion.orientation_rpy, [motion.linear_velocity, motion.angular_velocity,
+                                                motion.linear_acceleration, motion.angular_acceleration])
+    rows = zip(stamps_ns, motion.position.tolist(), quaternion_from_rpy(motion.orientation_rpy).tolist(),
+               *(d.tolist() for d in deck))
+    return [_messages(*row) for row in rows]
 
 
 def messages_to_sample(odom, accel):

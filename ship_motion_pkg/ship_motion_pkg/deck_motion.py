@@ -48,9 +48,6 @@ class DeckMotion:
     angular_acceleration: np.ndarray
     wave_elevation: Optional[np.ndarray] = None
 
-    def __len__(self):
-        return len(self.t)
-
     def sample(self, i):
         """The DeckSample at index `i`."""
         return DeckSample(*(getattr(self, name)[i].copy() for name in SAMPLE_FIELDS))

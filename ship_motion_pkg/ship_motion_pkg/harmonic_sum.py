@@ -2,8 +2,9 @@
 
 Channel j of the sum is x_j(t) = Re Σ_k c_kj·exp(i ω_k t) with signed frequencies ω_k.
 Its rate and acceleration multiply each term by iω_k and −ω_k². All three are one
-matrix product of [cos ω_k t, sin ω_k t] with real constants precomputed once, which
-is what makes a single sample of hundreds of components cost microseconds.
+matrix product of (cos ω_k t, sin ω_k t), interleaved as exp(i ω_k t) lies in memory
+(one complex exp costs less than a cos and a sin), with real constants precomputed
+once; that is what makes a single sample of hundreds of components cost microseconds.
 """
 import numpy as np
 
@@ -26,7 +27,9 @@ class HarmonicSum:
         # Re{c e^{iωt}} = cr cos − ci sin; rate: −ω(ci cos + cr sin); acceleration: −ω² value.
         on_cos = np.hstack([c.real, -w * c.imag, -w ** 2 * c.real])
         on_sin = np.hstack([-c.imag, -w * c.real, w ** 2 * c.imag])
-        self._weights = np.ascontiguousarray(np.vstack([on_cos, on_sin]))
+        self._weights = np.empty((2 * omega.shape[0], 3 * self.channels))
+        self._weights[0::2] = on_cos
+        self._weights[1::2] = on_sin
 
     def evaluate(self, t):
         """(value, rate, acceleration) at times `t` (n,), each (n, m)."""
@@ -34,14 +37,13 @@ class HarmonicSum:
         out = np.empty((t.shape[0], 3 * self.channels))
         step = max(1, _CHUNK_ELEMENTS // max(1, self.frequencies.shape[0]))
         for start in range(0, t.shape[0], step):
-            phase = np.multiply.outer(t[start:start + step], self.frequencies)
-            out[start:start + step] = np.hstack([np.cos(phase), np.sin(phase)]) @ self._weights
+            rotor = np.exp(1j * np.multiply.outer(t[start:start + step], self.frequencies))
+            out[start:start + step] = rotor.view(float) @ self._weights
         m = self.channels
         return out[:, :m], out[:, m:2 * m], out[:, 2 * m:]
 
     def evaluate_one(self, t):
         """(value, rate, acceleration) at the single time `t`, each (m,)."""
-        phase = self.frequencies * float(t)
-        out = np.concatenate([np.cos(phase), np.sin(phase)]) @ self._weights
+        out = np.exp(1j * float(t) * self.frequencies).view(float) @ self._weights
         m = self.channels
         return out[:m], out[m:2 * m], out[2 * m:]

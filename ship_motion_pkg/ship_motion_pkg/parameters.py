@@ -80,7 +80,9 @@ PUBLISHING_PARAMETERS = [
     ParameterSpec("publish_rate", 200.0,
                   "deck motion samples per second of sim time (default 2/dt for dt = 0.01 s: the RK4 stages fall "
                   "on the grid)", minimum=1.0, maximum=10000.0),
-    ParameterSpec("lookahead", 1.0, "how far ahead of the newest /clock samples are published [s]",
+    ParameterSpec("lookahead", 1.0,
+                  "how far ahead of the newest /clock samples are published [s]; at least 2 simulator steps, since "
+                  "it is topped up when half of it is left",
                   minimum=0.0, maximum=60.0),
 ]
 

@@ -6,9 +6,10 @@ how to look values up between and beyond the tabulated points:
 
 - Between points: linear in the real and imaginary parts (no phase unwrapping needed),
   over frequency, over heading (periodic in 360°) and over speed.
-- Headings: a table covering the full circle is used as it is; one covering only
-  0°–180° is completed by port/starboard symmetry, H_j(−μ) = s_j·H_j(μ) with
-  s = (+1, −1, +1, −1, +1, −1) for (surge, sway, heave, roll, pitch, yaw).
+- Headings: a table covering the full circle is used as it is; one covering only one
+  side (0°–180°, or 180°–360° and 0°) is completed by port/starboard symmetry,
+  H_j(−μ) = s_j·H_j(μ) with s = (+1, −1, +1, −1, +1, −1) for (surge, sway, heave, roll,
+  pitch, yaw).
 - Below the lowest frequency ω₀: the long-wave asymptote — translations keep their
   value at ω₀, rotations scale with the wave slope, H(ω) = H(ω₀)·(ω/ω₀)².
 - Above the highest frequency: zero (waves short against the hull move it negligibly;
@@ -27,13 +28,17 @@ SPEED_TOLERANCE = 1e-6  # m/s: a single-speed table accepts its own speed to rou
 
 
 def complete_headings(headings, values):
-    """Headings [rad] sorted in [0, 2π) and values (nω, nμ, nV, 6); mirror a 0–π table."""
+    """Headings [rad] sorted in [0, 2π) and values (nω, nμ, nV, 6), a table of one side
+    (all μ in [0, π], or all in [π, 2π) and 0) completed by mirroring; sorted result."""
     headings = np.asarray(headings, dtype=float)
-    if headings.max() <= np.pi + 1e-9:
-        interior = (headings > 1e-9) & (headings < np.pi - 1e-9)
-        headings = np.concatenate([headings, 2.0 * np.pi - headings[interior][::-1]])
-        values = np.concatenate([values, values[:, interior][:, ::-1] * MIRROR_SIGNS], axis=1)
-    return headings, values
+    tolerance = 1e-9
+    on_axis = (headings < tolerance) | (np.abs(headings - np.pi) < tolerance)
+    one_side = np.all(headings <= np.pi + tolerance) or np.all(on_axis | (headings >= np.pi - tolerance))
+    if one_side:
+        headings = np.concatenate([headings, 2.0 * np.pi - headings[~on_axis]])
+        values = np.concatenate([values, values[:, ~on_axis] * MIRROR_SIGNS], axis=1)
+    order = np.argsort(headings)
+    return headings[order], values[:, order]
 
 
 class RaoGrid(ShipResponse):

@@ -84,5 +84,6 @@ def load_mss_response(path):
             raise ConfigurationError(f"rao_file '{path}': motionRAO for DOF {dof + 1} holds NaN or inf")
         values[..., dof] = MSS_TO_CONTRACT[dof] * amp * np.exp(1j * phase)
     mu = np.mod(-beta, 2.0 * np.pi)
-    order = np.argsort(mu)
-    return RaoGrid(omega, mu[order], speeds, values[:, order], source=f"rao_file '{path}'")
+    if np.unique(np.round(mu, 9)).size != mu.size:
+        raise ConfigurationError(f"rao_file '{path}': headings repeat modulo 360°")
+    return RaoGrid(omega, mu, speeds, values, source=f"rao_file '{path}'")

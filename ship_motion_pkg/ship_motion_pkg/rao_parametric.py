@@ -5,7 +5,7 @@ Heave and pitch use the sectional closed-form expressions of Jensen, Mansour & O
 61–85 (JMO): for each cross-section of waterline breadth b and draught T_e, added mass
 equal to the displaced mass, wave damping from the 2-D amplitude ratio A, the
 relative-motion excitation with the Smith correction κ. JMO integrate them over a box;
-here they are integrated over 2 × `STATIONS` Gauss–Legendre stations of a waterplane with
+here they are integrated over 2 × `STATIONS` panels along a waterplane with
 finite waterplane coefficient C_wp (default (1 + 2 C_b)/3, Schneekluth & Bertram, "Ship
 Design for Efficiency and Economy", 1998), because the box's rectangular waterplane
 cancels the excitation exactly when the wave length equals the ship length and so
@@ -55,8 +55,8 @@ from ship_motion_pkg.ship_response import ShipResponse
 
 GRAVITY = 9.80665
 WATER_DENSITY = 1025.0
-# Stations on each half of the hull: enough for the oscillation of cos(k_x x) wherever κ
-# has not already removed it (|k_x| T_e < 7 gives |k_x| L/2 < 80 rad for L/T_e < 23).
+# Panels on each half of the hull. The sections vary linearly between stations (which
+# gets the waterplane area within 0.02 %); the wave factor is integrated exactly (__init__).
 STATIONS = 48
 
 
@@ -98,13 +98,17 @@ class ParametricResponse(ShipResponse):
         self.roll_damping_ratio = float(roll_damping_ratio)
         self.gravity = float(gravity)
         self.roll_natural_frequency = np.sqrt(gravity * metacentric_height) / (roll_gyration_ratio * beam)
-        # The hull is fore-aft symmetric, so ∫ P(x) e^{−i k_x x} dx over the length is
-        # 2∫₀ P cos(k_x x) for an even P and −2i∫₀ P sin(k_x x) for an odd one: half the
-        # stations and real trigonometry only.
-        nodes, weights = np.polynomial.legendre.leggauss(STATIONS)
+        # Every integrand vanishes at the bow and stern (b = 0 there). Integrated as its
+        # piecewise-linear interpolant on evenly spaced stations, times e^{−i k_x x}, the
+        # integral is exact at any k_x: Σ f_j e^{−i k_x x_j} h sinc²(k_x h/2) (the Fourier
+        # transform of the hat functions), so short waves along a long hull cannot alias.
+        # The hull is fore-aft symmetric: only the stations x ≥ 0 are kept, with weight h
+        # at x = 0 and 2h elsewhere, cos for the even and sin for the odd integrands.
+        self.x = np.linspace(0.0, self.length / 2.0, STATIONS + 1)
+        self.spacing = self.x[1]
+        self.dx = np.full(self.x.shape, 2.0 * self.spacing)
+        self.dx[0] = self.spacing
         exponent = self.waterplane_coefficient / (1.0 - self.waterplane_coefficient)
-        self.x = (nodes + 1.0) * self.length / 4.0
-        self.dx = weights * self.length / 4.0
         self.breadth = self.beam * (1.0 - (2.0 * self.x / self.length) ** exponent)
 
     def transfer(self, omega, relative_heading, speed):
@@ -117,7 +121,8 @@ class ParametricResponse(ShipResponse):
         omega_e = omega - k * speed * np.cos(mu)
         col = (lambda a: a[:, None])
         phase = col(kx) * x
-        even, odd = np.cos(phase), np.sin(phase)
+        hat = col(np.sinc(kx * self.spacing / (2.0 * np.pi)) ** 2)
+        even, odd = np.cos(phase) * hat, np.sin(phase) * hat
         across = sinc_half(col(ky), b)
 
         ke = col(omega_e ** 2 / g)

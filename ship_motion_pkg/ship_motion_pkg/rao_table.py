@@ -27,9 +27,10 @@ yaw; from a cos(ωt − φ) phase convention negate the phase.)
 
 The table must be a full grid: every (speed, heading, omega) with all six DOFs, the same
 frequencies for every series, and within each (speed, heading, dof) series the rows in
-strictly increasing omega. Headings must include 0 and either reach 180 (then the port
-side is filled by symmetry) or go beyond 180 (a full circle). Interpolation and the
-handling of frequencies and speeds outside the table are those of `rao_grid`.
+strictly increasing omega. Headings must include 0 and reach 180 or beyond; a table
+with headings on one side only (0–180, or 0 and 180–360) is completed by port/starboard
+symmetry. Interpolation and the handling of frequencies and speeds outside the table
+are those of `rao_grid`.
 Any violation is refused with one line naming the file and line.
 """
 import csv
@@ -127,7 +128,7 @@ def load_table_response(path):
         raise ConfigurationError(f"rao_file '{path}': needs at least 2 frequencies per series, has {len(omega)}")
     if headings[0] != 0 or headings[-1] < 180:
         raise ConfigurationError(f"rao_file '{path}': headings {headings[0]:g}..{headings[-1]:g} deg must "
-                                 "include 0 and reach 180 (mirrored) or beyond (full circle)")
+                                 "include 0 and reach 180 or beyond")
     values = np.array([[[[series[(s, h, d)][i][1] for d in DOFS] for s in speeds] for h in headings]
                        for i in range(len(omega))])
     return RaoGrid(omega, np.radians(headings), speeds, values, source=f"rao_file '{path}'")

@@ -20,8 +20,8 @@ from shipsim_common.node_main import ConfigurationError, run_node
 from shipsim_common.ros_parameters import declare_parameters
 from shipsim_common.stamps import NS_PER_S, ns_to_time, time_to_ns
 
-from ship_motion_pkg.deck_messages import imu_message, sample_to_messages, wave_elevation_message
-from ship_motion_pkg.deck_motion import SAMPLE_FIELDS, DeckMotionModel, DeckSample
+from ship_motion_pkg.deck_messages import imu_message, motion_to_messages, wave_elevation_message
+from ship_motion_pkg.deck_motion import DeckMotionModel
 from ship_motion_pkg.imu_model import ImuModel
 from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
 
@@ -74,14 +74,14 @@ class SeaStateNode(Node):
         times = stamps / NS_PER_S
         motion = self.model.evaluate(times)
         readings = self.imu.read(self.model, times)
-        rows = [getattr(motion, name) for name in SAMPLE_FIELDS]
-        for i, stamp in enumerate(stamps.tolist()):
-            odom, accel = sample_to_messages(stamp, DeckSample(*(row[i] for row in rows)))
+        stamps = stamps.tolist()
+        imu = zip(readings.orientation.tolist(), readings.angular_velocity.tolist(), readings.specific_force.tolist())
+        for stamp, (odom, accel), reading, elevation in zip(stamps, motion_to_messages(stamps, motion), imu,
+                                                            motion.wave_elevation.tolist()):
             self.odom.publish(odom)
             self.accel.publish(accel)
-            self.imu_out.publish(imu_message(stamp, readings.orientation[i], readings.angular_velocity[i],
-                                             readings.specific_force[i]))
-            self.wave.publish(wave_elevation_message(stamp, motion.wave_elevation[i]))
+            self.imu_out.publish(imu_message(stamp, *reading))
+            self.wave.publish(wave_elevation_message(stamp, elevation))
         self.next_index = last + 1
 
     def report(self):

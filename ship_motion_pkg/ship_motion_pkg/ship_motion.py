@@ -16,7 +16,6 @@ from ship_motion_pkg.ship_response import load_ship_response
 from ship_motion_pkg.spectra import bretschneider_spectrum, jonswap_spectrum, pierson_moskowitz_spectrum
 from ship_motion_pkg.wave_components import wave_components
 
-DOF_NAMES = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 ELEVATION = 6  # channel index of the wave elevation
 
 

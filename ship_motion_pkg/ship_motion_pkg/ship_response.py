@@ -20,7 +20,7 @@ Contract of `ShipResponse.transfer(omega, relative_heading, speed) -> (n, 6) com
 from pathlib import Path
 
 from shipsim_common.node_main import ConfigurationError
-from shipsim_common.parameter_spec import ParameterError, ParameterSpec
+from shipsim_common.parameter_spec import ParameterError, ParameterSpec, resolve
 
 from ship_motion_pkg.vessels import VESSELS
 
@@ -112,8 +112,6 @@ def load_ship_response(params):
     Raises ParameterError naming the parameter, or ConfigurationError naming the file,
     with one line saying what is wrong.
     """
-    from shipsim_common.parameter_spec import resolve
-
     names = {spec.name for spec in RESPONSE_PARAMETERS}
     params = resolve(RESPONSE_PARAMETERS, {k: v for k, v in dict(params).items() if k in names})
     source = params["rao_source"]

@@ -12,7 +12,8 @@ from shipsim_common.parameter_spec import ParameterError
 from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
 from ship_motion_pkg.record_statistics import PEAK_RESOLUTION
 from ship_motion_pkg.sea_statistics import generate_record, sea_statistics
-from ship_motion_pkg.ship_motion import DOF_NAMES, ELEVATION
+from ship_motion_pkg.ship_motion import ELEVATION
+from ship_motion_pkg.ship_response import DOF_NAMES
 from ship_motion_pkg.table2_comparison import comparison_markdown, table2_comparison
 from ship_motion_pkg.wave_components import frequency_range
 

@@ -1,0 +1,17 @@
+"""Node `adaptive_rlc`: PD plus repetitive learning whose delay follows the measured wave period."""
+from shipsim_common.node_main import run_node
+
+from controllers_pkg.controller_node import ControllerNode
+
+
+class AdaptiveRlcNode(ControllerNode):
+    def __init__(self):
+        super().__init__("adaptive_rlc")
+
+
+def main(args=None):
+    return run_node(AdaptiveRlcNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

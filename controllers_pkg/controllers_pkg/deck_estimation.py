@@ -1,0 +1,47 @@
+"""A DeckSample estimated from what a motion reference unit on the deck reads (/ship/imu).
+
+The IMU gives the deck's orientation q (deck in world), its angular rate ω_d and the
+specific force f_d = Rᵀ(a − g_vec), both in deck axes (ship_motion_pkg.imu_model), so
+
+    ω = R ω_d,   a = R f_d + g_vec  (g_vec = (0, 0, −g)),
+
+and the angular acceleration is the derivative of ω through a critically damped
+second-order filter of cutoff `rate_cutoff_hz` (its group delay 2/ω_c is the price of
+not differentiating the gyro noise). Position and linear velocity are not measured and
+are returned as zero: the arm's dynamics on the deck do not depend on them (only on the
+deck's attitude, angular rate and accelerations), but a world-frame setpoint does, so
+it is refused with this source. Noise and bias pass through into the estimate; latency
+delays it; the ship_ff residual PD rejects what is left like any torque disturbance.
+"""
+import numpy as np
+from ship_motion_pkg.attitude import rotation_matrix, rpy_from_quaternion
+from ship_motion_pkg.deck_motion import DeckSample
+
+_ZERO = np.zeros(3)
+
+
+class ImuDeckEstimator:
+    """Feed IMU readings in stamp order; each gives the DeckSample at its stamp."""
+
+    def __init__(self, gravity, rate_cutoff_hz):
+        self.gravity_vector = np.array([0.0, 0.0, -float(gravity)])
+        self.cutoff = 2.0 * np.pi * rate_cutoff_hz
+        self._time = None
+        self._rate = None  # filtered ω
+        self._acceleration = np.zeros(3)  # filtered dω/dt
+
+    def update(self, t, orientation, angular_velocity, specific_force):
+        """DeckSample at time t [s] from a quaternion (x, y, z, w), ω_d [rad/s] and f_d [m/s²] in deck axes."""
+        rpy = rpy_from_quaternion(np.asarray(orientation, dtype=float))
+        rotation = rotation_matrix(rpy)
+        omega = rotation @ np.asarray(angular_velocity, dtype=float)
+        if self._time is None or t <= self._time:
+            self._rate, self._acceleration = omega.copy(), np.zeros(3)
+        else:
+            # Semi-implicit Euler of  r̈ = ω_c² (ω − r) − 2 ω_c ṙ; stable for ω_c dt < 2.
+            h = min(t - self._time, 1.0 / self.cutoff)
+            self._acceleration += h * (self.cutoff ** 2 * (omega - self._rate) - 2.0 * self.cutoff * self._acceleration)
+            self._rate += h * self._acceleration
+        self._time = t
+        acceleration = rotation @ np.asarray(specific_force, dtype=float) + self.gravity_vector
+        return DeckSample(_ZERO, rpy, _ZERO, omega, acceleration, self._acceleration.copy())

@@ -1,0 +1,17 @@
+"""Node `gravity_hold`: gravity compensation plus damping, the safe fallback."""
+from shipsim_common.node_main import run_node
+
+from controllers_pkg.controller_node import ControllerNode
+
+
+class GravityHoldNode(ControllerNode):
+    def __init__(self):
+        super().__init__("gravity_hold")
+
+
+def main(args=None):
+    return run_node(GravityHoldNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,17 @@
+"""Node `ship_ff`: computed torque with the measured deck motion fed forward (Eq. 21), PD on the rest."""
+from shipsim_common.node_main import run_node
+
+from controllers_pkg.controller_node import ControllerNode
+
+
+class ShipFfNode(ControllerNode):
+    def __init__(self):
+        super().__init__("ship_ff")
+
+
+def main(args=None):
+    return run_node(ShipFfNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,121 @@
+"""PD design (issue 5, point 1 `pd`): gains from the linearised arm, margins with the
+sample-and-hold delay, the design command."""
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+from scipy.optimize import brentq
+
+from arm_dynamics_pkg import load_arm
+from controllers_pkg.arm_terms import gravity_stiffness, gravity_torque
+from controllers_pkg.pd_design import DesignError, design_for_margins, design_pd, joint_margins, loop_delay
+
+DT = 0.01
+
+
+def sampled_closed_loop_radius(mass, stiffness, kp, kd, dt):
+    """Spectral radius of the exact sampled-data loop: the continuous arm M q'' + K_g q = u
+    under a zero-order hold, u computed from the state one step earlier (the computation
+    delay), u = -Kp q - Kd v. An independent model of the delays the design approximates."""
+    n = len(mass)
+    inverse = np.linalg.inv(mass)
+    continuous = np.block([[np.zeros((n, n)), np.eye(n), np.zeros((n, n))],
+                           [-inverse @ stiffness, np.zeros((n, n)), inverse],
+                           [np.zeros((n, 3 * n))]])
+    step = expm(continuous * dt)  # [q, v, u] over one hold interval, u constant
+    a, b = step[:2 * n, :2 * n], step[:2 * n, 2 * n:]
+    closed = np.block([[a, b], [-np.hstack([kp, kd]), np.zeros((n, n))]])
+    return max(abs(np.linalg.eigvals(closed)))
+
+
+def test_siso_margins_match_the_closed_form_of_a_delayed_pd_on_a_double_integrator():
+    mass = np.array([[250.0]])
+    gains = design_pd(mass, np.zeros((1, 1)), DT, 10.0, 60.0)
+    [margin] = joint_margins(gains, mass, np.zeros((1, 1)), DT)
+    a, d, tau = gains.rate_stiffness, gains.rate_damping, loop_delay(DT)
+    # L(jw) = (a + j d w) e^{-j w tau} / (-w^2): |L(10)| = 1 by construction, phase crossover where atan(dw/a) = w tau.
+    assert np.hypot(a, d * 10.0) / 100.0 == pytest.approx(1.0, rel=1e-12)
+    w180 = brentq(lambda w: np.arctan2(d * w, a) - w * tau, 20.0, np.pi / tau)
+    gain_margin = -20 * np.log10(np.hypot(a, d * w180) / w180 ** 2)
+    # The grid has 800 points over 4.5 decades (1.3 % apart), interpolated: 0.05 deg / 0.05 dB is ample.
+    assert margin.phase_margin == pytest.approx(60.0, abs=0.05)
+    assert margin.crossover_frequency == pytest.approx(10.0, rel=1e-3)
+    assert margin.gain_margin == pytest.approx(gain_margin, abs=0.05)
+    assert margin.phase_crossover_frequency == pytest.approx(w180, rel=5e-3)
+
+
+def test_gain_margin_predicts_instability_of_the_exact_sampled_loop():
+    # ZOH ~ e^{-sT/2} is an approximation at the phase crossover (w T ~ 1): allow 25 % in gain.
+    mass, stiffness = np.array([[250.0]]), np.zeros((1, 1))
+    gains = design_pd(mass, stiffness, DT, 10.0, 60.0)
+    [margin] = joint_margins(gains, mass, stiffness, DT)
+    factor = 10 ** (margin.gain_margin / 20)
+    assert sampled_closed_loop_radius(mass, stiffness, gains.stiffness, gains.damping, DT) < 1.0
+    assert sampled_closed_loop_radius(mass, stiffness, 0.75 * factor * gains.stiffness, 0.75 * factor * gains.damping, DT) < 1.0
+    assert sampled_closed_loop_radius(mass, stiffness, 1.25 * factor * gains.stiffness, 1.25 * factor * gains.damping, DT) > 1.0
+
+
+def test_gravity_terms_of_the_planar_arm_match_eq_19():
+    # Eq. (19) with a still deck: (M L^2 + I) q'' + M g L cos q = tau, L = 1 m.
+    m, inertia, g = 226.8, 3.0, 9.80665
+    arm = load_arm({"model": "planar_1dof", "payload_mass": m, "payload_inertia": [0.0, inertia, 0.0]})
+    for q in (-0.7, 0.0, 0.4, 1.2):
+        assert gravity_torque(arm, np.array([q]))[0] == pytest.approx(m * g * np.cos(q), rel=1e-9)
+        # Central difference, step 1e-6 rad: truncation ~1e-12 relative, round-off ~1e-10 * G / K_g.
+        assert gravity_stiffness(arm, np.array([q]))[0, 0] == pytest.approx(-m * g * np.sin(q), abs=1e-5 * m * g)
+        assert arm.mass_matrix(np.array([q]))[0, 0] == pytest.approx(m + inertia, rel=1e-12)
+
+
+@pytest.mark.parametrize("target", [(0.0, 0.3, 0.2), (1.0, -0.8, 1.0), (0.0, 0.7, -1.2)])
+def test_three_dof_design_meets_the_margins_on_every_joint_and_is_stable_when_sampled(target):
+    arm = load_arm({"payload_mass": 226.8})
+    q = np.array(target)
+    mass, stiffness = arm.mass_matrix(q), gravity_stiffness(arm, q)
+    gains, margins = design_for_margins(mass, stiffness, DT, 10.0, 60.0, 10.0)
+    # Re-aimed until the worst joint has the requested margin (the others have more).
+    assert 60.0 <= min(m.phase_margin for m in margins) <= 60.1
+    assert all(m.gain_margin >= 10.0 for m in margins)
+    worst = min(m.gain_margin for m in margins)
+    factor = 10 ** (worst / 20)
+    assert sampled_closed_loop_radius(mass, stiffness, gains.stiffness, gains.damping, DT) < 1.0
+    assert sampled_closed_loop_radius(mass, stiffness, 1.3 * factor * gains.stiffness,
+                                      1.3 * factor * gains.damping, DT) > 1.0
+
+
+def test_integral_action_keeps_the_margins():
+    arm = load_arm({})
+    q = np.array([0.0, 0.3, 0.2])
+    gains, margins = design_for_margins(arm.mass_matrix(q), gravity_stiffness(arm, q), DT, 10.0, 60.0, 10.0, 2.0)
+    assert np.allclose(gains.integral, gains.stiffness / 2.0)
+    assert all(m.phase_margin >= 60.0 and m.gain_margin >= 10.0 for m in margins)
+
+
+def test_infeasible_designs_are_refused_with_the_reason():
+    mass = np.eye(2) * 100
+    with pytest.raises(DesignError, match=r"crossover_frequency < 34.9 rad/s"):
+        design_pd(mass, np.zeros((2, 2)), DT, 50.0, 60.0)
+    with pytest.raises(DesignError, match=r"gain margin .* < the required 30 dB"):
+        design_for_margins(mass, np.zeros((2, 2)), DT, 10.0, 60.0, 30.0)
+
+
+def _design_command(*args):
+    return subprocess.run([sys.executable, "-m", "controllers_pkg.design_command", *args],
+                          capture_output=True, text=True, timeout=60)
+
+
+def test_design_command_prints_margins_per_joint_and_refuses_bad_input():
+    done = _design_command("--joint-target", "0", "0.3", "0.2")
+    assert done.returncode == 0, done.stderr
+    rows = {line.split()[0]: line.split() for line in done.stdout.splitlines() if line.split()[:1] in
+            (["slew"], ["shoulder"], ["elbow"])}
+    assert set(rows) == {"slew", "shoulder", "elbow"}
+    for row in rows.values():
+        assert float(row[4]) >= 60.0 and float(row[5]) >= 10.0  # phase margin, gain margin columns
+    bad = _design_command("--crossover-frequency", "50")
+    assert bad.returncode == 2 and "crossover_frequency" in bad.stderr and "34.9" in bad.stderr
+    assert len(bad.stderr.strip().splitlines()) == 1
+    far = _design_command("--tip", "9", "0", "0")
+    assert far.returncode == 2 and "out of reach" in far.stderr
+    assert "gravity stiffness" in _design_command("--help").stdout
