@@ -7,7 +7,6 @@ t = 0 before any clock), with QoS SHIP_MOTION so a late joiner gets what is alre
 it is left, so samples go out in batches. Parameters are fixed after start-up: a
 change out of range is refused with its allowed range, any other is refused as fixed.
 """
-import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import AccelStamped, PointStamped
 from nav_msgs.msg import Odometry
@@ -20,8 +19,8 @@ from shipsim_common.node_main import ConfigurationError, run_node
 from shipsim_common.ros_parameters import declare_parameters
 from shipsim_common.stamps import NS_PER_S, ns_to_time, time_to_ns
 
-from ship_motion_pkg.deck_messages import imu_message, motion_to_messages, wave_elevation_message
 from ship_motion_pkg.deck_motion import DeckMotionModel
+from ship_motion_pkg.grid_sampling import GridSampler
 from ship_motion_pkg.imu_model import ImuModel
 from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
 
@@ -42,8 +41,8 @@ class SeaStateNode(Node):
                 f"parameter 'lookahead': {params['lookahead']} s at publish_rate {params['publish_rate']} Hz is "
                 f"{ahead} samples, more than the {qos.SHIP_MOTION.depth} the SHIP_MOTION QoS keeps; "
                 f"allowed: lookahead <= {(qos.SHIP_MOTION.depth - 1) / params['publish_rate']:g} s")
-        self.model = DeckMotionModel.from_parameters(params)
-        self.imu = ImuModel.from_parameters(params)
+        self.sampler = GridSampler(DeckMotionModel.from_parameters(params), ImuModel.from_parameters(params),
+                                   self.period_ns)
         self.description = (f"{params['motion_model']} sea_state={params['sea_state']} spectrum={params['spectrum']} "
                             f"vessel={params['vessel']} heading={params['wave_heading']:g} "
                             f"speed={params['ship_speed']:g}")
@@ -70,18 +69,11 @@ class SeaStateNode(Node):
         last = end_ns // self.period_ns
         if last < self.next_index:
             return
-        stamps = np.arange(self.next_index, last + 1, dtype=np.int64) * self.period_ns
-        times = stamps / NS_PER_S
-        motion = self.model.evaluate(times)
-        readings = self.imu.read(self.model, times)
-        stamps = stamps.tolist()
-        imu = zip(readings.orientation.tolist(), readings.angular_velocity.tolist(), readings.specific_force.tolist())
-        for stamp, (odom, accel), reading, elevation in zip(stamps, motion_to_messages(stamps, motion), imu,
-                                                            motion.wave_elevation.tolist()):
-            self.odom.publish(odom)
-            self.accel.publish(accel)
-            self.imu_out.publish(imu_message(stamp, *reading))
-            self.wave.publish(wave_elevation_message(stamp, elevation))
+        for sample in self.sampler.samples(self.next_index, last):
+            self.odom.publish(sample.odom)
+            self.accel.publish(sample.accel)
+            self.imu_out.publish(sample.imu)
+            self.wave.publish(sample.wave_elevation)
         self.next_index = last + 1
 
     def report(self):

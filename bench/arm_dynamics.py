@@ -1,0 +1,130 @@
+"""Arm dynamics benchmarks (issue 4): the cost of one forward-dynamics call, and the paper's
+scenario in process — 3-DOF arm, 500 lb payload, sea-state-5 6-DOF deck motion, RK4,
+PD — as a real-time factor, with the paper's own method (symbolic Lagrange model
+evaluated numerically, arm_dynamics_pkg.symbolic_lagrange) integrated in the same run
+as the peer baseline.
+
+The PD is a trivial local law (stiffness and damping about the start pose plus the
+static gravity torque there) so the figure is the simulator's, not a controller's.
+Deck motion is generated before the clock starts (the sea state's cost is benchmarked
+in bench/ship_motion.py); the buffer lookups and conversions are inside the timing.
+"""
+import time
+
+import numpy as np
+from ship_motion_pkg import deck_motion
+from ship_motion_pkg.deck_motion import DeckSample
+from shipsim_common.parameter_spec import resolve
+
+from arm_dynamics_pkg import load_arm
+from arm_dynamics_pkg.integrators import rk4_step
+from arm_dynamics_pkg.moving_base_dynamics import base_motion
+from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS
+from arm_dynamics_pkg.simulation import ArmSimulation
+from arm_dynamics_pkg.symbolic_lagrange import SymbolicLagrangeArm
+
+SCENARIO = {"initial_positions": "shoulder=-0.6, elbow=0.4", "payload_mass": 226.8}
+SEA = {"sea_state": 5, "component_count": 200, "wave_heading": 2.5, "seed": 1}
+STIFFNESS, DAMPING = 20000.0, 8000.0  # N m/rad, N m s/rad: about 3.6 rad/s, 0.7 damping with the payload
+REPEATS = 3
+
+
+def _best_per_call(function, calls):
+    best = float("inf")
+    for _ in range(REPEATS):
+        started = time.perf_counter()
+        for _ in range(calls):
+            function()
+        best = min(best, (time.perf_counter() - started) / calls)
+    return best
+
+
+def _filled_simulation(seconds, dt):
+    params = resolve(SIMULATOR_PARAMETERS, {**SCENARIO, "dt": dt})
+    simulation = ArmSimulation(load_arm(params), params)
+    stamps = np.arange(int(round(2 * seconds / dt)) + 1) * (simulation.dt_ns // 2)
+    motion = deck_motion(SEA, stamps * 1e-9)
+    for i, stamp in enumerate(stamps):
+        simulation.deck.add(int(stamp), motion.sample(i))
+    return simulation
+
+
+def _pd(simulation):
+    start = simulation.q.copy()
+    hold = simulation.arm.bias(start, np.zeros(simulation.arm.dof), _level_deck())
+
+    def law(q, v):
+        return hold + STIFFNESS * (start - q) - DAMPING * v
+    return law
+
+
+def _level_deck():
+    zero = np.zeros(3)
+    return DeckSample(zero, zero, zero, zero, zero, zero)
+
+
+def _fast_scenario(seconds, dt):
+    simulation = _filled_simulation(seconds, dt)
+    law = _pd(simulation)
+    steps = int(round(seconds / dt))
+    started = time.perf_counter()
+    trajectory = np.empty((steps, simulation.arm.dof))
+    for k in range(steps):
+        simulation.offer_command("pd", simulation.t_ns, (), law(simulation.q, simulation.v))
+        simulation.step()
+        trajectory[k] = simulation.q
+    return seconds / (time.perf_counter() - started), trajectory, simulation
+
+
+def _symbolic_scenario(symbolic, seconds, dt, reference):
+    """The same RK4, PD and deck samples with the symbolic model's accelerations."""
+    simulation = _filled_simulation(seconds, dt)
+    law = _pd(simulation)
+    q, v = simulation.q.copy(), simulation.v.copy()
+    half = simulation.dt_ns // 2
+    steps = int(round(seconds / dt))
+    worst = 0.0
+    started = time.perf_counter()
+    for k in range(steps):
+        tau = law(q, v)
+        decks = [simulation.deck.sample(k * simulation.dt_ns + j * half) for j in range(3)]
+        q, v = rk4_step(lambda q, v, deck: symbolic.forward_dynamics(q, v, tau, deck), q, v, dt, decks)
+        worst = max(worst, float(np.max(np.abs(q - reference[k]))))
+    return seconds / (time.perf_counter() - started), worst
+
+
+def run():
+    arm = load_arm(SCENARIO)
+    deck = deck_motion(SEA, np.array([3.0])).sample(0)
+    q, v, tau = np.array([0.2, -0.6, 0.4]), np.array([0.1, -0.2, 0.3]), np.array([100.0, -9000.0, -3000.0])
+    base = base_motion(deck)
+    forward_s = _best_per_call(lambda: arm.forward_dynamics(q, v, tau, deck), 20000)
+    hot_s = _best_per_call(lambda: arm.joint_accelerations(q, v, tau, base), 20000)
+    started = time.perf_counter()
+    symbolic = SymbolicLagrangeArm(payload_mass=SCENARIO["payload_mass"])
+    derivation_s = time.perf_counter() - started
+    symbolic_s = _best_per_call(lambda: symbolic.forward_dynamics(q, v, tau, deck), 2000)
+
+    rtf_100hz, trajectory, _ = _fast_scenario(120.0, 0.01)
+    baseline_100hz, worst = _symbolic_scenario(symbolic, 120.0, 0.01, trajectory)
+    rtf_1khz, _, _ = _fast_scenario(120.0, 0.001)
+    baseline_1khz, _ = _symbolic_scenario(symbolic, 6.0, 0.001, _fast_scenario(6.0, 0.001)[1])
+    moved = float(np.max(np.abs(trajectory - trajectory[0])))
+    return [
+        {"name": "arm forward_dynamics (deck sample)", "value": forward_s * 1e6, "unit": "us", "target": "",
+         "note": "Arm.forward_dynamics: deck conversion + Eq. 21 (RNEA free-flyer + ABA solve)"},
+        {"name": "arm joint_accelerations (RK4 stage)", "value": hot_s * 1e6, "unit": "us", "target": "",
+         "note": "the integrators' hot path, deck already converted"},
+        {"name": "symbolic Lagrange forward dynamics", "value": symbolic_s * 1e6, "unit": "us", "target": "",
+         "note": f"paper's method (sympy, lambdify+cse, numpy solve); derivation {derivation_s:.1f} s"},
+        {"name": "paper scenario in process, dt 10 ms", "value": rtf_100hz, "unit": "x real", "target": ">= 200 x",
+         "note": f"120 s, RK4, PD, SS5 6-DOF deck; symbolic baseline {baseline_100hz:.1f} x "
+                 f"(ratio {rtf_100hz / baseline_100hz:.0f}); max |q - q_sym| {worst:.1e} rad, arm moved {moved:.2f} rad"},
+        {"name": "paper scenario in process, dt 1 ms", "value": rtf_1khz, "unit": "x real", "target": ">= 20 x",
+         "note": f"120 s; symbolic baseline {baseline_1khz:.1f} x over 6 s (ratio {rtf_1khz / baseline_1khz:.0f})"},
+    ]
+
+
+if __name__ == "__main__":
+    for row in run():
+        print(row)
