@@ -61,7 +61,7 @@ def test_gravity_hold_holds_the_arm_still_on_a_level_deck(arm):
 
 
 @pytest.mark.parametrize("name", CONTROLLER_NAMES)
-@pytest.mark.parametrize("where", ["q", "v", "ship", "t"])
+@pytest.mark.parametrize("where", ["q", "v", "ship", "attitude", "t"])
 def test_a_nan_input_gives_the_safe_command_and_says_so(arm, deck, name, where):
     law = make_law(name, {}, arm)
     law.set_target(Q)
@@ -74,17 +74,19 @@ def test_a_nan_input_gives_the_safe_command_and_says_so(arm, deck, name, where):
         v[2] = np.inf
     elif where == "ship":
         ship = type(ship)(**{**ship.__dict__, "linear_acceleration": np.array([0.0, np.nan, 0.0])})
+    elif where == "attitude":
+        ship = type(ship)(**{**ship.__dict__, "orientation_rpy": np.array([np.nan, 0.0, 0.0])})
     else:
         t = np.nan
     tau = law.update(t, q, v, ship)
     assert np.all(np.isfinite(tau)) and law.last_fault is not None and "safe command" in law.last_fault
-    if where == "q":  # no finite q: the last finite hold torque is repeated
-        assert np.allclose(tau, gravity_hold_torque(arm, Q, V, deck[4].orientation_rpy))
+    if where == "q":  # no finite q: held where it was last measured
+        assert np.allclose(tau, gravity_hold_torque(arm, Q, V, deck[5].orientation_rpy))
     elif where == "v":  # gravity without the damping it cannot compute
         assert np.allclose(tau, gravity_hold_torque(arm, Q, np.zeros(3), deck[5].orientation_rpy))
-    elif where == "t":
+    elif where in ("t", "ship"):  # gravity in the measured attitude, which is finite
         assert np.allclose(tau, gravity_hold_torque(arm, Q, V, deck[5].orientation_rpy))
-    else:  # gravity on the level deck: the deck sample cannot be trusted
+    else:  # gravity on the level deck: the attitude cannot be trusted
         assert np.allclose(tau, gravity_hold_torque(arm, Q, V))
     law.update(0.05, Q, V, deck[5])
     assert law.last_fault is None
@@ -120,7 +122,7 @@ def test_start_is_bumpless_and_forgets_integral_and_memory(arm, deck, name):
     law.start(6.0, q, V)
     fresh.start(6.0, q, V)
     if name == "adaptive_rlc":  # the period estimate is the sea's, kept across a switch
-        fresh.estimator, fresh.delay, fresh.gain_scale = law.estimator, law.delay, law.gain_scale
+        fresh.estimator, fresh.delay, fresh.retention = law.estimator, law.delay, law.retention
     assert np.allclose(law.update(6.0, q, V, deck[600]), fresh.update(6.0, q, V, deck[600]), rtol=1e-12, atol=1e-9)
 
 

@@ -52,9 +52,9 @@ def test_gain_margin_predicts_instability_of_the_exact_sampled_loop():
     gains = design_pd(mass, stiffness, DT, 10.0, 60.0)
     [margin] = joint_margins(gains, mass, stiffness, DT)
     factor = 10 ** (margin.gain_margin / 20)
-    assert sampled_closed_loop_radius(mass, stiffness, gains.stiffness, gains.damping, DT) < 1.0
-    assert sampled_closed_loop_radius(mass, stiffness, 0.75 * factor * gains.stiffness, 0.75 * factor * gains.damping, DT) < 1.0
-    assert sampled_closed_loop_radius(mass, stiffness, 1.25 * factor * gains.stiffness, 1.25 * factor * gains.damping, DT) > 1.0
+    for scale, stable in ((1.0, True), (0.75 * factor, True), (1.25 * factor, False)):
+        radius = sampled_closed_loop_radius(mass, stiffness, scale * gains.stiffness, scale * gains.damping, DT)
+        assert (radius < 1.0) == stable, scale
 
 
 def test_gravity_terms_of_the_planar_arm_match_eq_19():

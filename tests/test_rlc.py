@@ -137,20 +137,20 @@ def test_fractional_delay_learns_a_period_that_is_not_a_whole_number_of_samples(
     assert residual[4.0] > 3 * residual[period] and residual[4.01] > 3 * residual[period]
 
 
-def test_gain_scale_zero_freezes_learning():
+def test_retention_turns_the_memory_into_a_one_period_predictor():
+    # With k_r = 1 and retention rho the memory holds w(t) = -rho d(t - T) (learning_laws):
+    # a disturbance that repeats exactly is then cancelled to 1 - rho of the PD's error.
     joint, period = SampledJoint(), 2.0
-    frozen = RepetitiveMemory(1, DT, period, 5.0, 0.5)
-    errors = []
+    pd_only = rms_per_period(joint.run(periodic_disturbance(period), 8 * period), period)[-1]
+    for rho in (0.0, 0.5, 1.0):
+        memory = RepetitiveMemory(1, DT, period, 5.0, 1.0)
 
-    class Frozen:
-        def set_learning_filter(self, *args):
-            frozen.set_learning_filter(*args)
+        class Retaining:
+            set_learning_filter, reset = memory.set_learning_filter, memory.reset
 
-        def reset(self, error):
-            frozen.reset(error)
+            def step(self, error, delay, memory=memory, rho=rho):
+                return memory.step(error, delay, retention=rho)
 
-        def step(self, error, delay):
-            return frozen.step(error, delay, gain_scale=0.0)
-
-    errors = joint.run(periodic_disturbance(period), 5 * period, Frozen(), period)
-    assert np.allclose(errors, joint.run(periodic_disturbance(period), 5 * period), atol=1e-15)
+        residual = rms_per_period(joint.run(periodic_disturbance(period), 8 * period, Retaining(), period), period)
+        # 3 % for the q filter's loss at the harmonics and the discretised b.
+        assert residual[-1] / pd_only == pytest.approx(1 - rho, abs=0.03)

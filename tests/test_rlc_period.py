@@ -15,7 +15,8 @@ def test_regular_waves_give_their_exact_period_and_periodicity_one():
     period = 7.3
     w = 2 * np.pi / period
     # Three channels in different phases plus a harmonic, and an offset (an accelerometer bias).
-    signal = lambda t: np.array([np.sin(w * t), 0.5 * np.cos(w * t + 0.3) + 0.2 * np.sin(2 * w * t), 0.1 + np.sin(w * t + 2)])
+    signal = lambda t: np.array([np.sin(w * t), 0.5 * np.cos(w * t + 0.3) + 0.2 * np.sin(2 * w * t),
+                                 0.1 + np.sin(w * t + 2)])
     estimator = DisturbancePeriodEstimator(3, DT, 6.0, 2.0, 20.0, 60.0)
     out = feed(estimator, signal, np.arange(0, 60, DT))
     assert out[int(5 / DT), 0] == 6.0  # before a lag's worth of averages: the initial period

@@ -196,3 +196,13 @@ def test_bad_simulation_parameters_refused(overrides, error, message):
     with pytest.raises(error) as raised:
         _simulation(**overrides)
     assert message in str(raised.value)
+
+
+def test_first_valid_answer_to_a_stamp_is_final():
+    """A re-sent state may be answered twice; the step uses the first answer (determinism)."""
+    simulation = _simulation()
+    _still_deck(simulation, 1)
+    assert simulation.offer_command("pd", 0, [], [1.0, 1.0, 1.0]) is None
+    assert simulation.offer_command("pd", 0, [], [2.0, 2.0, 2.0]) is None
+    assert np.array_equal(simulation.step().effort, [1.0, 1.0, 1.0])
+    assert simulation.offer_command("pd", DT_NS, [], ["a", "b", "c"]).startswith("non-numeric effort")

@@ -232,7 +232,8 @@ def test_pause_step_resume(spawn, graph):
 
 def test_real_time_mode_runs_paced(spawn, graph):
     fake = graph({"pd": pd_law}, 0.3)
-    proc = simulator(spawn, "mode:=real_time", "real_time_factor:=3.0", "duration:=0.3", "controllers:=pd")
+    proc = simulator(spawn, "mode:=real_time", "real_time_factor:=3.0", "duration:=0.3", "controllers:=pd",
+                     "integrator:=semi_implicit_euler", "initial_positions:=shoulder=-0.2")
     assert proc.wait(timeout=60) == 0, proc.output()
     stamps = [time_to_ns(m.header.stamp) for m in fake.joint_states]
     assert stamps[-1] == 30 * DT_NS and stamps == sorted(set(stamps))

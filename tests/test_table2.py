@@ -1,13 +1,22 @@
 """The paper's Table 2 against the Table 3 presets in sea states 4–6.
 
-Which entries come within a factor of 2 is listed explicitly below. The others are all
-too small (ratio < 0.5), for one physical reason: the sea states of the paper's Table 1
-have short mean periods (T1 = 4.95, 5.9, 7.05 s, peak wave lengths 64–130 m), so the long
-hulls bridge the waves and their heave and pitch excitation cancels along the length,
-and their long natural roll periods (11.5–14.8 s) lie where those spectra hold little
-energy. Table 2's values for the large ships imply much longer waves. The same shortfall
-appears with the independent strip-theory RAOs of the S175 (the last test), so it is not
-a defect of the parametric model alone.
+Primary comparison (`PRIMARY_RECIPE`: Table 2's wave height, the NATO / Lee & Bales most
+probable modal period as Tp, cos² short-crested, head seas for pitch and heave, beam seas
+for roll, 10 kn): 71 of the 120 entries are within a factor of 2; they are listed in
+`WITHIN_FACTOR_2`. The 49 others, by cause:
+
+- heave acceleration of every preset of 350 ft and more (24): too small, 0.14–0.45.
+  Table 2's acceleration over its heave implies a response period of 3.7–5.8 s in every
+  length band (tested below), shorter than those hulls heave at in the seas that make
+  their heave match; the S175's strip-theory RAOs fall short the same way (last test).
+- roll of the presets of 81–134 ft beam (16, not in sea state 6 for the 81–84 ft ones):
+  too small, 0.18–0.47. Their natural roll periods (13.7, 14.8 s, from Table 2's own
+  roll-period column) lie above the modal periods, where the spectrum holds less energy;
+  the result scales with the assumed roll damping ratio (0.1) as about 1/√ζ.
+- pitch of the presets over 700 ft in sea state 4, and the carrier in 5 and 6 (6): too
+  small, 0.15–0.48. Table 2 gives whole degrees; its 1° is the smallest value it lists.
+- the two short presets in sea state 4 (3): heave (coastal patrol, rescue/salvage) and
+  pitch (rescue/salvage) too large, 2.2–2.5.
 """
 import math
 
@@ -15,22 +24,41 @@ import numpy as np
 import pytest
 from conftest import MSS_DATA
 
-from ship_motion_pkg.sea_states import sea_state
 from ship_motion_pkg.ship_response import ShipResponse, load_ship_response
-from ship_motion_pkg.table2_comparison import (QUANTITIES, TABLE_2, comparison_markdown, significant_motions,
+from ship_motion_pkg.spectra import characteristic_periods
+from ship_motion_pkg.table2_comparison import (NATO_MODAL_PERIOD, PRIMARY_RECIPE, QUANTITIES, TABLE_1_RECIPE, TABLE_2,
+                                               comparison_markdown, response_power, significant_motions,
                                                table2_comparison, table2_row)
 from ship_motion_pkg.vessels import FOOT, GRAVITY, VESSELS
 
-WITHIN_FACTOR_2 = {
-    ("ammunition_ship", 6, "pitch_deg"),
-    ("command_ship", 6, "pitch_deg"),
-    ("cruiser_destroyer", 6, "pitch_deg"), ("cruiser_destroyer", 6, "roll_deg"),
-    ("frigate", 5, "pitch_deg"), ("frigate", 6, "pitch_deg"),
-    ("frigate", 4, "roll_deg"), ("frigate", 5, "roll_deg"), ("frigate", 6, "roll_deg"),
-    ("rescue_salvage", 4, "pitch_deg"), ("rescue_salvage", 5, "pitch_deg"), ("rescue_salvage", 6, "pitch_deg"),
-    ("rescue_salvage", 4, "heave_ft"), ("rescue_salvage", 5, "heave_ft"), ("rescue_salvage", 6, "heave_ft"),
-    ("rescue_salvage", 6, "heave_acceleration_g"), ("rescue_salvage", 6, "roll_deg"),
-} | {("coastal_patrol", s, q) for s in (4, 5, 6) for q in QUANTITIES}
+ALL_STATES = (4, 5, 6)
+
+
+def entries(vessel, quantities, states=ALL_STATES):
+    return {(vessel, s, q) for s in states for q in quantities}
+
+
+# Primary recipe: the entries within a factor of 2 of Table 2 (71 of 120).
+WITHIN_FACTOR_2 = (
+    entries("aircraft_carrier", ["heave_ft"])
+    | entries("queen_elizabeth_ii", ["heave_ft"]) | entries("queen_elizabeth_ii", ["pitch_deg"], (5, 6))
+    | entries("battleship", ["heave_ft"]) | entries("battleship", ["pitch_deg"], (5, 6))
+    | entries("amphibious_assault", ["heave_ft"]) | entries("amphibious_assault", ["pitch_deg"], (5, 6))
+    | entries("ammunition_ship", ["pitch_deg", "heave_ft"]) | entries("ammunition_ship", ["roll_deg"], (6,))
+    | entries("command_ship", ["pitch_deg", "heave_ft"]) | entries("command_ship", ["roll_deg"], (6,))
+    | entries("cruiser_destroyer", ["pitch_deg", "heave_ft", "roll_deg"])
+    | entries("frigate", ["pitch_deg", "heave_ft", "roll_deg"])
+    | entries("rescue_salvage", QUANTITIES) - {("rescue_salvage", 4, "pitch_deg"), ("rescue_salvage", 4, "heave_ft")}
+    | entries("coastal_patrol", QUANTITIES) - {("coastal_patrol", 4, "heave_ft")})
+TOO_LARGE = {("rescue_salvage", 4, "pitch_deg"), ("rescue_salvage", 4, "heave_ft"), ("coastal_patrol", 4, "heave_ft")}
+
+# Second recipe (Table 1's mean periods, long-crested): 29 of 120, every miss too small.
+WITHIN_FACTOR_2_TABLE_1 = (
+    {("ammunition_ship", 6, "pitch_deg"), ("command_ship", 6, "pitch_deg"), ("frigate", 5, "pitch_deg"),
+     ("cruiser_destroyer", 6, "pitch_deg"), ("cruiser_destroyer", 6, "roll_deg"), ("frigate", 6, "pitch_deg"),
+     ("rescue_salvage", 6, "heave_acceleration_g"), ("rescue_salvage", 6, "roll_deg")}
+    | entries("frigate", ["roll_deg"]) | entries("rescue_salvage", ["pitch_deg", "heave_ft"])
+    | entries("coastal_patrol", QUANTITIES))
 
 
 @pytest.fixture(scope="module")
@@ -38,11 +66,28 @@ def rows():
     return table2_comparison()
 
 
+def key(row):
+    return row.vessel, row.sea_state, row.quantity
+
+
 def test_table_2_rows_by_length_and_beam_band():
     assert table2_row(5, 1092, 134) == {"pitch_deg": 1, "heave_ft": 2.1, "heave_acceleration_g": 0.07, "roll_deg": 9}
     assert table2_row(4, 170, 33) == {"pitch_deg": 2, "heave_ft": 2.2, "heave_acceleration_g": 0.10, "roll_deg": 7}
     assert table2_row(6, 445, 45) == {"pitch_deg": 3, "heave_ft": 11.7, "heave_acceleration_g": 0.21, "roll_deg": 19}
-    assert [TABLE_2[s]["wave_height_ft"] for s in (4, 5, 6)] == [6.8, 9.8, 17.0]
+    assert [TABLE_2[s]["wave_height_ft"] for s in ALL_STATES] == [6.8, 9.8, 17.0]
+
+
+def test_recipe_seas_have_the_stated_height_and_periods():
+    """Hs and periods from the spectra's own moments (independent of the conversion
+    factors): Hs = Table 2's, Tp = the NATO modal period, T1 = Table 1's midpoint.
+    rel 1e-6: the moments are integrated to 1e-11."""
+    for number, mean_period in zip(ALL_STATES, (4.95, 5.9, 7.05)):
+        height = TABLE_2[number]["wave_height_ft"] * FOOT
+        hs, tp, _, _ = characteristic_periods(PRIMARY_RECIPE.spectrum(number))
+        assert (hs, tp) == pytest.approx((height, NATO_MODAL_PERIOD[number]), rel=1e-6)
+        hs, _, t1, _ = characteristic_periods(TABLE_1_RECIPE.spectrum(number))
+        assert (hs, t1) == pytest.approx((height, mean_period), rel=1e-6)
+    assert PRIMARY_RECIPE.direction_count > 1 and TABLE_1_RECIPE.direction_count == 1
 
 
 class ConstantResponse(ShipResponse):
@@ -59,44 +104,84 @@ class ConstantResponse(ShipResponse):
         return h
 
 
-def test_statistics_against_closed_form_moments():
-    """m0 of ζ is Hs²/16 exactly for Bretschneider, so with RAO 1 the significant double
-    amplitude 4√m0 is Hs; a constant rotation RAO c gives 2√m0 = c·Hs/2; a heave RAO
-    1/ω_e² makes the acceleration RAO 1, so its significant amplitude is Hs/2. Tolerance
-    0.05 %: the frequency grid loses 0.03 % of m0 above 8 rad/s."""
-    height, period = 3.0, 6.0
-    unit = significant_motions(ConstantResponse(lambda w, we: 1.0, lambda w, we: 0.01), height, period)
+@pytest.mark.parametrize("direction_count", [1, 15])
+def test_statistics_against_closed_form_moments(direction_count):
+    """m0 of ζ is Hs²/16 exactly for Bretschneider and the spreading weights sum to 1, so
+    with RAO 1 the significant double amplitude 4√m0 is Hs; a constant rotation RAO c
+    gives 2√m0 = c·Hs/2; a heave RAO 1/ω_e² (ω_e of each direction) makes the
+    acceleration RAO 1, so its significant amplitude is Hs/2. Tolerance 0.05 %: the
+    frequency grid loses 0.03 % of m0 above 8 rad/s."""
+    height = TABLE_2[4]["wave_height_ft"] * FOOT
+    sea = TABLE_1_RECIPE.spectrum(4)
+    unit = significant_motions(response_power(ConstantResponse(lambda w, we: 1.0, lambda w, we: 0.01),
+                                              direction_count), sea)
     assert unit["heave_ft"] * FOOT == pytest.approx(height, rel=5e-4)
     assert math.radians(unit["pitch_deg"]) == pytest.approx(0.01 * height / 2, rel=5e-4)
     assert math.radians(unit["roll_deg"]) == pytest.approx(0.01 * height / 2, rel=5e-4)
-    inverse = significant_motions(ConstantResponse(lambda w, we: 1.0 / we ** 2, lambda w, we: 0.0), height, period)
+    inverse = significant_motions(response_power(ConstantResponse(lambda w, we: 1.0 / we ** 2, lambda w, we: 0.0),
+                                                 direction_count), sea)
     assert inverse["heave_acceleration_g"] * GRAVITY == pytest.approx(height / 2, rel=5e-4)
 
 
+def test_spreading_moves_energy_off_the_predominant_heading():
+    """A pitch RAO ∝ |cos μ| (zero in beam seas) loses energy under cos² spreading by
+    ∫(2/π)cos⁴x dx = 3/4 of its head-sea m0, so 2√m0 falls by √(3/4) (rel 1 %: 15 bins
+    of 12° integrate cos⁴ to 0.3 %)."""
+    class Cosine(ShipResponse):
+        def transfer(self, omega, relative_heading, speed):
+            h = np.zeros((omega.size, 6), dtype=complex)
+            h[:, 4] = 0.01 * abs(math.cos(relative_heading))
+            return h
+    sea = PRIMARY_RECIPE.spectrum(5)
+    long, short = (significant_motions(response_power(Cosine(), n), sea)["pitch_deg"] for n in (1, 15))
+    assert short / long == pytest.approx(math.sqrt(0.75), rel=0.01)
+
+
 def test_every_vessel_sea_state_and_quantity_is_compared(rows):
-    assert {(r.vessel, r.sea_state, r.quantity) for r in rows} == {
-        (v, s, q) for v in VESSELS for s in (4, 5, 6) for q in QUANTITIES}
+    assert {key(r) for r in rows} == {(v, s, q) for v in VESSELS for s in ALL_STATES for q in QUANTITIES}
     assert all(r.computed > 0 and math.isfinite(r.computed) for r in rows)
 
 
 def test_listed_entries_are_within_a_factor_of_two_of_table_2(rows):
-    met = {(r.vessel, r.sea_state, r.quantity): r.ratio for r in rows if 0.5 <= r.ratio <= 2.0}
-    assert set(met) == WITHIN_FACTOR_2, comparison_markdown(rows)
+    assert len(WITHIN_FACTOR_2) == 71
+    met = {key(r) for r in rows if 0.5 <= r.ratio <= 2.0}
+    assert met == WITHIN_FACTOR_2, comparison_markdown(rows)
 
 
-def test_the_entries_outside_a_factor_of_two_are_all_too_small(rows):
-    outside = [r for r in rows if (r.vessel, r.sea_state, r.quantity) not in WITHIN_FACTOR_2]
-    assert all(r.ratio < 0.5 for r in outside), [(r.vessel, r.sea_state, r.quantity) for r in outside if r.ratio >= 0.5]
+def test_the_other_entries_miss_in_the_stated_direction_and_are_marked(rows):
+    table = comparison_markdown(rows)
+    outside = [r for r in rows if key(r) not in WITHIN_FACTOR_2]
+    assert len(outside) == 49
+    assert {key(r) for r in outside if r.ratio > 2.0} == TOO_LARGE
+    assert all(r.ratio < 0.5 for r in outside if key(r) not in TOO_LARGE)
+    for r in outside:
+        assert f"({r.ratio:.2f}*)" in table
+    assert table.count("*)") == 49
+
+
+def test_table_2_heave_acceleration_implies_one_short_period_per_sea_state():
+    """Acceleration [m/s²] over heave single amplitude (½ the tabulated double amplitude)
+    is ω² of the response; in every length band it is 2.9, 2.1, 1.2 s⁻² (periods 3.7,
+    4.3, 5.8 s) within 5 % (the table's two-digit rounding)."""
+    for number, omega_squared in zip(ALL_STATES, (2.93, 2.10, 1.16)):
+        for _, _, _, heave_ft, acceleration_g in TABLE_2[number]["length"]:
+            assert acceleration_g * GRAVITY / (heave_ft * FOOT / 2) == pytest.approx(omega_squared, rel=0.05)
+
+
+def test_table_1_periods_give_the_second_table():
+    rows = table2_comparison(recipe=TABLE_1_RECIPE)
+    assert {key(r) for r in rows if 0.5 <= r.ratio <= 2.0} == WITHIN_FACTOR_2_TABLE_1
+    assert all(r.ratio < 0.5 for r in rows if key(r) not in WITHIN_FACTOR_2_TABLE_1)
 
 
 def test_motions_grow_with_sea_state_and_shrink_with_size(rows):
-    value = {(r.vessel, r.sea_state, r.quantity): r.computed for r in rows}
+    value = {key(r): r.computed for r in rows}
     for v in VESSELS:
         for q in QUANTITIES:
             assert value[(v, 4, q)] < value[(v, 5, q)] < value[(v, 6, q)]
-    for s in (4, 5, 6):
-        assert value[("coastal_patrol", s, "heave_ft")] > value[("aircraft_carrier", s, "heave_ft")]
-        assert value[("coastal_patrol", s, "pitch_deg")] > value[("aircraft_carrier", s, "pitch_deg")]
+    for s in ALL_STATES:
+        for q in QUANTITIES:
+            assert value[("coastal_patrol", s, q)] > value[("aircraft_carrier", s, q)]
 
 
 def test_markdown_table_has_a_row_per_vessel_and_sea_state(rows):
@@ -111,15 +196,16 @@ S175 = MSS_DATA / "s175.mat"
 
 
 @pytest.mark.skipif(not S175.is_file(), reason=f"MSS data not found at {MSS_DATA}")
-def test_strip_theory_rao_of_a_575_ft_ship_falls_short_of_table_2_too():
-    """The S175 (175 m = 574 ft, beam 83 ft: Table 2's 500–700 ft and 75–105 ft rows) with
-    its MSS strip-theory RAOs, in the same recipe: every quantity below Table 2's value in
-    sea states 4–6, and below half of it in sea state 4 — the shortfall of the large
-    presets is the short-period sea, not the closed-form model."""
-    response = load_ship_response({"rao_source": "mss", "rao_file": str(S175)})
-    for number in (4, 5, 6):
+def test_strip_theory_rao_of_a_575_ft_ship_cannot_meet_table_2_heave_and_acceleration_together():
+    """The S175 (574 ft, beam 83 ft: Table 2's 500–700 ft row) with its MSS strip-theory
+    RAOs in the primary recipe: its heave reaches Table 2's, but its heave acceleration,
+    relative to Table 2's, is under half of its heave's relative value — Table 2's short
+    implied acceleration period, not the closed-form model (measured 0.22–0.40)."""
+    power = response_power(load_ship_response({"rao_source": "mss", "rao_file": str(S175)}),
+                           PRIMARY_RECIPE.direction_count)
+    for number in ALL_STATES:
         table = table2_row(number, 175.0 / FOOT, 25.4 / FOOT)
-        computed = significant_motions(response, TABLE_2[number]["wave_height_ft"] * FOOT,
-                                       sea_state(number).mean_period)
-        ratios = [computed[q] / table[q] for q in QUANTITIES]
-        assert max(ratios) < (0.5 if number == 4 else 1.0), ratios
+        computed = significant_motions(power, PRIMARY_RECIPE.spectrum(number))
+        heave, acceleration = (computed[q] / table[q] for q in ("heave_ft", "heave_acceleration_g"))
+        assert heave > 1.0
+        assert acceleration / heave < 0.5

@@ -8,7 +8,6 @@ command therefore leaves the previous valid one in force until that age runs out
 the caller applies its watchdog policy. Switching goes only to a known controller that
 is publishing (a valid command within the timeout of the current step).
 """
-import math
 from collections import Counter
 
 import numpy as np
@@ -32,7 +31,11 @@ class CommandArbiter:
 
     def offer(self, controller, stamp_ns, names, efforts):
         """Take a command; return None when accepted, else the reason it was rejected."""
-        reason = self._problem(names, efforts)
+        try:
+            efforts = np.asarray(efforts, dtype=float).ravel()
+            reason = self._problem(names, efforts)
+        except (TypeError, ValueError):
+            reason = f"non-numeric effort: {efforts!r}"
         if controller not in self.controllers:
             reason = f"controller {controller!r} is not configured"
         previous = self._answered.get(controller)
@@ -43,11 +46,11 @@ class CommandArbiter:
             return reason
         if names:
             position = {name: i for i, name in enumerate(names)}
-            effort = np.array([efforts[position[joint]] for joint in self.joint_names], dtype=float)
+            effort = efforts[[position[joint] for joint in self.joint_names]]
         else:
-            effort = np.array(efforts, dtype=float)
+            effort = efforts.copy()
         latest = self._latest.get(controller)
-        if latest is None or stamp_ns >= latest[0]:
+        if latest is None or stamp_ns > latest[0]:  # a re-sent state's second answer does not replace the first
             self._latest[controller] = (stamp_ns, effort)
         return None
 
@@ -63,8 +66,8 @@ class CommandArbiter:
                 return f"wrong length: {len(efforts)} efforts for {n} names"
         elif len(efforts) != n:
             return f"wrong length: {len(efforts)} efforts without names, needs {n} in joint order"
-        if not all(math.isfinite(e) for e in efforts):
-            return f"non-finite effort: {list(efforts)}"
+        if not np.isfinite(efforts).all():
+            return f"non-finite effort: {efforts.tolist()}"
         return None
 
     def answered(self, t_ns):

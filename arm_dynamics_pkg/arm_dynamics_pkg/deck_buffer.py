@@ -62,14 +62,19 @@ def interpolate(t0_ns, sample0, t1_ns, sample1, t_ns):
 
 
 class DeckMotionBuffer:
-    """Deck samples keyed by stamp (int ns); exact lookup, else interpolation between neighbours."""
+    """Deck samples keyed by stamp (int ns); exact lookup, else interpolation between neighbours.
+
+    Stamps are kept sorted; discarded ones are skipped by an offset and compacted in bulk,
+    so a step's discard costs O(1) however far ahead the buffer is filled.
+    """
 
     def __init__(self):
         self._stamps = []
+        self._first = 0  # stamps before this index are discarded
         self._samples = {}
 
     def __len__(self):
-        return len(self._stamps)
+        return len(self._stamps) - self._first
 
     def add(self, t_ns, sample):
         """Store `sample` at `t_ns`; a stamp already held keeps its first sample (returns False)."""
@@ -77,20 +82,20 @@ class DeckMotionBuffer:
         if t_ns in self._samples:
             return False
         self._samples[t_ns] = sample
-        if not self._stamps or t_ns > self._stamps[-1]:
+        if len(self) == 0 or t_ns > self._stamps[-1]:
             self._stamps.append(t_ns)
         else:
-            bisect.insort(self._stamps, t_ns)
+            bisect.insort(self._stamps, t_ns, lo=self._first)
         return True
 
     @property
     def newest_ns(self):
         """The latest stamp held, or None."""
-        return self._stamps[-1] if self._stamps else None
+        return self._stamps[-1] if len(self) else None
 
     def covers(self, t_ns):
         """True when `sample(t_ns)` can answer: an exact stamp or samples on both sides."""
-        return t_ns in self._samples or (bool(self._stamps) and self._stamps[0] < t_ns < self._stamps[-1])
+        return t_ns in self._samples or (len(self) > 0 and self._stamps[self._first] < t_ns < self._stamps[-1])
 
     def sample(self, t_ns):
         """The DeckSample at `t_ns`; LookupError when the buffer does not cover it."""
@@ -98,16 +103,18 @@ class DeckMotionBuffer:
         if exact is not None:
             return exact
         if not self.covers(t_ns):
-            span = f"[{self._stamps[0]}, {self._stamps[-1]}] ns" if self._stamps else "nothing"
+            span = f"[{self._stamps[self._first]}, {self._stamps[-1]}] ns" if len(self) else "nothing"
             raise LookupError(f"no deck motion at {t_ns} ns (buffer holds {span})")
-        i = bisect.bisect_left(self._stamps, t_ns)
+        i = bisect.bisect_left(self._stamps, t_ns, lo=self._first)
         t0, t1 = self._stamps[i - 1], self._stamps[i]
         return interpolate(t0, self._samples[t0], t1, self._samples[t1], t_ns)
 
     def discard_before(self, t_ns):
         """Forget samples no stage at or after `t_ns` can need (keeps the one at or before it)."""
-        i = bisect.bisect_right(self._stamps, t_ns) - 1
-        if i > 0:
-            for stamp in self._stamps[:i]:
-                del self._samples[stamp]
-            del self._stamps[:i]
+        keep = bisect.bisect_right(self._stamps, t_ns, lo=self._first) - 1
+        for stamp in self._stamps[self._first:keep]:
+            del self._samples[stamp]
+        self._first = max(self._first, keep)
+        if self._first > 1024 and self._first > len(self._stamps) // 2:
+            del self._stamps[:self._first]
+            self._first = 0

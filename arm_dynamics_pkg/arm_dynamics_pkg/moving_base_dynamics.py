@@ -71,24 +71,23 @@ def deck_quaternion(roll, pitch, yaw):
 
 def base_motion(deck):
     """The `BaseMotion` of one deck sample (world-frame DeckMotion fields, shape (3,) each)."""
+    # Plain floats: numpy's per-call cost dominates 3-vectors (this runs for every deck sample).
     roll, pitch, yaw = _floats(deck.orientation_rpy)
     rows = rotation_rows(roll, pitch, yaw)
-    # Scalar arithmetic: numpy's per-call cost dominates 3-vectors (this runs per deck sample).
     (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rows
-
-    def to_deck(vector):
-        x, y, z = _floats(vector)
-        return r00 * x + r10 * y + r20 * z, r01 * x + r11 * y + r21 * z, r02 * x + r12 * y + r22 * z
-
-    vx, vy, vz = to_deck(deck.linear_velocity)
-    wx, wy, wz = to_deck(deck.angular_velocity)
-    ax, ay, az = to_deck(deck.linear_acceleration)
-    x, y, z = _floats(deck.position)
-    configuration = np.array((x, y, z) + deck_quaternion(roll, pitch, yaw))
-    twist = np.array((vx, vy, vz, wx, wy, wz))
-    acceleration = np.array((ax - (wy * vz - wz * vy), ay - (wz * vx - wx * vz), az - (wx * vy - wy * vx))
-                            + to_deck(deck.angular_acceleration))
-    return BaseMotion(configuration, twist, acceleration, rows)
+    x, y, z = _floats(deck.linear_velocity)
+    vx, vy, vz = r00 * x + r10 * y + r20 * z, r01 * x + r11 * y + r21 * z, r02 * x + r12 * y + r22 * z
+    x, y, z = _floats(deck.angular_velocity)
+    wx, wy, wz = r00 * x + r10 * y + r20 * z, r01 * x + r11 * y + r21 * z, r02 * x + r12 * y + r22 * z
+    x, y, z = _floats(deck.linear_acceleration)
+    ax = r00 * x + r10 * y + r20 * z - (wy * vz - wz * vy)
+    ay = r01 * x + r11 * y + r21 * z - (wz * vx - wx * vz)
+    az = r02 * x + r12 * y + r22 * z - (wx * vy - wy * vx)
+    x, y, z = _floats(deck.angular_acceleration)
+    acceleration = np.array((ax, ay, az, r00 * x + r10 * y + r20 * z, r01 * x + r11 * y + r21 * z,
+                             r02 * x + r12 * y + r22 * z))
+    configuration = np.array(tuple(_floats(deck.position)) + deck_quaternion(roll, pitch, yaw))
+    return BaseMotion(configuration, np.array((vx, vy, vz, wx, wy, wz)), acceleration, rows)
 
 
 class MovingBaseDynamics:

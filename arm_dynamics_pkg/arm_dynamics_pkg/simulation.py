@@ -14,7 +14,7 @@ joint speed above its URDF limit raises SimulationStopped and leaves the state a
 was. `reset()` restores the initial joint state but keeps the clock running forward:
 /clock never jumps back for the other nodes.
 """
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from shipsim_common.node_main import ConfigurationError
@@ -35,8 +35,7 @@ class SimulationStopped(Exception):
     """The state cannot be advanced (non-finite, or a joint above its speed limit)."""
 
 
-@dataclass(frozen=True)
-class StepRecord:
+class StepRecord(NamedTuple):
     """What one step did: the new time, the effort applied over the step and its source
     (the controller's name or 'watchdog'), and whether it was saturated."""
 
@@ -59,6 +58,8 @@ class ArmSimulation:
             raise ConfigurationError(f"parameter 'dt': {params['dt']!r} s is not a whole number of 2 ns "
                                      "(RK4's half step must fall on the integer-ns grid)")
         self.dt = self.dt_ns * 1e-9
+        self._speed_limits = arm.velocity_limits.tolist()
+        self._position_limits = (arm.lower_limits.tolist(), arm.upper_limits.tolist())
         self._integrate = INTEGRATORS[params["integrator"]]
         self._stage_offsets = tuple(int(round(f * self.dt_ns)) for f in STAGES[params["integrator"]])
         self.deck = DeckMotionBuffer()
@@ -104,6 +105,10 @@ class ArmSimulation:
     def ready(self):
         """True when the deck buffer covers every stage of the next step."""
         return all(self.deck.covers(t) for t in self.stage_times())
+
+    def can_publish(self):
+        """True when the deck motion at the current time is known (tip poses need it)."""
+        return self.t_ns in self._bases or self.deck.covers(self.t_ns)
 
     def offer_command(self, controller, stamp_ns, names, efforts):
         """A controller's torque command; None when accepted, else the rejection reason."""
@@ -187,8 +192,9 @@ class ArmSimulation:
         return StepRecord(self.t_ns, effort, source, saturated)
 
     def _check(self, q, v):
-        # One comparison each for the common case; NaN fails every comparison.
-        if (np.abs(v) <= self.arm.velocity_limits).all() and np.isfinite(q).all():
+        # Plain floats: cheaper than numpy for a handful of joints; NaN fails every comparison.
+        if all(abs(x) <= limit for x, limit in zip(v.tolist(), self._speed_limits)) and \
+                all(x == x for x in q.tolist()):
             return
         t = (self.t_ns + self.dt_ns) * 1e-9
         if not (np.isfinite(q).all() and np.isfinite(v).all()):
@@ -199,9 +205,9 @@ class ArmSimulation:
                                 f"{self.arm.velocity_limits[i]:.4g} at t = {t:.6f} s; stopped")
 
     def _stop_at_limits(self, q, v):
-        low, high = q < self.arm.lower_limits, q > self.arm.upper_limits
-        if not (low.any() or high.any()):
+        if all(low <= x <= high for x, low, high in zip(q.tolist(), *self._position_limits)):
             return q, v
+        low, high = q < self.arm.lower_limits, q > self.arm.upper_limits
         self.limit_stops += 1
         q = np.clip(q, self.arm.lower_limits, self.arm.upper_limits)
         v = np.where(low, np.maximum(v, 0.0), np.where(high, np.minimum(v, 0.0), v))

@@ -215,7 +215,7 @@ class SimulatorNode(Node):
         while not self._stopping:
             if self._published_ns != self.sim.t_ns:
                 if not self.sim.ready():
-                    self._waiting_since = self._waiting_since or time.monotonic()
+                    self._note_waiting()
                     return
                 self._publish_state()
             if not self._may_step() or not (timed_out or self.sim.commands.answered(self.sim.t_ns)):
@@ -237,22 +237,25 @@ class SimulatorNode(Node):
             self._publish_state()
 
     def _on_real_time_tick(self):
+        """Step with the command in force, then publish the new state for the next tick."""
         if not self._may_step():
             return
-        if self._published_ns != self.sim.t_ns:  # the first state, once its deck motion is there
-            if not self.sim.ready():
-                self._waiting_since = self._waiting_since or time.monotonic()
-                self._warn_if_ship_motion_stale()
-                return
-            self._publish_state()
+        if self._published_ns != self.sim.t_ns:  # the state is published one tick before its step
+            if self.sim.can_publish():
+                self._publish_state()
+            else:
+                self._note_waiting()
             return
         if not self.sim.ready():
-            self._waiting_since = self._waiting_since or time.monotonic()
-            self._warn_if_ship_motion_stale()
+            self._note_waiting()
             return
         self._step(False)
-        if not self._stopping:
+        if not self._stopping and self.sim.can_publish():
             self._publish_state()
+
+    def _note_waiting(self):
+        self._waiting_since = self._waiting_since or time.monotonic()
+        self._warn_if_ship_motion_stale()
 
     def _warn_if_ship_motion_stale(self):
         if self._waiting_since and time.monotonic() - self._waiting_since > self.params["ship_motion_timeout"] \
@@ -273,7 +276,8 @@ class SimulatorNode(Node):
         if self._reset_pending:
             self._apply_reset()
         if self.duration_ns and self.sim.t_ns >= self.duration_ns:
-            self._publish_state()
+            if self.sim.can_publish():
+                self._publish_state()
             self._stop(0, f"finished: t = {self.sim.t_ns * 1e-9:.6f} s reached duration")
 
     def _publish_state(self):

@@ -96,6 +96,7 @@ class ControlLaw:
         if not all_finite(torque):
             return self._fault("non-finite command", q, v, ship)
         self.last_fault = None
+        self._safe.last_position = q.copy()
         self._last_time = t
         self._last_command = torque
         return torque.copy()

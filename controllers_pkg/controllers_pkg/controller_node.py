@@ -162,7 +162,8 @@ class ControllerNode(Node):
             self._refuse(f"setpoint {setpoint.frame} {np.asarray(setpoint.value).tolist()} refused: {error}; "
                          f"keeping the previous target")
             return
-        self.get_logger().info(f"{self.law_name}: holding {setpoint.frame} setpoint {np.asarray(setpoint.value).tolist()}")
+        self.get_logger().info(f"{self.law_name}: holding {setpoint.frame} setpoint "
+                               f"{np.asarray(setpoint.value).tolist()}")
 
     def _refuse(self, text):
         self.get_logger().warning(f"{self.law_name}: {text}")
@@ -183,7 +184,8 @@ class ControllerNode(Node):
         ship = None if found is None else found[1]
         self._last_state = (q, ship)
         pending = self._pending_setpoint
-        if pending is not None and np.all(np.isfinite(q)) and (pending.frame != "world" or self._deck_pose_sample(ship)):
+        resolvable = pending is not None and (pending.frame != "world" or self._deck_pose_sample(ship) is not None)
+        if resolvable and np.all(np.isfinite(q)):
             self._pending_setpoint = None
             self._request(pending, q, ship)
         self._follow_moving_target(ship)

@@ -31,9 +31,6 @@ class DeckSampleBuffer:
         del self._stamps[:index]
         return self._stamps[0], self._samples[self._stamps[0]]
 
-    def __len__(self):
-        return len(self._stamps)
-
 
 class MessagePairs:
     """Two message streams paired by stamp: `add(kind, stamp, message)` returns the pair when complete."""

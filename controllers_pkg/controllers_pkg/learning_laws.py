@@ -8,15 +8,21 @@ memory: what was learned compensates the deck's disturbance, which changes littl
 a small move, and is relearned within a few periods after a large one.
 
 adaptive_rlc (beyond the paper) estimates on line, from the measured deck motion, the
-period and the periodicity of the disturbance the deck puts on the joints
+period T and the periodicity ρ of the disturbance the deck puts on the joints
 (disturbance_period): the signal is M(q*)⁻¹ [h(q*, 0, deck) − G(q*)], the joint
-accelerations the deck motion alone would cause at the target. The delay is that period,
-read between samples (fractional delay), so learning follows a drifting period; the
-learning gain is scaled by the periodicity ρ (clipped to [0, 1]), because learning from
-one period ago removes disturbance only in proportion to how much of it repeats (when the
-correlation m periods back is ρ^m, the best gain is close to ρ), and adds what does not. The estimate
-keeps running while the law is inactive: it depends on the sea only. Without a deck
-sample it keeps its last period and periodicity.
+accelerations the deck motion alone would cause at the target. The delay is T, read
+between samples (fractional delay), so learning follows a drifting period. Of what the
+memory stores each period it keeps the fraction ρ (clipped to [0, 1]):
+
+    w(t) = ρ · q * [ w(t − T) + b * e(t − T) ].
+
+With ρ = 1 (regular waves) this is the RLC. With k_r = 1 (the default) and ρ < 1 it is
+w(t) = −ρ·d(t − T), the best predictor of the disturbance from one period back: it
+leaves 1 − ρ² of the PD's error variance, where the fixed RLC, which accumulates over
+many periods, also feeds back what does not repeat (a sea state 5 disturbance through a
+ship's response has ρ ≈ 0.6–0.8 at its period). The estimate keeps running while the
+law is inactive: it depends on the sea only. Without a deck sample it keeps its last
+period and periodicity.
 """
 import numpy as np
 
@@ -33,7 +39,7 @@ class RepetitiveLearningLaw(PositionHoldLaw):
     def __init__(self, arm, params):
         super().__init__(arm, params)
         self.delay = params["delay_period"]
-        self.gain_scale = 1.0
+        self.retention = 1.0
         self.memory = RepetitiveMemory(self.joint_count, params["dt"], self._longest_delay(),
                                        params["q_filter_cutoff"], params["learning_gain"])
 
@@ -44,7 +50,8 @@ class RepetitiveLearningLaw(PositionHoldLaw):
         if self.linearisation.design_for(target):
             design = self.linearisation
             # Kp + K_g = M·a: the closed loop's stiffness, what b(s) inverts along with M s² and Kd s.
-            self.memory.set_learning_filter(design.mass, design.gains.damping, design.gains.stiffness + design.stiffness)
+            self.memory.set_learning_filter(design.mass, design.gains.damping,
+                                            design.gains.stiffness + design.stiffness)
 
     def _reset(self, t, q, v):
         super()._reset(t, q, v)
@@ -55,18 +62,18 @@ class RepetitiveLearningLaw(PositionHoldLaw):
         dt = self.params["dt"]
         steps = 1 if self._last_time is None else max(1, round((t - self._last_time) / dt))
         # Samples the loop skipped (a lost state in real-time mode) repeat the present error.
-        delay, gain_scale = self._learning(t, ship)
+        delay, retention = self._learning(t, ship)
         for _ in range(steps):
-            learned = self.memory.step(error, delay, gain_scale)
+            learned = self.memory.step(error, delay, retention)
         return torque + learned
 
     def _learning(self, t, ship):
-        """(delay [s], learning gain scale) for this sample."""
-        return self.delay, self.gain_scale
+        """(delay [s], retention of the memory) for this sample."""
+        return self.delay, self.retention
 
 
 class AdaptiveRepetitiveLearningLaw(RepetitiveLearningLaw):
-    """RLC whose delay and learning gain follow the on-line period and periodicity."""
+    """RLC whose delay and retention follow the on-line period and periodicity."""
 
     name = "adaptive_rlc"
     needs_ship = True
@@ -90,5 +97,5 @@ class AdaptiveRepetitiveLearningLaw(RepetitiveLearningLaw):
             design = self.linearisation
             disturbance = self.arm.bias(self.target, np.zeros(self.joint_count), ship) - design.gravity
             self.delay, periodicity = self.estimator.update(self._inverse_mass @ disturbance)
-            self.gain_scale = min(1.0, max(0.0, periodicity))
-        return min(max(self.delay, self.memory.min_delay), self.memory.max_delay), self.gain_scale
+            self.retention = min(1.0, max(0.0, periodicity))
+        return min(max(self.delay, self.memory.min_delay), self.memory.max_delay), self.retention

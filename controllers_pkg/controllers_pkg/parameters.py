@@ -50,8 +50,9 @@ FIXED_LEARNING_GAIN = ParameterSpec(
     minimum=0.0, maximum=1.0, min_exclusive=True)
 ADAPTIVE_LEARNING_GAIN = ParameterSpec(
     "learning_gain", 1.0,
-    "learning gain k_r at periodicity 1; the gain applied is k_r * periodicity, close to the best one-period "
-    "learning gain for a disturbance of that periodicity", minimum=0.0, maximum=1.0, min_exclusive=True)
+    "learning gain k_r of b(s) as for rlc; default 1: with the memory's retention (the measured periodicity rho) "
+    "the learned torque is then rho times the disturbance one period ago, the best one-period predictor",
+    minimum=0.0, maximum=1.0, min_exclusive=True)
 
 PERIOD_TRACKING = [
     ParameterSpec("period_min", 2.0, "shortest wave period [s] the estimator accepts",

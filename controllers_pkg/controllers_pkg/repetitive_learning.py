@@ -76,15 +76,18 @@ class RepetitiveMemory:
         self._errors[:] = error
         self._output[:] = 0.0
 
-    def step(self, error, delay, gain_scale=1.0):
-        """Take e[n], return w[n] for the delay T_d = `delay` [s] (min_delay … max_delay),
-        the learning gain scaled by `gain_scale` ∈ [0, 1] for this sample."""
+    def step(self, error, delay, retention=1.0):
+        """Take e[n], return w[n] for the delay T_d = `delay` [s] (min_delay … max_delay).
+
+        `retention` ∈ [0, 1] scales what is stored for the next period, w + b e, as a
+        whole: 1 is the repetitive controller; ρ < 1 makes it the one-period predictor
+        of a disturbance that repeats only in part (learning_laws, adaptive_rlc)."""
         errors = self._errors
         errors[0], errors[1], errors[2] = errors[1], errors[2], error
         # r[n−1] needs e[n] for its central differences, so the memory lags one sample.
         learned = (self._mass @ (errors[2] - 2.0 * errors[1] + errors[0])
                    + self._damping @ (errors[2] - errors[0]) + self._stiffness @ errors[1])
-        self._memory.push(self._output + gain_scale * learned)
+        self._memory.push(retention * (self._output + learned))
         position = self._memory.count - delay / self.dt  # fractional index of r(t − T_d)
         first = int(np.floor(position))
         fraction = position - first

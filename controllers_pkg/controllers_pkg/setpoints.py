@@ -82,7 +82,8 @@ class SetpointResolver:
                 accept(target, velocity)
             except ValueError as error:
                 raise SetpointRefused(str(error)) from None
-        self.setpoint, self._target, self._velocity, self.problem = Setpoint(setpoint.frame, value), target, velocity, None
+        self.setpoint, self.problem = Setpoint(setpoint.frame, value), None
+        self._target, self._velocity = target, velocity
         return target
 
     def joint_target(self, ship=None):
@@ -103,7 +104,8 @@ class SetpointResolver:
     def _check_limits(self, q):
         for name, value, low, high in zip(self.arm.joint_names, q, self.lower, self.upper):
             if not low <= value <= high:
-                raise SetpointRefused(f"joint '{name}' target {value:.4g} rad outside its limits [{low:.4g}, {high:.4g}]")
+                raise SetpointRefused(f"joint '{name}' target {value:.4g} rad outside its limits "
+                                      f"[{low:.4g}, {high:.4g}]")
 
     @staticmethod
     def _deck_point_and_rate(point, ship):

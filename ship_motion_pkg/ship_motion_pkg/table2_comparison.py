@@ -1,30 +1,65 @@
 """The paper's Table 2 (ship response by sea state) against the RAOs of the Table 3 presets.
 
-Table 2 of Love, Jansen & Pin ("On the Modeling of Robots Operating on Ships"; their
-source is their ref. [15]) lists, for sea states 4–6, pitch, heave and heave
-acceleration by length band and roll by beam band. It is transcribed in `TABLE_2`
-(feet, degrees, g as printed; two OCR slips of the source text read as 0.10 and 2.1).
+Table 2 of Love, Jansen & Pin ("On the Modeling of Robots Operating on Ships") lists, for
+sea states 4–6, pitch, heave and heave acceleration by length band and roll by beam band.
+It is transcribed in `TABLE_2` (feet, degrees, g as printed; two OCR slips of the source
+text read as 0.10 and 2.1). The text cites its source as "[15]", but the reference list is
+off by one there ([16] is cited for the navy web site listed as [15]), so the source is
+most likely [14], DOD-STD-1399 Section 301A, "Ship Motion and Attitude". Which sea spectrum
+that standard used is not stated in the paper and could not be checked here.
 
-How each vessel is computed (one fixed recipe, the same for every vessel):
+Which sea (decided before comparing, the same for every vessel and entry):
 
-- Sea: long-crested Bretschneider spectrum (paper Eq. 1) with the significant height of
-  Table 2's "Wave Ht" column (the wave the table's motions belong to) and the mean period
-  T1 of Table 1 (midpoints, `sea_states.sea_state`).
-- Pitch, heave, heave acceleration: head seas (μ = 180°) at `COMPARISON_SPEED` (10 kn);
-  roll: beam seas (μ = 90°), where it is largest.
-- Statistics from the spectral moments of the response, integrated over wave frequency
-  (m0 of a response does not change with the Doppler map ω → ω_e); heave acceleration
-  uses ω_e⁴|H|² S(ω).
-  Pitch, roll and heave acceleration: significant amplitude 2√m0.
-  Heave: significant double amplitude 4√m0, the same statistic as the wave height: Table 2
-  gives heave up to 0.88 × the significant wave height (sea state 6, < 350 ft), which as a
-  single amplitude would need a heave RAO of 1.8 over the whole spectrum.
+- Height: Table 2's own "Wave Ht" (6.8, 9.8, 17 ft = 2.07, 2.99, 5.18 m). These are close
+  to the mean significant heights of the open-ocean North Atlantic sea-state code,
+  1.88, 3.25, 5.0 m, and not to Table 1's 1.77, 2.71, 3.84 m (sea state 6 differs by 35 %).
+  (6.8 and 9.8 ft are also the fully developed Pierson–Moskowitz height 0.209 U²/g at
+  Table 1's mid winds, 19 and 23 kn; 17 ft is not, that gives 13 ft at 26.5 kn. So the
+  origin of the heights is not settled; the PM peak periods for them, 7.2, 8.7, 11.4 s,
+  lie between the two recipes here.)
+- Period: the most probable modal (peak) period of that code for the sea state,
+  `NATO_MODAL_PERIOD` = 8.8, 9.7, 12.4 s (sea states 4, 5, 6), used as the Bretschneider
+  peak period Tp (`spectra.bretschneider_spectrum(..., "peak")`). Source: the "open ocean
+  annual sea state occurrences, North Atlantic" table of W. T. Lee and S. L. Bales,
+  "Environmental Data for Design of Marine Vehicles", Ship Structure Symposium '84, SNAME,
+  1984 (from the NATO hindcast of S. L. Bales, W. T. Lee, J. M. Voelker, "Standardized Wave
+  and Wind Environments for NATO Operational Areas", DTNSRDC/SPD-0919-01, 1981, adopted as
+  STANAG 4194), reproduced in SNAME's Principles of Naval Architecture, 2nd ed., vol. III
+  (1989), ch. 8 "Motions in Waves". The figures (and the ranges of modal period there,
+  6.1–15.2, 8.3–15.5, 9.8–16.2 s) are quoted from memory of that table: it was not
+  available to check here, and the venue and year of the 1984 paper are likewise unchecked.
+  Table 1's mean periods (T1 = 4.95, 5.9, 7.05 s, i.e. Tp = 6.4, 7.6, 9.1 s) give the
+  long hulls waves so short that their heave and pitch excitation cancels along the
+  length; `TABLE_1_RECIPE` keeps
+  that comparison as a second table.
+- Directions: short-crested, the cos² spreading of the paper's Eq. 2
+  (`directions.spreading_directions`, `SPREADING_DIRECTIONS` bins), because open-ocean
+  seas are short-crested and Table 2 describes what a ship typically meets. The
+  predominant direction is, per quantity, the heading where that motion is largest, as a
+  design table means it: head seas (μ = 180°) for pitch, heave and heave acceleration,
+  beam seas (μ = 90°) for roll; speed `COMPARISON_SPEED` (10 kn) throughout.
+
+Statistics from the spectral moments of the response, integrated over wave frequency
+(m0 of a response does not change with the Doppler map ω → ω_e) and summed over the
+directions with their energy weights; heave acceleration uses ω_e⁴|H|² S(ω).
+Pitch, roll and heave acceleration: significant amplitude 2√m0. Heave: significant
+double amplitude 4√m0, the statistic of the wave height: Table 2 gives heave up to
+0.88 × the significant wave height (sea state 6, < 350 ft), which as a single amplitude
+would need a heave RAO of 1.8 over the whole spectrum.
+
+Table 2 is not self-consistent in one respect, which no sea can fix: its heave
+acceleration over its heave single amplitude (½ the tabulated double amplitude) is the
+same in every length band, ω² = 2.9, 2.1, 1.2 s⁻² in sea states 4, 5, 6, i.e. a
+response period of 3.7, 4.3, 5.8 s. The long presets, and the S175 with strip-theory
+RAOs, heave at longer periods than that in the seas that give them Table 2's heave, so
+their heave acceleration falls short (tests/test_table2.py).
 """
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from ship_motion_pkg.directions import spreading_directions
 from ship_motion_pkg.sea_states import sea_state
 from ship_motion_pkg.ship_response import load_ship_response
 from ship_motion_pkg.spectra import bretschneider_spectrum
@@ -32,8 +67,12 @@ from ship_motion_pkg.vessels import FOOT, GRAVITY, VESSELS
 
 COMPARISON_SPEED = 10.0 * 1852.0 / 3600.0  # 10 kn
 # rad/s, 0.34 % apart (a roll resonance of ζ = 0.1 spans ~60 points). Bretschneider m0 above
-# ω is m0·(1 − exp(−B/ω⁴)), B = 691/T1⁴: 0.03 % above 8 rad/s for T1 = 4.95 s.
+# ω is m0·(1 − exp(−1.25 ωp⁴/ω⁴)): 0.03 % above 8 rad/s for the shortest sea here, Tp = 6.4 s.
 FREQUENCIES = np.geomspace(0.05, 8.0, 1500)
+# 12° bins: significant motions change by < 3 % from 15 to 31 bins (all presets, sea states 4–6).
+SPREADING_DIRECTIONS = 15
+# Lee & Bales (1984), North Atlantic open ocean: most probable modal period [s] (see above).
+NATO_MODAL_PERIOD = {4: 8.8, 5: 9.7, 6: 12.4}
 
 # Table 2 (Love, Jansen & Pin): per sea state, the wave height [ft]; by length band
 # (upper bound ft): pitch [deg], pitch period [s], heave [ft], heave acceleration [g];
@@ -53,6 +92,30 @@ TABLE_2 = {
         "beam": [(50, 19, 7.1), (75, 16, 11.5), (105, 15, 13.7), (math.inf, 13, 14.8)]},
 }
 QUANTITIES = ("pitch_deg", "heave_ft", "heave_acceleration_g", "roll_deg")
+# Quantity: (DOF column of `ShipResponse.transfer`, predominant heading μ [rad]).
+_QUANTITY_DOF = {"pitch_deg": (4, math.pi), "heave_ft": (2, math.pi),
+                 "heave_acceleration_g": (2, math.pi), "roll_deg": (3, math.pi / 2)}
+
+
+@dataclass(frozen=True)
+class ComparisonSea:
+    """The sea of each sea state: Bretschneider with Table 2's wave height and the period of
+    kind `period_kind` from `periods` {sea state: s}, spread over `direction_count` bins
+    (1 = long-crested, else the cos² spreading of Eq. 2)."""
+
+    title: str
+    periods: dict
+    period_kind: str
+    direction_count: int
+
+    def spectrum(self, number):
+        return bretschneider_spectrum(TABLE_2[number]["wave_height_ft"] * FOOT, self.periods[number], self.period_kind)
+
+
+PRIMARY_RECIPE = ComparisonSea("Table 2 wave height, NATO most probable modal period as Tp, cos² short-crested",
+                               NATO_MODAL_PERIOD, "peak", SPREADING_DIRECTIONS)
+TABLE_1_RECIPE = ComparisonSea("Table 2 wave height, Table 1 mean period T1, long-crested",
+                               {n: sea_state(n).mean_period for n in (4, 5, 6)}, "mean", 1)
 
 
 def table2_row(sea_state_number, length_ft, beam_ft):
@@ -63,20 +126,33 @@ def table2_row(sea_state_number, length_ft, beam_ft):
     return {"pitch_deg": pitch, "heave_ft": heave, "heave_acceleration_g": acceleration, "roll_deg": roll}
 
 
-def significant_motions(response, significant_height, mean_period, speed=COMPARISON_SPEED):
-    """{quantity: value} in Table 2's units from `response` in the recipe's sea."""
+def response_power(response, direction_count, speed=COMPARISON_SPEED):
+    """{quantity: (directions, n) array}: energy weight × |H|² on `FREQUENCIES` for the
+    directions about that quantity's predominant heading (ω_e⁴|H|² for heave acceleration).
+    Independent of the sea state, so computed once per vessel."""
     omega = FREQUENCIES
-    density = bretschneider_spectrum(significant_height, mean_period, "mean").density(omega)
+    cache = {}
+    power = {}
+    for quantity, (dof, heading) in _QUANTITY_DOF.items():
+        if heading not in cache:
+            headings, weights = spreading_directions(heading, direction_count)
+            transfers = np.stack([response.transfer(omega, mu, speed) for mu in headings])
+            omega_e = omega - omega ** 2 * speed * np.cos(headings)[:, None] / GRAVITY  # Eq. 4
+            cache[heading] = (weights[:, None], transfers, omega_e)
+        weights, transfers, omega_e = cache[heading]
+        gain = omega_e ** 2 if quantity == "heave_acceleration_g" else 1.0
+        power[quantity] = weights * np.abs(gain * transfers[:, :, dof]) ** 2
+    return power
 
-    def m0(transfer):
-        return np.trapezoid(np.abs(transfer) ** 2 * density, omega)
-    head = response.transfer(omega, math.pi, speed)
-    beam = response.transfer(omega, math.pi / 2, speed)
-    omega_e = omega + omega ** 2 * speed / GRAVITY  # Eq. 4 with cos μ = −1
-    return {"pitch_deg": math.degrees(2 * math.sqrt(m0(head[:, 4]))),
-            "heave_ft": 4 * math.sqrt(m0(head[:, 2])) / FOOT,
-            "heave_acceleration_g": 2 * math.sqrt(m0(omega_e ** 2 * head[:, 2])) / GRAVITY,
-            "roll_deg": math.degrees(2 * math.sqrt(m0(beam[:, 3])))}
+
+def significant_motions(power, spectrum):
+    """{quantity: value} in Table 2's units from `response_power` in the sea `spectrum`."""
+    density = spectrum.density(FREQUENCIES)
+    amplitude = {q: 2.0 * math.sqrt(np.trapezoid(p.sum(axis=0) * density, FREQUENCIES)) for q, p in power.items()}
+    return {"pitch_deg": math.degrees(amplitude["pitch_deg"]),
+            "heave_ft": 2.0 * amplitude["heave_ft"] / FOOT,
+            "heave_acceleration_g": amplitude["heave_acceleration_g"] / GRAVITY,
+            "roll_deg": math.degrees(amplitude["roll_deg"])}
 
 
 @dataclass(frozen=True)
@@ -92,28 +168,30 @@ class ComparisonRow:
         return self.computed / self.table
 
 
-def table2_comparison(sea_states=(4, 5, 6), vessels=tuple(VESSELS)):
-    """ComparisonRow for every vessel preset, sea state and Table 2 quantity."""
+def table2_comparison(sea_states=(4, 5, 6), vessels=tuple(VESSELS), recipe=PRIMARY_RECIPE):
+    """ComparisonRow for every vessel preset, sea state and Table 2 quantity, in the
+    seas of `recipe` (`PRIMARY_RECIPE` or `TABLE_1_RECIPE`)."""
     rows = []
     for name in vessels:
         vessel = VESSELS[name]
-        response = load_ship_response({"vessel": name})
+        power = response_power(load_ship_response({"vessel": name}), recipe.direction_count)
         for number in sea_states:
-            height = TABLE_2[number]["wave_height_ft"] * FOOT
-            computed = significant_motions(response, height, sea_state(number).mean_period)
+            computed = significant_motions(power, recipe.spectrum(number))
             table = table2_row(number, vessel.length / FOOT, vessel.beam / FOOT)
             rows += [ComparisonRow(name, number, q, computed[q], table[q]) for q in QUANTITIES]
     return rows
 
 
 def comparison_markdown(rows):
-    """The rows as one Markdown table, computed / Table 2 (ratio) per quantity."""
+    """The rows as one Markdown table, computed / Table 2 (ratio) per quantity; a ratio
+    outside [0.5, 2] is marked with a *."""
     header = "| vessel | sea state | " + " | ".join(QUANTITIES) + " |"
     lines = [header, "|" + "---|" * (2 + len(QUANTITIES))]
     cells = {}
     for row in rows:
+        mark = "" if 0.5 <= row.ratio <= 2.0 else "*"
         cells.setdefault((row.vessel, row.sea_state), {})[row.quantity] = (
-            f"{row.computed:.2g} / {row.table:g} ({row.ratio:.2f})")
+            f"{row.computed:.2g} / {row.table:g} ({row.ratio:.2f}{mark})")
     for (vessel, number), by_quantity in cells.items():
         lines.append(f"| {vessel} | {number} | " + " | ".join(by_quantity.get(q, "") for q in QUANTITIES) + " |")
     return "\n".join(lines)

@@ -1,0 +1,31 @@
+# The paper's second experiment (Sec. IV, Figs. 8-9): irregular waves of sea state 5,
+# H1/3 = 7 ft, mean period 6 s (Bretschneider, Eq. 1), 500 lb payload, tip held still
+# relative to the deck. The paper does not name the vessel; the coastal patrol preset
+# (Table 3) in bow-quartering seas (135 deg) gives every DOF a visible share.
+/**:
+  ros__parameters:
+    use_sim_time: true
+    gravity: 9.80665
+    dt: 0.01
+sea_state:
+  ros__parameters:
+    motion_model: irregular
+    sea_state: -1
+    spectrum: bretschneider
+    significant_wave_height: 2.1336   # 7 ft
+    wave_period: 6.0
+    period_kind: mean
+    vessel: coastal_patrol
+    wave_heading: 2.356194490192345   # 135 deg: waves from the starboard bow
+    ship_speed: 0.0
+    component_count: 200
+    seed: 1
+    publish_rate: 200.0               # 2 / dt: RK4's half steps fall on the sample grid
+    lookahead: 1.0
+simulator:
+  ros__parameters:
+    model: strength_amplifier_3dof
+    payload_mass: 226.8               # 500 lb
+    mode: lockstep
+    active_controller: pd
+    watchdog_policy: hold

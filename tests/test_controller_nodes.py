@@ -1,0 +1,206 @@
+"""Controller nodes (issue 5, points 1–3, bad input): one command per state with its stamp,
+the active flag, the stamp-keyed deck buffer, NaN and setpoint refusals on /diagnostics,
+parameter refusals at start."""
+import time
+
+import numpy as np
+import pytest
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import AccelStamped, PointStamped
+from nav_msgs.msg import Odometry
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import Header, String
+
+from arm_dynamics_pkg import load_arm
+from conftest import python_module, wait_for
+from controllers_pkg.deck_estimation import ImuDeckEstimator
+from controllers_pkg.laws import make_law
+from ship_motion_pkg.deck_messages import imu_message, messages_to_sample, sample_to_messages
+from ship_motion_pkg.deck_motion import DeckMotionModel
+from ship_motion_pkg.imu_model import ImuModel
+from shipsim_common import qos
+from shipsim_common.stamps import ns_to_time, seconds_to_ns, time_to_ns
+
+JOINTS = ["slew", "shoulder", "elbow"]
+TARGET = [0.0, 0.3, 0.2]
+REGULAR = {"motion_model": "regular", "regular_amplitudes": [0.3, 0.2, 1.0, 0.05, 0.05, 0.01],
+           "regular_periods": [6.0] * 6}
+
+
+class Probe:
+    """The rest of the graph, in the test process: publishes states, ship motion, selections."""
+
+    def __init__(self, controller):
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = Node("controller_probe", context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.commands, self.diagnostics = [], []
+        self.state_pub = self.node.create_publisher(JointState, "/joint_states", qos.STATE)
+        self.point_pub = self.node.create_publisher(PointStamped, "/arm/setpoint", qos.STATE)
+        self.select_pub = self.node.create_publisher(String, "/arm/active_controller", qos.LATCHED)
+        self.odom_pub = self.node.create_publisher(Odometry, "/ship/odom", qos.SHIP_MOTION)
+        self.accel_pub = self.node.create_publisher(AccelStamped, "/ship/accel", qos.SHIP_MOTION)
+        self.command_topic = f"/controllers/{controller}/joint_torque"
+        self.node.create_subscription(JointState, self.command_topic, self.commands.append, qos.STATE)
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", self.diagnostics.append, qos.STATE)
+
+    def close(self):
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+    def spin_until(self, predicate, timeout):
+        deadline = time.monotonic() + timeout
+        while not predicate() and time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.02)
+        return predicate()
+
+    def connected(self, timeout=30.0):
+        """True once the controller subscribes to our states and publishes its command."""
+        return self.spin_until(lambda: self.state_pub.get_subscription_count() > 0
+                               and self.node.count_publishers(self.command_topic) > 0, timeout)
+
+    def state(self, t, q, v=(0.0, 0.0, 0.0)):
+        """Publish /joint_states at t [s]; return the command answering it."""
+        stamp = ns_to_time(seconds_to_ns(t))
+        before = len(self.commands)
+        self.state_pub.publish(JointState(header=Header(stamp=stamp), name=JOINTS,
+                                          position=[float(x) for x in q], velocity=[float(x) for x in v]))
+        assert self.spin_until(lambda: len(self.commands) > before, 10.0), "no command for the state"
+        answer = self.commands[-1]
+        assert time_to_ns(answer.header.stamp) == seconds_to_ns(t) and list(answer.name) == JOINTS
+        return np.array(answer.effort)
+
+    def diagnostic(self, words, timeout=5.0):
+        """The first /diagnostics status whose message contains `words`, or None."""
+        def find():
+            return next((s for m in self.diagnostics for s in m.status if words in s.message), None)
+        self.spin_until(lambda: find() is not None, timeout)
+        return find()
+
+
+@pytest.fixture
+def probe():
+    created = []
+
+    def make(controller):
+        created.append(Probe(controller))
+        return created[-1]
+
+    yield make
+    for p in created:
+        p.close()
+
+
+def test_bad_parameters_refuse_start_with_the_name_and_range(spawn):
+    node = spawn(python_module("controllers_pkg.rlc_node", "--ros-args", "-p", "learning_gain:=3.0"), name="rlc")
+    assert node.wait(timeout=60) == 2
+    lines = node.output().strip().splitlines()
+    assert lines[-1].startswith("RlcNode: parameter 'learning_gain'") and "(0, 1]" in lines[-1]
+    node = spawn(python_module("controllers_pkg.pd_node", "--ros-args", "-p", "setpoint_frame:=deck",
+                               "-p", "setpoint:=[6.0, 0.0, 0.0]"), name="pd")
+    assert node.wait(timeout=60) == 2
+    assert "parameter 'setpoint'" in node.output() and "out of reach" in node.output()
+    node = spawn(python_module("controllers_pkg.ship_ff_node", "--ros-args", "-p", "ship_source:=imu",
+                               "-p", "setpoint_frame:=world", "-p", "setpoint:=[1.0, 0.0, 2.0]"), name="ship_ff")
+    assert node.wait(timeout=60) == 2
+    assert "parameter 'setpoint_frame'" in node.output() and "use odom_accel" in node.output()
+
+
+def test_pd_node_answers_every_state_and_integrates_only_while_active(spawn, probe):
+    node = spawn(python_module("controllers_pkg.pd_node", "--ros-args", "-p", "integral_time:=1.0",
+                               "-p", "setpoint_frame:=joint", "-p", f"setpoint:={TARGET}"), name="pd")
+    p = probe("pd")
+    assert p.connected(), node.output()
+    assert wait_for(lambda: "waiting for /joint_states" in node.output(), 10)
+    time.sleep(0.5)
+    assert node.output().count("waiting for /joint_states") == 1  # said once, then quiet
+
+    law = make_law("pd", {"integral_time": 1.0}, load_arm({}))
+    law.set_target(TARGET)
+    q = np.array(TARGET) + np.array([0.01, -0.02, 0.03])
+    inactive = [p.state(0.01 * k, q) for k in range(4)]
+    law.start(0.0, q, np.zeros(3))
+    expected = law.update(0.0, q, np.zeros(3))
+    for command in inactive:  # held at start: no integral builds up
+        assert np.allclose(command, expected, rtol=1e-12)
+
+    p.select_pub.publish(String(data="pd"))
+    assert wait_for(lambda: "pd: active" in node.output(), 10), node.output()
+    active = [p.state(0.04 + 0.01 * k, q) for k in range(5)]
+    growth = np.diff(np.array(active), axis=0)
+    assert np.all(np.abs(growth[:, 1]) > 1.0)  # the shoulder's integral term grows each step
+
+    p.select_pub.publish(String(data="rlc"))
+    assert wait_for(lambda: "pd: inactive" in node.output(), 10)
+    assert np.allclose(p.state(0.2, q), expected, rtol=1e-12)  # back at start
+
+    nan_command = p.state(0.21, [np.nan, 0.3, 0.2])
+    assert np.all(np.isfinite(nan_command))
+    status = p.diagnostic("safe command")
+    assert status is not None and status.level == status.ERROR and "non-finite joint position" in status.message
+
+    far = PointStamped()
+    far.header.frame_id = "deck"
+    far.point.x = 6.0
+    p.point_pub.publish(far)
+    status = p.diagnostic("refused")
+    assert status is not None and "out of reach" in status.message and "keeping the previous target" in status.message
+    assert np.allclose(p.state(0.22, q), expected, rtol=1e-12)  # still the old target
+
+
+def test_ship_ff_node_answers_with_the_deck_sample_of_the_state_not_the_newest(spawn, probe):
+    node = spawn(python_module("controllers_pkg.ship_ff_node", "--ros-args", "-p", "setpoint_frame:=joint",
+                               "-p", f"setpoint:={TARGET}"), name="ship_ff")
+    p = probe("ship_ff")
+    assert p.connected(), node.output()
+    model = DeckMotionModel.from_parameters(REGULAR)
+    sent = {}
+    for k in range(101):  # 0 … 1 s: the sea runs ahead of the states
+        t_ns = seconds_to_ns(0.01 * k)
+        odom, accel = sample_to_messages(t_ns, model.sample_at(0.01 * k)[0])
+        p.odom_pub.publish(odom)
+        p.accel_pub.publish(accel)
+        sent[t_ns] = messages_to_sample(odom, accel)[1]
+    time.sleep(1.0)
+    p.spin_until(lambda: False, 0.5)
+
+    law = make_law("ship_ff", {}, load_arm({}))
+    law.set_target(TARGET)
+    q, v = np.array(TARGET) + 0.01, np.array([0.1, 0.0, -0.1])
+    for t, sample_time in ((0.5, 0.5), (0.503, 0.5), (0.61, 0.61)):
+        command = p.state(t, q, v)
+        law.start(t, q, v)
+        expected = law.update(t, q, v, sent[seconds_to_ns(sample_time)])
+        newest = law.update(t + 1e-9, q, v, sent[seconds_to_ns(1.0)])
+        assert np.allclose(command, expected, rtol=1e-9), (t, command, expected)
+        assert not np.allclose(command, newest, rtol=1e-6)  # the newest sample would give another command
+
+
+def test_ship_ff_node_estimates_the_deck_from_the_imu(spawn, probe):
+    node = spawn(python_module("controllers_pkg.ship_ff_node", "--ros-args", "-p", "ship_source:=imu",
+                               "-p", "setpoint_frame:=joint", "-p", f"setpoint:={TARGET}"), name="ship_ff")
+    p = probe("ship_ff")
+    imu_pub = p.node.create_publisher(Imu, "/ship/imu", qos.SHIP_MOTION)
+    assert p.connected() and p.spin_until(lambda: imu_pub.get_subscription_count() > 0, 20), node.output()
+    times = np.arange(201) / 200.0
+    readings = ImuModel(9.80665, accel_noise=0.02, gyro_noise=0.002, latency=0.02, seed=3).read(
+        DeckMotionModel.from_parameters(REGULAR), times)
+    estimator = ImuDeckEstimator(9.80665, 3.0)  # the node's default imu_rate_cutoff
+    estimates = {}
+    for t, o, w, f in zip(times, readings.orientation, readings.angular_velocity, readings.specific_force):
+        imu_pub.publish(imu_message(seconds_to_ns(t), o, w, f))
+        estimates[seconds_to_ns(t)] = estimator.update(t, o, w, f)
+    time.sleep(1.0)
+    p.spin_until(lambda: False, 0.5)
+    law = make_law("ship_ff", {}, load_arm({}))
+    law.set_target(TARGET)
+    q, v = np.array(TARGET) - 0.01, np.zeros(3)
+    command = p.state(0.7, q, v)
+    law.start(0.7, q, v)
+    # The node rebuilds the readings from messages (float64 both ways): the same estimate.
+    assert np.allclose(command, law.update(0.7, q, v, estimates[seconds_to_ns(0.7)]), rtol=1e-9)

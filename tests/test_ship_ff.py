@@ -1,0 +1,69 @@
+"""ship_ff (issue 5, point 1): exact feedforward of the deck motion (Eq. 21) and the deck
+sample estimated from the IMU."""
+import numpy as np
+import pytest
+
+from arm_dynamics_pkg import load_arm
+from controllers_pkg.deck_estimation import ImuDeckEstimator
+from controllers_pkg.laws import make_law
+from ship_motion_pkg.deck_motion import DeckMotionModel, DeckSample
+from ship_motion_pkg.imu_model import ImuModel
+
+SEA = {"sea_state": 5, "wave_heading": 2.4, "ship_speed": 4.0, "mount_offset": [20.0, 3.0, 6.0]}
+
+
+@pytest.fixture(scope="module")
+def arm():
+    return load_arm({"payload_mass": 226.8})
+
+
+def test_with_the_true_deck_sample_only_the_residual_pd_is_left(arm):
+    # Eq. (21) with tau = h + M (a e + d e'): q'' = a e + d e' whatever the deck does. The law
+    # gets h from Pinocchio's RNEA; forward_dynamics solves with the ABA: independent paths.
+    law = make_law("ship_ff", {}, arm)
+    a, d = law.rate_stiffness, law.rate_damping
+    model = DeckMotionModel.from_parameters(SEA)
+    rng = np.random.default_rng(11)
+    target = np.array([0.2, 0.1, -0.3])
+    law.set_target(target)
+    for t in rng.uniform(0, 300, 20):
+        sample, _ = model.sample_at(t)
+        q = target + rng.normal(0, 0.05, 3)
+        v = rng.normal(0, 0.3, 3)
+        law.start(t, q, v)  # no integral
+        tau = law.update(t, q, v, sample)
+        expected = a * (target - q) - d * v
+        accelerations = arm.forward_dynamics(q, v, tau, sample)
+        assert np.allclose(accelerations, expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max())
+
+
+def test_without_feedforward_the_deck_motion_comes_through(arm):
+    law = make_law("ship_ff", {"feedforward": False}, arm)
+    sample, _ = DeckMotionModel.from_parameters(SEA).sample_at(17.0)
+    q = np.array([0.2, 0.1, -0.3])
+    law.set_target(q)
+    residual = arm.forward_dynamics(q, np.zeros(3), law.update(0.0, q, np.zeros(3), sample), sample)
+    assert np.max(np.abs(residual)) > 1e-3  # the deck's acceleration moves the arm
+
+
+def test_the_imu_estimate_recovers_the_deck_sample():
+    model = DeckMotionModel.from_parameters(SEA)
+    imu = ImuModel(9.80665)  # noiseless, no bias, no latency
+    t = np.arange(0.0, 120.0, 0.005)
+    readings = imu.read(model, t)
+    truth = model.evaluate(t)
+    estimator = ImuDeckEstimator(9.80665, 3.0)
+    estimates = [estimator.update(*values) for values in zip(t, readings.orientation, readings.angular_velocity,
+                                                             readings.specific_force)]
+    for field in ("orientation_rpy", "angular_velocity", "linear_acceleration"):
+        estimate = np.array([getattr(e, field) for e in estimates])
+        assert np.allclose(estimate, getattr(truth, field), atol=1e-9), field
+    # The angular acceleration is a filtered derivative: its group delay 2 / w_c = 0.11 s at
+    # 3 Hz against wave frequencies ~0.8 rad/s leaves ~10 % of it (after the 2 s start-up).
+    alpha = np.array([e.angular_acceleration for e in estimates])[400:]
+    true_alpha = truth.angular_acceleration[400:]
+    error = np.sqrt(np.mean((alpha - true_alpha) ** 2)) / np.sqrt(np.mean(true_alpha ** 2))
+    assert error < 0.15
+    # Not measured by an IMU, and not needed by the arm's dynamics: zero.
+    assert all(isinstance(e, DeckSample) and not e.position.any() and not e.linear_velocity.any()
+               for e in estimates[:3])
