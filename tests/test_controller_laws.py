@@ -155,3 +155,12 @@ def test_time_going_back_restarts_the_law(arm, deck):
     fresh.set_target(Q)
     run(law, deck, 400)
     assert np.allclose(run(law, deck, 300), run(fresh, deck, 300), rtol=1e-12, atol=1e-9)
+
+
+def test_a_law_that_cannot_be_designed_at_the_arm_position_falls_back_to_the_safe_command(arm):
+    law = make_law("pd", {"gain_margin": 40.0}, arm)  # no PD at 10 rad/s has 40 dB
+    tau = law.update(0.0, Q, V, None)
+    assert "gain margin" in law.last_fault and "safe command" in law.last_fault
+    assert np.allclose(tau, gravity_hold_torque(arm, Q, V))
+    with pytest.raises(ValueError, match="gain margin"):
+        law.set_target(Q)

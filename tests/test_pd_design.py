@@ -10,7 +10,9 @@ from scipy.optimize import brentq
 
 from arm_dynamics_pkg import load_arm
 from controllers_pkg.arm_terms import gravity_stiffness, gravity_torque
+from controllers_pkg.laws import resolve_law_parameters
 from controllers_pkg.pd_design import DesignError, design_for_margins, design_pd, joint_margins, loop_delay
+from controllers_pkg.setpoint_linearisation import REDESIGN_DISTANCE, SetpointLinearisation
 
 DT = 0.01
 
@@ -82,6 +84,20 @@ def test_three_dof_design_meets_the_margins_on_every_joint_and_is_stable_when_sa
     assert sampled_closed_loop_radius(mass, stiffness, gains.stiffness, gains.damping, DT) < 1.0
     assert sampled_closed_loop_radius(mass, stiffness, 1.3 * factor * gains.stiffness,
                                       1.3 * factor * gains.damping, DT) > 1.0
+
+
+@pytest.mark.parametrize("target", [(0.0, 0.3, 0.2), (1.0, -0.8, 1.0), (0.0, 0.7, -1.2)])
+def test_the_laws_gains_keep_the_margins_while_the_target_stays_within_the_redesign_distance(target):
+    arm = load_arm({"payload_mass": 226.8})
+    design = SetpointLinearisation(arm, resolve_law_parameters("pd", {}))
+    q = np.array(target)
+    design.design_for(q)
+    step = 0.999 * REDESIGN_DISTANCE  # just inside: the gains are not redesigned
+    for offset in ([0, step, step], [0, -step, step], [0, step, -step], [0, -step, -step], [step, 0, 0]):
+        moved = q + np.array(offset)
+        assert not design.design_for(moved)  # gains kept
+        margins = joint_margins(design.gains, arm.mass_matrix(moved), gravity_stiffness(arm, moved), DT)
+        assert min(m.phase_margin for m in margins) >= 60.0 and min(m.gain_margin for m in margins) >= 10.0
 
 
 def test_integral_action_keeps_the_margins():

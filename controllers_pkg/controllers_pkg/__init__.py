@@ -1,1 +1,10 @@
-"""Joint torque controllers (PD, RLC, adaptive RLC, ship-motion feedforward, gravity hold)."""
+"""Joint torque controllers (PD, RLC, adaptive RLC, ship-motion feedforward, gravity hold).
+
+Python API (pure, no rclpy; the nodes and the in-process runner use exactly this):
+- `laws.CONTROLLER_NAMES`, `laws.make_law(name, params, arm) -> ControlLaw` (contract in
+  control_law: set_target, start, update, last_fault); parameter tables in parameters.
+- `setpoints.SetpointResolver(arm)`: joint / deck / world setpoints to joint targets.
+- `deck_estimation.ImuDeckEstimator`: the deck sample from /ship/imu readings.
+- `pd_design`: gains and loop margins; `pd_design` command (design_command).
+Nodes: pd, rlc, adaptive_rlc, ship_ff, gravity_hold (controller_node holds their logic).
+"""

@@ -42,7 +42,7 @@ class ControlLaw:
     """Base of the laws; a subclass implements `_reset(t, q, v)` and `_command(t, q, v, ship)`."""
 
     name = None
-    needs_ship = False  # True when the law degrades without a deck sample
+    needs_ship = False  # True when the law degrades without a deck sample (the node says so once)
 
     def __init__(self, arm, params):
         self.arm = arm
@@ -56,6 +56,7 @@ class ControlLaw:
         self._started = False
         self._last_time = None
         self._last_command = None
+        self._start_problem = None
 
     def set_target(self, joint_target, joint_velocity=None):
         target = np.array(joint_target, dtype=float)
@@ -73,8 +74,13 @@ class ControlLaw:
             self._started = False  # the next finite update starts it
             return
         if self._holding_start_position:
-            self.set_target(q)
+            try:
+                self.set_target(q)
+            except ValueError as error:  # no design at this position: keep the previous target, if any
+                self._start_problem = str(error)
             self._holding_start_position = True
+        if self.target is None:
+            return
         self._reset(t, q, v)
         self._started = True
         self._last_time = None
@@ -92,6 +98,8 @@ class ControlLaw:
         v = np.asarray(v, dtype=float)
         if not self._started:
             self.start(t, q, v)
+            if not self._started:
+                return self._fault(f"no target ({self._start_problem})", q, v, ship)
         torque = self._command(t, q, v, ship)
         if not all_finite(torque):
             return self._fault("non-finite command", q, v, ship)

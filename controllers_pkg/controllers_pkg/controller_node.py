@@ -67,6 +67,7 @@ class ControllerNode(Node):
         self._confirmed_selection = False
         self._states = 0
         self._last_state = None  # (q, ship) of the newest state
+        self._said_no_ship = False
         self._problem = None  # (text, wall time reported)
 
         self.command_pub = self.create_publisher(JointState, f"/controllers/{law_name}/joint_torque", qos.STATE)
@@ -182,6 +183,10 @@ class ControllerNode(Node):
             return
         found = self.ships.at_or_before(stamp)
         ship = None if found is None else found[1]
+        if ship is None and self.law.needs_ship and not self._said_no_ship:
+            self._said_no_ship = True
+            self.get_logger().warning(f"{self.law_name}: no deck motion at t = {stamp / NS_PER_S:.3f} s yet "
+                                      f"(ship_source {self.ship_source}); running without it until it comes")
         self._last_state = (q, ship)
         pending = self._pending_setpoint
         resolvable = pending is not None and (pending.frame != "world" or self._deck_pose_sample(ship) is not None)

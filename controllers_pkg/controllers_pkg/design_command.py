@@ -16,7 +16,7 @@ from shipsim_common.parameter_spec import ParameterError
 from controllers_pkg.laws import resolve_law_parameters
 from controllers_pkg.parameters import PD_DESIGN, SAMPLING
 from controllers_pkg.pd_design import DesignError
-from controllers_pkg.setpoint_linearisation import SetpointLinearisation
+from controllers_pkg.setpoint_linearisation import DRIFT_ALLOWANCE, REDESIGN_DISTANCE, SetpointLinearisation
 from controllers_pkg.setpoints import Setpoint, SetpointRefused, SetpointResolver
 
 _ARM_OPTIONS = ("model", "urdf_path", "tip_link", "payload_mass", "payload_inertia", "gravity")
@@ -65,6 +65,8 @@ def report(arm, target, design, params):
              f"loop delay {gains.delay * 1e3:g} ms (zero-order hold T/2 + one step T)",
              f"closed joint loop: a = {gains.rate_stiffness:.4g} 1/s^2, d = {gains.rate_damping:.4g} 1/s "
              f"(Kp = M a - dG/dq, Kd = M d), crossover {gains.crossover_frequency:g} rad/s",
+             f"aimed at {params['phase_margin'] + DRIFT_ALLOWANCE:g} deg so that {params['phase_margin']:g} deg holds "
+             f"while the target stays within {REDESIGN_DISTANCE:g} rad of q* (gains kept there)",
              "",
              f"{'joint':<14}{'Kp_ii N m/rad':>15}{'Kd_ii N m s/rad':>17}{'crossover rad/s':>17}"
              f"{'phase margin deg':>18}{'gain margin dB':>16}{'at rad/s':>10}"]

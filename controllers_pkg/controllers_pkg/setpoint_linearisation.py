@@ -1,17 +1,21 @@
 """The arm linearised at the joint target, and the PD designed on it (pd_design).
 
 Redesigning costs milliseconds, so the gains are kept while the target stays within
-REDESIGN_DISTANCE of where they were designed (a target that swings with the deck
-keeps its gains); the gravity torque G(q*) fed forward is recomputed for every target.
+REDESIGN_DISTANCE of where they were designed (a target that swings with the deck, or
+the position an inactive controller holds, keeps its gains); the gravity torque G(q*)
+fed forward is recomputed for every target. So that the requested phase margin holds
+anywhere within that distance, the design aims DRIFT_ALLOWANCE above it.
 """
 import numpy as np
 
 from controllers_pkg.arm_terms import gravity_stiffness, gravity_torque
 from controllers_pkg.pd_design import design_for_margins
 
-# Over 0.05 rad the gravity stiffness of a 2–3 m arm changes by ~5 % of m·g·l; the
-# margins' sensitivity to that is a fraction of a degree.
-REDESIGN_DISTANCE = 0.05
+# 0.05 rad changes the 3-DOF arm's gravity stiffness by 5–15 %, which costs the worst
+# joint up to 0.75° of phase margin (measured at three configurations,
+# tests/test_pd_design.py); the allowance covers it.
+REDESIGN_DISTANCE = 0.05  # [rad]
+DRIFT_ALLOWANCE = 1.0  # [deg]
 
 
 class SetpointLinearisation:
@@ -33,7 +37,8 @@ class SetpointLinearisation:
             mass = self.arm.mass_matrix(target)
             stiffness = gravity_stiffness(self.arm, target)
             gains, margins = design_for_margins(mass, stiffness, p["dt"], p["crossover_frequency"],
-                                                p["phase_margin"], p["gain_margin"], p["integral_time"])
+                                                p["phase_margin"] + DRIFT_ALLOWANCE, p["gain_margin"],
+                                                p["integral_time"])
             self.design_point, self.mass, self.stiffness = target.copy(), mass, stiffness
             self.gains, self.margins = gains, margins
         self.gravity = gravity_torque(self.arm, target)

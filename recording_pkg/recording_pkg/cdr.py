@@ -156,32 +156,76 @@ def has_header(table, type_name):
     return bool(fields) and fields[0].type == "std_msgs/Header" and fields[0].array is None
 
 
-class CdrWriter:
-    """Little-endian plain CDR, for the few messages this package builds itself."""
+class _Writer:
+    __slots__ = ("buffer",)
 
     def __init__(self):
         self.buffer = bytearray(b"\x00\x01\x00\x00")
 
-    def _align(self, size):
-        self.buffer += bytes(-(len(self.buffer) - 4) % size)
-
-    def primitive(self, type_name, value):
-        self._align(PRIMITIVE_SIZES[type_name])
-        self.buffer += struct.pack("<" + _STRUCT_CODES[type_name], value)
-
     def primitives(self, type_name, values):
-        self._align(PRIMITIVE_SIZES[type_name])
-        self.buffer += struct.pack(f"<{len(values)}{_STRUCT_CODES[type_name]}", *values)
+        if values:
+            self.buffer += bytes(-(len(self.buffer) - 4) % PRIMITIVE_SIZES[type_name])
+            self.buffer += struct.pack(f"<{len(values)}{_STRUCT_CODES[type_name]}", *values)
 
     def string(self, text):
         encoded = text.encode("utf-8")
-        self.primitive("uint32", len(encoded) + 1)
+        self.primitives("uint32", [len(encoded) + 1])
         self.buffer += encoded + b"\x00"
 
-    def time(self, ns):
-        sec, nanosec = divmod(int(ns), 1_000_000_000)
-        self.primitive("int32", sec)
-        self.primitive("uint32", nanosec)
 
-    def bytes(self):
-        return bytes(self.buffer)
+def _encode_value(writer, table, field_, value):
+    if field_.array == "sequence":
+        writer.primitives("uint32", [len(value)])
+    elif field_.array == "fixed" and len(value) != field_.size:
+        raise CdrError(f"field '{field_.name}' needs {field_.size} elements, got {len(value)}")
+    items = [value] if field_.array is None else list(value)
+    if field_.type in PRIMITIVE_SIZES:
+        writer.primitives(field_.type, items)
+    elif field_.type == "string":
+        for item in items:
+            writer.string(item)
+    elif field_.type == "wstring":
+        raise CdrError(f"field '{field_.name}': wstring is not supported")
+    else:
+        for item in items:
+            _encode_struct(writer, table, field_.type, item)
+
+
+def _encode_struct(writer, table, type_name, value):
+    fields = table[type_name]
+    if not fields:
+        writer.primitives("uint8", [0])
+    for field_ in fields:
+        _encode_value(writer, table, field_, value[field_.name])
+
+
+def encode(message, table, type_name):
+    """Little-endian CDR of `message` (nested dicts and lists shaped as `decode` returns them)."""
+    writer = _Writer()
+    try:
+        _encode_struct(writer, table, type_name, message)
+    except (KeyError, struct.error, TypeError) as error:
+        raise CdrError(f"cannot encode {type_name}: {error!r}") from None
+    return bytes(writer.buffer)
+
+
+def time_value(ns):
+    """builtin_interfaces Time/Duration dict of integer nanoseconds."""
+    sec, nanosec = divmod(int(ns), 1_000_000_000)
+    return {"sec": sec, "nanosec": nanosec}
+
+
+def default_value(table, type_name):
+    """A message of `type_name` with zeros, empty strings and empty sequences (rosidl defaults)."""
+    def value(field_):
+        if field_.type in PRIMITIVE_SIZES:
+            single = False if field_.type == "bool" else 0.0 if field_.type.startswith("float") else 0
+        elif field_.type in ("string", "wstring"):
+            single = ""
+        else:
+            single = None
+        make = (lambda: default_value(table, field_.type)) if single is None else (lambda: single)
+        if field_.array == "fixed":
+            return [make() for _ in range(field_.size)]
+        return [] if field_.array == "sequence" else make()
+    return {f.name: value(f) for f in table[type_name]}

@@ -143,10 +143,26 @@ class RecorderNode(Node):
         super().destroy_node()
 
 
+class EventsLoop:
+    """rclpy's EventsExecutor, which dispatches raw messages several times faster than the
+    default executor, driven by spin_once: its own spin() ignores shutdown (rclpy 7.1)."""
+
+    def __init__(self):
+        from rclpy.experimental import EventsExecutor
+        self.executor = EventsExecutor()
+        self.context = None
+
+    def add_node(self, node):
+        self.executor.add_node(node)
+        self.context = node.context
+
+    def spin(self):
+        while self.context.ok():
+            self.executor.spin_once(timeout_sec=0.1)
+
+
 def main(args=None):
-    from rclpy.experimental import EventsExecutor
-    # The events executor dispatches raw messages several times faster than the default one.
-    return run_node(RecorderNode, ros_arguments(sys.argv if args is None else args), executor=EventsExecutor())
+    return run_node(RecorderNode, ros_arguments(sys.argv if args is None else args), executor=EventsLoop())
 
 
 if __name__ == "__main__":

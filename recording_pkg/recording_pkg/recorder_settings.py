@@ -1,15 +1,14 @@
 """The recorder's parameters, its command line, which topics it takes, and QoS it subscribes with.
 
 The command line `recorder -o run.mcap [--overwrite] [--topics T ...] [--regex R] ...
-[--ros-args ...]` is a front for the ROS parameters of the same names: each flag given
-becomes a `-p name:=value` after the user's own ROS arguments, so a scenario file
-(`--ros-args --params-file`) can set them too and the flags win.
+[--ros-args ...]` is a front for the ROS parameters of the same names (command_line).
 """
 import argparse
 import re
 
 from shipsim_common.parameter_spec import ParameterError, ParameterSpec
 
+from recording_pkg.command_line import ros_arguments
 from recording_pkg.run_writer import COMPRESSIONS
 
 RECORDER_PARAMETERS = [
@@ -33,17 +32,8 @@ RECORDER_PARAMETERS = [
                   minimum=1, maximum=1_000_000),
 ]
 
-_FLAGS = {"output": "output", "overwrite": "overwrite", "topics": "topics", "regex": "regex", "exclude": "exclude",
-          "chunk_size": "chunk_size", "chunk_period": "chunk_period", "compression": "compression",
-          "no_tf": "synthesize_tf", "tf_rate": "tf_rate", "queue_depth": "queue_depth"}
-
-
-def _yaml_string(text):
-    # ROS parses -p values as YAML; a single-quoted scalar keeps regex brackets literal.
-    return "'" + text.replace("'", "''") + "'"
-
-
 def command_line_parser():
+    """argparse for `recorder`; each dest is the name of a parameter in RECORDER_PARAMETERS."""
     by_name = {spec.name: spec for spec in RECORDER_PARAMETERS}
     parser = argparse.ArgumentParser(
         prog="recorder",
@@ -62,42 +52,16 @@ def command_line_parser():
     parser.add_argument("--chunk-size", dest="chunk_size", type=int, help=by_name["chunk_size"].description)
     parser.add_argument("--chunk-period", dest="chunk_period", type=float, help=by_name["chunk_period"].description)
     parser.add_argument("--compression", choices=COMPRESSIONS, help=by_name["compression"].description)
-    parser.add_argument("--no-tf", dest="no_tf", action="store_true", default=None, help="do not synthesise /tf")
+    parser.add_argument("--no-tf", dest="synthesize_tf", action="store_false", default=None,
+                        help="do not synthesise /tf")
     parser.add_argument("--tf-rate", dest="tf_rate", type=float, help=by_name["tf_rate"].description)
     parser.add_argument("--queue-depth", dest="queue_depth", type=int, help=by_name["queue_depth"].description)
     return parser
 
 
-def parameter_arguments(options):
-    """`-p name:=value` ROS arguments for the options given on the command line."""
-    arguments = []
-    for flag, name in _FLAGS.items():
-        value = getattr(options, flag)
-        if value is None:
-            continue
-        if flag == "no_tf":
-            value = "false"
-        elif isinstance(value, bool):
-            value = "true" if value else "false"
-        elif isinstance(value, list):
-            value = _yaml_string(" ".join(value))
-        elif isinstance(value, str):
-            value = _yaml_string(value)
-        arguments += ["-p", f"{name}:={value}"]
-    return arguments
-
-
-def ros_arguments(argv):
-    """Full rclpy argv for `argv` (program name first): flags turned into parameter overrides.
-
-    Raises SystemExit via argparse for --help or unknown flags.
-    """
-    program, rest = argv[0], list(argv[1:])
-    split = rest.index("--ros-args") if "--ros-args" in rest else len(rest)
-    options = command_line_parser().parse_args(rest[:split])
-    overrides = parameter_arguments(options)
-    # rcl accepts several --ros-args sections; the last setting of a parameter wins.
-    return [program] + rest[split:] + (["--ros-args"] + overrides if overrides else [])
+def recorder_ros_arguments(argv):
+    """rclpy argv for the recorder's command line `argv` (see command_line)."""
+    return ros_arguments(argv, command_line_parser())
 
 
 class TopicSelection:

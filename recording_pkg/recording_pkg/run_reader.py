@@ -65,6 +65,18 @@ class RunFile:
         wanted = None if topics is None else set(topics)
         return [c.id for c in self.channels.values() if wanted is None or c.topic in wanted]
 
+    def time_range(self):
+        """(first, last) log time in ns of the messages, (None, None) when there are none."""
+        bounds = []
+        for chunk in self.chunks:
+            start, end = struct.unpack_from("<QQ", chunk.content, 0)
+            if start <= end:
+                bounds += [start, end]
+        for offsets in self.top_level.values():
+            times = log_times(self._view, np.asarray(offsets, dtype=np.int64))
+            bounds += [int(times.min()), int(times.max())]
+        return (min(bounds), max(bounds)) if bounds else (None, None)
+
     def blocks(self, channel_ids=None):
         """Yield a Block per chunk (decompressed one at a time) and one for top-level messages."""
         wanted = None if channel_ids is None else set(channel_ids)

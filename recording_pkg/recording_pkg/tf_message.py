@@ -4,10 +4,10 @@ The `.msg` text is the one line of tf2_msgs' TFMessage.msg; the RIHS01 hash is c
 from that description and the installed geometry_msgs/TransformStamped description with
 rosidl's own hash function, so it is the hash a ROS install of tf2_msgs reports.
 """
+import functools
 import json
 
-from recording_pkg import message_definitions
-from recording_pkg.cdr import CdrWriter
+from recording_pkg import cdr, message_definitions
 
 TYPE_NAME = "tf2_msgs/msg/TFMessage"
 MSG_TEXT = "geometry_msgs/TransformStamped[] transforms\n"
@@ -43,14 +43,17 @@ def register():
         message_definitions.register_definition(TYPE_NAME, MSG_TEXT, _rihs01_hash())
 
 
+@functools.lru_cache(maxsize=1)
+def _table():
+    register()
+    return message_definitions.parse_schema(TYPE_NAME, message_definitions.schema_text(TYPE_NAME))
+
+
 def encode_tf_message(transforms):
     """CDR of a TFMessage; `transforms` are (stamp_ns, parent, child, xyz, quaternion_xyzw)."""
-    writer = CdrWriter()
-    writer.primitive("uint32", len(transforms))
-    for stamp_ns, parent, child, translation, rotation in transforms:
-        writer.time(stamp_ns)
-        writer.string(parent)
-        writer.string(child)
-        writer.primitives("float64", [float(v) for v in translation])
-        writer.primitives("float64", [float(v) for v in rotation])
-    return writer.bytes()
+    message = {"transforms": [
+        {"header": {"stamp": cdr.time_value(stamp_ns), "frame_id": parent}, "child_frame_id": child,
+         "transform": {"translation": dict(zip("xyz", map(float, translation))),
+                       "rotation": dict(zip("xyzw", map(float, rotation)))}}
+        for stamp_ns, parent, child, translation, rotation in transforms]}
+    return cdr.encode(message, _table(), "tf2_msgs/TFMessage")

@@ -1,0 +1,68 @@
+"""analyze: metrics.json and a Markdown report with figures from one or more MCAP runs.
+
+    analyze RUN.mcap [RUN2.mcap ...] -o OUTDIR [--labels A B ...]
+
+metrics.json is {"runs": [one entry per run, see metrics.run_metrics, plus "label"]}.
+A file that is not a run stops with one line naming it (status 2); a truncated file is
+analysed up to its last complete chunk, with a one-line warning.
+"""
+import argparse
+import os
+import sys
+
+from recording_pkg.metrics import run_metrics
+from recording_pkg.report import write_report
+from recording_pkg.run_reader import RunFileError
+from recording_pkg.run_series import load_run_series
+
+
+def command_line_parser():
+    parser = argparse.ArgumentParser(
+        prog="analyze",
+        description="Tip error (deck and world, metres and inches), torques, ship motion statistics, controller "
+                    "switches and watchdog events of MCAP runs, as metrics.json and report.md with figures "
+                    "like the paper's Fig. 1 and Figs. 6-9 (several runs side by side).")
+    parser.add_argument("runs", nargs="+", metavar="RUN.mcap", help="MCAP files recorded from the simulator")
+    parser.add_argument("-o", "--output", required=True, metavar="OUTDIR",
+                        help="folder for metrics.json, report.md and figures/ (created if missing)")
+    parser.add_argument("--labels", nargs="+", metavar="LABEL",
+                        help="one name per run for tables and figures (default: file names)")
+    return parser
+
+
+def analyze(paths, output, labels=None):
+    """Analyse `paths` into `output`; returns the report path. RunFileError/ValueError on bad input."""
+    if labels is not None and len(labels) != len(paths):
+        raise ValueError(f"--labels: {len(labels)} labels for {len(paths)} runs")
+    labels = labels or [os.path.splitext(os.path.basename(p))[0] for p in paths]
+    runs = []
+    for path in paths:
+        series = load_run_series(path)
+        if series.truncated:
+            print(f"analyze: warning: {series.truncated}", file=sys.stderr)
+        runs.append(series)
+    metrics = []
+    for run in runs:
+        try:
+            metrics.append(run_metrics(run))
+        except ValueError as error:
+            raise ValueError(f"{run.path}: {error}") from None
+    return write_report(runs, metrics, labels, output)
+
+
+def main(args=None):
+    options = command_line_parser().parse_args(sys.argv[1:] if args is None else args)
+    try:
+        report = analyze(options.runs, options.output, options.labels)
+    except (RunFileError, ValueError) as error:
+        print(f"analyze: {error}", file=sys.stderr)
+        return 2
+    except OSError as error:
+        print(f"analyze: cannot write {options.output}: {error.strerror}", file=sys.stderr)
+        return 2
+    print(f"analyze: wrote {report} and {os.path.join(options.output, 'metrics.json')}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,221 @@
+"""Metrics of one run (metrics.json): tip error, torques, ship motion, switches, watchdog.
+
+Tip error is the tip position minus the setpoint, in `deck` and in `world`:
+- the setpoint is /arm/setpoint (geometry_msgs/PointStamped, held from each message to
+  the next; frame_id `deck` holds it relative to the deck, `world` in space; samples
+  before the first setpoint are left out); without one it is the first recorded tip
+  position, held fixed relative to the deck (the paper's "commanded to stay at a
+  specific position", §V);
+- a setpoint in the other frame is carried over with the deck pose from /ship/odom at
+  the tip's stamp (position interpolated linearly, orientation by normalised linear
+  interpolation of the quaternions, which at the ship-motion sample rates is far below
+  the errors of interest);
+- horizontal error = |(e_x, e_y)|, vertical = e_z; RMS and maximum of their magnitudes,
+  in metres and inches (the paper reports inches, Figs. 6-9).
+Torque: RMS and peak |τ| per joint of the applied effort (/joint_states) and of each
+controller's command. Ship motion: surge, sway, heave (deck origin in world) and roll,
+pitch, yaw (R = Rz(yaw)·Ry(pitch)·Rx(roll), ARCHITECTURE.md) with mean, standard deviation,
+extremes, significant double amplitude 4σ (the narrow-band estimate of H1/3, cf. the
+paper's Table 1) and the period at the spectral peak.
+"""
+import numpy as np
+from scipy.signal import welch
+
+METRES_PER_INCH = 0.0254
+SHIP_DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
+DIAGNOSTIC_LEVELS = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}
+
+
+def quaternion_matrices(quaternions):
+    """(n, 3, 3) rotation matrices of (n, 4) quaternions x, y, z, w (normalised here)."""
+    q = quaternions / np.linalg.norm(quaternions, axis=1, keepdims=True)
+    x, y, z, w = q.T
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], axis=-1),
+        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], axis=-1),
+        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], axis=-1)], axis=1)
+
+
+def roll_pitch_yaw(quaternions):
+    """(n, 3) roll, pitch, yaw of R = Rz(yaw)·Ry(pitch)·Rx(roll) (paper Eq. 7 order)."""
+    r = quaternion_matrices(quaternions)
+    roll = np.arctan2(r[:, 2, 1], r[:, 2, 2])
+    pitch = -np.arcsin(np.clip(r[:, 2, 0], -1.0, 1.0))
+    yaw = np.arctan2(r[:, 1, 0], r[:, 0, 0])
+    return np.column_stack([roll, pitch, yaw])
+
+
+def deck_pose_at(t, deck_position, deck_orientation):
+    """Deck origin (n, 3) and rotation (n, 3, 3) in world at times `t` (s)."""
+    origin = np.column_stack([np.interp(t, deck_position.t, deck_position.values[:, k]) for k in range(3)])
+    q = np.asarray(deck_orientation.values, dtype=float).copy()
+    # q and -q are one rotation: make neighbours agree before interpolating.
+    flips = np.cumsum(np.concatenate([[0], (np.sum(q[1:] * q[:-1], axis=1) < 0).astype(int)])) % 2
+    q[flips == 1] *= -1
+    qt = np.column_stack([np.interp(t, deck_orientation.t, q[:, k]) for k in range(4)])
+    return origin, quaternion_matrices(qt)
+
+
+def _hold(t, series):
+    """Index of the setpoint message in force at each t (-1 before the first)."""
+    return np.searchsorted(series.t, t, side="right") - 1
+
+
+def tip_errors(run):
+    """{'deck': (t, e (n, 3)), 'world': (t, e)} and a note on where the setpoint came from."""
+    have_deck_pose = run.deck_position is not None and run.deck_orientation is not None
+    errors = {}
+    if run.setpoint is None:
+        if run.tip_deck is None:
+            return errors, "no /arm/tip_pose recorded"
+        target = run.tip_deck.values[0]
+        note = "first tip position in deck (no /arm/setpoint recorded)"
+
+        def setpoint(t, frame):
+            return np.repeat(target[None, :], len(t), axis=0), np.ones(len(t), bool), "deck"
+    else:
+        note = "/arm/setpoint"
+
+        def setpoint(t, frame):
+            index = _hold(t, run.setpoint)
+            valid = index >= 0
+            safe = np.maximum(index, 0)
+            frames = np.array(run.setpoint.names)[safe]
+            if len(set(frames[valid])) > 1:
+                raise ValueError("/arm/setpoint changes its frame_id during the run")
+            return run.setpoint.values[safe], valid, frames[valid][0] if valid.any() else frame
+    for frame, tip in (("deck", run.tip_deck), ("world", run.tip_world)):
+        if tip is None:
+            continue
+        target, valid, target_frame = setpoint(tip.t, frame)
+        if target_frame != frame:
+            if not have_deck_pose:
+                continue
+            origin, rotation = deck_pose_at(tip.t, run.deck_position, run.deck_orientation)
+            if frame == "world":     # deck-held target seen in world
+                target = origin + np.einsum("nij,nj->ni", rotation, target)
+            else:                    # world-held target seen from the deck
+                target = np.einsum("nji,nj->ni", rotation, target - origin)
+        errors[frame] = (tip.t[valid], (tip.values - target)[valid])
+    return errors, note
+
+
+def _magnitude_stats(values):
+    magnitude = np.abs(values)
+    rms = float(np.sqrt(np.mean(magnitude ** 2)))
+    peak = float(np.max(magnitude))
+    return {"rms_m": rms, "max_m": peak, "rms_in": rms / METRES_PER_INCH, "max_in": peak / METRES_PER_INCH}
+
+
+def tip_error_metrics(run):
+    errors, note = tip_errors(run)
+    result = {"setpoint": note}
+    for frame, (t, e) in errors.items():
+        if not len(t):
+            continue
+        result[frame] = {"horizontal": _magnitude_stats(np.hypot(e[:, 0], e[:, 1])),
+                         "vertical": _magnitude_stats(e[:, 2]), "samples": int(len(t))}
+    return result
+
+
+def torque_metrics(series):
+    values = np.asarray(series.values, dtype=float)
+    if values.ndim != 2 or values.shape[1] == 0:
+        return {}
+    rms = np.sqrt(np.mean(values ** 2, axis=0))
+    peak = np.max(np.abs(values), axis=0)
+    names = series.names if series.names and len(series.names) == values.shape[1] else \
+        [f"joint{i}" for i in range(values.shape[1])]
+    return {name: {"rms_Nm": float(r), "peak_Nm": float(p)} for name, r, p in zip(names, rms, peak)}
+
+
+def ship_motion(run):
+    """(t, (n, 6) surge, sway, heave, roll, pitch, yaw) from /ship/odom, or None."""
+    if run.deck_position is None or run.deck_orientation is None:
+        return None
+    angles = roll_pitch_yaw(np.asarray(run.deck_orientation.values, dtype=float))
+    return run.deck_position.t, np.column_stack([run.deck_position.values, np.unwrap(angles, axis=0)])
+
+
+def motion_spectrum(t, x):
+    """One-sided PSD per rad/s of x(t) against ω (rad/s), Welch with ~8 segments."""
+    dt = float(np.median(np.diff(t)))
+    grid = np.arange(t[0], t[-1], dt)
+    samples = np.interp(grid, t, x)
+    segment = max(16, min(len(grid), len(grid) // 4))
+    f, psd = welch(samples - samples.mean(), fs=1.0 / dt, nperseg=segment)
+    # S(ω) dω = S(f) df with ω = 2πf.
+    return 2 * np.pi * f, psd / (2 * np.pi)
+
+
+def ship_motion_metrics(run):
+    motion = ship_motion(run)
+    if motion is None or len(motion[0]) < 4:
+        return {}
+    t, dofs = motion
+    result = {}
+    for k, dof in enumerate(SHIP_DOFS):
+        x = dofs[:, k]
+        omega, psd = motion_spectrum(t, x)
+        peak = int(np.argmax(psd[1:]) + 1) if len(psd) > 1 else 0
+        unit = "m" if k < 3 else "rad"
+        std = float(np.std(x))
+        result[dof] = {"unit": unit, "mean": float(np.mean(x)), "std": std, "min": float(np.min(x)),
+                       "max": float(np.max(x)), "significant_double_amplitude": 4 * std,
+                       "peak_period_s": float(2 * np.pi / omega[peak]) if peak and omega[peak] > 0 else None}
+    return result
+
+
+def controller_switches(run):
+    """[{time_s, controller}] at each change of /arm/active_controller (the first included)."""
+    if run.active_controller is None:
+        return []
+    switches, current = [], None
+    for t, name in zip(run.active_controller.t, run.active_controller.values):
+        if name != current:
+            switches.append({"time_s": float(t), "controller": str(name)})
+            current = name
+    return switches
+
+
+def diagnostic_events(run):
+    """Every non-OK DiagnosticStatus: [{time_s, level, name, message, hardware_id, values}]."""
+    if run.diagnostics is None:
+        return []
+    events = []
+    for t, statuses in zip(run.diagnostics.t, run.diagnostics.values):
+        for status in statuses:
+            level = status["level"]
+            if level == 0:
+                continue
+            events.append({"time_s": float(t), "level": DIAGNOSTIC_LEVELS.get(level, str(level)),
+                           "name": status["name"], "message": status["message"],
+                           "hardware_id": status["hardware_id"],
+                           "values": {kv["key"]: kv["value"] for kv in status["values"]}})
+    return events
+
+
+def is_watchdog_event(event):
+    return "watchdog" in event["name"].lower() or "watchdog" in event["message"].lower()
+
+
+def run_metrics(run):
+    """The metrics.json entry of one RunSeries."""
+    events = diagnostic_events(run)
+    span = run.tip_deck.t if run.tip_deck is not None else run.joint_effort.t if run.joint_effort is not None else None
+    meta = run.metadata.get("shipsim_run", {})
+    return {
+        "file": run.path,
+        "truncated": run.truncated,
+        "seed": meta.get("seed") or None,
+        "git_commit": meta.get("git_commit"),
+        "duration_s": float(span[-1] - span[0]) if span is not None and len(span) > 1 else 0.0,
+        "message_counts": run.counts,
+        "tip_error": tip_error_metrics(run),
+        "torque": {"applied": torque_metrics(run.joint_effort) if run.joint_effort is not None else {},
+                   "commands": {name: torque_metrics(s) for name, s in run.controller_torque.items()}},
+        "ship_motion": ship_motion_metrics(run),
+        "controller_switches": controller_switches(run),
+        "watchdog_events": [e for e in events if is_watchdog_event(e)],
+        "diagnostic_events": events,
+    }

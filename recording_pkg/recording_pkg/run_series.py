@@ -1,0 +1,103 @@
+"""The time series of a run that the analysis uses, loaded once from its MCAP file.
+
+Times are seconds of sim time: header stamps for stamped state (tip poses, ship motion,
+joint states, torque commands, setpoints, diagnostics) and log time (receive time) for
+/arm/active_controller, which has no stamp. Missing topics give None.
+"""
+import re
+from dataclasses import dataclass, field
+from typing import Dict, Optional
+
+import numpy as np
+
+from recording_pkg.run_reader import open_run
+from recording_pkg.topic_arrays import load_topics
+
+TIP_DECK, TIP_WORLD, SETPOINT, ODOMETRY = "/arm/tip_pose", "/arm/tip_pose_world", "/arm/setpoint", "/ship/odom"
+JOINT_STATES, ACTIVE_CONTROLLER, DIAGNOSTICS = "/joint_states", "/arm/active_controller", "/diagnostics"
+_TORQUE_TOPIC = re.compile(r"^/controllers/([^/]+)/joint_torque$")
+
+
+@dataclass
+class Series:
+    t: np.ndarray                  # (n,) s
+    values: np.ndarray             # (n, k) or (n,) object
+    names: Optional[list] = None   # joint names, frame id ... when meaningful
+
+
+@dataclass
+class RunSeries:
+    path: str
+    truncated: Optional[str]
+    metadata: Dict[str, Dict[str, str]]
+    counts: Dict[str, int]
+    tip_deck: Optional[Series] = None
+    tip_world: Optional[Series] = None
+    setpoint: Optional[Series] = None          # values (n, 3); names = [frame_id]
+    deck_position: Optional[Series] = None     # world position of deck (n, 3)
+    deck_orientation: Optional[Series] = None  # quaternion xyzw (n, 4)
+    joint_effort: Optional[Series] = None
+    controller_torque: Dict[str, Series] = field(default_factory=dict)
+    active_controller: Optional[Series] = None
+    diagnostics: Optional[Series] = None       # values: list of DiagnosticStatus dicts per message
+
+
+def _seconds(ns):
+    return np.asarray(ns, dtype=np.int64) / 1e9
+
+
+def _by_stamp(entry, key):
+    """Series of entry[key] on header stamps, sorted by stamp, repeated stamps kept once."""
+    stamps, first = np.unique(entry["publish_time"], return_index=True)
+    return Series(_seconds(stamps), entry[key][first])
+
+
+def load_run_series(path):
+    """RunSeries of the MCAP run at `path` (RunFileError for a file that is not a run)."""
+    run = open_run(path)
+    topics = run.topics()
+    request = {TIP_DECK: ["pose.position"], TIP_WORLD: ["pose.position"],
+               ODOMETRY: ["pose.pose.position", "pose.pose.orientation"],
+               JOINT_STATES: ["name", "effort"], ACTIVE_CONTROLLER: ["data"], DIAGNOSTICS: ["status"]}
+    if topics.get(SETPOINT) == "geometry_msgs/msg/PointStamped":
+        request[SETPOINT] = ["point", "header.frame_id"]
+    torque_topics = {t: m.group(1) for t in topics if (m := _TORQUE_TOPIC.match(t))}
+    for topic in torque_topics:
+        request[topic] = ["name", "effort"]
+    data = load_topics(run, {t: f for t, f in request.items() if t in topics})
+    series = RunSeries(path=str(path), truncated=run.truncated, metadata=run.metadata,
+                       counts={t: len(v["log_time"]) for t, v in data.items()})
+    if data.get(TIP_DECK) is not None and len(data[TIP_DECK]["log_time"]):
+        series.tip_deck = _by_stamp(data[TIP_DECK], "pose.position")
+    if data.get(TIP_WORLD) is not None and len(data[TIP_WORLD]["log_time"]):
+        series.tip_world = _by_stamp(data[TIP_WORLD], "pose.position")
+    if data.get(SETPOINT) is not None and len(data[SETPOINT]["log_time"]):
+        entry = data[SETPOINT]
+        order = np.argsort(entry["publish_time"], kind="stable")
+        series.setpoint = Series(_seconds(entry["publish_time"][order]), entry["point"][order],
+                                 [str(f) for f in entry["header.frame_id"][order]])
+    if data.get(ODOMETRY) is not None and len(data[ODOMETRY]["log_time"]):
+        series.deck_position = _by_stamp(data[ODOMETRY], "pose.pose.position")
+        series.deck_orientation = _by_stamp(data[ODOMETRY], "pose.pose.orientation")
+    if data.get(JOINT_STATES) is not None and len(data[JOINT_STATES]["log_time"]):
+        series.joint_effort = _effort(data[JOINT_STATES])
+    for topic, controller in torque_topics.items():
+        if len(data[topic]["log_time"]):
+            series.controller_torque[controller] = _effort(data[topic])
+    if data.get(ACTIVE_CONTROLLER) is not None and len(data[ACTIVE_CONTROLLER]["log_time"]):
+        entry = data[ACTIVE_CONTROLLER]
+        series.active_controller = Series(_seconds(entry["log_time"]), entry["data"])
+    if data.get(DIAGNOSTICS) is not None and len(data[DIAGNOSTICS]["log_time"]):
+        entry = data[DIAGNOSTICS]
+        series.diagnostics = Series(_seconds(entry["publish_time"]), entry["status"])
+    return series
+
+
+def _effort(entry):
+    """Effort per joint; the joint names of the first message (a changing set is refused)."""
+    series = _by_stamp(entry, "effort")
+    names = entry["name"][0]
+    values = series.values
+    if values.dtype == object:
+        raise ValueError("the number of joints changes during the run; effort cannot be tabulated")
+    return Series(series.t, values, list(names))
