@@ -7,7 +7,8 @@ as the peer baseline.
 The PD is a trivial local law (stiffness and damping about the start pose plus the
 static gravity torque there) so the figure is the simulator's, not a controller's.
 Deck motion is generated before the clock starts (the sea state's cost is benchmarked
-in bench/ship_motion.py); the buffer lookups and conversions are inside the timing.
+in bench/ship_motion.py); handing its samples to the buffer 1 s ahead of the clock,
+the lookups and the conversions are inside the timing.
 """
 import time
 
@@ -39,14 +40,31 @@ def _best_per_call(function, calls):
     return best
 
 
-def _filled_simulation(seconds, dt):
+class _DeckFeed:
+    """Deck samples handed to the simulation LOOKAHEAD s ahead of its clock, as the graph does."""
+
+    LOOKAHEAD = 1.0
+
+    def __init__(self, simulation, seconds):
+        self.simulation = simulation
+        self.stamps = np.arange(int(round(2 * seconds / simulation.dt)) + 1) * (simulation.dt_ns // 2)
+        self.motion = deck_motion(SEA, self.stamps * 1e-9)
+        self.next = 0
+        self.ahead_ns = int(self.LOOKAHEAD * 1e9)
+
+    def top_up(self):
+        horizon = self.simulation.t_ns + self.ahead_ns
+        while self.next < len(self.stamps) and self.stamps[self.next] <= horizon:
+            self.simulation.deck.add(int(self.stamps[self.next]), self.motion.sample(self.next))
+            self.next += 1
+
+
+def _simulation(seconds, dt):
     params = resolve(SIMULATOR_PARAMETERS, {**SCENARIO, "dt": dt})
     simulation = ArmSimulation(load_arm(params), params)
-    stamps = np.arange(int(round(2 * seconds / dt)) + 1) * (simulation.dt_ns // 2)
-    motion = deck_motion(SEA, stamps * 1e-9)
-    for i, stamp in enumerate(stamps):
-        simulation.deck.add(int(stamp), motion.sample(i))
-    return simulation
+    feed = _DeckFeed(simulation, seconds)
+    feed.top_up()
+    return simulation, feed
 
 
 def _pd(simulation):
@@ -64,12 +82,13 @@ def _level_deck():
 
 
 def _fast_scenario(seconds, dt):
-    simulation = _filled_simulation(seconds, dt)
+    simulation, feed = _simulation(seconds, dt)
     law = _pd(simulation)
     steps = int(round(seconds / dt))
     started = time.perf_counter()
     trajectory = np.empty((steps, simulation.arm.dof))
     for k in range(steps):
+        feed.top_up()
         simulation.offer_command("pd", simulation.t_ns, (), law(simulation.q, simulation.v))
         simulation.step()
         trajectory[k] = simulation.q
@@ -78,16 +97,15 @@ def _fast_scenario(seconds, dt):
 
 def _symbolic_scenario(symbolic, seconds, dt, reference):
     """The same RK4, PD and deck samples with the symbolic model's accelerations."""
-    simulation = _filled_simulation(seconds, dt)
+    simulation, feed = _simulation(seconds, dt)
     law = _pd(simulation)
     q, v = simulation.q.copy(), simulation.v.copy()
-    half = simulation.dt_ns // 2
     steps = int(round(seconds / dt))
     worst = 0.0
     started = time.perf_counter()
     for k in range(steps):
         tau = law(q, v)
-        decks = [simulation.deck.sample(k * simulation.dt_ns + j * half) for j in range(3)]
+        decks = [feed.motion.sample(2 * k + j) for j in range(3)]
         q, v = rk4_step(lambda q, v, deck: symbolic.forward_dynamics(q, v, tau, deck), q, v, dt, decks)
         worst = max(worst, float(np.max(np.abs(q - reference[k]))))
     return seconds / (time.perf_counter() - started), worst

@@ -62,13 +62,14 @@ def test_shipsim_run_passes_ros_args_remaps_and_params(spawn, tmp_path):
                  name="shipsim_run", env=installed_env())
     with GraphProbe() as probe:
         assert probe.wait_for_node("/run_probe/held", 30.0, alive=lambda: proc.popen.poll() is None), proc.output()
-        from rclpy.parameter_client import AsyncParameterClient
         import rclpy
+        from rclpy.parameter_client import AsyncParameterClient
 
         client = AsyncParameterClient(probe.node, "/run_probe/held")
         assert client.wait_for_services(10.0)
         future = client.get_parameters(["use_sim_time"])
-        rclpy.spin_until_future_complete(probe.node, future, timeout_sec=10.0)
+        executor = rclpy.executors.SingleThreadedExecutor(context=probe.context)
+        rclpy.spin_until_future_complete(probe.node, future, executor=executor, timeout_sec=10.0)
         assert future.result().values[0].bool_value is True
     assert proc.stop() == 0
 

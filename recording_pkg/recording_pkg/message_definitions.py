@@ -99,7 +99,7 @@ def msg_text(type_name):
     path = installed_file(key, ".msg")
     if path is None:
         raise DefinitionError(
-            f"no definition of '{type_name}': not under share/<pkg>/msg of AMENT_PREFIX_PATH "
+            f"no definition of '{full_name(type_name)}': not under share/<pkg>/msg of AMENT_PREFIX_PATH "
             f"({os.pathsep.join(_prefixes()) or 'unset'}) and not registered by hand")
     return path.read_text()
 

@@ -24,6 +24,7 @@ from scipy.signal import welch
 METRES_PER_INCH = 0.0254
 SHIP_DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 DIAGNOSTIC_LEVELS = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}
+_STILL = 1e-12   # m or rad: a degree of freedom that does not move has no spectral peak
 
 
 def quaternion_matrices(quaternions):
@@ -137,12 +138,16 @@ def ship_motion(run):
     return run.deck_position.t, np.column_stack([run.deck_position.values, np.unwrap(angles, axis=0)])
 
 
+SPECTRUM_SEGMENT_S = 60.0   # Welch segment: resolves 2π/60 rad/s, ample for wave periods of 3-20 s
+
+
 def motion_spectrum(t, x):
-    """One-sided PSD per rad/s of x(t) against ω (rad/s), Welch with ~8 segments."""
+    """One-sided PSD per rad/s of x(t) against ω (rad/s): Welch, Hann segments of a quarter
+    of the record or SPECTRUM_SEGMENT_S, whichever is longer (the whole record at most)."""
     dt = float(np.median(np.diff(t)))
     grid = np.arange(t[0], t[-1], dt)
     samples = np.interp(grid, t, x)
-    segment = max(16, min(len(grid), len(grid) // 4))
+    segment = min(len(grid), max(16, len(grid) // 4, int(SPECTRUM_SEGMENT_S / dt)))
     f, psd = welch(samples - samples.mean(), fs=1.0 / dt, nperseg=segment)
     # S(ω) dω = S(f) df with ω = 2πf.
     return 2 * np.pi * f, psd / (2 * np.pi)
@@ -160,6 +165,8 @@ def ship_motion_metrics(run):
         peak = int(np.argmax(psd[1:]) + 1) if len(psd) > 1 else 0
         unit = "m" if k < 3 else "rad"
         std = float(np.std(x))
+        if std <= _STILL:
+            peak = 0
         result[dof] = {"unit": unit, "mean": float(np.mean(x)), "std": std, "min": float(np.min(x)),
                        "max": float(np.max(x)), "significant_double_amplitude": 4 * std,
                        "peak_period_s": float(2 * np.pi / omega[peak]) if peak and omega[peak] > 0 else None}

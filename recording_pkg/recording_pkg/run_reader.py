@@ -233,6 +233,8 @@ def _scan(path, view):
     if profile is None:
         raise RunFileError(f"{path}: truncated before the MCAP header record")
     run.profile, run.library = profile, library
+    if complete and bytes(view[-len(rec.MAGIC):]) != rec.MAGIC:
+        run.truncated = f"{path}: truncated in its summary (every message is there; seeking readers need recover())"
     if not complete:
         run.truncated = (f"{path}: truncated at byte {position} of {size} (no summary); "
                          f"reading the {len(run.chunks)} complete chunks")

@@ -94,9 +94,12 @@ class RunWriter:
         if os.path.exists(self.path) and not overwrite:
             raise RunWriteError(f"{self.path} exists; pass overwrite (recorder --overwrite) to replace it")
         try:
-            os.makedirs(folder, exist_ok=True)
+            if not os.path.isdir(folder):
+                os.makedirs(folder)
             flags = os.O_WRONLY | os.O_CREAT | os.O_TRUNC | getattr(os, "O_CLOEXEC", 0)
             return os.open(self.path, flags, 0o644)
+        except (FileExistsError, NotADirectoryError):
+            raise RunWriteError(f"cannot create {self.path}: {folder} is not a directory") from None
         except OSError as error:
             raise RunWriteError(f"cannot create {self.path}: {error.strerror}") from None
 
