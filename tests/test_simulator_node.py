@@ -12,6 +12,8 @@ import numpy as np
 import pytest
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import AccelStamped, PoseStamped
+from nav_msgs.msg import Odometry
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
@@ -22,12 +24,11 @@ from shipsim_common import qos
 from shipsim_common.stamps import time_to_ns
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
+from visualization_msgs.msg import MarkerArray
 
 from arm_deck_samples import deck_sample
 from arm_dynamics_pkg import load_arm
 from conftest import python_module, wait_for
-from geometry_msgs.msg import AccelStamped
-from nav_msgs.msg import Odometry
 
 DT_NS = 10_000_000
 START = np.array([0.0, -0.2, 0.0])
@@ -129,13 +130,20 @@ def test_lockstep_runs_give_bit_identical_joint_states(spawn, graph):
     runs = []
     for run in range(2):
         fake = graph({"pd": pd_law}, 0.5)
-        descriptions = []
+        descriptions, tips, markers = [], [], []
         fake.node.create_subscription(String, "/robot_description", descriptions.append, qos.LATCHED)
+        fake.node.create_subscription(PoseStamped, "/arm/tip_pose_world", tips.append, qos.STATE)
+        fake.node.create_subscription(MarkerArray, "/arm/markers", markers.append, qos.STATE)
         proc = simulator(spawn, "duration:=0.5", "controllers:=pd", "initial_positions:=shoulder=-0.1", name=f"sim{run}")
         assert proc.wait(timeout=60) == 0, proc.output()
         assert wait_for(lambda: descriptions, 5.0) and descriptions[0].data == load_arm({}).urdf
         assert wait_for(lambda: len(fake.raw_joint_states) >= 51, 5.0)
         runs.append(list(fake.raw_joint_states))
+        state, tip = fake.joint_states[20], [t for t in tips if t.header.stamp == fake.joint_states[20].header.stamp][0]
+        expected = load_arm({}).tip_position(np.array(state.position), deck_at(time_to_ns(state.header.stamp) * 1e-9))
+        position = tip.pose.position
+        assert tip.header.frame_id == "world" and np.allclose([position.x, position.y, position.z], expected, atol=1e-9)
+        assert markers and {m.ns for m in markers[-1].markers} == {"deck", "arm", "payload"}
         stamps = [time_to_ns(m.header.stamp) for m in fake.joint_states]
         assert stamps[:51] == [k * DT_NS for k in range(51)]  # every step once, in order, on the grid
         fake.close()

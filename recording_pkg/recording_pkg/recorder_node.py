@@ -19,7 +19,7 @@ from shipsim_common.ros_parameters import declare_parameters
 
 from recording_pkg import cdr, mcap_layout
 from recording_pkg.message_definitions import DefinitionError, parse_schema, schema_text, short_name
-from recording_pkg.recorder_settings import RECORDER_PARAMETERS, TopicSelection, ros_arguments, subscription_qos
+from recording_pkg.recorder_settings import RECORDER_PARAMETERS, TopicSelection, recorder_ros_arguments, subscription_qos
 from recording_pkg.ros_bridge import message_class, offered_profile, qos_from_profile
 from recording_pkg.run_metadata import RECORD_NAME, describe_run
 from recording_pkg.run_writer import RunWriteError, RunWriter
@@ -162,7 +162,7 @@ class EventsLoop:
 
 
 def main(args=None):
-    return run_node(RecorderNode, ros_arguments(sys.argv if args is None else args), executor=EventsLoop())
+    return run_node(RecorderNode, recorder_ros_arguments(sys.argv if args is None else args), executor=EventsLoop())
 
 
 if __name__ == "__main__":

@@ -14,7 +14,7 @@ from ship_motion_pkg.record_statistics import PEAK_RESOLUTION
 from ship_motion_pkg.sea_statistics import generate_record, sea_statistics
 from ship_motion_pkg.ship_motion import ELEVATION
 from ship_motion_pkg.ship_response import DOF_NAMES
-from ship_motion_pkg.table2_comparison import comparison_markdown, table2_comparison
+from ship_motion_pkg.table2_comparison import PRIMARY_RECIPE, comparison_markdown, table2_comparison
 from ship_motion_pkg.wave_components import frequency_range
 
 PARAMETER_NAMES = {spec.name for spec in SEA_STATE_PARAMETERS}
@@ -133,7 +133,8 @@ def main(argv=None):
           f"({p['rao_source']}), heading {p['wave_heading']:.3f} rad, speed {p['ship_speed']:g} m/s")
     print(statistics_table(rows))
     if not args.no_table2:
-        print("\nThe paper's Table 2 against the vessel presets: computed / Table 2 (ratio)")
+        print("\nThe paper's Table 2 against the vessel presets: computed / Table 2 (ratio), "
+              f"* outside a factor of 2\nSea: {PRIMARY_RECIPE.title}")
         print(comparison_markdown(table2_comparison()))
     if args.output is not None:
         draw_pictures(record, args.output)

@@ -1,0 +1,15 @@
+"""README shows what the code computes, not a copy that has drifted."""
+from conftest import ROOT
+from ship_motion_pkg.table2_comparison import comparison_markdown, table2_comparison
+
+
+def test_readme_table2_is_the_current_comparison():
+    assert comparison_markdown(table2_comparison()).strip() in (ROOT / "README.md").read_text()
+
+
+def test_readme_names_every_node_with_a_venv_command():
+    from workspace_layout import node_executables
+
+    readme = (ROOT / "README.md").read_text()
+    for package, exe in node_executables():
+        assert f"shipsim-run {package} {exe}" in readme, f"README has no venv command for {package}/{exe}"
