@@ -60,7 +60,6 @@ class FakeGraph:
         self.node = Node("fake_graph", context=self.context)
         self.laws = dict(controllers)
         self.raw_joint_states, self.joint_states, self.diagnostics, self.active_state, self.clock = [], [], [], [], []
-        self.lock = threading.Lock()
         odom_pub = self.node.create_publisher(Odometry, "/ship/odom", qos.SHIP_MOTION)
         accel_pub = self.node.create_publisher(AccelStamped, "/ship/accel", qos.SHIP_MOTION)
         self.torque_pubs = {name: self.node.create_publisher(JointState, f"/controllers/{name}/joint_torque", qos.STATE)
@@ -160,8 +159,7 @@ def test_bad_commands_rejected_previous_in_force_then_watchdog_then_lifted(spawn
         return list(HOLD + (1.0 if k < 10 else 4.0))
 
     fake = graph({"pd": flaky}, 0.6)
-    proc = simulator(spawn, "duration:=0.6", "controllers:=pd", "command_timeout:=0.2", "diagnostics_period:=0.1",
-                     "initial_positions:=shoulder=-0.2")
+    proc = simulator(spawn, "duration:=0.6", "controllers:=pd", "command_timeout:=0.2", "initial_positions:=shoulder=-0.2")
     assert proc.wait(timeout=60) == 0, proc.output()
     efforts = {time_to_ns(m.header.stamp) // DT_NS: list(m.effort) for m in fake.joint_states}
     assert efforts[10] == list(HOLD + 1.0) and efforts[30] == list(HOLD + 1.0)  # step k's effort shows at k + 1
@@ -173,7 +171,9 @@ def test_bad_commands_rejected_previous_in_force_then_watchdog_then_lifted(spawn
     assert values["watchdog_active"] == "False"
     log = proc.output()
     assert "watchdog at t = 0.300000 s" in log and "watchdog lifted at t = 0.400000 s" in log
-    assert "30 command(s) rejected" in log or "command(s) rejected" in log
+    # logged at most once per diagnostics_period (1 s), not once per rejection
+    rejection_lines = [line for line in log.splitlines() if "command(s) rejected" in line]
+    assert 1 <= len(rejection_lines) <= 3 and "non-finite effort" in rejection_lines[-1]
 
 
 def test_silent_controller_times_out_to_hold_policy(spawn, graph):

@@ -67,7 +67,8 @@ class SimulatorNode(Node):
         self._pending_odom, self._pending_accel = {}, {}
         self.rejected_ship_motion = 0
         self._last_problem = ""
-        self._rejections_logged = 0
+        self._rejections_logged = self._rejections_reported = 0
+        self._rejection_log_wall = -math.inf
         self._report_wall, self._report_sim_ns = time.monotonic(), 0
         self._real_time_factor = float("nan")
 
@@ -143,6 +144,8 @@ class SimulatorNode(Node):
     def _on_command(self, controller, message):
         reason = self.sim.offer_command(controller, time_to_ns(message.header.stamp), list(message.name),
                                         list(message.effort))
+        if reason is not None:
+            self._log_rejections()
         if reason is None or controller == self.sim.commands.active:
             self._advance()
 
@@ -297,6 +300,7 @@ class SimulatorNode(Node):
 
     def _stop(self, status, reason):
         self._stopping = True
+        self._log_rejections(flush=True)
         level = DiagnosticStatus.OK if status == 0 else DiagnosticStatus.ERROR
         (self.get_logger().info if status == 0 else self.get_logger().error)(reason)
         self._publish_diagnostics(level, reason)
@@ -322,16 +326,23 @@ class SimulatorNode(Node):
         self._real_time_factor = (self.sim.t_ns - self._report_sim_ns) * 1e-9 / max(now - self._report_wall, 1e-9)
         self._report_wall, self._report_sim_ns = now, self.sim.t_ns
         rejected = sum(self.sim.commands.rejected.values())
-        new_rejections = rejected - self._rejections_logged
-        if new_rejections:
-            self.get_logger().warning(f"{new_rejections} command(s) rejected in the last "
-                                      f"{self.params['diagnostics_period']:g} s; last: {self.sim.commands.last_rejection}")
-            self._rejections_logged = rejected
-        problems = new_rejections or self.sim.watchdog_active or self._last_problem
+        problems = rejected > self._rejections_reported or self.sim.watchdog_active or self._last_problem
+        self._rejections_reported = rejected
+        self._log_rejections()
         summary = ("watchdog: " + self.params["watchdog_policy"] if self.sim.watchdog_active else
                    self._last_problem or ("paused" if self._paused else "running"))
         self._publish_diagnostics(DiagnosticStatus.WARN if problems else DiagnosticStatus.OK, summary)
         self._last_problem = ""
+
+    def _log_rejections(self, flush=False):
+        """One log line for the rejections since the last, at most once per diagnostics_period."""
+        rejected = sum(self.sim.commands.rejected.values())
+        now = time.monotonic()
+        if rejected > self._rejections_logged and (flush or now - self._rejection_log_wall >= self.params[
+                "diagnostics_period"]):
+            self.get_logger().warning(f"{rejected - self._rejections_logged} command(s) rejected; last: "
+                                      f"{self.sim.commands.last_rejection}")
+            self._rejections_logged, self._rejection_log_wall = rejected, now
 
     def _publish_diagnostics(self, level, summary):
         sim = self.sim

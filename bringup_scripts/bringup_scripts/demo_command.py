@@ -10,7 +10,7 @@ import os
 import random
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from bringup_scripts.experiments import EXPERIMENTS
@@ -41,7 +41,8 @@ def run_experiment(experiment, output, wall_timeout):
         graph.start("ship_motion_pkg", "sea_state", "sea_state", scenario)
         for controller in experiment.controllers:
             graph.start("controllers_pkg", controller, controller, scenario)
-        graph.start("arm_dynamics_pkg", "simulator", "simulator", scenario)
+        graph.start("arm_dynamics_pkg", "simulator", "simulator", scenario,
+                    extra_ros_args=["-p", f"active_controller:={experiment.first_controller}"])
         failure = supervisor.run_until(experiment.duration, wall_timeout, graph.dead, progress=_progress(experiment))
     finally:
         reached = supervisor.clock
@@ -71,10 +72,15 @@ def main(argv=None):
     parser.add_argument("--output", default="runs/demo", help="output directory (default: runs/demo)")
     parser.add_argument("--only", nargs="*", default=None, metavar="NAME",
                         help=f"run only these experiments (of: {', '.join(e.name for e in EXPERIMENTS)})")
+    parser.add_argument("--duration", type=float, default=None,
+                        help="sim seconds per experiment (default: each experiment's own, the paper's 120 s)")
     parser.add_argument("--wall-timeout", type=float, default=600.0,
                         help="give up an experiment after this many wall-clock seconds (default 600)")
     args = parser.parse_args(argv)
-    selected = [e for e in EXPERIMENTS if args.only is None or e.name in args.only]
+    if args.duration is not None and args.duration <= 0:
+        parser.error(f"--duration must be > 0 s, got {args.duration}")
+    selected = [e if args.duration is None else replace(e, duration=args.duration)
+                for e in EXPERIMENTS if args.only is None or e.name in args.only]
     unknown = set(args.only or []) - {e.name for e in EXPERIMENTS}
     if unknown:
         parser.error(f"unknown experiment(s) {', '.join(sorted(unknown))}")

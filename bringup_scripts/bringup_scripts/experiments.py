@@ -1,4 +1,8 @@
-"""The experiments `make demo` runs: scenario, controllers, switch schedule, duration."""
+"""The experiments `make demo` runs: the paper's (Sec. IV, Figs. 6-9) and what goes beyond.
+
+Each is a scenario, the controllers that run as nodes, the switch schedule and the sim
+duration (the paper's 120 s).
+"""
 from dataclasses import dataclass
 
 
@@ -7,10 +11,30 @@ class Experiment:
     name: str
     scenario: str
     controllers: tuple
-    schedule: tuple  # ((sim time [s], controller name), ...), first entry at t = 0
+    schedule: tuple  # ((sim time [s], controller name), ...); the first at t = 0 starts active
     duration: float  # sim seconds
 
+    @property
+    def first_controller(self):
+        return self.schedule[0][1]
+
+
+PAPER_DURATION = 120.0
 
 EXPERIMENTS = (
-    Experiment("sea_state_5_pd_smoke", "sea_state_5_irregular", ("pd",), ((0.0, "pd"),), 10.0),
+    # Figs. 6-7: regular waves, PD alone, then RLC with T_d = the wave period.
+    Experiment("regular_pd", "sea_state_5_regular", ("pd",), ((0.0, "pd"),), PAPER_DURATION),
+    Experiment("regular_rlc", "sea_state_5_regular", ("rlc",), ((0.0, "rlc"),), PAPER_DURATION),
+    # Figs. 8-9: irregular sea state 5, PD against fixed-delay RLC.
+    Experiment("irregular_pd", "sea_state_5_irregular", ("pd",), ((0.0, "pd"),), PAPER_DURATION),
+    Experiment("irregular_rlc", "sea_state_5_irregular", ("rlc",), ((0.0, "rlc"),), PAPER_DURATION),
+    # Beyond the paper: the period learnt on line, and ship-motion feedforward.
+    Experiment("irregular_adaptive_rlc", "sea_state_5_irregular", ("adaptive_rlc",), ((0.0, "adaptive_rlc"),),
+               PAPER_DURATION),
+    Experiment("irregular_ship_ff", "sea_state_5_irregular", ("ship_ff",), ((0.0, "ship_ff"),), PAPER_DURATION),
+    Experiment("irregular_ship_ff_imu", "sea_state_5_irregular_imu", ("ship_ff",), ((0.0, "ship_ff"),),
+               PAPER_DURATION),
+    # A controller swap mid-run, by topic, as a user would do it.
+    Experiment("irregular_swap_pd_to_ship_ff", "sea_state_5_irregular", ("pd", "ship_ff"),
+               ((0.0, "pd"), (60.0, "ship_ff")), PAPER_DURATION),
 )

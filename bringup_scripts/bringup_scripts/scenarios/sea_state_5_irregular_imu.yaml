@@ -1,0 +1,37 @@
+# sea_state_5_irregular with a realistic motion reference unit: ship_ff estimates the deck
+# motion from /ship/imu with noise, bias and 20 ms latency (issue: controllers, results).
+/**:
+  ros__parameters:
+    use_sim_time: true
+    gravity: 9.80665
+    dt: 0.01
+sea_state:
+  ros__parameters:
+    motion_model: irregular
+    sea_state: -1
+    spectrum: bretschneider
+    significant_wave_height: 2.1336   # 7 ft
+    wave_period: 6.0
+    period_kind: mean
+    vessel: coastal_patrol
+    wave_heading: 2.356194490192345   # 135 deg: waves from the starboard bow
+    ship_speed: 0.0
+    component_count: 200
+    seed: 1
+    publish_rate: 200.0               # 2 / dt: RK4's half steps fall on the sample grid
+    lookahead: 1.0
+    imu_accel_noise: 0.02             # m/s^2 per sample
+    imu_gyro_noise: 0.002             # rad/s per sample
+    imu_accel_bias: [0.02, -0.02, 0.02]
+    imu_gyro_bias: [0.001, -0.001, 0.001]
+    imu_latency: 0.02                 # s
+simulator:
+  ros__parameters:
+    model: strength_amplifier_3dof
+    payload_mass: 226.8               # 500 lb
+    mode: lockstep
+    active_controller: pd
+    watchdog_policy: hold
+ship_ff:
+  ros__parameters:
+    ship_source: imu

@@ -1,0 +1,152 @@
+"""Recorder faults: SIGKILL, existing output, unwritable folder, full disk, bad parameters."""
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+import rclpy
+from conftest import python_module, wait_for
+from rclpy.executors import SingleThreadedExecutor
+from rosbags.rosbag2 import Reader as RosbagsReader
+from shipsim_common.qos import STATE
+from std_msgs.msg import UInt32
+
+from recording_pkg.recovery import recover
+from recording_pkg.run_reader import iter_messages, open_run
+
+RATE = 200.0
+
+
+@pytest.fixture(scope="module")
+def counter():
+    """A publisher of consecutive numbers on /counter (in this process), counting what it sent."""
+    rclpy.init()
+    node = rclpy.create_node("counter")
+    publisher = node.create_publisher(UInt32, "/counter", STATE)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    threading.Thread(target=executor.spin, daemon=True).start()
+
+    class Counter:
+        sent = 0
+
+        def wait_subscribed(self, process, timeout=15.0):
+            return wait_for(lambda: process.popen.poll() is not None or node.count_subscribers("/counter") > 0,
+                            timeout) and process.popen.poll() is None
+
+        def publish_for(self, seconds, until=None):
+            """Publish at RATE for `seconds` or until `until()`; return the wall time of each message."""
+            start, times = time.monotonic(), []
+            while time.monotonic() - start < seconds and not (until and until()):
+                publisher.publish(UInt32(data=self.sent))
+                self.sent += 1
+                times.append(time.monotonic())
+                time.sleep(max(0.0, start + len(times) / RATE - time.monotonic()))
+            return times
+
+    yield Counter()
+    executor.shutdown()
+    node.destroy_node()
+    rclpy.try_shutdown()
+
+
+def recorded_counts(path):
+    return [int.from_bytes(data[4:8], "little") for _, _, _, data in iter_messages(open_run(path))]
+
+
+def recorder_argv(path, *args):
+    return python_module("recording_pkg.recorder_node", "-o", path, "--topics", "/counter", "--no-tf", *args)
+
+
+def test_sigkill_keeps_every_closed_chunk(spawn, counter, tmp_path):
+    path = tmp_path / "run.mcap"
+    # chunk_period 0.2 s: a chunk closes at least every 0.2 s (plus its 0.1 s check).
+    recorder = spawn(recorder_argv(path, "--chunk-size", "4096", "--chunk-period", "0.2"), name="recorder")
+    assert counter.wait_subscribed(recorder), recorder.output()
+    first = counter.sent
+    times = counter.publish_for(2.0)
+    os.killpg(recorder.popen.pid, signal.SIGKILL)
+    recorder.popen.wait()
+    killed_at = time.monotonic()
+    run = open_run(path)
+    assert run.truncated and str(path) in run.truncated
+    values = recorded_counts(path)
+    assert values == list(range(first, first + len(values)))          # nothing lost before the cut
+    # Everything published more than one second before the kill was in a closed chunk
+    # (the bound is chunk_period + its check; one second leaves room for a loaded machine).
+    assert len(values) >= sum(1 for t in times if t < killed_at - 1.0) > 0
+    fixed = tmp_path / "recovered.mcap"
+    copied = recover(path, fixed)
+    with RosbagsReader(fixed) as bag:
+        assert bag.message_count == len(values) == copied["/counter"]
+
+
+def test_existing_output_refused_unless_overwrite(spawn, counter, tmp_path):
+    path = tmp_path / "run.mcap"
+    path.write_bytes(b"precious")
+    refused = spawn(recorder_argv(path), name="refused")
+    assert refused.wait(30) == 2
+    lines = refused.output().strip().splitlines()
+    assert lines[-1] == f"RecorderNode: {path} exists; pass overwrite (recorder --overwrite) to replace it"
+    assert path.read_bytes() == b"precious"
+    recorder = spawn(recorder_argv(path, "--overwrite"), name="recorder")
+    assert counter.wait_subscribed(recorder), recorder.output()
+    counter.publish_for(0.3)
+    assert recorder.stop(signal.SIGINT) == 0
+    assert open_run(path).truncated is None and len(recorded_counts(path)) > 0
+
+
+def unwritable_folder(tmp_path):
+    if os.geteuid() != 0:
+        folder = tmp_path / "locked"
+        folder.mkdir(mode=0o500)
+        return folder
+    # root may write anywhere on a normal file system; sysfs refuses new files even to root.
+    return "/sys"
+
+
+def test_unwritable_folder_is_a_clear_error(spawn, tmp_path):
+    path = os.path.join(unwritable_folder(tmp_path), "run.mcap")
+    process = spawn(recorder_argv(path), name="recorder")
+    assert process.wait(30) == 2
+    assert process.output().strip().splitlines()[-1] == f"RecorderNode: cannot create {path}: Permission denied"
+
+
+def test_full_disk_stops_with_one_line_and_keeps_the_chunks(spawn, counter, tmp_path):
+    """RLIMIT_FSIZE makes writes past 40 kB fail as a full disk would (EFBIG instead of ENOSPC)."""
+    path = tmp_path / "run.mcap"
+    launcher = ("import resource, runpy, sys; resource.setrlimit(resource.RLIMIT_FSIZE, (40000, 40000)); "
+                "sys.argv = sys.argv[1:]; runpy.run_module('recording_pkg.recorder_node', run_name='__main__')")
+    argv = recorder_argv(path, "--chunk-size", "4096", "--compression", "none")
+    recorder = spawn([sys.executable, "-c", launcher, "recorder", *argv[3:]], name="recorder")
+    assert counter.wait_subscribed(recorder), recorder.output()
+    first = counter.sent
+    counter.publish_for(20.0, until=lambda: recorder.popen.poll() is not None)
+    assert recorder.wait(15) == 1, recorder.output()
+    last = recorder.output().strip().splitlines()[-1]
+    assert last.startswith(f"RecorderNode: cannot write {path}: File too large; the file keeps ") and "chunks" in last
+    values = recorded_counts(path)
+    assert len(values) > 100 and values == list(range(first, first + len(values)))
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--chunk-size", "10"], "parameter 'chunk_size': 10 outside the allowed range"),
+    (["--regex", "[unclosed"], "parameter 'regex': '[unclosed' is not a regular expression"),
+    (["--compression", "gzip"], "argument --compression: invalid choice: 'gzip'"),
+])
+def test_bad_settings_are_refused_with_one_line(tmp_path, args, message):
+    result = subprocess.run(recorder_argv(tmp_path / "run.mcap", *args), capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2
+    assert message in result.stderr.strip().splitlines()[-1]
+    assert not (tmp_path / "run.mcap").exists()
+
+
+def test_missing_output_and_help(tmp_path):
+    result = subprocess.run(python_module("recording_pkg.recorder_node"), capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2 and "parameter 'output': required" in result.stderr
+    result = subprocess.run(python_module("recording_pkg.recorder_node", "--help"), capture_output=True, text=True,
+                            timeout=60)
+    assert result.returncode == 0 and "--overwrite" in result.stdout and "--ros-args" in result.stdout
