@@ -21,9 +21,20 @@ RATE = 200.0
 
 
 @pytest.fixture(scope="module")
-def counter():
-    """A publisher of consecutive numbers on /counter (in this process), counting what it sent."""
+def ros():
     rclpy.init()
+    yield
+    rclpy.try_shutdown()
+
+
+@pytest.fixture
+def counter(ros):
+    """A new publisher of consecutive numbers on /counter (in this process), counting what it sent.
+
+    New for each test: a reliable reader that joins a writer which has already published
+    gets its first samples only after the writer's next heartbeat, which a short test
+    would not wait for.
+    """
     node = rclpy.create_node("counter")
     publisher = node.create_publisher(UInt32, "/counter", STATE)
     executor = SingleThreadedExecutor()
@@ -34,8 +45,12 @@ def counter():
         sent = 0
 
         def wait_subscribed(self, process, timeout=15.0):
-            return wait_for(lambda: process.popen.poll() is not None or node.count_subscribers("/counter") > 0,
-                            timeout) and process.popen.poll() is None
+            """Until the recorder named after `process` subscribes (a killed one lingers in the graph)."""
+            def subscribed():
+                names = {i.node_name for i in node.get_subscriptions_info_by_topic("/counter")}
+                return process.popen.poll() is not None or process.node_name in names
+            ok = wait_for(subscribed, timeout) and process.popen.poll() is None
+            return ok
 
         def publish_for(self, seconds, until=None):
             """Publish at RATE for `seconds` or until `until()`; return the wall time of each message."""
@@ -50,21 +65,109 @@ def counter():
     yield Counter()
     executor.shutdown()
     node.destroy_node()
-    rclpy.try_shutdown()
 
 
 def recorded_counts(path):
     return [int.from_bytes(data[4:8], "little") for _, _, _, data in iter_messages(open_run(path))]
 
 
+_names = iter(range(1000))
+
+
 def recorder_argv(path, *args):
-    return python_module("recording_pkg.recorder_node", "-o", path, "--topics", "/counter", "--no-tf", *args)
+    """argv of a recorder of /counter with a node name of its own (see Counter.wait_subscribed)."""
+    name = f"recorder_{next(_names)}"
+    argv = python_module("recording_pkg.recorder_node", "-o", path, "--topics", "/counter", "--no-tf", *args,
+                         "--ros-args", "-r", f"__node:={name}")
+    return argv, name
 
 
+def start(spawn, path, *args, name="recorder"):
+    argv, node_name = recorder_argv(path, *args)
+    process = spawn(argv, name=name)
+    process.node_name = node_name
+    return process
+
+
+def test_existing_output_refused_unless_overwrite(spawn, counter, tmp_path):
+    path = tmp_path / "run.mcap"
+    path.write_bytes(b"precious")
+    refused = start(spawn, path, name="refused")
+    assert refused.wait(30) == 2
+    lines = refused.output().strip().splitlines()
+    assert lines[-1] == f"RecorderNode: {path} exists; pass overwrite (recorder --overwrite) to replace it"
+    assert path.read_bytes() == b"precious"
+    recorder = start(spawn, path, "--overwrite")
+    assert counter.wait_subscribed(recorder), recorder.output()
+    first = counter.sent
+    counter.publish_for(0.3)
+    time.sleep(0.5)
+    assert recorder.stop(signal.SIGINT) == 0
+    assert open_run(path).truncated is None
+    assert recorded_counts(path) == list(range(first, counter.sent)), recorder.output()
+
+
+def unwritable_folder(tmp_path):
+    if os.geteuid() != 0:
+        folder = tmp_path / "locked"
+        folder.mkdir(mode=0o500)
+        return folder
+    # root may write anywhere on a normal file system; sysfs refuses new files even to root.
+    return "/sys"
+
+
+def test_unwritable_folder_is_a_clear_error(spawn, tmp_path):
+    path = os.path.join(unwritable_folder(tmp_path), "run.mcap")
+    process = start(spawn, path)
+    assert process.wait(30) == 2
+    assert process.output().strip().splitlines()[-1] == f"RecorderNode: cannot create {path}: Permission denied"
+
+
+def test_full_disk_stops_with_one_line_and_keeps_the_chunks(spawn, counter, tmp_path):
+    """RLIMIT_FSIZE makes writes past 40 kB fail as a full disk would (EFBIG instead of ENOSPC)."""
+    path = tmp_path / "run.mcap"
+    launcher = ("import resource, runpy, sys; resource.setrlimit(resource.RLIMIT_FSIZE, (40000, 40000)); "
+                "sys.argv = sys.argv[1:]; runpy.run_module('recording_pkg.recorder_node', run_name='__main__')")
+    argv, name = recorder_argv(path, "--chunk-size", "4096", "--compression", "none")
+    recorder = spawn([sys.executable, "-c", launcher, "recorder", *argv[3:]], name="recorder")
+    recorder.node_name = name
+    assert counter.wait_subscribed(recorder), recorder.output()
+    first = counter.sent
+    counter.publish_for(20.0, until=lambda: recorder.popen.poll() is not None)
+    assert recorder.wait(15) == 1, recorder.output()
+    last = recorder.output().strip().splitlines()[-1]
+    assert last.startswith(f"RecorderNode: cannot write {path}: File too large; the file keeps ") and "chunks" in last, \
+        recorder.output()
+    values = recorded_counts(path)
+    assert len(values) > 100 and values == list(range(first, first + len(values)))
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--chunk-size", "10"], "parameter 'chunk_size': 10 outside the allowed range"),
+    (["--regex", "[unclosed"], "parameter 'regex': '[unclosed' is not a regular expression"),
+    (["--compression", "gzip"], "argument --compression: invalid choice: 'gzip'"),
+])
+def test_bad_settings_are_refused_with_one_line(tmp_path, args, message):
+    result = subprocess.run(recorder_argv(tmp_path / "run.mcap", *args)[0], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2
+    assert message in result.stderr.strip().splitlines()[-1]
+    assert not (tmp_path / "run.mcap").exists()
+
+
+def test_missing_output_and_help(tmp_path):
+    result = subprocess.run(python_module("recording_pkg.recorder_node"), capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2 and "parameter 'output': required" in result.stderr
+    result = subprocess.run(python_module("recording_pkg.recorder_node", "--help"), capture_output=True, text=True,
+                            timeout=60)
+    assert result.returncode == 0 and "--overwrite" in result.stdout and "--ros-args" in result.stdout
+
+
+# Last: a killed participant lingers in the graph until its lease ends and slows
+# delivery to the readers that join after it.
 def test_sigkill_keeps_every_closed_chunk(spawn, counter, tmp_path):
     path = tmp_path / "run.mcap"
     # chunk_period 0.2 s: a chunk closes at least every 0.2 s (plus its 0.1 s check).
-    recorder = spawn(recorder_argv(path, "--chunk-size", "4096", "--chunk-period", "0.2"), name="recorder")
+    recorder = start(spawn, path, "--chunk-size", "4096", "--chunk-period", "0.2")
     assert counter.wait_subscribed(recorder), recorder.output()
     first = counter.sent
     times = counter.publish_for(2.0)
@@ -82,71 +185,3 @@ def test_sigkill_keeps_every_closed_chunk(spawn, counter, tmp_path):
     copied = recover(path, fixed)
     with RosbagsReader(fixed) as bag:
         assert bag.message_count == len(values) == copied["/counter"]
-
-
-def test_existing_output_refused_unless_overwrite(spawn, counter, tmp_path):
-    path = tmp_path / "run.mcap"
-    path.write_bytes(b"precious")
-    refused = spawn(recorder_argv(path), name="refused")
-    assert refused.wait(30) == 2
-    lines = refused.output().strip().splitlines()
-    assert lines[-1] == f"RecorderNode: {path} exists; pass overwrite (recorder --overwrite) to replace it"
-    assert path.read_bytes() == b"precious"
-    recorder = spawn(recorder_argv(path, "--overwrite"), name="recorder")
-    assert counter.wait_subscribed(recorder), recorder.output()
-    counter.publish_for(0.3)
-    assert recorder.stop(signal.SIGINT) == 0
-    assert open_run(path).truncated is None and len(recorded_counts(path)) > 0
-
-
-def unwritable_folder(tmp_path):
-    if os.geteuid() != 0:
-        folder = tmp_path / "locked"
-        folder.mkdir(mode=0o500)
-        return folder
-    # root may write anywhere on a normal file system; sysfs refuses new files even to root.
-    return "/sys"
-
-
-def test_unwritable_folder_is_a_clear_error(spawn, tmp_path):
-    path = os.path.join(unwritable_folder(tmp_path), "run.mcap")
-    process = spawn(recorder_argv(path), name="recorder")
-    assert process.wait(30) == 2
-    assert process.output().strip().splitlines()[-1] == f"RecorderNode: cannot create {path}: Permission denied"
-
-
-def test_full_disk_stops_with_one_line_and_keeps_the_chunks(spawn, counter, tmp_path):
-    """RLIMIT_FSIZE makes writes past 40 kB fail as a full disk would (EFBIG instead of ENOSPC)."""
-    path = tmp_path / "run.mcap"
-    launcher = ("import resource, runpy, sys; resource.setrlimit(resource.RLIMIT_FSIZE, (40000, 40000)); "
-                "sys.argv = sys.argv[1:]; runpy.run_module('recording_pkg.recorder_node', run_name='__main__')")
-    argv = recorder_argv(path, "--chunk-size", "4096", "--compression", "none")
-    recorder = spawn([sys.executable, "-c", launcher, "recorder", *argv[3:]], name="recorder")
-    assert counter.wait_subscribed(recorder), recorder.output()
-    first = counter.sent
-    counter.publish_for(20.0, until=lambda: recorder.popen.poll() is not None)
-    assert recorder.wait(15) == 1, recorder.output()
-    last = recorder.output().strip().splitlines()[-1]
-    assert last.startswith(f"RecorderNode: cannot write {path}: File too large; the file keeps ") and "chunks" in last
-    values = recorded_counts(path)
-    assert len(values) > 100 and values == list(range(first, first + len(values)))
-
-
-@pytest.mark.parametrize("args, message", [
-    (["--chunk-size", "10"], "parameter 'chunk_size': 10 outside the allowed range"),
-    (["--regex", "[unclosed"], "parameter 'regex': '[unclosed' is not a regular expression"),
-    (["--compression", "gzip"], "argument --compression: invalid choice: 'gzip'"),
-])
-def test_bad_settings_are_refused_with_one_line(tmp_path, args, message):
-    result = subprocess.run(recorder_argv(tmp_path / "run.mcap", *args), capture_output=True, text=True, timeout=60)
-    assert result.returncode == 2
-    assert message in result.stderr.strip().splitlines()[-1]
-    assert not (tmp_path / "run.mcap").exists()
-
-
-def test_missing_output_and_help(tmp_path):
-    result = subprocess.run(python_module("recording_pkg.recorder_node"), capture_output=True, text=True, timeout=60)
-    assert result.returncode == 2 and "parameter 'output': required" in result.stderr
-    result = subprocess.run(python_module("recording_pkg.recorder_node", "--help"), capture_output=True, text=True,
-                            timeout=60)
-    assert result.returncode == 0 and "--overwrite" in result.stdout and "--ros-args" in result.stdout

@@ -126,6 +126,8 @@ def simulator(spawn, *params, name="simulator"):
 
 
 def test_lockstep_runs_give_bit_identical_joint_states(spawn, graph):
+    """Same scenario twice: the same bytes for every stamp. A state re-sent while its answer
+    is late (resend_period, wall time) is a byte-identical copy, so runs are compared per stamp."""
     runs = []
     for run in range(2):
         fake = graph({"pd": pd_law}, 0.5)
@@ -136,19 +138,23 @@ def test_lockstep_runs_give_bit_identical_joint_states(spawn, graph):
         proc = simulator(spawn, "duration:=0.5", "controllers:=pd", "initial_positions:=shoulder=-0.1", name=f"sim{run}")
         assert proc.wait(timeout=60) == 0, proc.output()
         assert wait_for(lambda: descriptions, 5.0) and descriptions[0].data == load_arm({}).urdf
-        assert wait_for(lambda: len(fake.raw_joint_states) >= 51, 5.0)
-        runs.append(list(fake.raw_joint_states))
-        state, tip = fake.joint_states[20], [t for t in tips if t.header.stamp == fake.joint_states[20].header.stamp][0]
+        assert wait_for(lambda: len(fake.joint_states) >= 51, 5.0)
+        by_stamp = {}
+        for raw in fake.raw_joint_states:
+            stamp = time_to_ns(deserialize_message(raw, JointState).header.stamp)
+            assert by_stamp.setdefault(stamp, raw) == raw  # a re-send repeats the bytes exactly
+        assert sorted(by_stamp) == [k * DT_NS for k in range(51)]  # every step, on the grid
+        runs.append(by_stamp)
+        state = fake.joint_states[20]
+        tip = [t for t in tips if t.header.stamp == state.header.stamp][0]
         expected = load_arm({}).tip_position(np.array(state.position), deck_at(time_to_ns(state.header.stamp) * 1e-9))
         position = tip.pose.position
         assert tip.header.frame_id == "world" and np.allclose([position.x, position.y, position.z], expected, atol=1e-9)
         assert markers and {m.ns for m in markers[-1].markers} == {"deck", "arm", "payload"}
-        stamps = [time_to_ns(m.header.stamp) for m in fake.joint_states]
-        assert stamps[:51] == [k * DT_NS for k in range(51)]  # every step once, in order, on the grid
         fake.close()
     assert runs[0] == runs[1]
-    last = deserialize_message(runs[0][50], JointState)
-    assert last.name == ["slew", "shoulder", "elbow"] and any(abs(p) > 1e-6 for p in last.position)
+    last = deserialize_message(runs[0][50 * DT_NS], JointState)
+    assert last.name == ["slew", "shoulder", "elbow"] and abs(last.position[1] + 0.1) > 1e-4  # it moved
 
 
 def test_bad_commands_rejected_previous_in_force_then_watchdog_then_lifted(spawn, graph):

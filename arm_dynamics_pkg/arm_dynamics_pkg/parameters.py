@@ -51,8 +51,9 @@ SIMULATION_PARAMETERS = [
     ParameterSpec("command_timeout", 0.5, "s without a valid command of the active controller before the "
                   "watchdog policy applies (lockstep: wall time waited for an answer; both modes: the "
                   "largest sim-time age of the command in force)", minimum=0.0, maximum=3600.0, min_exclusive=True),
-    ParameterSpec("resend_period", 0.05, "lockstep: wall s between re-sends of the state while a command "
-                  "is awaited", minimum=0.001, maximum=60.0),
+    ParameterSpec("resend_period", 0.2, "lockstep: wall s between re-sends of the state while a command "
+                  "is awaited (a controller that joined late gets it; re-sends repeat the same message)",
+                  minimum=0.001, maximum=60.0),
     ParameterSpec("ship_motion_timeout", 10.0, "lockstep: wall s to wait for the ship motion a step needs "
                   "before reporting it stale on /diagnostics (the step still waits)", minimum=0.1, maximum=3600.0),
     ParameterSpec("watchdog_policy", "zero_torque", "without a valid command: zero torque, or hold the "

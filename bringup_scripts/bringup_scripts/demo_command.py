@@ -97,12 +97,11 @@ def main(argv=None):
             print(f"demo: {experiment.name} failed: {outcome.failure}", file=sys.stderr)
             return 1
         outcomes.append(outcome)
-    from recording_pkg.analysis_report import write_analysis
+    from recording_pkg.analyze_command import analyze
 
-    written = write_analysis([o.recording for o in outcomes], output)
+    report = analyze([str(o.recording) for o in outcomes], str(output), [o.name for o in outcomes])
     print("demo: recordings " + ", ".join(str(o.recording) for o in outcomes))
-    for path in written:
-        print(f"demo: wrote {path}")
+    print(f"demo: wrote {report} and {output / 'metrics.json'}")
     return 0
 
 

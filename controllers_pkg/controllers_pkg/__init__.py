@@ -6,5 +6,6 @@ Python API (pure, no rclpy; the nodes and the in-process runner use exactly this
 - `setpoints.SetpointResolver(arm)`: joint / deck / world setpoints to joint targets.
 - `deck_estimation.ImuDeckEstimator`: the deck sample from /ship/imu readings.
 - `pd_design`: gains and loop margins; `pd_design` command (design_command).
-Nodes: pd, rlc, adaptive_rlc, ship_ff, gravity_hold (controller_node holds their logic).
+Nodes: pd, rlc, adaptive_rlc, ship_ff, gravity_hold (controller_node, a shell over
+controller_core.ControllerCore, which the in-process runner drives too).
 """

@@ -59,7 +59,8 @@ class RecorderNode(Node):
 
     def poll_graph(self):
         """Subscribe to every wanted topic that has a publisher and no subscription yet."""
-        self.check_failure()
+        if self.failure is not None:
+            return
         for topic, types in self.get_topic_names_and_types():
             if topic in self.subscribed or topic in self.skipped:
                 continue
@@ -120,49 +121,48 @@ class RecorderNode(Node):
         return on_message
 
     def close_old_chunk(self):
-        self.check_failure()
-        if self.writer.chunk_age >= self.settings["chunk_period"]:
+        if self.failure is None and self.writer.chunk_age >= self.settings["chunk_period"]:
             try:
                 self.writer.close_chunk()
             except RunWriteError as error:
                 self.failure = str(error)
-
-    def check_failure(self):
-        if self.failure is not None:
-            raise NodeExit(1, self.failure)
 
     def destroy_node(self):
         writer = getattr(self, "writer", None)
         if writer is not None:
             try:
                 writer.close()
-                counts = ", ".join(f"{t} {n}" for t, (_, n) in sorted(writer.topics().items()))
-                self.get_logger().info(f"wrote {writer.path}: {counts or 'no messages'}")
+                if not writer.failed:
+                    counts = ", ".join(f"{t} {n}" for t, (_, n) in sorted(writer.topics().items()))
+                    print(f"recorder: wrote {writer.path}: {counts or 'no messages'}", file=sys.stderr)
             except RunWriteError as error:
                 print(f"recorder: {error}", file=sys.stderr)
         super().destroy_node()
 
 
-class EventsLoop:
+class RecorderLoop:
     """rclpy's EventsExecutor, which dispatches raw messages several times faster than the
-    default executor, driven by spin_once: its own spin() ignores shutdown (rclpy 7.1)."""
+    default executor, driven by spin_once (its own spin() ignores shutdown in rclpy 7.1);
+    a failed write ends the loop with status 1 (NodeExit), outside any callback."""
 
     def __init__(self):
         from rclpy.experimental import EventsExecutor
         self.executor = EventsExecutor()
-        self.context = None
+        self.node = None
 
     def add_node(self, node):
         self.executor.add_node(node)
-        self.context = node.context
+        self.node = node
 
     def spin(self):
-        while self.context.ok():
+        while self.node.context.ok():
             self.executor.spin_once(timeout_sec=0.1)
+            if self.node.failure is not None:
+                raise NodeExit(1, self.node.failure)
 
 
 def main(args=None):
-    return run_node(RecorderNode, recorder_ros_arguments(sys.argv if args is None else args), executor=EventsLoop())
+    return run_node(RecorderNode, recorder_ros_arguments(sys.argv if args is None else args), executor=RecorderLoop())
 
 
 if __name__ == "__main__":

@@ -256,8 +256,8 @@ class RunWriter:
     def close(self):
         """Write the last chunk, the rosbag2 metadata and the summary; close the file.
 
-        After a failed write only the file descriptor is closed (the chunks written stay).
-        Closing twice is a no-op.
+        After a failed write (already raised) only the file descriptor is closed: the
+        chunks written stay. RunWriteError if writing the end fails. Closing twice is a no-op.
         """
         if self._closed:
             return
@@ -268,8 +268,6 @@ class RunWriter:
                 self._write_summary()
         finally:
             os.close(self._fd)
-        if self._failed:
-            raise RunWriteError(self._failed)
 
     def _write_summary(self):
         start = self._start_time or 0

@@ -1,0 +1,239 @@
+"""What a controller does with each input, free of rclpy: the controller node's core.
+
+The controller node (controller_node) and the in-process runner (bringup_scripts) both
+drive a `ControllerCore`, so a controller answers a state with the same command in the
+graph and in one process.
+
+- Every /joint_states (`answer`) gets a command stamped with that state's stamp, whether
+  or not the controller is active, so the simulator can switch to it at any step. An
+  inactive controller is held at its start: before each of its updates the law is
+  started at the measured state, so what it answers is what it would command if it
+  became active at that state; whichever step a switch takes effect at, the first
+  applied command is a bumpless start (an RLC's memory is empty then, see learning_laws).
+- Which controller is active: the simulator's confirmed selection
+  (/arm/active_controller_state, `on_confirmed`) once one has come (a switch it refuses
+  leaves the old controller active), else the requested one (/arm/active_controller,
+  `on_request`).
+- Deck motion: /ship/odom + /ship/accel paired by stamp (ship_source odom_accel:
+  `add_odom`, `add_accel`, or `add_deck_sample` for a caller that converted the pair
+  with deck_messages.messages_to_sample already) or /ship/imu through ImuDeckEstimator
+  (imu: `add_imu`), in a stamp-keyed buffer; a state is answered with the sample stamped
+  at it or the newest before it, never a later one (sea_state runs ahead of /clock).
+- Setpoints: the parameters `setpoint_frame`/`setpoint` from the start, then
+  /arm/setpoint (PointStamped, frame deck or world: `offer_point_setpoint`) and
+  /arm/setpoint_joints (JointState: `offer_joint_setpoint`), see controller_messages. A
+  setpoint is resolved against the first state that allows it (a world one needs a deck
+  pose); a refused one is logged and reported, and the previous target stays. A world
+  setpoint moves in deck coordinates with the ship: its joint target is re-solved every
+  state.
+
+What the core tells goes to two callables given by the caller: `log(level, text)` with
+level 'info', 'warning' or 'error', and `report(level, text, stamp_ns)` with a
+DiagnosticStatus level (stamp_ns None when not about a state): each problem (a refused
+input, a safe command on NaN input, a setpoint out of reach) as WARN or ERROR, at every
+occurrence (the caller limits the rate), and one OK "normal operation" at the first
+clean state after a problem.
+"""
+import numpy as np
+from arm_dynamics_pkg.arm import load_arm
+from arm_dynamics_pkg.parameters import ARM_PARAMETERS
+from diagnostic_msgs.msg import DiagnosticStatus
+from ship_motion_pkg.deck_messages import messages_to_sample
+from shipsim_common.node_main import ConfigurationError
+from shipsim_common.stamps import NS_PER_S, time_to_ns
+
+from controllers_pkg.controller_messages import joint_setpoint, joint_state_values, point_setpoint, torque_message
+from controllers_pkg.deck_estimation import ImuDeckEstimator
+from controllers_pkg.deck_sample_buffer import DeckSampleBuffer, MessagePairs
+from controllers_pkg.laws import law_parameters, make_law
+from controllers_pkg.parameters import NODE_PARAMETERS
+from controllers_pkg.setpoints import Setpoint, SetpointRefused, SetpointResolver
+
+
+def controller_parameters(law_name):
+    """The ParameterSpec table of controller `law_name`'s node: the arm's, the law's, the node's."""
+    return ARM_PARAMETERS + law_parameters(law_name) + NODE_PARAMETERS
+
+
+def _quiet(*_):
+    pass
+
+
+class ControllerCore:
+    """Controller `law_name` (one of laws.CONTROLLER_NAMES) with resolved parameters `values`
+    (the table `controller_parameters(law_name)`); see the module doc.
+
+    Raises ConfigurationError or ParameterError for a start setpoint or law design that
+    cannot be used.
+    """
+
+    def __init__(self, law_name, values, log=_quiet, report=_quiet):
+        self.law_name = law_name
+        self._log, self._report = log, report
+        self.arm = load_arm({spec.name: values[spec.name] for spec in ARM_PARAMETERS})
+        self.law = make_law(law_name, {spec.name: values[spec.name] for spec in law_parameters(law_name)}, self.arm)
+        self.joint_names = list(self.arm.joint_names)
+        self.resolver = SetpointResolver(self.arm)
+        self.ship_source = values["ship_source"]
+        self.ships = DeckSampleBuffer()
+        if self.ship_source == "imu":
+            self.imu = ImuDeckEstimator(self.arm.gravity, values["imu_rate_cutoff"])
+        else:
+            self.pairs = MessagePairs()
+        self._pending_setpoint = self._start_setpoint(values["setpoint_frame"], values["setpoint"])
+        self.active = False
+        self._confirmed_selection = False
+        self.states = 0
+        self._last_state = None  # (q, ship) of the newest state
+        self._said_no_ship = False
+        self._in_trouble = False  # a problem was reported and no clean state has followed
+
+    def _start_setpoint(self, frame, numbers):
+        """The start setpoint, checked now as far as it can be without a state (world: reach needs the deck)."""
+        if frame == "none":
+            return None
+        setpoint = Setpoint(frame, np.array(numbers, dtype=float))
+        if frame == "world" and self.ship_source == "imu":
+            raise ConfigurationError("parameter 'setpoint_frame': a world setpoint needs the deck pose, which "
+                                     "ship_source 'imu' does not give (use odom_accel)")
+        if frame != "world":
+            try:
+                SetpointResolver(self.arm).request(setpoint, 0.5 * (self.resolver.lower + self.resolver.upper))
+            except SetpointRefused as error:
+                raise ConfigurationError(f"parameter 'setpoint': {error}") from None
+        return setpoint
+
+    # Selection -------------------------------------------------------------------------
+    def on_request(self, name):
+        """A requested selection (/arm/active_controller); ignored once the simulator confirms one."""
+        if not self._confirmed_selection:
+            self._select(name.strip())
+
+    def on_confirmed(self, name):
+        """The simulator's selection in force (/arm/active_controller_state)."""
+        self._confirmed_selection = True
+        self._select(name.strip())
+
+    def _select(self, name):
+        active = name == self.law_name
+        if active != self.active:
+            self._log("info", f"{self.law_name}: {'active' if active else 'inactive'} (selected: {name!r})")
+        self.active = active
+
+    # Deck motion -----------------------------------------------------------------------
+    def add_odom(self, message):
+        self._add_ship("odom", message)
+
+    def add_accel(self, message):
+        self._add_ship("accel", message)
+
+    def _add_ship(self, kind, message):
+        stamp = time_to_ns(message.header.stamp)
+        pair = self.pairs.add(kind, stamp, message)
+        if pair is None:
+            return
+        try:
+            stamp, sample = messages_to_sample(*pair)
+        except ValueError as error:
+            self._problem(DiagnosticStatus.WARN, f"ship motion refused: {error}", stamp)
+            return
+        self.add_deck_sample(stamp, sample)
+
+    def add_deck_sample(self, stamp_ns, sample):
+        """A deck sample (world frame) stamped `stamp_ns`, as messages_to_sample gives it."""
+        self.ships.add(stamp_ns, sample)
+
+    def add_imu(self, message):
+        stamp = time_to_ns(message.header.stamp)
+        o, w, f = message.orientation, message.angular_velocity, message.linear_acceleration
+        sample = self.imu.update(stamp / NS_PER_S, (o.x, o.y, o.z, o.w), (w.x, w.y, w.z), (f.x, f.y, f.z))
+        self.ships.add(stamp, sample)
+
+    def _deck_pose_sample(self, ship):
+        """The deck sample if it carries the deck's pose (not with an IMU), else None."""
+        return ship if self.ship_source == "odom_accel" else None
+
+    # Setpoints -------------------------------------------------------------------------
+    def offer_point_setpoint(self, message):
+        """A PointStamped tip setpoint (/arm/setpoint)."""
+        self._take_setpoint(lambda: point_setpoint(message))
+
+    def offer_joint_setpoint(self, message):
+        """A JointState joint setpoint (/arm/setpoint_joints)."""
+        self._take_setpoint(lambda: joint_setpoint(message, self.joint_names))
+
+    def _take_setpoint(self, parse):
+        try:
+            setpoint = parse()
+        except SetpointRefused as error:
+            self._refuse(str(error))
+            return
+        if self._last_state is None or (setpoint.frame == "world" and self._last_state[1] is None):
+            self._pending_setpoint = setpoint  # resolved against the first state (with a deck sample)
+            return
+        self._request(setpoint, *self._last_state)
+
+    def _request(self, setpoint, q, ship):
+        try:
+            self.resolver.request(setpoint, q, self._deck_pose_sample(ship), self.law.set_target)
+        except SetpointRefused as error:
+            self._refuse(f"setpoint {setpoint.frame} {np.asarray(setpoint.value).tolist()} refused: {error}; "
+                         f"keeping the previous target")
+            return
+        self._log("info", f"{self.law_name}: holding {setpoint.frame} setpoint {np.asarray(setpoint.value).tolist()}")
+
+    def _refuse(self, text):
+        self._log("warning", f"{self.law_name}: {text}")
+        self._problem(DiagnosticStatus.WARN, text, None)
+
+    # The loop --------------------------------------------------------------------------
+    def answer(self, message):
+        """The command (JointState name + effort, stamped as the state) answering the
+        /joint_states `message`, or None when the state cannot be read (reported)."""
+        stamp = time_to_ns(message.header.stamp)
+        if self.states == 0:
+            self._log("info", f"{self.law_name}: first /joint_states at t = {stamp / NS_PER_S:.3f} s")
+        self.states += 1
+        try:
+            q, v = (np.array(values, dtype=float) for values in joint_state_values(message, self.joint_names))
+        except ValueError as error:
+            self._problem(DiagnosticStatus.ERROR, f"state not answered: {error}", stamp)
+            return None
+        found = self.ships.at_or_before(stamp)
+        ship = None if found is None else found[1]
+        if ship is None and self.law.needs_ship and not self._said_no_ship:
+            self._said_no_ship = True
+            self._log("warning", f"{self.law_name}: no deck motion at t = {stamp / NS_PER_S:.3f} s yet "
+                                 f"(ship_source {self.ship_source}); running without it until it comes")
+        self._last_state = (q, ship)
+        pending = self._pending_setpoint
+        resolvable = pending is not None and (pending.frame != "world" or self._deck_pose_sample(ship) is not None)
+        if resolvable and np.all(np.isfinite(q)):
+            self._pending_setpoint = None
+            self._request(pending, q, ship)
+        self._follow_moving_target(ship)
+        t = stamp / NS_PER_S
+        if not self.active:
+            self.law.start(t, q, v)
+        command = torque_message(message.header.stamp, self.joint_names, self.law.update(t, q, v, ship))
+        problem = self.law.last_fault or self.resolver.problem
+        if problem is not None:
+            self._problem(DiagnosticStatus.ERROR if self.law.last_fault else DiagnosticStatus.WARN, problem, stamp)
+        elif self._in_trouble:
+            self._in_trouble = False
+            self._report(DiagnosticStatus.OK, "normal operation", stamp)
+        return command
+
+    def _follow_moving_target(self, ship):
+        """A world-frame setpoint: the joint target of this step's deck pose."""
+        if self.resolver.setpoint is None or self.resolver.setpoint.frame != "world":
+            return
+        target, rate = self.resolver.joint_target(self._deck_pose_sample(ship))
+        try:
+            self.law.set_target(target, rate)
+        except ValueError as error:
+            self._problem(DiagnosticStatus.WARN, f"moving target refused: {error}; keeping the previous one", None)
+
+    def _problem(self, level, text, stamp):
+        self._in_trouble = True
+        self._report(level, text, stamp)
