@@ -165,3 +165,22 @@ def test_analyze_reads_what_a_truncated_run_holds(synthetic, tmp_path, capsys):
     assert f"analyze: warning: {cut}: truncated" in capsys.readouterr().err
     run = json.loads((tmp_path / "out" / "metrics.json").read_text())["runs"][0]
     assert 0 < run["duration_s"] < SPEC.duration and run["truncated"]
+
+
+def test_welch_psd_equals_scipy():
+    from scipy.signal import welch
+    from recording_pkg.metrics import welch_psd
+    rng = np.random.default_rng(5)
+    for n, segment in ((4000, 400), (4001, 333), (500, 500)):
+        x = rng.normal(size=n) + np.sin(0.2 * np.arange(n))
+        f, psd = welch_psd(x, 0.02, segment)
+        f_ref, psd_ref = welch(x, fs=50.0, nperseg=segment)
+        assert np.array_equal(f, f_ref) and np.allclose(psd, psd_ref, rtol=1e-12, atol=0)
+
+
+def test_plot_decimation_keeps_the_envelope():
+    from recording_pkg.report import PLOT_BUCKETS, decimated
+    t = np.linspace(0, 100, 200_001)
+    y = np.sin(7 * t) * np.exp(-t / 50) + (t == t[123_457]) * 3.0   # one spike must survive
+    td, yd = decimated(t, y)
+    assert len(td) == 2 * PLOT_BUCKETS and yd.max() == y.max() and yd.min() == y.min()

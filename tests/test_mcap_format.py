@@ -5,7 +5,6 @@ References are independent of this package: the installed .msg files, rclpy's ow
 CDR deserialiser and RIHS01 hasher).
 """
 import os
-import struct
 import subprocess
 import sys
 from pathlib import Path
@@ -16,6 +15,7 @@ import yaml
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rclpy.serialization import deserialize_message, serialize_message
+from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Reader as RosbagsReader
 from rosbags.typesys import Stores, get_typestore
 
@@ -181,6 +181,11 @@ def test_run_file_read_by_mcap_ros2_and_rosbags(tmp_path, compression):
             got.setdefault(connection.topic, []).append(raw)
             TYPESTORE.deserialize_cdr(raw, connection.msgtype)   # strict about sizes
     assert got == written
+    # rosbags' high-level reader takes the bare file too (no bag directory or metadata.yaml).
+    with AnyReader([path]) as any_reader:
+        assert any_reader.message_count == len(messages)
+        assert [any_reader.deserialize(raw, c.msgtype).data for c, _, raw in any_reader.messages()
+                if c.topic == "/arm/active_controller"] == [f"pd{k}" for k in range(0, 300, 3)]
 
 
 def test_existing_output_refused_without_overwrite(tmp_path):
@@ -321,3 +326,33 @@ def test_load_topics_struct_of_numbers_is_a_column_block(tmp_path):
     position = load_topics(path, {"/arm/tip_pose": ["pose.position"]})["/arm/tip_pose"]["pose.position"]
     assert position.shape == (50, 3)
     assert np.array_equal(position, np.column_stack([np.arange(50), 2.0 * np.arange(50), -np.arange(50)]))
+
+
+def test_tf_synthesis_through_run_writer_without_ros(tmp_path):
+    """The in-process path: RunWriter(tf=TfSynthesizer) derives /tf, decimated on the stamps."""
+    from recording_pkg.tf_synthesis import TfSynthesizer
+    urdf = ('<robot name="r"><link name="base"/><link name="arm"/><joint name="slide" type="prismatic">'
+            '<parent link="base"/><child link="arm"/><origin xyz="0 0 1"/><axis xyz="1 0 0"/>'
+            '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>')
+    path = tmp_path / "run.mcap"
+    with RunWriter(path, tf=TfSynthesizer(rate_hz=10.0)) as writer:
+        for topic, type_name in (("/robot_description", "std_msgs/msg/String"), ("/joint_states", "sensor_msgs/msg/JointState")):
+            writer.add_topic(topic, type_name)
+        writer.write("/robot_description", encode("std_msgs/msg/String", {"data": urdf}), 0)
+        for k in range(100):                   # 1 s at 100 Hz
+            state = joint_state(k * 10, names=("slide",))
+            state["position"] = [0.001 * k]
+            writer.write("/joint_states", encode("sensor_msgs/msg/JointState", state), k * 10_000_000)
+    with open(path, "rb") as handle:
+        reader = make_reader(handle, decoder_factories=[DecoderFactory()])
+        transforms = [m.transforms for _, c, _, m in reader.iter_decoded_messages(topics=["/tf"])]
+    assert len(transforms) == 10                # one per 0.1 s of stamps
+    for k, tf in enumerate(transforms):
+        mount, slide = tf
+        assert (mount.header.frame_id, mount.child_frame_id) == ("deck", "base")   # URDF root at the deck origin
+        assert (slide.header.frame_id, slide.child_frame_id) == ("base", "arm")
+        assert slide.header.stamp.sec * 10**9 + slide.header.stamp.nanosec == k * 100_000_000
+        # Prismatic along x by q from an origin 1 m up: translation (q, 0, 1), no rotation.
+        q = 0.001 * 10 * k
+        t = slide.transform.translation
+        assert (t.x, t.y, t.z) == pytest.approx((q, 0.0, 1.0), abs=1e-15) and slide.transform.rotation.w == 1.0

@@ -136,29 +136,40 @@ def test_rclpy_reads_back_exactly_the_message_encoded(label, message):
     assert encode_message(back) == data  # deterministic: equal messages, equal bytes
 
 
+def data_bytes(data, table, key):
+    """1 where `data` holds a value (header, count, primitive, string byte), 0 in alignment gaps."""
+    _, layout = cdr.layout(data, table, key)
+    used = bytearray(len(data))
+    used[:4] = b"\x01" * 4
+    for start, _ in layout.counts:
+        used[start:start + 4] = b"\x01" * 4
+    for span in layout.spans.values():
+        if span.type in cdr.NUMPY_CODES:
+            used[span.start:span.end] = b"\x01" * (span.end - span.start)
+        elif span.type == "string":  # a string's bytes follow its count; the span also holds gaps
+            for start, length in layout.counts:
+                if span.start <= start < span.end:
+                    used[start + 4:start + 4 + length] = b"\x01" * length
+    if not table[key]:
+        used[4] = 1  # the empty message's one uint8
+    return used
+
+
 @pytest.mark.parametrize("label, message", messages(), ids=[label for label, _ in messages()])
 def test_bytes_are_rclpys_with_zeroed_padding_and_no_tail(label, message):
     ours = encode_message(message)
     theirs = serialize_message(message)
     key = short_name(type_name_of(message))
     table = parse_schema(key, schema_text(key))
-    _, layout = cdr.layout(ours, table, key)
     assert len(theirs) >= len(ours) and cdr.decode(theirs, table, key) == cdr.decode(ours, table, key)
-    used = bytearray(len(ours))
-    used[:4] = b"\x01" * 4
-    for span in layout.spans.values():
-        used[span.start:span.end] = b"\x01" * (span.end - span.start)
-    for start, _ in layout.counts:
-        used[start:start + 4] = b"\x01" * 4
-    if not table[key]:
-        used[4] = 1  # the empty message's one uint8
+    used = data_bytes(ours, table, key)
     gaps = [i for i, u in enumerate(used) if not u]
     assert all(ours[i] == 0 for i in gaps), f"{label}: padding not zero"
     masked = bytes(0 if not u else b for b, u in zip(theirs, used))
     assert masked == ours, f"{label}: differs from rclpy's bytes outside the padding"
 
 
-def test_wrong_fixed_array_length_and_wstring_are_refused_with_the_field_named():
+def test_wrong_fixed_array_length_is_refused_with_the_field_named():
     message = NavSatFix()
     message.position_covariance = np.zeros(9)
     object.__setattr__(message, "_position_covariance", np.zeros(4))  # past rosidl's own setter check

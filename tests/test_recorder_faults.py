@@ -9,6 +9,7 @@ import time
 import pytest
 import rclpy
 from conftest import python_module, wait_for
+from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rosbags.rosbag2 import Reader as RosbagsReader
 from shipsim_common.qos import STATE
@@ -20,51 +21,67 @@ from recording_pkg.run_reader import iter_messages, open_run
 RATE = 200.0
 
 
-@pytest.fixture(scope="module")
-def ros():
-    rclpy.init()
-    yield
-    rclpy.try_shutdown()
-
-
-@pytest.fixture
-def counter(ros):
-    """A new publisher of consecutive numbers on /counter (in this process), counting what it sent.
+class Counter:
+    """A publisher of consecutive numbers on /counter (in this process), counting what it sent.
 
     New for each test: a reliable reader that joins a writer which has already published
     gets its first samples only after the writer's next heartbeat, which a short test
     would not wait for.
     """
-    node = rclpy.create_node("counter")
-    publisher = node.create_publisher(UInt32, "/counter", STATE)
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    threading.Thread(target=executor.spin, daemon=True).start()
 
-    class Counter:
-        sent = 0
+    def __init__(self, context):
+        self.node = rclpy.create_node("counter", context=context)
+        self.publisher = self.node.create_publisher(UInt32, "/counter", STATE)
+        self.executor = SingleThreadedExecutor(context=context)
+        self.executor.add_node(self.node)
+        threading.Thread(target=self.executor.spin, daemon=True).start()
+        self.sent = 0
 
-        def wait_subscribed(self, process, timeout=15.0):
-            """Until the recorder named after `process` subscribes (a killed one lingers in the graph)."""
-            def subscribed():
-                names = {i.node_name for i in node.get_subscriptions_info_by_topic("/counter")}
-                return process.popen.poll() is not None or process.node_name in names
-            ok = wait_for(subscribed, timeout) and process.popen.poll() is None
-            return ok
+    def wait_subscribed(self, process, timeout=15.0):
+        """Until the recorder named after `process` subscribes (a killed one lingers in the graph)."""
+        def subscribed():
+            names = {i.node_name for i in self.node.get_subscriptions_info_by_topic("/counter")}
+            return process.popen.poll() is not None or process.node_name in names
+        return wait_for(subscribed, timeout) and process.popen.poll() is None
 
-        def publish_for(self, seconds, until=None):
-            """Publish at RATE for `seconds` or until `until()`; return the wall time of each message."""
-            start, times = time.monotonic(), []
-            while time.monotonic() - start < seconds and not (until and until()):
-                publisher.publish(UInt32(data=self.sent))
-                self.sent += 1
-                times.append(time.monotonic())
-                time.sleep(max(0.0, start + len(times) / RATE - time.monotonic()))
-            return times
+    def publish_for(self, seconds, until=None):
+        """Publish at RATE for `seconds` or until `until()`; return the wall time of each message."""
+        start, times = time.monotonic(), []
+        while time.monotonic() - start < seconds and not (until and until()):
+            self.publisher.publish(UInt32(data=self.sent))
+            self.sent += 1
+            times.append(time.monotonic())
+            time.sleep(max(0.0, start + len(times) / RATE - time.monotonic()))
+        return times
 
-    yield Counter()
-    executor.shutdown()
-    node.destroy_node()
+    def close(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+
+
+@pytest.fixture
+def counter():
+    context = Context()
+    rclpy.init(context=context)
+    made = Counter(context)
+    yield made
+    made.close()
+    rclpy.shutdown(context=context)
+
+
+@pytest.fixture
+def counter_elsewhere():
+    """A Counter on a DDS domain of its own: a participant killed there (SIGKILL) lingers in
+    the graph until its lease ends and slows delivery to readers that join after it, which
+    must not reach other tests of the run."""
+    domain = (int(os.environ["ROS_DOMAIN_ID"]) + 100) % 230
+    context = Context()
+    rclpy.init(context=context, domain_id=domain)
+    made = Counter(context)
+    made.domain = domain
+    yield made
+    made.close()
+    rclpy.shutdown(context=context)
 
 
 def recorded_counts(path):
@@ -82,9 +99,9 @@ def recorder_argv(path, *args):
     return argv, name
 
 
-def start(spawn, path, *args, name="recorder"):
+def start(spawn, path, *args, name="recorder", env=None):
     argv, node_name = recorder_argv(path, *args)
-    process = spawn(argv, name=name)
+    process = spawn(argv, name=name, env=env)
     process.node_name = node_name
     return process
 
@@ -162,12 +179,12 @@ def test_missing_output_and_help(tmp_path):
     assert result.returncode == 0 and "--overwrite" in result.stdout and "--ros-args" in result.stdout
 
 
-# Last: a killed participant lingers in the graph until its lease ends and slows
-# delivery to the readers that join after it.
-def test_sigkill_keeps_every_closed_chunk(spawn, counter, tmp_path):
+def test_sigkill_keeps_every_closed_chunk(spawn, counter_elsewhere, tmp_path):
+    counter = counter_elsewhere
     path = tmp_path / "run.mcap"
     # chunk_period 0.2 s: a chunk closes at least every 0.2 s (plus its 0.1 s check).
-    recorder = start(spawn, path, "--chunk-size", "4096", "--chunk-period", "0.2")
+    recorder = start(spawn, path, "--chunk-size", "4096", "--chunk-period", "0.2",
+                     env={"ROS_DOMAIN_ID": str(counter.domain)})
     assert counter.wait_subscribed(recorder), recorder.output()
     first = counter.sent
     times = counter.publish_for(2.0)

@@ -47,7 +47,7 @@ class BaseMotion:
 
 
 def _floats(vector):
-    return vector.tolist() if isinstance(vector, np.ndarray) else [float(c) for c in vector]
+    return vector.tolist() if type(vector) is np.ndarray else [float(c) for c in vector]
 
 
 def rotation_rows(roll, pitch, yaw):
@@ -86,7 +86,7 @@ def base_motion(deck):
     x, y, z = _floats(deck.angular_acceleration)
     acceleration = np.array((ax, ay, az, r00 * x + r10 * y + r20 * z, r01 * x + r11 * y + r21 * z,
                              r02 * x + r12 * y + r22 * z))
-    configuration = np.array(tuple(_floats(deck.position)) + deck_quaternion(roll, pitch, yaw))
+    configuration = np.array((*_floats(deck.position), *deck_quaternion(roll, pitch, yaw)))
     return BaseMotion(configuration, np.array((vx, vy, vz, wx, wy, wz)), acceleration, rows)
 
 
@@ -161,7 +161,13 @@ class MovingBaseDynamics:
 
     def joint_accelerations(self, q, v, generalized_force, base):
         """q''_r of Eq. (21) for joint-space force Q_r + J^T F_ext = `generalized_force`."""
-        self._load(q, v, base)
+        if base is not self._loaded:  # _load inlined: this runs at every integrator stage
+            self._q[:7] = base.configuration
+            self._v[:6] = base.twist
+            self._a[:6] = base.acceleration
+            self._loaded = base
+        self._q[7:] = q
+        self._v[6:] = v
         bias = pinocchio.rnea(self.floating, self.floating_data, self._q, self._v, self._a)
         return pinocchio.aba(self.fixed, self.fixed_data, q, self._zero, generalized_force - bias[6:])
 

@@ -59,6 +59,7 @@ class ArmSimulation:
                                      "(RK4's half step must fall on the integer-ns grid)")
         self.dt = self.dt_ns * 1e-9
         self._speed_limits = arm.velocity_limits.tolist()
+        self._effort_limits = arm.effort_limits.tolist()
         self._position_limits = (arm.lower_limits.tolist(), arm.upper_limits.tolist())
         self._integrate = INTEGRATORS[params["integrator"]]
         self._stage_offsets = tuple(int(round(f * self.dt_ns)) for f in STAGES[params["integrator"]])
@@ -170,16 +171,22 @@ class ArmSimulation:
         bases = [self._base(t) for t in times]
         start = bases[0]
         effort, source = self._command(timed_out, start)
-        limits = self.arm.effort_limits
-        saturated = bool((np.abs(effort) > limits).any())
+        saturated = any(abs(e) > limit for e, limit in zip(effort.tolist(), self._effort_limits))
         if saturated:
+            limits = self.arm.effort_limits
             effort = np.clip(effort, -limits, limits)
             self.saturated_steps += 1
         wrench = self._tip_wrench(start)
         arm = self.arm
+        if wrench is None and not arm.friction.active:
+            # What Arm.joint_accelerations reduces to without friction or wrench, one call less per stage.
+            dynamics = arm.dynamics.joint_accelerations
 
-        def acceleration(q, v, base):
-            return arm.joint_accelerations(q, v, effort, base, wrench)
+            def acceleration(q, v, base):
+                return dynamics(q, v, effort, base)
+        else:
+            def acceleration(q, v, base):
+                return arm.joint_accelerations(q, v, effort, base, wrench)
 
         q, v = self._integrate(acceleration, self.q, self.v, self.dt, bases)
         self._check(q, v)

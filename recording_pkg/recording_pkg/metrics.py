@@ -19,7 +19,6 @@ extremes, significant double amplitude 4σ (the narrow-band estimate of H1/3, cf
 paper's Table 1) and the period at the spectral peak.
 """
 import numpy as np
-from scipy.signal import welch
 
 METRES_PER_INCH = 0.0254
 SHIP_DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
@@ -141,6 +140,21 @@ def ship_motion(run):
 SPECTRUM_SEGMENT_S = 60.0   # Welch segment: resolves 2π/60 rad/s, ample for wave periods of 3-20 s
 
 
+def welch_psd(samples, dt, segment):
+    """One-sided power spectral density (per Hz) by Welch's method: Hann-windowed segments
+    of `segment` samples overlapping by half, each detrended by its mean, periodograms
+    averaged (the estimator scipy.signal.welch computes by default; written out here
+    because importing scipy.signal costs a seventh of the analysis time budget)."""
+    step = segment - segment // 2
+    count = 1 + (len(samples) - segment) // step
+    window = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(segment) / segment)   # periodic Hann
+    frames = np.lib.stride_tricks.sliding_window_view(samples, segment)[::step][:count]
+    frames = (frames - frames.mean(axis=1, keepdims=True)) * window
+    power = np.mean(np.abs(np.fft.rfft(frames, axis=1)) ** 2, axis=0) * dt / np.sum(window ** 2)
+    power[1:-1 if segment % 2 == 0 else None] *= 2          # fold the negative frequencies
+    return np.fft.rfftfreq(segment, dt), power
+
+
 def motion_spectrum(t, x):
     """One-sided PSD per rad/s of x(t) against ω (rad/s): Welch, Hann segments of a quarter
     of the record or SPECTRUM_SEGMENT_S, whichever is longer (the whole record at most)."""
@@ -148,7 +162,7 @@ def motion_spectrum(t, x):
     grid = np.arange(t[0], t[-1], dt)
     samples = np.interp(grid, t, x)
     segment = min(len(grid), max(16, len(grid) // 4, int(SPECTRUM_SEGMENT_S / dt)))
-    f, psd = welch(samples - samples.mean(), fs=1.0 / dt, nperseg=segment)
+    f, psd = welch_psd(samples - samples.mean(), dt, segment)
     # S(ω) dω = S(f) df with ω = 2πf.
     return 2 * np.pi * f, psd / (2 * np.pi)
 

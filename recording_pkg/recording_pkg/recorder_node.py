@@ -90,8 +90,9 @@ class RecorderNode(Node):
             return
         offered = [offered_profile(p.qos_profile) for p in publishers]
         if record:
+            announced = publishers[0].topic_type_hash     # version -1: the publisher did not say
             self.writer.add_topic(topic, type_name, mcap_layout.qos_profiles_yaml(offered),
-                                  str(publishers[0].topic_type_hash))
+                                  str(announced) if announced.version >= 0 else None)
         tick = topic == CLOCK_TOPIC and self.sim_time
         source = self.tf is not None and topic in self.tf.source_topics and not record
         callback = self.make_callback(topic, stamped, record, tick, source)

@@ -10,6 +10,7 @@ import sys
 import threading
 import time
 
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
@@ -25,6 +26,7 @@ from recording_pkg.ros_bridge import message_class, qos_from_profile
 from recording_pkg.run_reader import RunFileError, iter_messages, open_run
 
 CLOCK_TOPIC = "/clock"
+ACK_TIMEOUT_S = 2.0   # per publisher, after the window: long enough on a loaded machine
 
 
 class ReplayNode(Node):
@@ -123,6 +125,10 @@ class ReplayNode(Node):
             self.counts[channel.topic] += 1
         if clock_period is not None:
             self.publish_clock(end_ns - 1)
+        # Reliable samples still in flight when the process ends would be lost.
+        for publisher in [*self.publishers_by_channel.values(), self.clock_publisher]:
+            if publisher is not None and not self.stopping.is_set():
+                publisher.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S))
 
     def publish_clock(self, log_ns):
         self.clock_publisher.publish(Clock(clock=ns_to_time(max(0, log_ns))))

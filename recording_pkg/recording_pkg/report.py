@@ -8,15 +8,24 @@ axis.
 import json
 import os
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure   # without pyplot: no GUI backend, faster to import
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
-import numpy as np  # noqa: E402
-
-from recording_pkg.metrics import METRES_PER_INCH, motion_spectrum, ship_motion, tip_errors  # noqa: E402
+from recording_pkg.metrics import METRES_PER_INCH, motion_spectrum, ship_motion, tip_errors
 
 FIGURE_DPI = 110
+PLOT_BUCKETS = 2000   # a line keeps each bucket's min and max: the envelope a figure can show
+
+
+def decimated(t, y):
+    """(t, y) reduced to the minimum and maximum of PLOT_BUCKETS equal slices (as drawn)."""
+    if len(t) <= 2 * PLOT_BUCKETS:
+        return t, y
+    edges = np.linspace(0, len(t), PLOT_BUCKETS + 1).astype(int)
+    low = np.minimum.reduceat(y, edges[:-1])
+    high = np.maximum.reduceat(y, edges[:-1])
+    at = t[edges[:-1]]
+    return np.repeat(at, 2), np.column_stack([low, high]).ravel()
 
 
 def _inches_with_metres(ax):
@@ -28,7 +37,8 @@ def _inches_with_metres(ax):
 
 def spectrum_figure(runs, labels, path):
     """Fig. 1 analogue: PSD of heave [m²·s/rad] and pitch [rad²·s/rad] against ω."""
-    figure, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+    figure = Figure(figsize=(10, 3.6))
+    axes = figure.subplots(1, 2)
     drawn = False
     for run, label in zip(runs, labels):
         motion = ship_motion(run)
@@ -49,7 +59,6 @@ def spectrum_figure(runs, labels, path):
     figure.suptitle("Recorded ship motion spectrum (cf. paper Fig. 1)")
     figure.tight_layout()
     figure.savefig(path, dpi=FIGURE_DPI)
-    plt.close(figure)
     return drawn
 
 
@@ -59,8 +68,8 @@ def response_figure(runs, labels, path, vertical):
     frames = [f for f in ("deck", "world") if any(f in e for e in errors)]
     if not frames:
         return False
-    figure, axes = plt.subplots(len(frames), len(runs), figsize=(4.2 * len(runs) + 1, 2.8 * len(frames)),
-                                squeeze=False, sharex="col", sharey="row")
+    figure = Figure(figsize=(max(7.5, 4.2 * len(runs) + 1), 2.8 * len(frames)))
+    axes = figure.subplots(len(frames), len(runs), squeeze=False, sharex="col", sharey="row")
     components = ((2, "z"),) if vertical else ((0, "x"), (1, "y"))
     for column, (run_errors, label) in enumerate(zip(errors, labels)):
         for row, frame in enumerate(frames):
@@ -68,7 +77,7 @@ def response_figure(runs, labels, path, vertical):
             if frame in run_errors:
                 t, e = run_errors[frame]
                 for k, name in components:
-                    ax.plot(t, e[:, k] / METRES_PER_INCH, linewidth=0.8, label=f"e_{name}")
+                    ax.plot(*decimated(t, e[:, k] / METRES_PER_INCH), linewidth=0.8, label=f"e_{name}")
                 ax.legend(loc="upper right", fontsize="small")
             ax.set_title(f"{label} — {frame}", fontsize="medium")
             _inches_with_metres(ax)
@@ -78,7 +87,6 @@ def response_figure(runs, labels, path, vertical):
     figure.suptitle(f"{kind} tip response: error from the setpoint (cf. paper Figs. {'7, 9' if vertical else '6, 8'})")
     figure.tight_layout()
     figure.savefig(path, dpi=FIGURE_DPI)
-    plt.close(figure)
     return True
 
 

@@ -10,6 +10,10 @@ metadata indexes, summary offsets) that seeking readers need.
 
 A write that fails (disk full, file too large) raises RunWriteError once; the writer
 then stops, and the chunks written before stay in the file.
+
+The output is one bare `.mcap` file, not a bag directory: `rosbags` (rosbag2.Reader and
+highlevel.AnyReader), the `mcap` readers and Foxglove open it as it is, and the
+`rosbag2` metadata record inside carries what rosbag2's metadata.yaml would.
 """
 import os
 import struct

@@ -143,7 +143,7 @@ def write_synthetic_run(path, spec=None, overwrite=True, chunk_size=1 << 20):
     writer.add_topic("/arm/active_controller", "std_msgs/msg/String", mcap_layout.qos_profiles_yaml(
         [mcap_layout.qos_profile(depth=0, durability="transient_local")]))
     writer.add_topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", STATE_QOS)
-    events = _events(spec, writer)
+    events = _events(spec)
     counts = {topic: len(s[3]) for topic, s in streams.items()}
     # Write in log-time order, as a recorder would receive them.
     order = sorted(((int(log), topic, i) for topic, s in streams.items() for i, log in enumerate(s[3])))
@@ -155,12 +155,12 @@ def write_synthetic_run(path, spec=None, overwrite=True, chunk_size=1 << 20):
             _, _, rows, log_ns, publish_ns = streams[topic]
             writer.write(topic, rows[item].tobytes(), int(log_ns[item]), int(publish_ns[item]))
     writer.close()
-    for topic, data in ((e[1], e[2]) for e in events):
+    for _, topic, _ in events:
         counts[topic] = counts.get(topic, 0) + 1
     return counts
 
 
-def _events(spec, writer):
+def _events(spec):
     """(log ns, topic, CDR) of the sparse messages: setpoint, controller selections, diagnostics."""
     def encode(type_name, message):
         return cdr.encode(message, parse_schema(type_name, schema_text(type_name)), short_name(type_name))

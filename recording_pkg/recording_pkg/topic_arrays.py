@@ -57,6 +57,9 @@ class _TopicReader:
         starts = offsets + _DATA_AT
         order = order_base + np.arange(len(offsets))
         raw = np.frombuffer(block_data, dtype=np.uint8)
+        if np.all(lengths == lengths[0]):
+            self._read_same_size(raw, starts, order, offsets, int(lengths[0]), block_data)
+            return
         for length in np.unique(lengths):
             chosen = lengths == length
             self._read_same_size(raw, starts[chosen], order[chosen], offsets[chosen], int(length), block_data)
@@ -105,8 +108,11 @@ class _TopicReader:
         # Decode each distinct value once: its bytes (or the whole message's) are the key.
         begin, end = (span.start, span.end) if span is not None else (0, length)
         keys = raw[starts[:, None] + np.arange(begin, end)] if end > begin else np.zeros((len(starts), 1), np.uint8)
-        unique, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-        decoded = np.empty(len(unique), dtype=object)
+        if np.all(keys == keys[0]):
+            first, inverse = np.zeros(1, dtype=np.int64), np.zeros(len(starts), dtype=np.int64)
+        else:
+            _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+        decoded = np.empty(len(first), dtype=object)
         for k, row in enumerate(first):
             message = cdr.decode(bytes(raw[starts[row]:starts[row] + length]), self.table, self.type_name)
             decoded[k] = _pick(message, path)

@@ -1,0 +1,454 @@
+"""`run_inprocess`: sea state, simulator, controllers and the recorder's file in one process.
+
+The node graph without DDS (issue 4, point 6), for batch runs and tests: the same
+scenario YAML, read per node as each node reads it (`/**` keys it knows plus its own
+section), and the same cores in the lockstep order of docs/design.md:
+
+- sea_state: the node's samples of the scenario's `sea_state` section, each converted
+  as the simulator and the controllers convert it (SeaStateFeed), given to the
+  simulator and to the controllers (/ship/imu to those whose ship_source is imu). A
+  feed built with keep=True serves several runs on one sea.
+- simulator: ArmSimulation of the `simulator` section. At each t_k it is given the deck
+  motion up to its last RK4 stage, builds /joint_states (simulator_messages), every
+  running controller answers it, switches due at t_k are made (the arbiter decides,
+  as on /arm/active_controller), then it steps with the active controller's command.
+- controllers: a ControllerCore per running controller with its own section, every one
+  answering every state as in the graph (an inactive one is started at each state, so
+  a switch is bumpless); each hears the simulator's confirmed selection.
+- recorder: with `record`, an MCAP file through RunWriter with the topics and types the
+  graph's recorder writes for these topics (/clock, /joint_states, /arm/tip_pose,
+  /arm/tip_pose_world, /ship/odom, /ship/accel, /controllers/<name>/joint_torque,
+  /arm/active_controller_state, /robot_description, and /tf derived from them), clean
+  CDR from message_encoding, log time = sim time.
+
+So a scenario run here and through the node graph in lockstep gives the same joint
+trajectory (tests/test_graph_equivalence.py measures it).
+"""
+import argparse
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from typing import List, NamedTuple, Optional
+
+import numpy as np
+from arm_dynamics_pkg.arm import load_arm
+from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS, controller_names
+from arm_dynamics_pkg.simulation import ArmSimulation, SimulationStopped
+from arm_dynamics_pkg.simulator_messages import clock_message, joint_state_message, tip_pose_messages
+from controllers_pkg.arm_terms import deck_tip_position
+from controllers_pkg.controller_core import ControllerCore, controller_parameters
+from controllers_pkg.laws import CONTROLLER_NAMES
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import AccelStamped, PoseStamped
+from nav_msgs.msg import Odometry
+from recording_pkg import mcap_layout
+from recording_pkg.message_encoding import encode_message, type_name_of
+from recording_pkg.ros_bridge import offered_profile
+from recording_pkg.run_metadata import RECORD_NAME, describe_run
+from recording_pkg.run_writer import RunWriteError, RunWriter
+from recording_pkg.tf_synthesis import TfSynthesizer
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
+from shipsim_common import qos
+from shipsim_common.node_main import ConfigurationError
+from shipsim_common.parameter_spec import ParameterError, resolve
+from shipsim_common.stamps import NS_PER_S, seconds_to_ns
+from std_msgs.msg import String
+
+from bringup_scripts.scenario import load_scenario, node_parameters, scenario_path
+from bringup_scripts.sea_state_feed import SeaStateFeed
+
+TF_RATE = 50.0  # [Hz] of sim time, the recorder's default tf_rate
+
+
+class RunEvent(NamedTuple):
+    """A line a node would have logged: sim time [s], node, level ('info', 'warning', 'error'), text."""
+
+    t: float
+    node: str
+    level: str
+    text: str
+
+
+@dataclass
+class RunResult:
+    """One in-process run. States k = 0..N at t[k]; step k goes from t[k] to t[k + 1].
+
+    t (N+1,) [s]; q, v (N+1, n) joint positions [rad] and velocities [rad/s] as on
+    /joint_states; effort (N, n) [N·m], the torque applied over step k (after
+    saturation), source (N,) whose it was (a controller's name or 'watchdog'),
+    saturated (N,) whether it was clipped at the effort limits; tip_deck, tip_world
+    (N+1, 3) [m] the tip point in `deck` and `world`; switches [(t, name)], the times an
+    accepted switch changed the active controller; events, what the nodes logged;
+    stopped, why the simulator stopped early (None when it ran the whole duration).
+    """
+
+    joint_names: List[str]
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    effort: np.ndarray
+    source: np.ndarray
+    saturated: np.ndarray
+    tip_deck: np.ndarray
+    tip_world: np.ndarray
+    switches: list = field(default_factory=list)
+    events: list = field(default_factory=list)
+    stopped: Optional[str] = None
+
+
+def _node_values(scenario, node, specs):
+    """The resolved parameters `node` reads from the scenario; ConfigurationError naming the section."""
+    values = node_parameters(scenario, node, {spec.name for spec in specs})
+    values.pop("use_sim_time", None)  # every ROS node's own parameter, not in the tables
+    try:
+        return resolve(specs, values)
+    except ParameterError as error:
+        raise ConfigurationError(f"scenario section '{node}': {error}") from None
+
+
+def _schedule(schedule):
+    """[(stamp ns, name)] sorted by time; ConfigurationError for a bad entry."""
+    entries = []
+    for entry in schedule or ():
+        try:
+            when, name = entry
+            when = float(when)
+        except (TypeError, ValueError):
+            raise ConfigurationError(f"schedule entry {entry!r} is not (time in s, controller name)") from None
+        if not math.isfinite(when) or when < 0:
+            raise ConfigurationError(f"schedule entry {entry!r}: the switch time must be a finite number >= 0 s")
+        _check_known(name)
+        entries.append((seconds_to_ns(when), name))
+    return sorted(entries, key=lambda e: e[0])
+
+
+def _check_known(name):
+    if name not in CONTROLLER_NAMES:
+        raise ConfigurationError(f"unknown controller {name!r}; known: {', '.join(CONTROLLER_NAMES)}")
+
+
+class InProcessGraph:
+    """The composed nodes of `scenario` (dict from load_scenario, or a name or path).
+
+    `schedule` [(t_switch [s], name), ...]: switch requests, each made at the first state
+    at or after its time; `controllers`: the controllers that run (default: the ones the
+    schedule names, plus the simulator's `active_controller` when the schedule does
+    not switch at t = 0). `simulation` is the ArmSimulation, `controllers` the
+    ControllerCores by name. `sea`: a SeaStateFeed of this scenario's sea_state
+    parameters to draw from (one built with keep=True serves many runs); default: a
+    streaming one of its own. Build once, `run` once.
+    """
+
+    def __init__(self, scenario, schedule=None, controllers=None, sea=None):
+        self.scenario = load_scenario(scenario) if not isinstance(scenario, dict) else scenario
+        self.schedule = _schedule(schedule)
+        self.sea = sea_state_feed(self.scenario) if sea is None else sea
+        if self.sea.parameters != _node_values(self.scenario, "sea_state", SEA_STATE_PARAMETERS):
+            raise ConfigurationError("the sea state feed given was built for other sea_state parameters "
+                                     "than the scenario's")
+        self.simulator_parameters = _node_values(self.scenario, "simulator", SIMULATOR_PARAMETERS)
+        self.simulation = ArmSimulation(load_arm(self.simulator_parameters), self.simulator_parameters)
+        self.events = []
+        self.controllers = {name: self._controller(name) for name in self._running(controllers)}
+        for core in self.controllers.values():
+            core.on_confirmed(self.simulation.commands.active)  # the latched /arm/active_controller_state
+        self._next_sample = 0
+
+    def _running(self, controllers):
+        """The names of the controllers that run, checked against the schedule and the simulator."""
+        scheduled = [name for _, name in self.schedule]
+        # Until the first switch the simulator applies its active_controller: it must run then.
+        needed = scheduled if self.schedule and self.schedule[0][0] == 0 else \
+            [self.simulation.commands.active] + scheduled
+        names = list(dict.fromkeys(needed if controllers is None else controllers))
+        if not names:
+            raise ConfigurationError("no controller runs: name at least one")
+        listened = controller_names(self.simulator_parameters["controllers"])
+        for name in names:
+            _check_known(name)
+            if name not in listened:
+                raise ConfigurationError(f"controller {name!r} is not in the simulator's parameter 'controllers' "
+                                         f"({', '.join(listened)}), so its commands would not be heard")
+        missing = [name for name in needed if name not in names]
+        if missing:
+            raise ConfigurationError(f"controller {missing[0]!r} is applied (simulator parameter 'active_controller' "
+                                     f"or the schedule) but is not among the running ones ({', '.join(names)})")
+        return names
+
+    def _controller(self, name):
+        values = _node_values(self.scenario, name, controller_parameters(name))
+
+        def log(level, text):
+            self.events.append(RunEvent(self.simulation.t_ns / NS_PER_S, name, level, text))
+
+        last = [None]
+
+        def report(level, text, stamp):
+            if level == DiagnosticStatus.OK:  # the problem is over
+                last[0] = None
+            elif text != last[0]:  # a lasting problem once, as the node's rate limit would
+                last[0] = text
+                log("error" if level == DiagnosticStatus.ERROR else "warning", text)
+
+        try:
+            return ControllerCore(name, values, log, report)
+        except (ParameterError, ConfigurationError) as error:
+            raise ConfigurationError(f"scenario section '{name}': {error}") from None
+
+    # --- the loop ------------------------------------------------------------------------
+
+    def _feed_deck_motion(self, until_ns, recorder):
+        """Deliver every grid sample up to the first at or after `until_ns`, in stamp order."""
+        last = -(-until_ns // self.sea.period_ns)
+        if last < self._next_sample:
+            return
+        imu_cores = [c for c in self.controllers.values() if c.ship_source == "imu"]
+        pose_cores = [c for c in self.controllers.values() if c.ship_source != "imu"]
+        deck = self.simulation.deck
+        for sample in self.sea.samples(self._next_sample, last):
+            deck.add(sample.stamp_ns, sample.deck)
+            for core in pose_cores:
+                core.add_deck_sample(sample.stamp_ns, sample.deck)
+            for core in imu_cores:
+                core.add_imu(sample.imu)
+            if recorder is not None:
+                recorder.ship(sample)
+        self._next_sample = last + 1
+
+    def run(self, duration, record=None, overwrite=False, argv=None):
+        """Run `duration` s of sim time (rounded up to whole steps); RunResult.
+
+        `record`: MCAP path to write (refused if it exists unless `overwrite`); `argv`:
+        the command line stored in the file's metadata.
+        """
+        try:
+            duration = float(duration)
+        except (TypeError, ValueError):
+            duration = float("nan")
+        if not (math.isfinite(duration) and duration > 0):
+            raise ConfigurationError(f"duration {duration!r} must be a positive number of seconds")
+        sim = self.simulation
+        steps = -(-seconds_to_ns(duration) // sim.dt_ns)
+        dof = sim.arm.dof
+        t = np.empty(steps + 1)
+        q, v = np.empty((steps + 1, dof)), np.empty((steps + 1, dof))
+        tip_deck, tip_world = np.empty((steps + 1, 3)), np.empty((steps + 1, 3))
+        effort, source, saturated = np.empty((steps, dof)), np.empty(steps, dtype=object), np.empty(steps, bool)
+        switches, pending = [], list(self.schedule)
+        recorder = None if record is None else _Recorder(record, overwrite, self, argv)
+        stopped, done = None, 0
+        try:
+            if recorder is not None:
+                recorder.start(sim)
+            for k in range(steps + 1):
+                now = sim.t_ns
+                # The deck motion the step from here integrates over (after the last state: its own).
+                self._feed_deck_motion(now if k == steps else sim.stage_times()[-1], recorder)
+                state = joint_state_message(sim)
+                t[k], q[k], v[k] = now / NS_PER_S, sim.q, sim.v
+                tip_deck[k], tip_world[k] = deck_tip_position(sim.arm, sim.q), sim.tip_placement()[0]
+                if recorder is not None:
+                    recorder.state(sim, state)
+                for name, core in self.controllers.items():
+                    command = core.answer(state)
+                    if command is None:
+                        continue
+                    sim.offer_command(name, now, list(command.name), list(command.effort))
+                    if recorder is not None:
+                        recorder.command(name, command, now)
+                while pending and pending[0][0] <= now:
+                    self._switch(pending.pop(0)[1], now, switches, recorder)
+                done = k
+                if k == steps:
+                    break
+                try:
+                    record_k = sim.step()
+                except SimulationStopped as stop:
+                    stopped = str(stop)
+                    self.events.append(RunEvent(now / NS_PER_S, "simulator", "error", stopped))
+                    break
+                effort[k], source[k], saturated[k] = record_k.effort, record_k.source, record_k.saturated
+                self._drain_simulator_events()
+        finally:
+            if recorder is not None:
+                recorder.close()
+        n = done + 1
+        return RunResult(list(sim.arm.joint_names), t[:n], q[:n], v[:n], effort[:done], source[:done].astype(str),
+                         saturated[:done], tip_deck[:n], tip_world[:n], switches, list(self.events), stopped)
+
+    def _switch(self, name, now, switches, recorder):
+        commands = self.simulation.commands
+        before = commands.active
+        accepted, text = commands.select(name, now)
+        self.events.append(RunEvent(now / NS_PER_S, "simulator", "info" if accepted else "warning", text))
+        if not accepted:
+            return
+        if commands.active != before:
+            switches.append((now / NS_PER_S, commands.active))
+        for core in self.controllers.values():
+            core.on_confirmed(commands.active)
+        if recorder is not None:
+            recorder.active(commands.active, now)
+
+    def _drain_simulator_events(self):
+        sim = self.simulation
+        for text in sim.events:
+            self.events.append(RunEvent(sim.t_ns / NS_PER_S, "simulator",
+                                        "warning" if "watchdog at" in text else "info", text))
+        sim.events.clear()
+
+
+def _qos_yaml(profile):
+    return mcap_layout.qos_profiles_yaml([offered_profile(profile)])
+
+
+class _Recorder:
+    """The run file as the graph's recorder writes it: raw CDR per topic, log time = sim time."""
+
+    def __init__(self, path, overwrite, graph, argv):
+        try:
+            self.writer = RunWriter(path, overwrite=overwrite, tf=TfSynthesizer(TF_RATE),
+                                    metadata={RECORD_NAME: describe_run(graph.scenario, argv or [])})
+        except RunWriteError as error:
+            raise ConfigurationError(str(error)) from None
+        topics = [("/robot_description", String, qos.LATCHED), ("/arm/active_controller_state", String, qos.LATCHED),
+                  ("/clock", Clock, qos.CLOCK), ("/joint_states", JointState, qos.STATE),
+                  ("/arm/tip_pose", PoseStamped, qos.STATE), ("/arm/tip_pose_world", PoseStamped, qos.STATE),
+                  ("/ship/odom", Odometry, qos.SHIP_MOTION), ("/ship/accel", AccelStamped, qos.SHIP_MOTION)]
+        topics += [(f"/controllers/{name}/joint_torque", JointState, qos.STATE) for name in graph.controllers]
+        for topic, message_type, profile in topics:
+            self.writer.add_topic(topic, type_name_of(message_type), _qos_yaml(profile))
+        self.now = 0
+
+    def _write(self, topic, message, stamp_ns=None):
+        self.writer.write(topic, encode_message(message), self.now, self.now if stamp_ns is None else stamp_ns)
+
+    def start(self, sim):
+        self.now = sim.t_ns
+        self._write("/robot_description", String(data=sim.arm.urdf))
+        self.active(sim.commands.active, sim.t_ns)
+
+    def ship(self, sample):
+        self._write("/ship/odom", sample.odom, sample.stamp_ns)
+        self._write("/ship/accel", sample.accel, sample.stamp_ns)
+
+    def state(self, sim, joint_state):
+        self.now = sim.t_ns
+        self._write("/clock", clock_message(sim.t_ns))
+        self._write("/joint_states", joint_state, sim.t_ns)
+        tip, tip_world = tip_pose_messages(sim)
+        self._write("/arm/tip_pose", tip, sim.t_ns)
+        self._write("/arm/tip_pose_world", tip_world, sim.t_ns)
+
+    def command(self, name, command, stamp_ns):
+        self._write(f"/controllers/{name}/joint_torque", command, stamp_ns)
+
+    def active(self, name, now):
+        self._write("/arm/active_controller_state", String(data=name))
+
+    def close(self):
+        self.writer.close()
+
+
+def sea_state_feed(scenario, keep=False):
+    """The SeaStateFeed of `scenario`'s sea_state section (dict from load_scenario, or a name or path)."""
+    scenario = load_scenario(scenario) if not isinstance(scenario, dict) else scenario
+    return SeaStateFeed(_node_values(scenario, "sea_state", SEA_STATE_PARAMETERS), keep)
+
+
+def run_scenario(scenario, duration, schedule=None, record=None, controllers=None, overwrite=False, argv=None,
+                 sea=None):
+    """Run `scenario` for `duration` s of sim time in one process; RunResult (see InProcessGraph, RunResult).
+
+    `scenario`: dict from load_scenario, or a packaged name or YAML path; `schedule`
+    [(t_switch [s], name), ...] (default: the simulator's active_controller throughout);
+    `controllers`: the controllers that run (default: those the schedule needs);
+    `record`: MCAP file to write; `sea`: a SeaStateFeed to share between runs
+    (sea_state_feed(scenario, keep=True)). Raises ConfigurationError (one line, naming
+    the parameter or controller) for bad input.
+    """
+    return InProcessGraph(scenario, schedule, controllers, sea).run(duration, record, overwrite, argv)
+
+
+# --- command line -------------------------------------------------------------------------
+
+def _switch_argument(text):
+    when, sep, name = text.partition(":")
+    try:
+        seconds = float(when)
+    except ValueError:
+        seconds = float("nan")
+    if not sep or not name or not math.isfinite(seconds) or seconds < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not TIME:NAME with TIME >= 0 s (e.g. 60:rlc)")
+    return seconds, name
+
+
+def _positive(text):
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a positive number of seconds")
+    return value
+
+
+def parser():
+    result = argparse.ArgumentParser(
+        prog="run_inprocess",
+        description="Run a scenario in one process without DDS: sea state, simulator, controllers and "
+                    "(with --output) the recorder's MCAP file, from the same scenario YAML the nodes read. "
+                    "Lockstep: the same joint trajectory as the node graph.",
+        epilog="Examples: run_inprocess sea_state_5_irregular --duration 120 --output runs/pd.mcap; "
+               "run_inprocess sea_state_5_regular --duration 120 --switch 0:pd --switch 60:rlc")
+    result.add_argument("scenario", help="packaged scenario name (e.g. sea_state_5_irregular) or a YAML file")
+    result.add_argument("--duration", type=_positive, default=None,
+                        help="sim seconds to run (default: the scenario's simulator 'duration', if set)")
+    choice = result.add_mutually_exclusive_group()
+    choice.add_argument("--controller", choices=CONTROLLER_NAMES, metavar="NAME",
+                        help=f"the controller active from t = 0 ({', '.join(CONTROLLER_NAMES)}; default: the "
+                             f"scenario's simulator 'active_controller')")
+    choice.add_argument("--switch", type=_switch_argument, action="append", metavar="T:NAME",
+                        help="switch to controller NAME at sim time T s (repeat for a schedule; 0:NAME starts with it)")
+    result.add_argument("--output", "-o", default=None, help="MCAP file to write (default: none)")
+    result.add_argument("--overwrite", action="store_true", help="replace --output if it exists")
+    return result
+
+
+def main(argv=None):
+    args = parser().parse_args(argv)
+    schedule = [(0.0, args.controller)] if args.controller else args.switch
+    try:
+        path = scenario_path(args.scenario)
+        graph = InProcessGraph(load_scenario(path), schedule)
+        duration = args.duration or graph.simulator_parameters["duration"]
+        if not duration:
+            raise ConfigurationError("--duration: needed (the scenario's simulator 'duration' is 0)")
+        started = time.perf_counter()
+        result = graph.run(duration, args.output, args.overwrite,
+                           ["run_inprocess", *(sys.argv[1:] if argv is None else argv), "--params-file", str(path)])
+        wall = time.perf_counter() - started
+    except (ConfigurationError, ParameterError) as error:
+        print(f"run_inprocess: {error}", file=sys.stderr)
+        return 2
+    for event in result.events:
+        if event.level != "info":
+            print(f"run_inprocess: t = {event.t:.3f} s {event.node}: {event.text}", file=sys.stderr)
+    simulated = result.t[-1] - result.t[0]
+    watchdog = int(np.sum(result.source == "watchdog"))
+    print(f"{args.scenario}: {simulated:g} s simulated in {wall:.2f} s ({simulated / wall:.0f}x real time), "
+          f"{len(result.effort)} steps, controllers {', '.join(graph.controllers)}, switches "
+          f"{', '.join(f'{name} at {when:g} s' for when, name in result.switches) or 'none'}, "
+          f"{watchdog} watchdog and {int(result.saturated.sum())} saturated steps"
+          + (f"; wrote {args.output}" if args.output else ""))
+    if result.stopped:
+        print(f"run_inprocess: simulator stopped: {result.stopped}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

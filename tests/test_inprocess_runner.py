@@ -1,0 +1,160 @@
+"""The in-process runner (issue 4, point 6): bad input, determinism, switching, the run file.
+
+The graph equivalence itself is tests/test_graph_equivalence.py.
+"""
+import copy
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+
+from arm_dynamics_pkg import load_arm
+from bringup_scripts.inprocess_runner import main, run_scenario
+from bringup_scripts.scenario import load_scenario
+from controllers_pkg.laws import make_law
+from recording_pkg.run_reader import iter_messages, open_run
+from shipsim_common.node_main import ConfigurationError
+
+SCENARIO = "sea_state_5_irregular"
+
+
+@pytest.fixture(scope="module")
+def scenario():
+    return load_scenario(SCENARIO)
+
+
+def changed(scenario, section, **values):
+    result = copy.deepcopy(scenario)
+    result.setdefault(section, {}).update(values)
+    return result
+
+
+# --- bad input -----------------------------------------------------------------------------
+
+def test_unknown_scenario_names_the_packaged_ones():
+    with pytest.raises(ConfigurationError, match="neither a YAML file nor one of: .*sea_state_5_irregular"):
+        run_scenario("sea_state_9", 1.0)
+
+
+def test_bad_parameter_is_refused_naming_section_parameter_and_range(scenario):
+    with pytest.raises(ConfigurationError, match=r"section 'simulator': parameter 'dt': .*\[1e-05, 1\]"):
+        run_scenario(changed(scenario, "simulator", dt=-0.01), 1.0)
+    with pytest.raises(ConfigurationError, match=r"section 'pd': parameter 'phase_margin'.*\[20, 85\]"):
+        run_scenario(changed(scenario, "pd", phase_margin=90.0), 1.0)
+    with pytest.raises(ConfigurationError, match="section 'sea_state': parameter 'publish_rat': unknown"):
+        run_scenario(changed(scenario, "sea_state", publish_rat=100.0), 1.0)
+
+
+def test_unknown_or_unheard_controllers_and_bad_schedules_are_refused(scenario):
+    with pytest.raises(ConfigurationError, match="unknown controller 'lqr'; known: pd, rlc"):
+        run_scenario(scenario, 1.0, schedule=[(0.5, "lqr")])
+    with pytest.raises(ConfigurationError, match="unknown controller 'lqr'"):
+        run_scenario(scenario, 1.0, controllers=["pd", "lqr"])
+    with pytest.raises(ConfigurationError, match="'rlc' is applied .* not among the running ones \\(pd\\)"):
+        run_scenario(scenario, 1.0, schedule=[(0.5, "rlc")], controllers=["pd"])
+    with pytest.raises(ConfigurationError, match="'pd' is applied .*'active_controller'"):
+        run_scenario(scenario, 1.0, controllers=["rlc"])
+    with pytest.raises(ConfigurationError, match="not in the simulator's parameter 'controllers'"):
+        run_scenario(changed(scenario, "simulator", controllers="pd, rlc"), 1.0, schedule=[(0.5, "ship_ff")])
+    with pytest.raises(ConfigurationError, match="switch time must be a finite number >= 0"):
+        run_scenario(scenario, 1.0, schedule=[(-1.0, "rlc")])
+    with pytest.raises(ConfigurationError, match="duration 0.0 must be a positive number"):
+        run_scenario(scenario, 0.0)
+
+
+def test_command_line_errors_are_one_line_with_status_2(capsys, tmp_path):
+    assert main(["sea_state_9", "--duration", "1"]) == 2
+    error = capsys.readouterr().err.strip()
+    assert error.startswith("run_inprocess: scenario 'sea_state_9'") and "\n" not in error
+    for argv, words in ((["calm", "--duration", "-1"], "not a positive number"),
+                        (["calm", "--duration", "1", "--switch", "rlc"], "is not TIME:NAME"),
+                        (["calm", "--duration", "1", "--controller", "lqr"], "invalid choice: 'lqr'"),
+                        (["calm", "--duration", "1", "--controller", "pd", "--switch", "1:rlc"], "not allowed with")):
+        with pytest.raises(SystemExit) as stop:
+            main(argv)
+        assert stop.value.code == 2 and words in capsys.readouterr().err, argv
+    assert main(["calm"]) == 2
+    assert "--duration: needed" in capsys.readouterr().err
+    output = tmp_path / "run.mcap"
+    output.write_bytes(b"keep me")
+    assert main(["calm", "--duration", "0.05", "--output", str(output)]) == 2
+    assert "exists" in capsys.readouterr().err and output.read_bytes() == b"keep me"
+
+
+def test_help_names_every_option(capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["--help"])
+    text = capsys.readouterr().out
+    assert stop.value.code == 0
+    for option in ("--duration", "--controller", "--switch", "--output", "--overwrite"):
+        assert option in text
+
+
+# --- runs ------------------------------------------------------------------------------------
+
+def recorded(path):
+    """[(topic, log time, publish time, bytes)] of a run file, in file order."""
+    return [(channel.topic, log_time, publish_time, data)
+            for channel, log_time, publish_time, data in iter_messages(open_run(path))]
+
+
+def test_two_runs_are_bit_identical_and_so_are_their_files(scenario, tmp_path):
+    first = run_scenario(scenario, 2.0, record=tmp_path / "a.mcap")
+    second = run_scenario(scenario, 2.0, record=tmp_path / "b.mcap")
+    for name in ("t", "q", "v", "effort", "tip_deck", "tip_world"):
+        assert np.array_equal(getattr(first, name), getattr(second, name)), name
+    assert recorded(tmp_path / "a.mcap") == recorded(tmp_path / "b.mcap")
+    assert first.q.shape == (201, 3) and first.effort.shape == (200, 3) and set(first.source) == {"pd"}
+    assert first.stopped is None and not first.saturated.any()
+
+
+def test_run_file_has_the_recorders_topics_and_the_result_numbers(scenario, tmp_path, capsys):
+    path = tmp_path / "run.mcap"
+    assert main([SCENARIO, "--duration", "0.5", "--switch", "0:pd", "--switch", "0.25:rlc", "--output", str(path)]) == 0
+    assert "0.5 s simulated" in capsys.readouterr().out
+    result = run_scenario(scenario, 0.5, schedule=[(0.0, "pd"), (0.25, "rlc")])
+    messages = {}
+    with open(path, "rb") as f:  # mcap_ros2: an independent reader of the file and its schemas
+        for schema, channel, message, decoded in make_reader(f, decoder_factories=[DecoderFactory()]) \
+                .iter_decoded_messages():
+            messages.setdefault(channel.topic, []).append((schema.name, message.log_time, decoded))
+    types = {topic: entries[0][0] for topic, entries in messages.items()}
+    assert types == {
+        "/robot_description": "std_msgs/msg/String", "/arm/active_controller_state": "std_msgs/msg/String",
+        "/clock": "rosgraph_msgs/msg/Clock", "/joint_states": "sensor_msgs/msg/JointState",
+        "/arm/tip_pose": "geometry_msgs/msg/PoseStamped", "/arm/tip_pose_world": "geometry_msgs/msg/PoseStamped",
+        "/ship/odom": "nav_msgs/msg/Odometry", "/ship/accel": "geometry_msgs/msg/AccelStamped",
+        "/controllers/pd/joint_torque": "sensor_msgs/msg/JointState",
+        "/controllers/rlc/joint_torque": "sensor_msgs/msg/JointState", "/tf": "tf2_msgs/msg/TFMessage"}
+    states = messages["/joint_states"]
+    assert len(states) == 51 and [log for _, log, _ in states] == [round(t * 1e9) for t in result.t]
+    assert np.array_equal([list(m.position) for _, _, m in states], result.q)
+    assert np.array_equal([list(m.effort) for _, _, m in states][1:], result.effort)
+    assert [m.data for _, _, m in messages["/arm/active_controller_state"]] == ["pd", "pd", "rlc"]
+    assert len(messages["/controllers/rlc/joint_torque"]) == 51
+    tips = np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z]
+                     for _, _, m in messages["/arm/tip_pose_world"]])
+    assert np.allclose(tips, result.tip_world, rtol=0, atol=1e-12)
+    odom_stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for _, _, m in messages["/ship/odom"]]
+    assert odom_stamps == list(range(0, 500_000_001, 5_000_000))  # the 200 Hz grid up to the last state
+    assert "<robot" in messages["/robot_description"][0][2].data
+
+
+def test_switch_takes_effect_at_its_state_and_starts_the_new_controller_there(scenario):
+    switch = 0.5
+    result = run_scenario(scenario, 1.0, schedule=[(switch, "rlc")], controllers=["pd", "rlc"])
+    k = int(np.searchsorted(result.t, switch))
+    assert result.switches == [(switch, "rlc")]
+    assert list(result.source[:k]) == ["pd"] * k and set(result.source[k:]) == {"rlc"}
+    # The first rlc command is that of a law held at its start while inactive: started at
+    # every state before and at the switch, then updated (the controller node's protocol).
+    arm = load_arm({"payload_mass": 226.8})
+    law = make_law("rlc", {"dt": 0.01}, arm)
+    for j in range(k + 1):
+        law.start(result.t[j], result.q[j], result.v[j])
+        command = law.update(result.t[j], result.q[j], result.v[j])
+    assert np.array_equal(result.effort[k], np.clip(command, -arm.effort_limits, arm.effort_limits))
+    # Before the switch the running rlc changes nothing: the trajectory is pd's alone.
+    alone = run_scenario(scenario, switch, controllers=["pd"])
+    assert np.array_equal(alone.q, result.q[:k + 1])
