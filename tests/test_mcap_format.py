@@ -356,3 +356,17 @@ def test_tf_synthesis_through_run_writer_without_ros(tmp_path):
         q = 0.001 * 10 * k
         t = slide.transform.translation
         assert (t.x, t.y, t.z) == pytest.approx((q, 0.0, 1.0), abs=1e-15) and slide.transform.rotation.w == 1.0
+
+
+def test_a_corrupt_chunk_is_skipped_and_said(tmp_path):
+    path = tmp_path / "run.mcap"
+    write_run(path, sample_messages(), chunk_size=2048)
+    run = open_run(path)
+    data = bytearray(path.read_bytes())
+    middle = run.chunks[len(run.chunks) // 2]
+    data[middle.offset + 60] ^= 0xFF          # inside the compressed records
+    path.write_bytes(bytes(data))
+    damaged = open_run(path)
+    got = list(iter_messages(damaged))
+    assert 0 < len(got) < len(sample_messages())
+    assert f"chunk at byte {middle.offset} unreadable" in damaged.truncated

@@ -28,6 +28,7 @@ import argparse
 import math
 import sys
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import List, NamedTuple, Optional
 
@@ -99,14 +100,57 @@ class RunResult:
     stopped: Optional[str] = None
 
 
+@contextmanager
+def _section(node):
+    """A node's start-up refusal as one ConfigurationError naming its scenario section."""
+    try:
+        yield
+    except (ParameterError, ConfigurationError) as error:
+        raise ConfigurationError(f"scenario section '{node}': {error}") from None
+
+
 def _node_values(scenario, node, specs):
     """The resolved parameters `node` reads from the scenario; ConfigurationError naming the section."""
     values = node_parameters(scenario, node, {spec.name for spec in specs})
     values.pop("use_sim_time", None)  # every ROS node's own parameter, not in the tables
-    try:
+    with _section(node):
         return resolve(specs, values)
-    except ParameterError as error:
-        raise ConfigurationError(f"scenario section '{node}': {error}") from None
+
+
+def _positive_seconds(duration):
+    try:
+        duration = float(duration)
+    except (TypeError, ValueError):
+        duration = float("nan")
+    if not (math.isfinite(duration) and duration > 0):
+        raise ConfigurationError(f"duration {duration!r} must be a positive number of seconds")
+    return duration
+
+
+class _Trajectory:
+    """The RunResult arrays, filled state by state and step by step."""
+
+    def __init__(self, steps, dof):
+        self.t = np.empty(steps + 1)
+        self.q, self.v = np.empty((steps + 1, dof)), np.empty((steps + 1, dof))
+        self.tip_deck, self.tip_world = np.empty((steps + 1, 3)), np.empty((steps + 1, 3))
+        self.effort, self.source = np.empty((steps, dof)), np.empty(steps, dtype=object)
+        self.saturated = np.empty(steps, dtype=bool)
+        self.states = 0
+
+    def state(self, k, sim):
+        self.t[k], self.q[k], self.v[k] = sim.t_ns / NS_PER_S, sim.q, sim.v
+        self.tip_deck[k], self.tip_world[k] = deck_tip_position(sim.arm, sim.q), sim.tip_placement()[0]
+        self.states = k + 1
+
+    def step(self, k, record):
+        self.effort[k], self.source[k], self.saturated[k] = record.effort, record.source, record.saturated
+
+    def result(self, joint_names, switches, events, stopped):
+        n, steps = self.states, self.states - 1
+        return RunResult(joint_names, self.t[:n], self.q[:n], self.v[:n], self.effort[:steps],
+                         self.source[:steps].astype(str), self.saturated[:steps], self.tip_deck[:n],
+                         self.tip_world[:n], list(switches), events, stopped)
 
 
 def _schedule(schedule):
@@ -150,12 +194,16 @@ class InProcessGraph:
             raise ConfigurationError("the sea state feed given was built for other sea_state parameters "
                                      "than the scenario's")
         self.simulator_parameters = _node_values(self.scenario, "simulator", SIMULATOR_PARAMETERS)
-        self.simulation = ArmSimulation(load_arm(self.simulator_parameters), self.simulator_parameters)
+        with _section("simulator"):
+            self.simulation = ArmSimulation(load_arm(self.simulator_parameters), self.simulator_parameters)
         self.events = []
         self.controllers = {name: self._controller(name) for name in self._running(controllers)}
         for core in self.controllers.values():
             core.on_confirmed(self.simulation.commands.active)  # the latched /arm/active_controller_state
+        self.switches = []
+        self._pending = list(self.schedule)
         self._next_sample = 0
+        self._ran = False
 
     def _running(self, controllers):
         """The names of the controllers that run, checked against the schedule and the simulator."""
@@ -193,10 +241,8 @@ class InProcessGraph:
                 last[0] = text
                 log("error" if level == DiagnosticStatus.ERROR else "warning", text)
 
-        try:
+        with _section(name):
             return ControllerCore(name, values, log, report)
-        except (ParameterError, ConfigurationError) as error:
-            raise ConfigurationError(f"scenario section '{name}': {error}") from None
 
     # --- the loop ------------------------------------------------------------------------
 
@@ -224,62 +270,57 @@ class InProcessGraph:
         `record`: MCAP path to write (refused if it exists unless `overwrite`); `argv`:
         the command line stored in the file's metadata.
         """
-        try:
-            duration = float(duration)
-        except (TypeError, ValueError):
-            duration = float("nan")
-        if not (math.isfinite(duration) and duration > 0):
-            raise ConfigurationError(f"duration {duration!r} must be a positive number of seconds")
+        duration = _positive_seconds(duration)
+        if self._ran:
+            raise RuntimeError("an InProcessGraph runs once: build another for another run")
+        self._ran = True
         sim = self.simulation
         steps = -(-seconds_to_ns(duration) // sim.dt_ns)
-        dof = sim.arm.dof
-        t = np.empty(steps + 1)
-        q, v = np.empty((steps + 1, dof)), np.empty((steps + 1, dof))
-        tip_deck, tip_world = np.empty((steps + 1, 3)), np.empty((steps + 1, 3))
-        effort, source, saturated = np.empty((steps, dof)), np.empty(steps, dtype=object), np.empty(steps, bool)
-        switches, pending = [], list(self.schedule)
+        trajectory = _Trajectory(steps, sim.arm.dof)
         recorder = None if record is None else _Recorder(record, overwrite, self, argv)
-        stopped, done = None, 0
+        stopped = None
         try:
             if recorder is not None:
                 recorder.start(sim)
             for k in range(steps + 1):
-                now = sim.t_ns
-                # The deck motion the step from here integrates over (after the last state: its own).
-                self._feed_deck_motion(now if k == steps else sim.stage_times()[-1], recorder)
-                state = joint_state_message(sim)
-                t[k], q[k], v[k] = now / NS_PER_S, sim.q, sim.v
-                tip_deck[k], tip_world[k] = deck_tip_position(sim.arm, sim.q), sim.tip_placement()[0]
-                if recorder is not None:
-                    recorder.state(sim, state)
-                for name, core in self.controllers.items():
-                    command = core.answer(state)
-                    if command is None:
-                        continue
-                    sim.offer_command(name, now, list(command.name), list(command.effort))
-                    if recorder is not None:
-                        recorder.command(name, command, now)
-                while pending and pending[0][0] <= now:
-                    self._switch(pending.pop(0)[1], now, switches, recorder)
-                done = k
+                self._state(k == steps, recorder)
+                trajectory.state(k, sim)
                 if k == steps:
                     break
                 try:
-                    record_k = sim.step()
+                    trajectory.step(k, sim.step())
                 except SimulationStopped as stop:
                     stopped = str(stop)
-                    self.events.append(RunEvent(now / NS_PER_S, "simulator", "error", stopped))
+                    self.events.append(RunEvent(sim.t_ns / NS_PER_S, "simulator", "error", stopped))
                     break
-                effort[k], source[k], saturated[k] = record_k.effort, record_k.source, record_k.saturated
                 self._drain_simulator_events()
         finally:
             if recorder is not None:
                 recorder.close()
-        n = done + 1
-        return RunResult(list(sim.arm.joint_names), t[:n], q[:n], v[:n], effort[:done], source[:done].astype(str),
-                         saturated[:done], tip_deck[:n], tip_world[:n], switches, list(self.events), stopped)
+        return trajectory.result(list(sim.arm.joint_names), self.switches, list(self.events), stopped)
 
-    def _switch(self, name, now, switches, recorder):
+    def _state(self, last, recorder):
+        """Lockstep at the present time: deck motion in, /joint_states out, every
+        controller's answer in, the switches due; then the simulator may step."""
+        sim = self.simulation
+        now = sim.t_ns
+        # The deck motion the step from here integrates over (after the last state: its own).
+        self._feed_deck_motion(now if last else sim.stage_times()[-1], recorder)
+        state = joint_state_message(sim)
+        if recorder is not None:
+            recorder.state(sim, state)
+        for name, core in self.controllers.items():
+            command = core.answer(state)
+            if command is None:
+                continue
+            sim.offer_command(name, now, list(command.name), list(command.effort))
+            if recorder is not None:
+                recorder.command(name, command, now)
+        while self._pending and self._pending[0][0] <= now:
+            self._switch(self._pending.pop(0)[1], now, recorder)
+
+    def _switch(self, name, now, recorder):
+        """A request on /arm/active_controller: the simulator's arbiter decides, as in the node."""
         commands = self.simulation.commands
         before = commands.active
         accepted, text = commands.select(name, now)
@@ -287,11 +328,11 @@ class InProcessGraph:
         if not accepted:
             return
         if commands.active != before:
-            switches.append((now / NS_PER_S, commands.active))
+            self.switches.append((now / NS_PER_S, commands.active))
         for core in self.controllers.values():
             core.on_confirmed(commands.active)
         if recorder is not None:
-            recorder.active(commands.active, now)
+            recorder.active(commands.active)
 
     def _drain_simulator_events(self):
         sim = self.simulation
@@ -329,7 +370,7 @@ class _Recorder:
     def start(self, sim):
         self.now = sim.t_ns
         self._write("/robot_description", String(data=sim.arm.urdf))
-        self.active(sim.commands.active, sim.t_ns)
+        self.active(sim.commands.active)
 
     def ship(self, sample):
         self._write("/ship/odom", sample.odom, sample.stamp_ns)
@@ -346,7 +387,7 @@ class _Recorder:
     def command(self, name, command, stamp_ns):
         self._write(f"/controllers/{name}/joint_torque", command, stamp_ns)
 
-    def active(self, name, now):
+    def active(self, name):
         self._write("/arm/active_controller_state", String(data=name))
 
     def close(self):

@@ -37,7 +37,7 @@ def _inches_with_metres(ax):
 
 def spectrum_figure(runs, labels, path):
     """Fig. 1 analogue: PSD of heave [m²·s/rad] and pitch [rad²·s/rad] against ω."""
-    figure = Figure(figsize=(10, 3.6))
+    figure = Figure(figsize=(10, 3.6), layout="constrained")
     axes = figure.subplots(1, 2)
     drawn = False
     for run, label in zip(runs, labels):
@@ -57,19 +57,19 @@ def spectrum_figure(runs, labels, path):
         if drawn:
             ax.legend()
     figure.suptitle("Recorded ship motion spectrum (cf. paper Fig. 1)")
-    figure.tight_layout()
     figure.savefig(path, dpi=FIGURE_DPI)
     return drawn
 
 
-def response_figure(runs, labels, path, vertical):
-    """Figs. 6-9 analogue: tip error vs time, a column per run, rows deck and world."""
-    errors = [tip_errors(run)[0] for run in runs]
+def response_figure(errors, labels, path, vertical):
+    """Figs. 6-9 analogue: tip error vs time, a column per run, rows deck and world.
+
+    `errors` holds metrics.tip_errors(run)[0] of each run."""
     frames = [f for f in ("deck", "world") if any(f in e for e in errors)]
     if not frames:
         return False
-    figure = Figure(figsize=(max(7.5, 4.2 * len(runs) + 1), 2.8 * len(frames)))
-    axes = figure.subplots(len(frames), len(runs), squeeze=False, sharex="col", sharey="row")
+    figure = Figure(figsize=(max(7.5, 4.2 * len(errors) + 1), 2.8 * len(frames)), layout="constrained")
+    axes = figure.subplots(len(frames), len(errors), squeeze=False, sharex="col", sharey="row")
     components = ((2, "z"),) if vertical else ((0, "x"), (1, "y"))
     for column, (run_errors, label) in enumerate(zip(errors, labels)):
         for row, frame in enumerate(frames):
@@ -85,7 +85,6 @@ def response_figure(runs, labels, path, vertical):
                 ax.set_xlabel("t [s]")
     kind = "Vertical" if vertical else "Horizontal"
     figure.suptitle(f"{kind} tip response: error from the setpoint (cf. paper Figs. {'7, 9' if vertical else '6, 8'})")
-    figure.tight_layout()
     figure.savefig(path, dpi=FIGURE_DPI)
     return True
 
@@ -136,10 +135,11 @@ def write_report(runs, metrics, labels, folder):
     os.makedirs(figures, exist_ok=True)
     with open(os.path.join(folder, "metrics.json"), "w") as handle:
         json.dump({"runs": [dict(m, label=label) for m, label in zip(metrics, labels)]}, handle, indent=2)
+    errors = [tip_errors(run)[0] for run in runs]
     drawn = {
         "ship_motion_spectrum.png": spectrum_figure(runs, labels, os.path.join(figures, "ship_motion_spectrum.png")),
-        "horizontal_response.png": response_figure(runs, labels, os.path.join(figures, "horizontal_response.png"), False),
-        "vertical_response.png": response_figure(runs, labels, os.path.join(figures, "vertical_response.png"), True),
+        "horizontal_response.png": response_figure(errors, labels, os.path.join(figures, "horizontal_response.png"), False),
+        "vertical_response.png": response_figure(errors, labels, os.path.join(figures, "vertical_response.png"), True),
     }
     lines = ["# Shipboard manipulator runs", "", "| run | file | duration [s] | seed | git commit | setpoint | note |",
              "|---|---|---|---|---|---|---|"]

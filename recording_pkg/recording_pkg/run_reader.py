@@ -42,7 +42,8 @@ class Block:
 
 @dataclass
 class RunFile:
-    """What `open_run` found; `truncated` is a one-line note when the file ends early."""
+    """What `open_run` found; `truncated` is a one-line note when the file ends early (or
+    a chunk in it cannot be read, which is then skipped)."""
 
     path: str
     profile: str
@@ -159,7 +160,10 @@ def _decompress(chunk):
         data = bytes(chunk.compressed)
     elif chunk.compression == "zstd":
         import zstandard
-        data = zstandard.ZstdDecompressor().decompress(chunk.compressed, max_output_size=chunk.uncompressed_size)
+        try:
+            data = zstandard.ZstdDecompressor().decompress(chunk.compressed, max_output_size=chunk.uncompressed_size)
+        except zstandard.ZstdError as error:
+            raise ValueError(f"zstd: {error}") from None
     elif chunk.compression == "lz4":
         import lz4.frame
         data = lz4.frame.decompress(chunk.compressed)

@@ -1,0 +1,129 @@
+"""In-process runner benchmarks (issue 4, performance): the paper's scenario — 3-DOF arm,
+500 lb payload, sea state 5 irregular 6-DOF deck motion (the packaged
+sea_state_5_irregular), RK4, PD — through `run_scenario` end to end (sea state samples
+and their conversion, simulator core, controller core, no recording) as a real-time
+factor, at dt = 10 ms over the paper's 120 s and at dt = 1 ms over a shorter span.
+
+The peer baseline, in the same run: the same composition with the paper's own method in
+the simulator's place, the symbolically derived Lagrange model (Appendix A) evaluated
+numerically (arm_dynamics_pkg.symbolic_lagrange), over a shorter span (the real-time
+factor does not depend on the length). Everything else (sea state, controller, loop)
+is shared, so the ratio is the dynamics' share. Where the time goes is shown by a run
+of the same scenario with the sea state computed beforehand (a kept SeaStateFeed).
+"""
+import math
+import time
+
+import numpy as np
+from arm_dynamics_pkg.symbolic_lagrange import SymbolicLagrangeArm
+
+from bringup_scripts.inprocess_runner import InProcessGraph, sea_state_feed
+from bringup_scripts.scenario import load_scenario
+
+SCENARIO = "sea_state_5_irregular"
+PAPER_SECONDS = 120.0
+FINE_SECONDS = 10.0     # at dt = 1 ms (10 000 steps)
+PEER_SECONDS = 20.0     # symbolic model at dt = 10 ms
+PEER_FINE_SECONDS = 1.0  # symbolic model at dt = 1 ms
+
+
+def _scenario(dt):
+    scenario = load_scenario(SCENARIO)
+    scenario["/**"]["dt"] = dt
+    scenario["sea_state"]["publish_rate"] = 2.0 / dt  # RK4's half steps on the sample grid
+    return scenario
+
+
+class SymbolicDynamics:
+    """An Arm's MovingBaseDynamics with the joint accelerations (Eq. 21) of the symbolic
+    Lagrange model instead of Pinocchio's; kinematics and the rest stay Pinocchio's."""
+
+    def __init__(self, dynamics, symbolic):
+        self._dynamics, self._symbolic = dynamics, symbolic
+
+    def __getattr__(self, name):
+        return getattr(self._dynamics, name)
+
+    def joint_accelerations(self, q, v, generalized_force, base):
+        return self._symbolic.forward_dynamics(q, v, generalized_force, _deck_sample(base))
+
+
+class _Deck:
+    __slots__ = ("position", "orientation_rpy", "linear_velocity", "angular_velocity", "linear_acceleration",
+                 "angular_acceleration")
+
+
+def _deck_sample(base):
+    """The world-frame deck sample of a BaseMotion (its body-frame twist and acceleration rotated back)."""
+    rotation = base.rotation
+    velocity, rate = base.twist[:3], base.twist[3:]
+    deck = _Deck()
+    deck.position = base.configuration[:3]
+    deck.orientation_rpy = np.array([math.atan2(rotation[2, 1], rotation[2, 2]), -math.asin(rotation[2, 0]),
+                                     math.atan2(rotation[1, 0], rotation[0, 0])])
+    deck.linear_velocity = rotation @ velocity
+    deck.angular_velocity = rotation @ rate
+    deck.linear_acceleration = rotation @ (base.acceleration[:3] + np.cross(rate, velocity))
+    deck.angular_acceleration = rotation @ base.acceleration[3:]
+    return deck
+
+
+def _timed(graph, seconds):
+    """(real-time factor, RunResult) of `seconds` of sim time."""
+    started = time.perf_counter()
+    result = graph.run(seconds)
+    return seconds / (time.perf_counter() - started), result
+
+
+def run():
+    coarse = _scenario(0.01)
+    kept = sea_state_feed(coarse, keep=True)
+    paper_graph = InProcessGraph(coarse, sea=kept)
+    rtf, paper = _timed(paper_graph, PAPER_SECONDS)  # computes the sea state
+    rtf_kept, _ = _timed(InProcessGraph(coarse, sea=kept), PAPER_SECONDS)  # reuses it
+    del kept
+    sea_cost = (PAPER_SECONDS / rtf - PAPER_SECONDS / rtf_kept) / (2 * len(paper.effort) + 1)
+    fine = _scenario(0.001)
+    rtf_fine, fine_run = _timed(InProcessGraph(fine), FINE_SECONDS)
+    sparse = load_scenario(SCENARIO)  # dt = 1 ms on the scenario's own 200 Hz samples
+    sparse["/**"]["dt"] = 0.001
+    rtf_sparse, _ = _timed(InProcessGraph(sparse), FINE_SECONDS)
+
+    started = time.perf_counter()
+    simulator = paper_graph.simulator_parameters
+    symbolic = SymbolicLagrangeArm(payload_mass=simulator["payload_mass"], payload_inertia=simulator["payload_inertia"],
+                                   gravity=simulator["gravity"])
+    derivation = time.perf_counter() - started
+    peers = []
+    for scenario, seconds, reference in ((coarse, PEER_SECONDS, paper), (fine, PEER_FINE_SECONDS, fine_run)):
+        graph = InProcessGraph(scenario)
+        arm = graph.simulation.arm  # this graph's own Arm: the swap touches nothing else
+        arm.dynamics = SymbolicDynamics(arm.dynamics, symbolic)
+        peer_rtf, peer = _timed(graph, seconds)
+        peers.append((peer_rtf, float(np.max(np.abs(peer.q - reference.q[:len(peer.q)])))))
+    (peer_coarse, gap_coarse), (peer_fine, gap_fine) = peers
+    moved = float(np.max(np.abs(paper.q - paper.q[0])))
+    return [
+        {"name": "in-process paper scenario, dt 10 ms", "value": rtf, "unit": "x real", "target": ">= 200 x",
+         "note": f"run_scenario {SCENARIO}, {PAPER_SECONDS:g} s, RK4, PD, end to end; with the sea state computed "
+                 f"beforehand {rtf_kept:.0f} x; symbolic Lagrange peer {peer_coarse:.2f} x over {PEER_SECONDS:g} s "
+                 f"(ours / peer {rtf / peer_coarse:.0f}), max |q - q_peer| {gap_coarse:.1e} rad, arm moved "
+                 f"{moved:.3f} rad"},
+        {"name": "in-process paper scenario, dt 1 ms", "value": rtf_fine, "unit": "x real", "target": ">= 20 x",
+         "note": f"{FINE_SECONDS:g} s at publish_rate 2 kHz (RK4 stages on the grid); {rtf_sparse:.1f} x on the "
+                 f"scenario's 200 Hz samples (stages interpolated); symbolic peer {peer_fine:.2f} x over "
+                 f"{PEER_FINE_SECONDS:g} s (ours / peer {rtf_fine / peer_fine:.0f}), max |q - q_peer| "
+                 f"{gap_fine:.1e} rad"},
+        {"name": "in-process sea state, per sample", "value": sea_cost * 1e6, "unit": "us", "target": "",
+         "note": "GridSampler (sea_state's messages) + messages_to_sample, from the two 120 s runs; two samples "
+                 "per RK4 step when publish_rate = 2 / dt"},
+        {"name": "in-process symbolic Lagrange peer, dt 10 ms", "value": peer_coarse, "unit": "x real",
+         "target": "", "note": f"the paper's method in the simulator's place, derivation {derivation:.1f} s"},
+        {"name": "in-process ours / symbolic peer, dt 10 ms", "value": rtf / peer_coarse, "unit": "ratio",
+         "target": "", "note": "same sea state, controller and loop; only the dynamics differ"},
+    ]
+
+
+if __name__ == "__main__":
+    for row in run():
+        print(row)
