@@ -124,6 +124,23 @@ def test_world_held_setpoint_seen_from_the_moving_deck():
     assert np.allclose(errors["deck"][1], expected_deck, atol=1e-9)
 
 
+def test_without_setpoint_the_first_deck_tip_is_held_and_seen_in_world_too():
+    """No /arm/setpoint, a heaving deck: the deck-held first tip position in world moves with the deck."""
+    t = np.linspace(0, 2, 201)
+    heave = 0.2 * np.sin(t)
+    tip_deck = np.repeat(np.array([[1.0, 0.0, 0.5]]), len(t), axis=0)
+    tip_deck[:, 2] += 0.001 * np.sin(3 * t)                    # the arm's own error, in deck
+    origin = np.column_stack([np.zeros_like(t), np.zeros_like(t), heave])
+    run = RunSeries(path="x", truncated=None, metadata={}, counts={},
+                    tip_deck=Series(t, tip_deck), tip_world=Series(t, tip_deck + origin), setpoint=None,
+                    deck_position=Series(t, origin), deck_orientation=Series(t, np.tile([0.0, 0.0, 0.0, 1.0], (len(t), 1))))
+    errors, note = tip_errors(run)
+    assert note.startswith("first tip position")
+    expected = np.column_stack([np.zeros_like(t), np.zeros_like(t), 0.001 * np.sin(3 * t)])
+    assert np.allclose(errors["deck"][1], expected, atol=1e-12)
+    assert np.allclose(errors["world"][1], expected, atol=1e-12)
+
+
 def test_roll_pitch_yaw_against_scipy():
     rng = np.random.default_rng(3)
     angles = rng.uniform([-0.5, -0.5, -3], [0.5, 0.5, 3], size=(50, 3))   # roll, pitch, yaw

@@ -66,6 +66,12 @@ def graph_joint_states(spawn, duration):
     assert status == 0, f"simulator status {status}:\n{simulator.output()[-3000:]}"
     for process in (sea_state, pd):
         assert process.popen.poll() is None, process.output()[-3000:]
+    assert pd.stop() == 0  # its log is complete once it has ended
+    log = pd.output()
+    # In process the controller knows the selection before the first state, as the latched
+    # /arm/active_controller_state normally tells it in the graph; a state answered before
+    # would restart its law there (the start while inactive) and the trajectories differ.
+    assert 0 <= log.find("pd: active") < log.find("first /joint_states"), log
     return states
 
 

@@ -10,7 +10,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
 from arm_dynamics_pkg import load_arm
-from bringup_scripts.inprocess_runner import main, run_scenario
+from bringup_scripts.inprocess_runner import main, run_scenario, sea_state_feed
 from bringup_scripts.scenario import load_scenario
 from controllers_pkg.laws import make_law
 from recording_pkg.run_reader import iter_messages, open_run
@@ -158,3 +158,18 @@ def test_switch_takes_effect_at_its_state_and_starts_the_new_controller_there(sc
     # Before the switch the running rlc changes nothing: the trajectory is pd's alone.
     alone = run_scenario(scenario, switch, controllers=["pd"])
     assert np.array_equal(alone.q, result.q[:k + 1])
+
+
+def test_a_kept_sea_state_feed_serves_several_runs_with_the_same_bits(scenario):
+    sea = sea_state_feed(scenario, keep=True)
+    shared = [run_scenario(scenario, 0.5, schedule=[(0.0, name)], sea=sea) for name in ("pd", "ship_ff")]
+    fresh = [run_scenario(scenario, 0.5, schedule=[(0.0, name)]) for name in ("pd", "ship_ff")]
+    for a, b in zip(shared, fresh):
+        assert np.array_equal(a.q, b.q) and np.array_equal(a.effort, b.effort)
+    assert not np.array_equal(shared[0].effort, shared[1].effort)  # two controllers, two trajectories
+    with pytest.raises(ConfigurationError, match="built for other sea_state parameters"):
+        run_scenario(changed(scenario, "sea_state", seed=2), 0.5, sea=sea)
+    streaming = sea_state_feed(scenario)
+    run_scenario(scenario, 0.1, sea=streaming)
+    with pytest.raises(ValueError, match="keep=True"):
+        run_scenario(scenario, 0.1, sea=streaming)

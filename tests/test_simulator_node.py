@@ -244,6 +244,16 @@ def test_pause_step_resume(spawn, graph):
     assert "reset to the initial joint state" in proc.output()
 
 
+def test_start_paused_publishes_the_initial_state_and_waits_for_resume(spawn, graph):
+    fake = graph({"pd": pd_law}, 0.5)
+    proc = simulator(spawn, "start_paused:=true", "duration:=0.5", "controllers:=pd", "initial_positions:=shoulder=-0.2")
+    assert wait_for(lambda: fake.joint_states, 30.0), proc.output()
+    assert not wait_for(lambda: any(time_to_ns(m.header.stamp) > 0 for m in fake.joint_states), 1.0)
+    assert fake.call("resume").success
+    assert proc.wait(timeout=60) == 0, proc.output()
+    assert time_to_ns(fake.joint_states[-1].header.stamp) == 50 * DT_NS
+
+
 def test_real_time_mode_runs_paced(spawn, graph):
     fake = graph({"pd": pd_law}, 0.3)
     proc = simulator(spawn, "mode:=real_time", "real_time_factor:=3.0", "duration:=0.3", "controllers:=pd",

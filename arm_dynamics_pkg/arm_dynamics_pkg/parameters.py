@@ -63,6 +63,8 @@ SIMULATION_PARAMETERS = [
     ParameterSpec("controllers", DEFAULT_CONTROLLERS, "comma-separated names of the controllers whose "
                   "/controllers/<name>/joint_torque the simulator listens to"),
     ParameterSpec("active_controller", "pd", "controller applied at start; /arm/active_controller switches"),
+    ParameterSpec("start_paused", False, "publish the initial state, then wait for ~/resume (or ~/step) before "
+                  "stepping: lets a recorder and every controller connect first"),
     ParameterSpec("duration", 0.0, "simulated s after which the simulator stops and exits 0; 0 runs until "
                   "stopped", minimum=0.0),
     ParameterSpec("marker_period", 0.1, "simulated s between /arm/markers updates", minimum=0.0),

@@ -60,7 +60,7 @@ class SimulatorNode(Node):
         self._published_ns = None
         self._waiting_since = None
         self._last_send = 0.0
-        self._paused = False
+        self._paused = self.params["start_paused"]
         self._single_steps = 0
         self._reset_pending = False
         self._stopping = False

@@ -42,8 +42,13 @@ def run_experiment(experiment, output, wall_timeout):
         for controller in experiment.controllers:
             graph.start("controllers_pkg", controller, controller, scenario)
         graph.start("arm_dynamics_pkg", "simulator", "simulator", scenario,
-                    extra_ros_args=["-p", f"active_controller:={experiment.first_controller}"])
-        failure = supervisor.run_until(experiment.duration, wall_timeout, graph.dead, progress=_progress(experiment))
+                    extra_ros_args=["-p", f"active_controller:={experiment.first_controller}",
+                                    "-p", "start_paused:=true"])
+        # The simulator waits paused until the recorder and every controller listen, so the
+        # recording starts at t = 0 and no controller misses a state.
+        failure = (supervisor.wait_for_subscribers(_listeners(experiment), 60.0)
+                   or supervisor.trigger("/simulator/resume"))
+        failure = failure or supervisor.run_until(experiment.duration, wall_timeout, graph.dead, progress=_progress(experiment))
     finally:
         reached = supervisor.clock
         supervisor.close()
@@ -52,6 +57,15 @@ def run_experiment(experiment, output, wall_timeout):
     if bad and not failure:
         failure = f"nodes exited with {bad}; logs in {graph.log_dir}"
     return Outcome(experiment.name, recording, reached, failure)
+
+
+def _listeners(experiment):
+    """{topic: nodes that must subscribe to it} before the simulator may step."""
+    recorded = ["/clock", "/joint_states", "/arm/tip_pose", "/arm/tip_pose_world", "/arm/active_controller_state",
+                "/robot_description"] + [f"/controllers/{name}/joint_torque" for name in experiment.controllers]
+    wanted = {topic: {"recorder"} for topic in recorded}
+    wanted["/joint_states"] |= set(experiment.controllers)
+    return wanted
 
 
 def _progress(experiment):

@@ -5,6 +5,7 @@ import rclpy
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
+from std_srvs.srv import Trigger
 
 from shipsim_common import qos
 from shipsim_common.stamps import NS_PER_S, time_to_ns
@@ -35,6 +36,38 @@ class Supervisor:
                 return True
             self.executor.spin_once(timeout_sec=0.1)
         return False
+
+    def wait_for_subscribers(self, wanted, timeout):
+        """Wait until each topic of `wanted` {topic: node names} has those nodes subscribed.
+
+        Returns '' or what is still missing after `timeout` s.
+        """
+        deadline = time.monotonic() + timeout
+        while True:
+            missing = {topic: sorted(set(nodes) - {info.node_name for info in
+                                                   self.node.get_subscriptions_info_by_topic(topic)})
+                       for topic, nodes in wanted.items()}
+            missing = {topic: nodes for topic, nodes in missing.items() if nodes}
+            if not missing:
+                return ""
+            if time.monotonic() > deadline:
+                return "; ".join(f"{topic} lacks {', '.join(nodes)}" for topic, nodes in missing.items())
+            self.executor.spin_once(timeout_sec=0.1)
+
+    def trigger(self, service, timeout=10.0):
+        """Call a std_srvs/Trigger service; return '' or why it failed."""
+        client = self.node.create_client(Trigger, service)
+        try:
+            if not client.wait_for_service(timeout_sec=timeout):
+                return f"service {service} not available"
+            future = client.call_async(Trigger.Request())
+            self.executor.spin_until_future_complete(future, timeout_sec=timeout)
+            result = future.result()
+            if result is None or not result.success:
+                return f"{service} failed: {getattr(result, 'message', 'no answer')}"
+            return ""
+        finally:
+            self.node.destroy_client(client)
 
     def run_until(self, duration, wall_timeout, dead, progress):
         """Spin until /clock ≥ duration; return '' or why it stopped early."""

@@ -68,11 +68,11 @@ def tip_errors(run):
     if run.setpoint is None:
         if run.tip_deck is None:
             return errors, "no /arm/tip_pose recorded"
-        target = run.tip_deck.values[0]
+        first_tip = run.tip_deck.values[0]
         note = "first tip position in deck (no /arm/setpoint recorded)"
 
         def setpoint(t, frame):
-            return np.repeat(target[None, :], len(t), axis=0), np.ones(len(t), bool), "deck"
+            return np.repeat(first_tip[None, :], len(t), axis=0), np.ones(len(t), bool), "deck"
     else:
         note = "/arm/setpoint"
 

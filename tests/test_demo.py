@@ -1,0 +1,29 @@
+"""`demo` end to end through separate node processes: recordings, metrics and report."""
+import json
+import subprocess
+import sys
+
+from conftest import ROOT
+
+
+def test_demo_runs_a_swap_through_the_graph_and_writes_its_outputs(tmp_path):
+    out = tmp_path / "demo"
+    result = subprocess.run([sys.executable, "-m", "bringup_scripts.demo_command", "--output", str(out),
+                             "--only", "irregular_swap_pd_to_ship_ff", "--duration", "2.0"],
+                            capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
+    assert (out / "irregular_swap_pd_to_ship_ff.mcap").stat().st_size > 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    run = metrics["runs"][0]
+    assert run["label"] == "irregular_swap_pd_to_ship_ff"
+    # The whole run was recorded from t = 0 (the simulator waits paused for the recorder).
+    assert run["tip_error"]["deck"]["horizontal"]["rms_m"] > 0
+    assert "figures/horizontal_response.png" in (out / "report.md").read_text()
+    assert "wrote" in result.stdout and str(out) in result.stdout
+
+
+def test_demo_refuses_unknown_experiment_and_bad_duration(tmp_path):
+    for args, words in ((["--only", "nope"], "unknown experiment(s) nope"), (["--duration", "0"], "--duration")):
+        result = subprocess.run([sys.executable, "-m", "bringup_scripts.demo_command", "--output", str(tmp_path), *args],
+                                capture_output=True, text=True, timeout=60, cwd=ROOT)
+        assert result.returncode == 2 and words in result.stderr
