@@ -19,6 +19,10 @@ def test_demo_runs_a_swap_through_the_graph_and_writes_its_outputs(tmp_path):
     # The whole run was recorded from t = 0 (the simulator waits paused for the recorder).
     assert run["tip_error"]["deck"]["horizontal"]["rms_m"] > 0
     assert "figures/horizontal_response.png" in (out / "report.md").read_text()
+    # The swap at half time (60 of 120 s, scaled to 1 of 2 s) happened through the topic.
+    switches = [(s["controller"], s["time_s"]) for s in run["controller_switches"]]
+    assert [name for name, _ in switches] == ["pd", "ship_ff"], switches
+    assert 1.0 <= switches[1][1] <= 1.2, switches
     assert "wrote" in result.stdout and str(out) in result.stdout
 
 

@@ -56,7 +56,8 @@ def graph_joint_states(spawn, duration):
     try:
         spin_until(lambda: 0 in states or simulator.popen.poll() is not None, 30.0)
         assert 0 in states, simulator.output()[-3000:]
-        pd = spawn(python_module("controllers_pkg.pd_node", "--ros-args", "--params-file", params), name="pd")
+        pd = spawn(python_module("controllers_pkg.pd_node", "--ros-args", "--params-file", params), name="pd",
+                   env={"RCUTILS_LOGGING_BUFFERED_STREAM": "0"})
         spin_until(lambda: simulator.popen.poll() is not None, 40.0)
         spin_until(lambda: False, 0.3)  # what is still on the way
     finally:

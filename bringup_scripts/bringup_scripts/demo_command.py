@@ -59,6 +59,12 @@ def run_experiment(experiment, output, wall_timeout):
     return Outcome(experiment.name, recording, reached, failure)
 
 
+def _shortened(experiment, duration):
+    """`experiment` lasting `duration` sim seconds, its switch times scaled alike."""
+    scale = duration / experiment.duration
+    return replace(experiment, duration=duration, schedule=tuple((t * scale, name) for t, name in experiment.schedule))
+
+
 def _listeners(experiment):
     """{topic: nodes that must subscribe to it} before the simulator may step."""
     recorded = ["/clock", "/joint_states", "/arm/tip_pose", "/arm/tip_pose_world", "/arm/active_controller_state",
@@ -87,13 +93,14 @@ def main(argv=None):
     parser.add_argument("--only", nargs="*", default=None, metavar="NAME",
                         help=f"run only these experiments (of: {', '.join(e.name for e in EXPERIMENTS)})")
     parser.add_argument("--duration", type=float, default=None,
-                        help="sim seconds per experiment (default: each experiment's own, the paper's 120 s)")
+                        help="sim seconds per experiment, switch times scaled alike (default: each experiment's own, "
+                             "the paper's 120 s)")
     parser.add_argument("--wall-timeout", type=float, default=600.0,
                         help="give up an experiment after this many wall-clock seconds (default 600)")
     args = parser.parse_args(argv)
     if args.duration is not None and args.duration <= 0:
         parser.error(f"--duration must be > 0 s, got {args.duration}")
-    selected = [e if args.duration is None else replace(e, duration=args.duration)
+    selected = [e if args.duration is None else _shortened(e, args.duration)
                 for e in EXPERIMENTS if args.only is None or e.name in args.only]
     unknown = set(args.only or []) - {e.name for e in EXPERIMENTS}
     if unknown:

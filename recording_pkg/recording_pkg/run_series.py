@@ -2,7 +2,9 @@
 
 Times are seconds of sim time: header stamps for stamped state (tip poses, ship motion,
 joint states, torque commands, setpoints, diagnostics) and log time (receive time) for
-/arm/active_controller, which has no stamp. Missing topics give None.
+the controller selection, which has no stamp: /arm/active_controller_state (what the
+simulator applies) when recorded, else the requests on /arm/active_controller. Missing
+topics give None.
 """
 import re
 from dataclasses import dataclass, field
@@ -15,6 +17,8 @@ from recording_pkg.topic_arrays import load_topics
 
 TIP_DECK, TIP_WORLD, SETPOINT, ODOMETRY = "/arm/tip_pose", "/arm/tip_pose_world", "/arm/setpoint", "/ship/odom"
 JOINT_STATES, ACTIVE_CONTROLLER, DIAGNOSTICS = "/joint_states", "/arm/active_controller", "/diagnostics"
+# The simulator's confirmed selection: a refused request on /arm/active_controller is not a switch.
+ACTIVE_CONTROLLER_STATE = "/arm/active_controller_state"
 _TORQUE_TOPIC = re.compile(r"^/controllers/([^/]+)/joint_torque$")
 
 
@@ -58,7 +62,8 @@ def load_run_series(path):
     topics = run.topics()
     request = {TIP_DECK: ["pose.position"], TIP_WORLD: ["pose.position"],
                ODOMETRY: ["pose.pose.position", "pose.pose.orientation"],
-               JOINT_STATES: ["name", "effort"], ACTIVE_CONTROLLER: ["data"], DIAGNOSTICS: ["status"]}
+               JOINT_STATES: ["name", "effort"], ACTIVE_CONTROLLER: ["data"], ACTIVE_CONTROLLER_STATE: ["data"],
+               DIAGNOSTICS: ["status"]}
     if topics.get(SETPOINT) == "geometry_msgs/msg/PointStamped":
         request[SETPOINT] = ["point", "header.frame_id"]
     torque_topics = {t: m.group(1) for t in topics if (m := _TORQUE_TOPIC.match(t))}
@@ -84,8 +89,10 @@ def load_run_series(path):
     for topic, controller in torque_topics.items():
         if len(data[topic]["log_time"]):
             series.controller_torque[controller] = _effort(data[topic])
-    if data.get(ACTIVE_CONTROLLER) is not None and len(data[ACTIVE_CONTROLLER]["log_time"]):
-        entry = data[ACTIVE_CONTROLLER]
+    selection = ACTIVE_CONTROLLER_STATE if len(data.get(ACTIVE_CONTROLLER_STATE, {}).get("log_time", [])) else \
+        ACTIVE_CONTROLLER
+    if data.get(selection) is not None and len(data[selection]["log_time"]):
+        entry = data[selection]
         series.active_controller = Series(_seconds(entry["log_time"]), entry["data"])
     if data.get(DIAGNOSTICS) is not None and len(data[DIAGNOSTICS]["log_time"]):
         entry = data[DIAGNOSTICS]
