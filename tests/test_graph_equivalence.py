@@ -1,7 +1,7 @@
 """Issue 4, point 6: the same scenario through the node graph (lockstep, separate
 processes) and in process gives the same joint trajectory to 1e-9 rad.
 
-sea_state, simulator and pd are started as their own processes with the packaged
+pd, simulator and sea_state are started as their own processes with the packaged
 scenario as --params-file (the simulator's `duration` ends the run); /joint_states is
 taken in the test process. Both sides share every core and convert the same messages
 with the same functions, so the difference is expected to be exactly zero; 1e-9 rad is
@@ -14,6 +14,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 
 from bringup_scripts.inprocess_runner import run_scenario
 from bringup_scripts.scenario import load_scenario, scenario_path
@@ -39,27 +40,39 @@ def graph_joint_states(spawn, duration):
         states.setdefault(time_to_ns(message.header.stamp),
                           (list(message.position), list(message.velocity), list(message.effort)))
 
-    node.create_subscription(JointState, "/joint_states", keep, qos.STATE)
+    subscription = node.create_subscription(JointState, "/joint_states", keep, qos.STATE)
+    selection = node.create_publisher(String, "/arm/active_controller", qos.LATCHED)
+    selection.publish(String(data="pd"))
     params = str(scenario_path(SCENARIO))
 
-    def spin_until(done, timeout):
+    def spin_until(done, timeout, why):
         deadline = time.monotonic() + timeout
         while not done() and time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.05)
+        assert done(), why
 
-    sea_state = spawn(python_module("ship_motion_pkg.sea_state_node", "--ros-args", "--params-file", params),
-                      name="sea_state")
-    # A patient simulator: it re-sends the state at t = 0 until pd, started once this probe
-    # hears that state, answers it, so no state goes by unheard and no watchdog acts.
-    simulator = spawn(python_module("arm_dynamics_pkg.simulator_node", "--ros-args", "--params-file", params,
-                                    "-p", f"duration:={duration}", "-p", "command_timeout:=60.0"), name="simulator")
+    # The order makes the run's start deterministic. pd learns it is selected before any
+    # state comes (in process it knows from the start; a state answered while it thinks
+    # itself inactive restarts its law there). The state at t = 0 is published only once
+    # this probe hears the simulator, since the simulator waits for ship motion and
+    # sea_state starts last; pd, if later, is given that state again (every
+    # resend_period, and the watchdog is far off), so no state goes unheard.
+    pd = spawn(python_module("controllers_pkg.pd_node", "--ros-args", "--params-file", params), name="pd",
+               env={"RCUTILS_LOGGING_BUFFERED_STREAM": "0"})
+    simulator = sea_state = None
     try:
-        spin_until(lambda: 0 in states or simulator.popen.poll() is not None, 30.0)
-        assert 0 in states, simulator.output()[-3000:]
-        pd = spawn(python_module("controllers_pkg.pd_node", "--ros-args", "--params-file", params), name="pd",
-                   env={"RCUTILS_LOGGING_BUFFERED_STREAM": "0"})
-        spin_until(lambda: simulator.popen.poll() is not None, 40.0)
-        spin_until(lambda: False, 0.3)  # what is still on the way
+        spin_until(lambda: "pd: active" in pd.output(), 30.0, pd.output())
+        simulator = spawn(python_module("arm_dynamics_pkg.simulator_node", "--ros-args", "--params-file", params,
+                                        "-p", f"duration:={duration}", "-p", "command_timeout:=60.0"),
+                          name="simulator")
+        spin_until(lambda: subscription.get_publisher_count() > 0 or simulator.popen.poll() is not None, 30.0,
+                   "the simulator's /joint_states never reached the probe")
+        sea_state = spawn(python_module("ship_motion_pkg.sea_state_node", "--ros-args", "--params-file", params),
+                          name="sea_state")
+        spin_until(lambda: simulator.popen.poll() is not None, 40.0, simulator.output()[-3000:])
+        deadline = time.monotonic() + 0.3  # what is still on the way
+        while time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.02)
     finally:
         node.destroy_node()
         rclpy.try_shutdown(context=context)
@@ -67,12 +80,6 @@ def graph_joint_states(spawn, duration):
     assert status == 0, f"simulator status {status}:\n{simulator.output()[-3000:]}"
     for process in (sea_state, pd):
         assert process.popen.poll() is None, process.output()[-3000:]
-    assert pd.stop() == 0  # its log is complete once it has ended
-    log = pd.output()
-    # In process the controller knows the selection before the first state, as the latched
-    # /arm/active_controller_state normally tells it in the graph; a state answered before
-    # would restart its law there (the start while inactive) and the trajectories differ.
-    assert 0 <= log.find("pd: active") < log.find("first /joint_states"), log
     return states
 
 
