@@ -9,8 +9,20 @@ static gravity torque there) so the figure is the simulator's, not a controller'
 Deck motion is generated before the clock starts (the sea state's cost is benchmarked
 in bench/ship_motion.py); handing its samples to the buffer 1 s ahead of the clock,
 the lookups and the conversions are inside the timing.
+
+The node graph in lockstep: sea_state, pd and simulator as three processes from the
+working tree (`python -m`, the scenario sea_state_5_irregular), on a private ROS domain;
+the real-time factor is the simulator's sim time over wall time between its first and
+last /diagnostics report of the run (start-up and discovery are not counted).
 """
+import os
+import random
+import signal
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 from ship_motion_pkg import deck_motion
@@ -47,15 +59,18 @@ class _DeckFeed:
 
     def __init__(self, simulation, seconds):
         self.simulation = simulation
-        self.stamps = np.arange(int(round(2 * seconds / simulation.dt)) + 1) * (simulation.dt_ns // 2)
-        self.motion = deck_motion(SEA, self.stamps * 1e-9)
+        stamps = np.arange(int(round(2 * seconds / simulation.dt)) + 1) * (simulation.dt_ns // 2)
+        self.motion = deck_motion(SEA, stamps * 1e-9)
+        # Samples as the simulator receives them (one DeckSample per stamp), built before the clock starts.
+        self.stamps = stamps.tolist()
+        self.samples = [self.motion.sample(i) for i in range(len(self.stamps))]
         self.next = 0
         self.ahead_ns = int(self.LOOKAHEAD * 1e9)
 
     def top_up(self):
         horizon = self.simulation.t_ns + self.ahead_ns
         while self.next < len(self.stamps) and self.stamps[self.next] <= horizon:
-            self.simulation.deck.add(int(self.stamps[self.next]), self.motion.sample(self.next))
+            self.simulation.deck.add(self.stamps[self.next], self.samples[self.next])
             self.next += 1
 
 
@@ -105,10 +120,85 @@ def _symbolic_scenario(symbolic, seconds, dt, reference):
     started = time.perf_counter()
     for k in range(steps):
         tau = law(q, v)
-        decks = [feed.motion.sample(2 * k + j) for j in range(3)]
+        decks = feed.samples[2 * k:2 * k + 3]
         q, v = rk4_step(lambda q, v, deck: symbolic.forward_dynamics(q, v, tau, deck), q, v, dt, decks)
         worst = max(worst, float(np.max(np.abs(q - reference[k]))))
     return seconds / (time.perf_counter() - started), worst
+
+
+ROOT = Path(__file__).resolve().parents[1]
+SOURCE_ROOTS = [str(ROOT / p) for p in ("shipsim_common", "ship_motion_pkg", "arm_dynamics_pkg", "controllers_pkg",
+                                        "recording_pkg", "bringup_scripts")]
+SCENARIO_FILE = ROOT / "bringup_scripts" / "bringup_scripts" / "scenarios" / "sea_state_5_irregular.yaml"
+GRAPH_TIMEOUT = 240.0  # wall s before a stuck graph run is abandoned
+
+
+def _graph_command(dt, publish_rate, seconds):
+    """The three nodes' argv: scenario file plus the -p overrides of the row."""
+    def node(module, name, *overrides):
+        argv = [sys.executable, "-m", module, "--ros-args", "-r", f"__node:={name}", "--params-file", str(SCENARIO_FILE)]
+        for override in overrides:
+            argv += ["-p", override]
+        return name, argv
+    return [node("ship_motion_pkg.sea_state_node", "sea_state", f"publish_rate:={publish_rate:g}"),
+            node("controllers_pkg.pd_node", "pd", f"dt:={dt:g}"),
+            node("arm_dynamics_pkg.simulator_node", "simulator", f"dt:={dt:g}", f"duration:={seconds:g}")]
+
+
+def _graph_lockstep(dt, publish_rate, seconds):
+    """Real-time factor of the lockstep graph (see module doc) and the command context."""
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
+    domain = str(random.randint(150, 230))
+    env = {**os.environ, "ROS_DOMAIN_ID": domain, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
+           "PYTHONPATH": os.pathsep.join(SOURCE_ROOTS + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep)
+                                                         if p])}
+    commands = _graph_command(dt, publish_rate, seconds)
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=int(domain))
+    probe = rclpy.create_node("arm_dynamics_bench_probe", context=context)
+    reports = []  # (wall s, sim s) of the simulator's /diagnostics
+
+    def on_diagnostics(message):
+        for status in message.status:
+            if status.name == "simulator":
+                reports.append((time.monotonic(), float({kv.key: kv.value for kv in status.values}["t"])))
+    probe.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 10)
+    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor.add_node(probe)
+    logs = [tempfile.TemporaryFile() for _ in commands]  # a pipe could fill and block a node
+    processes = [subprocess.Popen(argv, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+                 for (_, argv), log in zip(commands, logs)]
+    started = time.monotonic()
+    try:
+        while processes[-1].poll() is None and time.monotonic() - started < GRAPH_TIMEOUT:
+            executor.spin_once(timeout_sec=0.1)
+    finally:
+        for process in processes:
+            if process.poll() is None:
+                os.killpg(process.pid, signal.SIGINT)
+        for process in processes:
+            try:
+                process.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                os.killpg(process.pid, signal.SIGKILL)
+                process.wait()
+        executor.shutdown()
+        probe.destroy_node()
+        rclpy.shutdown(context=context)
+    logs[-1].seek(0)
+    simulator_log = logs[-1].read().decode(errors="replace")
+    for log in logs:
+        log.close()
+    if processes[-1].returncode != 0:
+        raise RuntimeError(f"simulator exited {processes[-1].returncode}: {simulator_log[-300:]}")
+    running = [(wall, t) for wall, t in reports if 0.0 < t < seconds]
+    if len(running) < 2:
+        raise RuntimeError(f"only {len(running)} simulator reports while running; run longer than {seconds} s")
+    (wall0, t0), (wall1, t1) = running[0], running[-1]
+    context_note = "; ".join(f"{name}: -p " + " -p ".join(a for a in argv[argv.index("-p") + 1::2])
+                             for name, argv in commands)
+    return (t1 - t0) / (wall1 - wall0), context_note
 
 
 def run():
@@ -128,6 +218,8 @@ def run():
     rtf_1khz, _, _ = _fast_scenario(120.0, 0.001)
     baseline_1khz, _ = _symbolic_scenario(symbolic, 6.0, 0.001, _fast_scenario(6.0, 0.001)[1])
     moved = float(np.max(np.abs(trajectory - trajectory[0])))
+    graph_100hz, context_100hz = _graph_lockstep(0.01, 200.0, 60.0)
+    graph_1khz, context_1khz = _graph_lockstep(0.001, 2000.0, 6.0)
     return [
         {"name": "arm forward_dynamics (deck sample)", "value": forward_s * 1e6, "unit": "us", "target": "",
          "note": "Arm.forward_dynamics: deck conversion + Eq. 21 (RNEA free-flyer + ABA solve)"},
@@ -140,6 +232,10 @@ def run():
                  f"(ratio {rtf_100hz / baseline_100hz:.0f}); max |q - q_sym| {worst:.1e} rad, arm moved {moved:.2f} rad"},
         {"name": "paper scenario in process, dt 1 ms", "value": rtf_1khz, "unit": "x real", "target": ">= 20 x",
          "note": f"120 s; symbolic baseline {baseline_1khz:.1f} x over 6 s (ratio {rtf_1khz / baseline_1khz:.0f})"},
+        {"name": "node graph lockstep, dt 10 ms", "value": graph_100hz, "unit": "x real", "target": ">= 10 x",
+         "note": f"3 processes, python -m, --params-file sea_state_5_irregular.yaml; {context_100hz}"},
+        {"name": "node graph lockstep, dt 1 ms", "value": graph_1khz, "unit": "x real", "target": ">= 1 x",
+         "note": f"3 processes, python -m, --params-file sea_state_5_irregular.yaml; {context_1khz}"},
     ]
 
 

@@ -8,6 +8,7 @@ command therefore leaves the previous valid one in force until that age runs out
 the caller applies its watchdog policy. Switching goes only to a known controller that
 is publishing (a valid command within the timeout of the current step).
 """
+import math
 from collections import Counter
 
 import numpy as np
@@ -66,7 +67,7 @@ class CommandArbiter:
                 return f"wrong length: {len(efforts)} efforts for {n} names"
         elif len(efforts) != n:
             return f"wrong length: {len(efforts)} efforts without names, needs {n} in joint order"
-        if not np.isfinite(efforts).all():
+        if not all(map(math.isfinite, efforts.tolist())):  # floats: cheaper than np.isfinite on a few joints
             return f"non-finite effort: {efforts.tolist()}"
         return None
 

@@ -16,11 +16,11 @@ Stops with a non-zero status on a non-finite state or a joint over its speed lim
 import math
 import time
 
-import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import AccelStamped, PoseStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMessage
 from sensor_msgs.msg import JointState
@@ -64,6 +64,7 @@ class SimulatorNode(Node):
         self._single_steps = 0
         self._reset_pending = False
         self._stopping = False
+        self.exit = None  # the NodeExit the executor raises once the flush time is over
         self._pending_odom, self._pending_accel = {}, {}
         self.rejected_ship_motion = 0
         self._last_problem = ""
@@ -129,9 +130,9 @@ class SimulatorNode(Node):
         except ValueError as error:
             self._count_ship_problem(str(error))
             return
-        if not all(np.all(np.isfinite(getattr(sample, f))) for f in ("position", "orientation_rpy", "linear_velocity",
-                                                                        "angular_velocity", "linear_acceleration",
-                                                                        "angular_acceleration")):
+        fields = (sample.position, sample.orientation_rpy, sample.linear_velocity, sample.angular_velocity,
+                  sample.linear_acceleration, sample.angular_acceleration)
+        if not all(math.isfinite(x) for field in fields for x in field.tolist()):  # floats: cheaper than numpy
             self._count_ship_problem(f"non-finite ship motion at {stamp} ns")
             return
         self.sim.deck.add(stamp, sample)
@@ -308,7 +309,7 @@ class SimulatorNode(Node):
 
         def leave():
             timer.cancel()
-            raise NodeExit(status, reason)
+            self.exit = NodeExit(status, reason)
 
         timer = self.create_timer(FLUSH_SECONDS, leave, clock=self.wall)
 
@@ -362,8 +363,35 @@ class SimulatorNode(Node):
         self.diagnostics_pub.publish(diagnostics_message(sim.t_ns, level, summary, values, self.params["model"]))
 
 
+class SimulatorExecutor:
+    """rclpy's EventsExecutor, spun from Python so the node's NodeExit reaches run_node.
+
+    Lockstep wakes the executor several times per step; the default executor rebuilds
+    its wait set of every subscription, service and timer at each wake, which costs
+    more than the step. EventsExecutor.spin() never returns once a callback has raised,
+    so the node sets `exit` instead of raising and this loop raises it between callbacks.
+    """
+
+    def __init__(self):
+        self._executor = EventsExecutor()
+        self._node = None
+
+    def add_node(self, node):
+        self._node = node
+        self._executor.add_node(node)
+
+    def spin(self):
+        try:
+            while self._node.exit is None and self._executor.context.ok():
+                self._executor.spin_once(timeout_sec=0.1)
+        finally:
+            self._executor.shutdown()
+        if self._node.exit is not None:
+            raise self._node.exit
+
+
 def main(args=None):
-    return run_node(SimulatorNode, args)
+    return run_node(SimulatorNode, args, executor=SimulatorExecutor())
 
 
 if __name__ == "__main__":
