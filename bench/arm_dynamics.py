@@ -149,6 +149,7 @@ def _graph_lockstep(dt, publish_rate, seconds):
     """Real-time factor of the lockstep graph (see module doc) and the command context."""
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.executors import SingleThreadedExecutor
     domain = str(random.randint(150, 230))
     env = {**os.environ, "ROS_DOMAIN_ID": domain, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
            "PYTHONPATH": os.pathsep.join(SOURCE_ROOTS + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep)
@@ -164,7 +165,7 @@ def _graph_lockstep(dt, publish_rate, seconds):
             if status.name == "simulator":
                 reports.append((time.monotonic(), float({kv.key: kv.value for kv in status.values}["t"])))
     probe.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 10)
-    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor = SingleThreadedExecutor(context=context)
     executor.add_node(probe)
     logs = [tempfile.TemporaryFile() for _ in commands]  # a pipe could fill and block a node
     processes = [subprocess.Popen(argv, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
@@ -201,6 +202,14 @@ def _graph_lockstep(dt, publish_rate, seconds):
     return (t1 - t0) / (wall1 - wall0), context_note
 
 
+def _graph_row(dt, publish_rate, seconds):
+    """(value, note context) of a graph row; a failed run is a NaN row saying why, the other rows stand."""
+    try:
+        return _graph_lockstep(dt, publish_rate, seconds)
+    except RuntimeError as error:
+        return float("nan"), f"FAILED: {error}"
+
+
 def run():
     arm = load_arm(SCENARIO)
     deck = deck_motion(SEA, np.array([3.0])).sample(0)
@@ -218,8 +227,8 @@ def run():
     rtf_1khz, _, _ = _fast_scenario(120.0, 0.001)
     baseline_1khz, _ = _symbolic_scenario(symbolic, 6.0, 0.001, _fast_scenario(6.0, 0.001)[1])
     moved = float(np.max(np.abs(trajectory - trajectory[0])))
-    graph_100hz, context_100hz = _graph_lockstep(0.01, 200.0, 60.0)
-    graph_1khz, context_1khz = _graph_lockstep(0.001, 2000.0, 6.0)
+    graph_100hz, context_100hz = _graph_row(0.01, 200.0, 60.0)
+    graph_1khz, context_1khz = _graph_row(0.001, 2000.0, 6.0)
     return [
         {"name": "arm forward_dynamics (deck sample)", "value": forward_s * 1e6, "unit": "us", "target": "",
          "note": "Arm.forward_dynamics: deck conversion + Eq. 21 (RNEA free-flyer + ABA solve)"},

@@ -6,7 +6,8 @@ import pytest
 
 from ship_motion_pkg import DeckSample
 from ship_motion_pkg import deck_motion
-from ship_motion_pkg.deck_messages import (imu_message, messages_to_sample, motion_to_messages, sample_to_messages,
+from ship_motion_pkg.deck_messages import (deck_samples, fields_to_messages, imu_message, messages_to_fields,
+                                           messages_to_sample, motion_to_fields, sample_to_messages,
                                            wave_elevation_message)
 
 FIELDS = ("position", "orientation_rpy", "linear_velocity", "angular_velocity", "linear_acceleration",
@@ -31,13 +32,32 @@ def test_round_trip_keeps_every_field_and_the_stamp_exactly():
             np.testing.assert_allclose(getattr(back, name), getattr(sample, name), rtol=0, atol=1e-13)
 
 
-def test_batch_conversion_gives_the_same_messages_as_one_at_a_time():
+def _bits(samples):
+    return [np.concatenate([getattr(sample, name) for name in FIELDS]).tobytes() for sample in samples]
+
+
+def test_conversions_give_the_same_bits_whatever_the_batch_size():
+    # The in-process runner converts a block of rows at once, the nodes one message pair
+    # at a time: a row's numbers must not depend on how many rows go together.
     motion = deck_motion({"sea_state": 6, "direction_count": 4, "mount_offset": [3.0, 1.0, 2.0]},
-                         np.linspace(0.0, 5.0, 7))
-    stamps = [k * 833_333_333 for k in range(7)]
-    for i, (odom, accel) in enumerate(motion_to_messages(stamps, motion)):
-        one_odom, one_accel = sample_to_messages(stamps[i], motion.sample(i))
-        assert odom == one_odom and accel == one_accel
+                         np.linspace(0.0, 50.0, 67))
+    fields = motion_to_fields(motion)
+    whole = _bits(deck_samples(fields))
+    for i in range(len(fields)):
+        one = motion_to_fields(type(motion)(motion.t[i:i + 1], *(getattr(motion, name)[i:i + 1] for name in FIELDS)))
+        assert one.tobytes() == fields[i].tobytes(), f"row {i} alone packed other numbers"
+        assert _bits(deck_samples(fields[i:i + 1])) == whole[i:i + 1], f"row {i} alone converted differently"
+    for start, stop in ((0, 7), (3, 64), (60, 67)):
+        assert _bits(deck_samples(fields[start:stop])) == whole[start:stop]
+
+
+def test_messages_carry_the_row_numbers_losslessly():
+    motion = deck_motion({"sea_state": 6, "direction_count": 4}, np.linspace(0.0, 5.0, 7))
+    for i, row in enumerate(motion_to_fields(motion).tolist()):
+        t_ns, back = messages_to_fields(*fields_to_messages(1000 * i, row))
+        assert t_ns == 1000 * i and back == row
+        _, sample = messages_to_sample(*fields_to_messages(1000 * i, row))
+        assert _bits([sample]) == _bits(deck_samples(np.array([row])))
 
 
 def test_twist_and_acceleration_are_expressed_in_the_deck_frame():

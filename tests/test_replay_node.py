@@ -22,7 +22,7 @@ from recording_pkg.run_reader import iter_messages, open_run
 from recording_pkg.run_writer import RunWriter
 
 STEP_NS = 10_000_000    # the file's messages are 10 ms apart in log time
-DELAY = "1.5"           # s for discovery before the first message
+DELAY = "2.5"           # s for discovery before the first message (generous: 2 loaded cores)
 
 
 def counter_cdr(k):
@@ -115,7 +115,7 @@ def test_window_and_topic_selection(spawn, listener, tmp_path):
     listener.listen("/clock", Clock, CLOCK)
     process = replay(spawn, path, "--start-offset", "0.5", "--duration", "0.2", "--exclude", "/clock", "--rate", "2")
     assert process.wait(30) == 0, process.output()
-    time.sleep(0.3)
+    wait_for(lambda: listener.values("/counter") == list(range(50, 70)), 2.0)
     assert listener.values("/counter") == list(range(50, 70)) and "/clock" not in listener.received
 
 

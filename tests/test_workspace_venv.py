@@ -9,7 +9,7 @@ import pytest
 
 from conftest import ROOT, wait_for
 from ros_graph import GraphProbe
-from workspace_layout import command_executables, node_executables
+from workspace_layout import NODE_ARGUMENTS, command_executables, node_executables
 
 VENV = Path(sys.prefix)
 
@@ -39,7 +39,7 @@ def test_installed_node_executable_starts_the_node(spawn, tmp_path, package, exe
     path = VENV / "lib" / package / exe
     assert path.is_file() and os.access(path, os.X_OK), path
     name = f"ws_{exe}"
-    proc = spawn([path, "--ros-args", "-r", f"__node:={name}", "-r", "__ns:=/workspace_probe"],
+    proc = spawn([path, *NODE_ARGUMENTS.get(exe, []), "--ros-args", "-r", f"__node:={name}", "-r", "__ns:=/workspace_probe"],
                  name=exe, env=installed_env(), cwd=tmp_path)
     with GraphProbe() as probe:
         up = probe.wait_for_node(f"/workspace_probe/{name}", 30.0, alive=lambda: proc.popen.poll() is None)

@@ -9,6 +9,10 @@ from conftest import PACKAGES, ROOT
 COMMANDS = {"sea_stats", "pd_design", "analyze", "run_inprocess", "demo", "replay"}
 
 
+# Arguments a node needs before --ros-args to start at all.
+NODE_ARGUMENTS = {"recorder": ["-o", "workspace_probe.mcap"]}
+
+
 def executables(package):
     """EXECUTABLES of `package`'s setup.py: {exe: 'module:function'}."""
     tree = ast.parse((ROOT / package / "setup.py").read_text())

@@ -39,6 +39,7 @@ from arm_dynamics_pkg.simulation import ArmSimulation, SimulationStopped
 from arm_dynamics_pkg.simulator_messages import clock_message, joint_state_message, tip_pose_messages
 from controllers_pkg.arm_terms import deck_tip_position
 from controllers_pkg.controller_core import ControllerCore, controller_parameters
+from controllers_pkg.controller_messages import torque_message
 from controllers_pkg.laws import CONTROLLER_NAMES
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import AccelStamped, PoseStamped
@@ -55,7 +56,7 @@ from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
 from shipsim_common import qos
 from shipsim_common.node_main import ConfigurationError
 from shipsim_common.parameter_spec import ParameterError, resolve
-from shipsim_common.stamps import NS_PER_S, seconds_to_ns
+from shipsim_common.stamps import NS_PER_S, ns_to_time, seconds_to_ns
 from std_msgs.msg import String
 
 from bringup_scripts.scenario import load_scenario, node_parameters, scenario_path
@@ -259,7 +260,7 @@ class InProcessGraph:
             for core in pose_cores:
                 core.add_deck_sample(sample.stamp_ns, sample.deck)
             for core in imu_cores:
-                core.add_imu(sample.imu)
+                core.add_imu_reading(sample.stamp_ns, *sample.imu_reading)
             if recorder is not None:
                 recorder.ship(sample)
         self._next_sample = last + 1
@@ -306,16 +307,15 @@ class InProcessGraph:
         now = sim.t_ns
         # The deck motion the step from here integrates over (after the last state: its own).
         self._feed_deck_motion(now if last else sim.stage_times()[-1], recorder)
-        state = joint_state_message(sim)
         if recorder is not None:
-            recorder.state(sim, state)
+            recorder.state(sim)
+        # /joint_states and the commands carry float64s losslessly: the cores take the numbers.
+        q, v = sim.q.copy(), sim.v.copy()
         for name, core in self.controllers.items():
-            command = core.answer(state)
-            if command is None:
-                continue
-            sim.offer_command(name, now, list(command.name), list(command.effort))
+            effort = core.answer_state(now, q, v)
+            sim.offer_command(name, now, core.joint_names, effort)
             if recorder is not None:
-                recorder.command(name, command, now)
+                recorder.command(name, core.joint_names, effort, now)
         while self._pending and self._pending[0][0] <= now:
             self._switch(self._pending.pop(0)[1], now, recorder)
 
@@ -373,19 +373,21 @@ class _Recorder:
         self.active(sim.commands.active)
 
     def ship(self, sample):
-        self._write("/ship/odom", sample.odom, sample.stamp_ns)
-        self._write("/ship/accel", sample.accel, sample.stamp_ns)
+        odom, accel = sample.odom_accel()
+        self._write("/ship/odom", odom, sample.stamp_ns)
+        self._write("/ship/accel", accel, sample.stamp_ns)
 
-    def state(self, sim, joint_state):
+    def state(self, sim):
         self.now = sim.t_ns
         self._write("/clock", clock_message(sim.t_ns))
-        self._write("/joint_states", joint_state, sim.t_ns)
+        self._write("/joint_states", joint_state_message(sim), sim.t_ns)
         tip, tip_world = tip_pose_messages(sim)
         self._write("/arm/tip_pose", tip, sim.t_ns)
         self._write("/arm/tip_pose_world", tip_world, sim.t_ns)
 
-    def command(self, name, command, stamp_ns):
-        self._write(f"/controllers/{name}/joint_torque", command, stamp_ns)
+    def command(self, name, joint_names, effort, stamp_ns):
+        self._write(f"/controllers/{name}/joint_torque", torque_message(ns_to_time(stamp_ns), joint_names, effort),
+                    stamp_ns)
 
     def active(self, name):
         self._write("/arm/active_controller_state", String(data=name))

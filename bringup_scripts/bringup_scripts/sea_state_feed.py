@@ -1,33 +1,45 @@
 """sea_state's output as the simulator and the controllers receive it, for in-process runs.
 
-The samples are the sea_state node's own (GridSampler on the grid 1/publish_rate: the
-Odometry, AccelStamped and Imu messages it publishes), and each Odometry + AccelStamped
-pair is converted by deck_messages.messages_to_sample as the simulator and the
-controllers convert it. The conversion is pure, so it is done once per sample and the
-result handed to every consumer.
+The samples are the sea_state node's own (GridSampler on the grid 1/publish_rate), and
+each Odometry + AccelStamped row is converted by deck_messages.deck_samples, the
+arithmetic messages_to_sample does for the simulator and the controller nodes; the
+messages themselves are a lossless copy of those numbers, so they are skipped here and
+built only for whoever wants them (`odom_accel`, `imu_message`: the recorder, a test).
+The conversion is pure, so it is done once per block and the result handed to every
+consumer.
 
 A feed with `keep=True` holds what it has computed, so several runs on one sea (a batch
-of controllers, say) pay for the sea state once; it then holds about 5 kB per sample
-(a 200 s run at 200 Hz: 200 MB). Without `keep` it streams in O(1) memory and serves
+of controllers, say) pay for the sea state once; it then holds about 1 kB per sample
+(a 200 s run at 200 Hz: 40 MB). Without `keep` it streams in O(1) memory and serves
 one run.
 """
-from typing import NamedTuple
-
-from ship_motion_pkg.deck_messages import messages_to_sample
+from ship_motion_pkg.deck_messages import deck_samples, fields_to_messages, imu_message
 from ship_motion_pkg.deck_motion import DeckMotionModel
 from ship_motion_pkg.grid_sampling import GridSampler
 from ship_motion_pkg.imu_model import ImuModel
 from shipsim_common.stamps import NS_PER_S
 
 
-class FeedSample(NamedTuple):
-    """One grid point: its stamp [ns], the DeckSample (world frame) and the messages."""
+class FeedSample:
+    """One grid point: its stamp [ns], the DeckSample (world frame) the pair of messages
+    converts to, and the IMU reading (orientation, angular velocity, specific force)."""
 
-    stamp_ns: int
-    deck: object
-    odom: object
-    accel: object
-    imu: object
+    __slots__ = ("stamp_ns", "deck", "_block", "_row")
+
+    def __init__(self, stamp_ns, deck, block, row):
+        self.stamp_ns, self.deck, self._block, self._row = stamp_ns, deck, block, row
+
+    @property
+    def imu_reading(self):
+        return self._block.imu_reading(self._row)
+
+    def odom_accel(self):
+        """The (Odometry, AccelStamped) sea_state publishes for this sample."""
+        return fields_to_messages(self.stamp_ns, self._block.deck[self._row].tolist())
+
+    def imu_message(self):
+        """The Imu sea_state publishes for this sample."""
+        return imu_message(self.stamp_ns, *self.imu_reading)
 
 
 class SeaStateFeed:
@@ -41,6 +53,7 @@ class SeaStateFeed:
                                     self.period_ns)
         self._kept = []
         self._next = 0  # the first grid index not yet computed
+        self._converted = (None, None)  # (GridBlock, its FeedSamples)
 
     def samples(self, first, last):
         """FeedSamples of grid indices first..last (inclusive). Without `keep`, indices must
@@ -56,5 +69,14 @@ class SeaStateFeed:
 
     def _computed(self, first, last):
         self._next = last + 1
-        return [FeedSample(*messages_to_sample(grid.odom, grid.accel), grid.odom, grid.accel, grid.imu)
-                for grid in self._sampler.samples(first, last)]
+        out = []
+        for block, start, stop in self._sampler.blocks(first, last):
+            out.extend(self._block_samples(block)[start:stop])
+        return out
+
+    def _block_samples(self, block):
+        if self._converted[0] is not block:
+            samples = [FeedSample(stamp, deck, block, i)
+                       for i, (stamp, deck) in enumerate(zip(block.stamps_ns, deck_samples(block.deck)))]
+            self._converted = (block, samples)
+        return self._converted[1]

@@ -4,7 +4,7 @@ The controller node (controller_node) and the in-process runner (bringup_scripts
 drive a `ControllerCore`, so a controller answers a state with the same command in the
 graph and in one process.
 
-- Every /joint_states (`answer`) gets a command stamped with that state's stamp, whether
+- Every /joint_states (`answer`, or `answer_state` with its numbers) gets a command stamped with that state's stamp, whether
   or not the controller is active, so the simulator can switch to it at any step. An
   inactive controller is held at its start: before each of its updates the law is
   started at the measured state, so what it answers is what it would command if it
@@ -17,7 +17,7 @@ graph and in one process.
 - Deck motion: /ship/odom + /ship/accel paired by stamp (ship_source odom_accel:
   `add_odom`, `add_accel`, or `add_deck_sample` for a caller that converted the pair
   with deck_messages.messages_to_sample already) or /ship/imu through ImuDeckEstimator
-  (imu: `add_imu`), in a stamp-keyed buffer; a state is answered with the sample stamped
+  (imu: `add_imu`, or `add_imu_reading` with its numbers), in a stamp-keyed buffer; a state is answered with the sample stamped
   at it or the newest before it, never a later one (sea_state runs ahead of /clock).
 - Setpoints: the parameters `setpoint_frame`/`setpoint` from the start, then
   /arm/setpoint (PointStamped, frame deck or world: `offer_point_setpoint`) and
@@ -144,10 +144,13 @@ class ControllerCore:
         self.ships.add(stamp_ns, sample)
 
     def add_imu(self, message):
-        stamp = time_to_ns(message.header.stamp)
         o, w, f = message.orientation, message.angular_velocity, message.linear_acceleration
-        sample = self.imu.update(stamp / NS_PER_S, (o.x, o.y, o.z, o.w), (w.x, w.y, w.z), (f.x, f.y, f.z))
-        self.ships.add(stamp, sample)
+        self.add_imu_reading(time_to_ns(message.header.stamp), (o.x, o.y, o.z, o.w), (w.x, w.y, w.z), (f.x, f.y, f.z))
+
+    def add_imu_reading(self, stamp_ns, orientation, angular_velocity, specific_force):
+        """The numbers of a /ship/imu message stamped `stamp_ns`: quaternion (x, y, z, w),
+        angular velocity [rad/s] and specific force [m/s²] in `deck` axes."""
+        self.ships.add(stamp_ns, self.imu.update(stamp_ns / NS_PER_S, orientation, angular_velocity, specific_force))
 
     def _deck_pose_sample(self, ship):
         """The deck sample if it carries the deck's pose (not with an IMU), else None."""
@@ -191,14 +194,26 @@ class ControllerCore:
         """The command (JointState name + effort, stamped as the state) answering the
         /joint_states `message`, or None when the state cannot be read (reported)."""
         stamp = time_to_ns(message.header.stamp)
-        if self.states == 0:
-            self._log("info", f"{self.law_name}: first /joint_states at t = {stamp / NS_PER_S:.3f} s")
-        self.states += 1
         try:
             q, v = (np.array(values, dtype=float) for values in joint_state_values(message, self.joint_names))
         except ValueError as error:
+            self._count_state(stamp)
             self._problem(DiagnosticStatus.ERROR, f"state not answered: {error}", stamp)
             return None
+        return torque_message(message.header.stamp, self.joint_names, self.answer_state(stamp, q, v))
+
+    def _count_state(self, stamp):
+        if self.states == 0:
+            self._log("info", f"{self.law_name}: first /joint_states at t = {stamp / NS_PER_S:.3f} s")
+        self.states += 1
+
+    def answer_state(self, stamp_ns, q, v):
+        """The joint torques [N·m] (floats, in `joint_names` order) answering the state
+        stamped `stamp_ns` with positions `q` and velocities `v` (float arrays in that
+        order, which the core may keep: not to be modified afterwards): what `answer`
+        sends for a /joint_states carrying these numbers."""
+        stamp = stamp_ns
+        self._count_state(stamp)
         found = self.ships.at_or_before(stamp)
         ship = None if found is None else found[1]
         if ship is None and self.law.needs_ship and not self._said_no_ship:
@@ -215,14 +230,14 @@ class ControllerCore:
         t = stamp / NS_PER_S
         if not self.active:
             self.law.start(t, q, v)
-        command = torque_message(message.header.stamp, self.joint_names, self.law.update(t, q, v, ship))
+        torque = [float(value) for value in self.law.update(t, q, v, ship)]
         problem = self.law.last_fault or self.resolver.problem
         if problem is not None:
             self._problem(DiagnosticStatus.ERROR if self.law.last_fault else DiagnosticStatus.WARN, problem, stamp)
         elif self._in_trouble:
             self._in_trouble = False
             self._report(DiagnosticStatus.OK, "normal operation", stamp)
-        return command
+        return torque
 
     def _follow_moving_target(self, ship):
         """A world-frame setpoint: the joint target of this step's deck pose."""

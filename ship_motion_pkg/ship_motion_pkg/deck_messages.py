@@ -7,8 +7,14 @@ the deck in `world`; twist in `deck`: Rᵀv and Rᵀω (REP 105).
 velocity and specific force in `deck`.
 /ship/wave_elevation (geometry_msgs/PointStamped): frame `world`; z is the wave
 elevation at the ship reference point, x = y = 0.
-The simulator, the controllers and the in-process runner convert with these same
-functions, so the graph and the runner see the same numbers.
+
+All arithmetic of the round trip is in two pure functions over rows of the float64
+numbers an Odometry + AccelStamped pair carries (FIELDS): `motion_to_fields` and
+`fields_to_samples`. Packing a row into messages and reading it back copies float64s,
+so a consumer that skips the messages (the in-process runner) and one that receives
+them (the simulator and controller nodes, through `messages_to_sample`) get the same
+bits. Both functions are elementwise over rows (no BLAS, no reductions across rows):
+a row's result does not depend on how many rows are converted at once.
 """
 import numpy as np
 from geometry_msgs.msg import AccelStamped, PointStamped
@@ -17,71 +23,79 @@ from sensor_msgs.msg import Imu
 from shipsim_common.stamps import ns_to_time, time_to_ns
 
 from ship_motion_pkg.attitude import quaternion_from_rpy, rotation_matrix, rpy_from_quaternion
-from ship_motion_pkg.deck_motion import DeckSample
+from ship_motion_pkg.deck_motion import SAMPLE_FIELDS, DeckSample
 
 WORLD_FRAME = "world"
 DECK_FRAME = "deck"
 
+# A row of FIELDS numbers: the Odometry's pose position (3) and orientation (x, y, z, w),
+# its twist linear (3) and angular (3), the AccelStamped's linear (3) and angular (3).
+FIELDS = 19
+_POSITION, _QUATERNION, _TWIST, _ACCEL = slice(0, 3), slice(3, 7), slice(7, 13), slice(13, 19)
+
+
+def _rotated(rotation, vectors, transposed):
+    """R·v (or Rᵀ·v) for (n, 3, 3) `rotation` and (n, 3) `vectors`, written out so each
+    row is the same three products and two sums whatever n is."""
+    r = np.swapaxes(rotation, -1, -2) if transposed else rotation
+    return (r[:, :, 0] * vectors[:, 0:1] + r[:, :, 1] * vectors[:, 1:2]) + r[:, :, 2] * vectors[:, 2:3]
+
+
+def motion_to_fields(motion):
+    """(n, FIELDS) rows of the messages of the n samples of `motion` (anything with the
+    DeckSample fields as (n, 3) arrays in `world`, e.g. a DeckMotion)."""
+    rpy = motion.orientation_rpy
+    rotation = rotation_matrix(rpy)
+    columns = [motion.position, quaternion_from_rpy(rpy)]
+    columns += [_rotated(rotation, v, transposed=True)
+                for v in (motion.linear_velocity, motion.angular_velocity, motion.linear_acceleration,
+                          motion.angular_acceleration)]
+    return np.concatenate(columns, axis=1)
+
+
+def fields_to_samples(fields):
+    """The six DeckSample fields, each (n, 3) in `world`, of (n, FIELDS) message rows:
+    (position, orientation_rpy, linear_velocity, angular_velocity, linear_acceleration,
+    angular_acceleration)."""
+    fields = np.asarray(fields, dtype=float)
+    rpy = rpy_from_quaternion(fields[:, _QUATERNION])
+    rotation = rotation_matrix(rpy)
+    world = [_rotated(rotation, fields[:, start:start + 3], transposed=False) for start in (7, 10, 13, 16)]
+    return (fields[:, _POSITION], rpy, *world)
+
+
+def deck_samples(fields):
+    """[DeckSample] of (n, FIELDS) message rows (each field a row view of one array per field)."""
+    return [DeckSample(*row) for row in zip(*fields_to_samples(fields))]
+
 
 def _set_vector(target, values):
-    target.x, target.y, target.z = map(float, values)
+    target.x, target.y, target.z = values
 
 
-def _vector(source):
-    return np.array([source.x, source.y, source.z])
-
-
-def _set_quaternion(target, quaternion):
-    target.x, target.y, target.z, target.w = map(float, quaternion)
-
-
-def _quaternion(source):
-    return np.array([source.x, source.y, source.z, source.w])
-
-
-def _deck_frame(rpy, world_vectors):
-    """Rᵀ·v for each (..., 3) vector in `world_vectors`, R = R(rpy)."""
-    rotation_t = np.swapaxes(rotation_matrix(rpy), -1, -2)
-    return [np.einsum("...ij,...j->...i", rotation_t, v) for v in world_vectors]
-
-
-def _messages(t_ns, position, quaternion, velocity, rate, acceleration, angular_acceleration):
+def fields_to_messages(t_ns, row):
+    """(Odometry, AccelStamped) stamped `t_ns` (int ns) carrying the FIELDS floats of `row`."""
+    row = [float(x) for x in row]
     stamp = ns_to_time(int(t_ns))
     odom = Odometry()
     odom.header.stamp = stamp
     odom.header.frame_id = WORLD_FRAME
     odom.child_frame_id = DECK_FRAME
-    _set_vector(odom.pose.pose.position, position)
-    _set_quaternion(odom.pose.pose.orientation, quaternion)
-    _set_vector(odom.twist.twist.linear, velocity)
-    _set_vector(odom.twist.twist.angular, rate)
+    pose, twist = odom.pose.pose, odom.twist.twist
+    _set_vector(pose.position, row[0:3])
+    pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = row[3:7]
+    _set_vector(twist.linear, row[7:10])
+    _set_vector(twist.angular, row[10:13])
     accel = AccelStamped()
     accel.header.stamp = stamp
     accel.header.frame_id = DECK_FRAME
-    _set_vector(accel.accel.linear, acceleration)
-    _set_vector(accel.accel.angular, angular_acceleration)
+    _set_vector(accel.accel.linear, row[13:16])
+    _set_vector(accel.accel.angular, row[16:19])
     return odom, accel
 
 
-def sample_to_messages(t_ns, sample):
-    """(Odometry, AccelStamped) of the DeckSample `sample` stamped `t_ns` (int ns)."""
-    deck = _deck_frame(sample.orientation_rpy, [sample.linear_velocity, sample.angular_velocity,
-                                                sample.linear_acceleration, sample.angular_acceleration])
-    return _messages(t_ns, sample.position, quaternion_from_rpy(sample.orientation_rpy), *deck)
-
-
-def motion_to_messages(stamps_ns, motion):
-    """[(Odometry, AccelStamped)] for each row of the DeckMotion `motion`, stamped
-    `stamps_ns`; the same messages as `sample_to_messages`, rotations done at once."""
-    deck = _deck_frame(motion.orientation_rpy, [motion.linear_velocity, motion.angular_velocity,
-                                                motion.linear_acceleration, motion.angular_acceleration])
-    rows = zip(stamps_ns, motion.position.tolist(), quaternion_from_rpy(motion.orientation_rpy).tolist(),
-               *(d.tolist() for d in deck))
-    return [_messages(*row) for row in rows]
-
-
-def messages_to_sample(odom, accel):
-    """(t_ns, DeckSample in `world`) of a matching Odometry + AccelStamped pair.
+def messages_to_fields(odom, accel):
+    """(t_ns, [FIELDS floats]) of a matching Odometry + AccelStamped pair.
 
     ValueError when the stamps differ or the frames are not those of the contract.
     """
@@ -91,15 +105,25 @@ def messages_to_sample(odom, accel):
     frames = (odom.header.frame_id, odom.child_frame_id, accel.header.frame_id)
     if frames != (WORLD_FRAME, DECK_FRAME, DECK_FRAME):
         raise ValueError(f"frames (odom, child, accel) must be ({WORLD_FRAME}, {DECK_FRAME}, {DECK_FRAME}), got {frames}")
-    rpy = rpy_from_quaternion(_quaternion(odom.pose.pose.orientation))
-    rotation = rotation_matrix(rpy)
-    return t_ns, DeckSample(
-        position=_vector(odom.pose.pose.position),
-        orientation_rpy=rpy,
-        linear_velocity=rotation @ _vector(odom.twist.twist.linear),
-        angular_velocity=rotation @ _vector(odom.twist.twist.angular),
-        linear_acceleration=rotation @ _vector(accel.accel.linear),
-        angular_acceleration=rotation @ _vector(accel.accel.angular))
+    pose, twist, acc = odom.pose.pose, odom.twist.twist, accel.accel
+    p, o = pose.position, pose.orientation
+    return t_ns, [p.x, p.y, p.z, o.x, o.y, o.z, o.w,
+                  *(c for v in (twist.linear, twist.angular, acc.linear, acc.angular) for c in (v.x, v.y, v.z))]
+
+
+def messages_to_sample(odom, accel):
+    """(t_ns, DeckSample in `world`) of a matching Odometry + AccelStamped pair.
+
+    ValueError when the stamps differ or the frames are not those of the contract.
+    """
+    t_ns, row = messages_to_fields(odom, accel)
+    return t_ns, deck_samples(np.array([row]))[0]
+
+
+def sample_to_messages(t_ns, sample):
+    """(Odometry, AccelStamped) of the DeckSample `sample` stamped `t_ns` (int ns)."""
+    one = DeckSample(*(np.asarray(getattr(sample, name), dtype=float).reshape(1, 3) for name in SAMPLE_FIELDS))
+    return fields_to_messages(t_ns, motion_to_fields(one)[0])
 
 
 def imu_message(t_ns, orientation, angular_velocity, specific_force):
@@ -108,9 +132,10 @@ def imu_message(t_ns, orientation, angular_velocity, specific_force):
     message = Imu()
     message.header.stamp = ns_to_time(int(t_ns))
     message.header.frame_id = DECK_FRAME
-    _set_quaternion(message.orientation, orientation)
-    _set_vector(message.angular_velocity, angular_velocity)
-    _set_vector(message.linear_acceleration, specific_force)
+    o = message.orientation
+    o.x, o.y, o.z, o.w = map(float, orientation)
+    _set_vector(message.angular_velocity, map(float, angular_velocity))
+    _set_vector(message.linear_acceleration, map(float, specific_force))
     return message
 
 

@@ -1,17 +1,22 @@
-"""Deck motion on the integer-nanosecond sample grid, as the messages sea_state publishes.
+"""Deck motion on the integer-nanosecond sample grid: what sea_state publishes, as numbers.
 
 Samples are evaluated in fixed blocks of BLOCK grid points aligned to the grid, never in
 batches of whatever size a caller needs: numpy's (BLAS) sums differ in the last bit with
 the batch size, and lockstep runs must be bit-identical however /clock messages happen to
 arrive. The sea_state node and the in-process runner both draw their samples from here,
 so they see the same bits. IMU noise is drawn once per block, in block order.
+
+A block holds the float64 numbers of the messages (deck_messages.FIELDS per Odometry +
+AccelStamped pair, the Imu's orientation, angular velocity and specific force, the wave
+elevation); `GridBlock.messages(i)` packs row i into the four messages, a lossless copy.
 """
 from dataclasses import dataclass
+from typing import List
 
 import numpy as np
 from shipsim_common.stamps import NS_PER_S
 
-from ship_motion_pkg.deck_messages import imu_message, motion_to_messages, wave_elevation_message
+from ship_motion_pkg.deck_messages import fields_to_messages, imu_message, motion_to_fields, wave_elevation_message
 
 BLOCK = 64
 
@@ -27,38 +32,76 @@ class GridSample:
     wave_elevation: object
 
 
+@dataclass(frozen=True)
+class GridBlock:
+    """BLOCK grid points from index `first`: stamps [int ns], `deck` (BLOCK, FIELDS) rows of
+    /ship/odom + /ship/accel, `imu` (BLOCK, 10) rows of /ship/imu (quaternion x, y, z, w;
+    angular velocity; specific force), `wave_elevation` (BLOCK,) [m]."""
+
+    first: int
+    stamps_ns: List[int]
+    deck: np.ndarray
+    imu: np.ndarray
+    wave_elevation: np.ndarray
+
+    def imu_reading(self, i):
+        """Row i of /ship/imu as Python floats: (orientation (4), angular velocity (3), specific force (3))."""
+        row = self.imu[i].tolist()
+        return row[0:4], row[4:7], row[7:10]
+
+    def messages(self, i):
+        """The GridSample of row i."""
+        stamp = self.stamps_ns[i]
+        return GridSample(stamp, *fields_to_messages(stamp, self.deck[i].tolist()),
+                          imu_message(stamp, *self.imu_reading(i)),
+                          wave_elevation_message(stamp, self.wave_elevation[i]))
+
+
+class _Evaluated:
+    """A DeckMotionModel whose motion at `times` is known: the IMU reads the model at
+    t − latency, which with no latency is the block's own times, so it is not evaluated
+    twice (the same call on the same times: the same bits)."""
+
+    def __init__(self, model, times, motion):
+        self._model, self._times, self._motion = model, times, motion
+
+    def evaluate(self, t):
+        return self._motion if np.array_equal(t, self._times) else self._model.evaluate(t)
+
+
 class GridSampler:
-    """`samples(first, last)`: GridSamples of grid indices first..last (inclusive), asked
-    for in increasing order (a block's IMU noise is drawn once; going back raises)."""
+    """Grid indices asked for in increasing order (a block's IMU noise is drawn once;
+    going back raises): `blocks(first, last)` as numbers, `samples(first, last)` as messages."""
 
     def __init__(self, model, imu, period_ns):
         self.model = model
         self.imu = imu
         self.period_ns = int(period_ns)
-        self._block_index = -1
-        self._block = []
+        self._block = None
 
-    def samples(self, first, last):
+    def blocks(self, first, last):
+        """[(GridBlock, start, stop)]: rows start..stop-1 of each block hold grid indices first..last (inclusive)."""
         out = []
         for block_index in range(first // BLOCK, last // BLOCK + 1):
             block = self._evaluate(block_index)
             start = block_index * BLOCK
-            out.extend(block[max(first, start) - start:min(last, start + BLOCK - 1) - start + 1])
+            out.append((block, max(first, start) - start, min(last, start + BLOCK - 1) - start + 1))
         return out
 
+    def samples(self, first, last):
+        """GridSamples (the four messages) of grid indices first..last (inclusive)."""
+        return [block.messages(i) for block, start, stop in self.blocks(first, last) for i in range(start, stop)]
+
     def _evaluate(self, block_index):
-        if block_index == self._block_index:
-            return self._block
-        if block_index < self._block_index:
-            raise ValueError(f"grid block {block_index} asked for after block {self._block_index}")
-        stamps = (np.arange(BLOCK, dtype=np.int64) + block_index * BLOCK) * self.period_ns
+        first = block_index * BLOCK
+        if self._block is not None and first <= self._block.first:
+            if first == self._block.first:
+                return self._block
+            raise ValueError(f"grid block {block_index} asked for after block {self._block.first // BLOCK}")
+        stamps = (np.arange(BLOCK, dtype=np.int64) + first) * self.period_ns
         times = stamps / NS_PER_S
         motion = self.model.evaluate(times)
-        readings = self.imu.read(self.model, times)
-        stamps = stamps.tolist()
-        imu = zip(readings.orientation.tolist(), readings.angular_velocity.tolist(), readings.specific_force.tolist())
-        self._block = [GridSample(stamp, odom, accel, imu_message(stamp, *reading), wave_elevation_message(stamp, z))
-                       for stamp, (odom, accel), reading, z in zip(stamps, motion_to_messages(stamps, motion), imu,
-                                                                   motion.wave_elevation.tolist())]
-        self._block_index = block_index
+        readings = self.imu.read(_Evaluated(self.model, times, motion), times)
+        imu = np.concatenate([readings.orientation, readings.angular_velocity, readings.specific_force], axis=1)
+        self._block = GridBlock(first, stamps.tolist(), motion_to_fields(motion), imu, motion.wave_elevation)
         return self._block
