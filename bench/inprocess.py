@@ -115,8 +115,8 @@ def run():
                  f"{PEER_FINE_SECONDS:g} s (ours / peer {rtf_fine / peer_fine:.0f}), max |q - q_peer| "
                  f"{gap_fine:.1e} rad"},
         {"name": "in-process sea state, per sample", "value": sea_cost * 1e6, "unit": "us", "target": "",
-         "note": "GridSampler (sea_state's messages) + messages_to_sample, from the two 120 s runs; two samples "
-                 "per RK4 step when publish_rate = 2 / dt"},
+         "note": "GridSampler (sea_state's message numbers) + their conversion to deck samples, from the two "
+                 "120 s runs; two samples per RK4 step when publish_rate = 2 / dt"},
         {"name": "in-process symbolic Lagrange peer, dt 10 ms", "value": peer_coarse, "unit": "x real",
          "target": "", "note": f"the paper's method in the simulator's place, derivation {derivation:.1f} s"},
         {"name": "in-process ours / symbolic peer, dt 10 ms", "value": rtf / peer_coarse, "unit": "ratio",

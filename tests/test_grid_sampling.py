@@ -58,3 +58,29 @@ def test_asking_for_an_earlier_block_again_is_refused():
         assert "block 0" in str(error)
     else:
         raise AssertionError("an earlier block was re-evaluated (its IMU noise would be redrawn)")
+
+
+def test_imu_rows_are_the_imu_models_own_readings_with_and_without_latency():
+    # The block hands the IMU the motion it has already evaluated when the IMU reads at
+    # the block's own times (no latency); either way the readings are ImuModel.read's.
+    for latency in (0.0, 0.02):
+        params = dict(PARAMS, imu_latency=latency)
+        model, imu = DeckMotionModel.from_parameters(params), ImuModel.from_parameters(params)
+        block = GridSampler(model, imu, PERIOD_NS).blocks(0, BLOCK - 1)[0][0]
+        reference = ImuModel.from_parameters(params).read(model, np.array(block.stamps_ns) / 1e9)
+        expected = np.concatenate([reference.orientation, reference.angular_velocity, reference.specific_force], axis=1)
+        assert block.imu.tobytes() == expected.tobytes(), f"latency {latency} s"
+
+
+def test_messages_carry_the_block_numbers_losslessly():
+    block, start, stop = _sampler().blocks(3, 9)[0]
+    assert (start, stop) == (3, 10)
+    samples = _sampler().samples(3, 9)
+    for i, s in zip(range(start, stop), samples):
+        p, o = s.odom.pose.pose.position, s.odom.pose.pose.orientation
+        assert [p.x, p.y, p.z, o.x, o.y, o.z, o.w] == block.deck[i, :7].tolist()
+        a = s.accel.accel.angular
+        assert [a.x, a.y, a.z] == block.deck[i, 16:].tolist()
+        w = s.imu.angular_velocity
+        assert [w.x, w.y, w.z] == block.imu_reading(i)[1]
+        assert s.wave_elevation.point.z == block.wave_elevation[i]

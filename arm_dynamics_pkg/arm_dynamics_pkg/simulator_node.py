@@ -373,11 +373,11 @@ class SimulatorExecutor:
     """
 
     def __init__(self):
-        self._executor = EventsExecutor()
-        self._node = None
+        self._executor = self._node = None
 
     def add_node(self, node):
         self._node = node
+        self._executor = EventsExecutor()  # after rclpy.init: it binds the default context
         self._executor.add_node(node)
 
     def spin(self):

@@ -9,9 +9,13 @@ section), and the same cores in the lockstep order of docs/design.md:
   simulator and to the controllers (/ship/imu to those whose ship_source is imu). A
   feed built with keep=True serves several runs on one sea.
 - simulator: ArmSimulation of the `simulator` section. At each t_k it is given the deck
-  motion up to its last RK4 stage, builds /joint_states (simulator_messages), every
-  running controller answers it, switches due at t_k are made (the arbiter decides,
-  as on /arm/active_controller), then it steps with the active controller's command.
+  motion up to its last RK4 stage, every running controller answers its /joint_states,
+  switches due at t_k are made (the arbiter decides, as on /arm/active_controller),
+  then it steps with the active controller's command.
+
+Messages carry float64s losslessly, so the cores are handed the numbers the messages
+would carry (ControllerCore.answer_state, SeaStateFeed's deck samples, converted by the
+nodes' own arithmetic); messages are built only for the recorder.
 - controllers: a ControllerCore per running controller with its own section, every one
   answering every state as in the graph (an inactive one is started at each state, so
   a switch is bumpless); each hears the simulator's confirmed selection.
@@ -202,6 +206,8 @@ class InProcessGraph:
         for core in self.controllers.values():
             core.on_confirmed(self.simulation.commands.active)  # the latched /arm/active_controller_state
         self.switches = []
+        cores = self.controllers.values()
+        self._ship_listeners = ([c for c in cores if c.ship_source == "imu"], [c for c in cores if c.ship_source != "imu"])
         self._pending = list(self.schedule)
         self._next_sample = 0
         self._ran = False
@@ -252,8 +258,7 @@ class InProcessGraph:
         last = -(-until_ns // self.sea.period_ns)
         if last < self._next_sample:
             return
-        imu_cores = [c for c in self.controllers.values() if c.ship_source == "imu"]
-        pose_cores = [c for c in self.controllers.values() if c.ship_source != "imu"]
+        imu_cores, pose_cores = self._ship_listeners
         deck = self.simulation.deck
         for sample in self.sea.samples(self._next_sample, last):
             deck.add(sample.stamp_ns, sample.deck)
@@ -309,7 +314,6 @@ class InProcessGraph:
         self._feed_deck_motion(now if last else sim.stage_times()[-1], recorder)
         if recorder is not None:
             recorder.state(sim)
-        # /joint_states and the commands carry float64s losslessly: the cores take the numbers.
         q, v = sim.q.copy(), sim.v.copy()
         for name, core in self.controllers.items():
             effort = core.answer_state(now, q, v)

@@ -4,6 +4,9 @@
     use_sim_time: true
     gravity: 9.80665
     dt: 0.01
+    # The arm, shared so the simulator and every controller load the same model.
+    model: strength_amplifier_3dof
+    payload_mass: 226.8               # 500 lb
 sea_state:
   ros__parameters:
     motion_model: irregular
@@ -18,8 +21,8 @@ sea_state:
     lookahead: 1.0
 simulator:
   ros__parameters:
-    model: strength_amplifier_3dof
-    payload_mass: 226.8               # 500 lb
+    # The hold pose: boom 17 deg aft of vertical, forearm 11 deg up, tip 2.7 m out.
+    initial_positions: "slew=0.0, shoulder=0.3, elbow=0.2"
     mode: lockstep
     active_controller: pd
     watchdog_policy: hold
