@@ -207,7 +207,8 @@ class InProcessGraph:
             core.on_confirmed(self.simulation.commands.active)  # the latched /arm/active_controller_state
         self.switches = []
         cores = self.controllers.values()
-        self._ship_listeners = ([c for c in cores if c.ship_source == "imu"], [c for c in cores if c.ship_source != "imu"])
+        self._ship_listeners = ([c for c in cores if c.ship_source == "imu"],
+                                [c for c in cores if c.ship_source != "imu"])
         self._pending = list(self.schedule)
         self._next_sample = 0
         self._ran = False

@@ -4,21 +4,23 @@ The controller node (controller_node) and the in-process runner (bringup_scripts
 drive a `ControllerCore`, so a controller answers a state with the same command in the
 graph and in one process.
 
-- Every /joint_states (`answer`, or `answer_state` with its numbers) gets a command stamped with that state's stamp, whether
-  or not the controller is active, so the simulator can switch to it at any step. An
-  inactive controller is held at its start: before each of its updates the law is
-  started at the measured state, so what it answers is what it would command if it
-  became active at that state; whichever step a switch takes effect at, the first
-  applied command is a bumpless start (an RLC's memory is empty then, see learning_laws).
+- Every /joint_states (`answer`; `answer_state` takes the numbers it carries) gets a
+  command stamped with that state's stamp, whether or not the controller is active, so
+  the simulator can switch to it at any step. An inactive controller is held at its
+  start: before each of its updates the law is started at the measured state, so what
+  it answers is what it would command if it became active at that state; whichever
+  step a switch takes effect at, the first applied command is a bumpless start (an
+  RLC's memory is empty then, see learning_laws).
 - Which controller is active: the simulator's confirmed selection
   (/arm/active_controller_state, `on_confirmed`) once one has come (a switch it refuses
   leaves the old controller active), else the requested one (/arm/active_controller,
   `on_request`).
 - Deck motion: /ship/odom + /ship/accel paired by stamp (ship_source odom_accel:
   `add_odom`, `add_accel`, or `add_deck_sample` for a caller that converted the pair
-  with deck_messages.messages_to_sample already) or /ship/imu through ImuDeckEstimator
-  (imu: `add_imu`, or `add_imu_reading` with its numbers), in a stamp-keyed buffer; a state is answered with the sample stamped
-  at it or the newest before it, never a later one (sea_state runs ahead of /clock).
+  with deck_messages' arithmetic already) or /ship/imu through ImuDeckEstimator (imu:
+  `add_imu`, or `add_imu_reading` with the numbers it carries), in a stamp-keyed
+  buffer; a state is answered with the sample stamped at it or the newest before it,
+  never a later one (sea_state runs ahead of /clock).
 - Setpoints: the parameters `setpoint_frame`/`setpoint` from the start, then
   /arm/setpoint (PointStamped, frame deck or world: `offer_point_setpoint`) and
   /arm/setpoint_joints (JointState: `offer_joint_setpoint`), see controller_messages. A
@@ -140,7 +142,8 @@ class ControllerCore:
         self.add_deck_sample(stamp, sample)
 
     def add_deck_sample(self, stamp_ns, sample):
-        """A deck sample (world frame) stamped `stamp_ns`, as messages_to_sample gives it."""
+        """A deck sample (world frame) stamped `stamp_ns`, as messages_to_sample (or
+        deck_messages.deck_samples on the same numbers) gives it."""
         self.ships.add(stamp_ns, sample)
 
     def add_imu(self, message):

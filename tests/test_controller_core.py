@@ -1,0 +1,55 @@
+"""ControllerCore: the numbers entry points (the in-process runner's) answer exactly as
+the message entry points (the controller node's) do for messages carrying those numbers."""
+import numpy as np
+from controllers_pkg.controller_core import ControllerCore, controller_parameters
+from sensor_msgs.msg import JointState
+from ship_motion_pkg.deck_messages import imu_message, messages_to_sample, sample_to_messages
+from shipsim_common.parameter_spec import resolve
+from shipsim_common.stamps import ns_to_time
+
+from arm_deck_samples import deck_sample
+
+PERIOD_NS = 10_000_000
+
+
+def _core(law, **values):
+    core = ControllerCore(law, resolve(controller_parameters(law), values))
+    core.on_confirmed(law)
+    return core
+
+
+def _states(count):
+    rng = np.random.default_rng(3)
+    return [(k * PERIOD_NS, rng.uniform(-0.5, 0.5, 3), rng.normal(0.0, 0.2, 3)) for k in range(count)]
+
+
+def _joint_state(stamp_ns, q, v, names):
+    message = JointState(name=list(names), position=q.tolist(), velocity=v.tolist())
+    message.header.stamp = ns_to_time(stamp_ns)
+    return message
+
+
+def test_answer_state_is_answer_without_the_messages():
+    by_message, by_numbers = _core("ship_ff"), _core("ship_ff")
+    for k, (stamp, q, v) in enumerate(_states(20)):
+        ship = deck_sample(position=[0.1 * k, 0.0, 0.2], orientation_rpy=[0.05, -0.02 * k, 0.3],
+                           angular_velocity=[0.01, 0.02, -0.03], linear_acceleration=[0.0, 0.3, -0.1 * k])
+        odom, accel = sample_to_messages(stamp, ship)
+        by_message.add_odom(odom)
+        by_message.add_accel(accel)
+        by_numbers.add_deck_sample(*messages_to_sample(odom, accel))
+        command = by_message.answer(_joint_state(stamp, q, v, by_message.joint_names))
+        effort = by_numbers.answer_state(stamp, q.copy(), v.copy())
+        assert list(command.effort) == effort and command.name == by_numbers.joint_names
+        assert (command.header.stamp.sec, command.header.stamp.nanosec) == divmod(stamp, 1_000_000_000)
+    assert by_numbers.states == by_message.states == 20
+
+
+def test_imu_readings_by_number_are_the_imu_messages():
+    by_message, by_numbers = _core("ship_ff", ship_source="imu"), _core("ship_ff", ship_source="imu")
+    for k, (stamp, q, v) in enumerate(_states(15)):
+        reading = ([0.01 * k, -0.02, 0.003 * k, 1.0], [0.1, -0.05 * k, 0.02], [0.3, 0.1, 9.81 + 0.01 * k])
+        by_message.add_imu(imu_message(stamp, *reading))
+        by_numbers.add_imu_reading(stamp, *reading)
+        command = by_message.answer(_joint_state(stamp, q, v, by_message.joint_names))
+        assert list(command.effort) == by_numbers.answer_state(stamp, q.copy(), v.copy())
