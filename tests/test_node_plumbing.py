@@ -3,7 +3,7 @@ import rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from shipsim_common.node_main import ConfigurationError, NodeExit, run_node
+from shipsim_common.node_main import ConfigurationError, EventsLoop, NodeExit, run_node
 from shipsim_common.parameter_spec import ParameterError, ParameterSpec
 from shipsim_common.ros_parameters import declare_parameters
 
@@ -91,4 +91,26 @@ def test_run_node_turns_configuration_error_into_one_line_and_status_2(capsys):
 def test_run_node_node_exit_status_and_clean_shutdown(capsys):
     assert run_node(_Stops, args=[]) == 3
     assert "NaN state" in capsys.readouterr().err
+    assert not rclpy.ok()
+
+
+class _StopsLater(Node):
+    """Ends itself through pending_exit after a few timer ticks (EventsLoop's way)."""
+
+    def __init__(self):
+        super().__init__("stops_later")
+        self.pending_exit = None
+        self.ticks = 0
+        self.create_timer(0.01, self._tick)
+
+    def _tick(self):
+        self.ticks += 1
+        if self.ticks == 5:
+            self.pending_exit = NodeExit(4, "done after 5 ticks")
+
+
+def test_events_loop_runs_callbacks_and_ends_with_the_pending_exit(capfd):
+    # capfd, not capsys: EventsExecutor enables faulthandler, which needs a real stderr fd.
+    assert run_node(_StopsLater, args=[], executor=EventsLoop()) == 4
+    assert "done after 5 ticks" in capfd.readouterr().err
     assert not rclpy.ok()

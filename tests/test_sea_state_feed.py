@@ -45,7 +45,7 @@ def test_feed_samples_are_the_converted_messages_bit_for_bit(node_messages):
         assert sample.imu_reading == ([o.x, o.y, o.z, o.w], [w.x, w.y, w.z], [f.x, f.y, f.z])
 
 
-def test_a_kept_feed_serves_again_and_a_streaming_one_refuses_to_go_back(node_messages):
+def test_a_kept_feed_serves_again_and_a_streaming_one_refuses_to_go_back():
     kept = SeaStateFeed(PARAMS, keep=True)
     first = kept.samples(0, 10)
     again = kept.samples(4, 12)

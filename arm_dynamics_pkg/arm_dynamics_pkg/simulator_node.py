@@ -20,13 +20,12 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import AccelStamped, PoseStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
-from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMessage
 from sensor_msgs.msg import JointState
 from ship_motion_pkg.deck_messages import messages_to_sample
 from shipsim_common import qos
-from shipsim_common.node_main import NodeExit, run_node
+from shipsim_common.node_main import EventsLoop, NodeExit, run_node
 from shipsim_common.ros_parameters import declare_parameters
 from shipsim_common.stamps import seconds_to_ns, time_to_ns
 from std_msgs.msg import String
@@ -64,7 +63,7 @@ class SimulatorNode(Node):
         self._single_steps = 0
         self._reset_pending = False
         self._stopping = False
-        self.exit = None  # the NodeExit the executor raises once the flush time is over
+        self.pending_exit = None  # the NodeExit EventsLoop raises once the flush time is over
         self._pending_odom, self._pending_accel = {}, {}
         self.rejected_ship_motion = 0
         self._last_problem = ""
@@ -309,7 +308,7 @@ class SimulatorNode(Node):
 
         def leave():
             timer.cancel()
-            self.exit = NodeExit(status, reason)
+            self.pending_exit = NodeExit(status, reason)
 
         timer = self.create_timer(FLUSH_SECONDS, leave, clock=self.wall)
 
@@ -363,35 +362,8 @@ class SimulatorNode(Node):
         self.diagnostics_pub.publish(diagnostics_message(sim.t_ns, level, summary, values, self.params["model"]))
 
 
-class SimulatorExecutor:
-    """rclpy's EventsExecutor, spun from Python so the node's NodeExit reaches run_node.
-
-    Lockstep wakes the executor several times per step; the default executor rebuilds
-    its wait set of every subscription, service and timer at each wake, which costs
-    more than the step. EventsExecutor.spin() never returns once a callback has raised,
-    so the node sets `exit` instead of raising and this loop raises it between callbacks.
-    """
-
-    def __init__(self):
-        self._executor = self._node = None
-
-    def add_node(self, node):
-        self._node = node
-        self._executor = EventsExecutor()  # after rclpy.init: it binds the default context
-        self._executor.add_node(node)
-
-    def spin(self):
-        try:
-            while self._node.exit is None and self._executor.context.ok():
-                self._executor.spin_once(timeout_sec=0.1)
-        finally:
-            self._executor.shutdown()
-        if self._node.exit is not None:
-            raise self._node.exit
-
-
 def main(args=None):
-    return run_node(SimulatorNode, args, executor=SimulatorExecutor())
+    return run_node(SimulatorNode, args, executor=EventsLoop())
 
 
 if __name__ == "__main__":

@@ -1,5 +1,5 @@
 """Node `adaptive_rlc`: PD plus repetitive learning whose delay follows the measured wave period."""
-from shipsim_common.node_main import run_node
+from shipsim_common.node_main import EventsLoop, run_node
 
 from controllers_pkg.controller_node import ControllerNode
 
@@ -10,7 +10,7 @@ class AdaptiveRlcNode(ControllerNode):
 
 
 def main(args=None):
-    return run_node(AdaptiveRlcNode, args)
+    return run_node(AdaptiveRlcNode, args, executor=EventsLoop())
 
 
 if __name__ == "__main__":

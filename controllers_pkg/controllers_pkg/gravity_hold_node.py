@@ -1,5 +1,5 @@
 """Node `gravity_hold`: gravity compensation plus damping, the safe fallback."""
-from shipsim_common.node_main import run_node
+from shipsim_common.node_main import EventsLoop, run_node
 
 from controllers_pkg.controller_node import ControllerNode
 
@@ -10,7 +10,7 @@ class GravityHoldNode(ControllerNode):
 
 
 def main(args=None):
-    return run_node(GravityHoldNode, args)
+    return run_node(GravityHoldNode, args, executor=EventsLoop())
 
 
 if __name__ == "__main__":

@@ -1,5 +1,5 @@
 """Node `pd`: the paper's linear position control (PD, optional integral) about the setpoint."""
-from shipsim_common.node_main import run_node
+from shipsim_common.node_main import EventsLoop, run_node
 
 from controllers_pkg.controller_node import ControllerNode
 
@@ -10,7 +10,7 @@ class PdNode(ControllerNode):
 
 
 def main(args=None):
-    return run_node(PdNode, args)
+    return run_node(PdNode, args, executor=EventsLoop())
 
 
 if __name__ == "__main__":

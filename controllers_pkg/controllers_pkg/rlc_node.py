@@ -1,5 +1,5 @@
 """Node `rlc`: PD plus the paper's repetitive learning controller with a fixed delay (Fig. 5)."""
-from shipsim_common.node_main import run_node
+from shipsim_common.node_main import EventsLoop, run_node
 
 from controllers_pkg.controller_node import ControllerNode
 
@@ -10,7 +10,7 @@ class RlcNode(ControllerNode):
 
 
 def main(args=None):
-    return run_node(RlcNode, args)
+    return run_node(RlcNode, args, executor=EventsLoop())
 
 
 if __name__ == "__main__":

@@ -1,5 +1,5 @@
 """Node `ship_ff`: computed torque with the measured deck motion fed forward (Eq. 21), PD on the rest."""
-from shipsim_common.node_main import run_node
+from shipsim_common.node_main import EventsLoop, run_node
 
 from controllers_pkg.controller_node import ControllerNode
 
@@ -10,7 +10,7 @@ class ShipFfNode(ControllerNode):
 
 
 def main(args=None):
-    return run_node(ShipFfNode, args)
+    return run_node(ShipFfNode, args, executor=EventsLoop())
 
 
 if __name__ == "__main__":

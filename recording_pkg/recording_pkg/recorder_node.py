@@ -14,7 +14,7 @@ import time
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
-from shipsim_common.node_main import ConfigurationError, NodeExit, run_node
+from shipsim_common.node_main import ConfigurationError, EventsLoop, NodeExit, run_node
 from shipsim_common.ros_parameters import declare_parameters
 
 from recording_pkg import cdr, mcap_layout
@@ -50,6 +50,7 @@ class RecorderNode(Node):
         self.subscribed = {}
         self.skipped = set()
         self.failure = None
+        self.pending_exit = None  # a failed write ends the node with status 1 (EventsLoop)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(self.settings["graph_poll_period"], self.poll_graph, clock=steady)
         if self.settings["chunk_period"] > 0:
@@ -118,7 +119,7 @@ class RecorderNode(Node):
                 elif source:
                     writer.offer_tf_source(topic, data, log_time)
             except RunWriteError as error:
-                self.failure = str(error)
+                self._fail(str(error))
         return on_message
 
     def close_old_chunk(self):
@@ -126,7 +127,11 @@ class RecorderNode(Node):
             try:
                 self.writer.close_chunk()
             except RunWriteError as error:
-                self.failure = str(error)
+                self._fail(str(error))
+
+    def _fail(self, reason):
+        self.failure = reason
+        self.pending_exit = NodeExit(1, reason)
 
     def destroy_node(self):
         writer = getattr(self, "writer", None)
@@ -141,29 +146,8 @@ class RecorderNode(Node):
         super().destroy_node()
 
 
-class RecorderLoop:
-    """rclpy's EventsExecutor, which dispatches raw messages several times faster than the
-    default executor, driven by spin_once (its own spin() ignores shutdown in rclpy 7.1);
-    a failed write ends the loop with status 1 (NodeExit), outside any callback."""
-
-    def __init__(self):
-        from rclpy.experimental import EventsExecutor
-        self.executor = EventsExecutor()
-        self.node = None
-
-    def add_node(self, node):
-        self.executor.add_node(node)
-        self.node = node
-
-    def spin(self):
-        while self.node.context.ok():
-            self.executor.spin_once(timeout_sec=0.1)
-            if self.node.failure is not None:
-                raise NodeExit(1, self.node.failure)
-
-
 def main(args=None):
-    return run_node(RecorderNode, recorder_ros_arguments(sys.argv if args is None else args), executor=RecorderLoop())
+    return run_node(RecorderNode, recorder_ros_arguments(sys.argv if args is None else args), executor=EventsLoop())
 
 
 if __name__ == "__main__":

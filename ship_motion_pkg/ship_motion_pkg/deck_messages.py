@@ -31,26 +31,26 @@ DECK_FRAME = "deck"
 # A row of FIELDS numbers: the Odometry's pose position (3) and orientation (x, y, z, w),
 # its twist linear (3) and angular (3), the AccelStamped's linear (3) and angular (3).
 FIELDS = 19
-_POSITION, _QUATERNION, _TWIST, _ACCEL = slice(0, 3), slice(3, 7), slice(7, 13), slice(13, 19)
+_POSITION, _QUATERNION, _DECK_VECTORS = slice(0, 3), slice(3, 7), slice(7, 19)
 
 
 def _rotated(rotation, vectors, transposed):
-    """R·v (or Rᵀ·v) for (n, 3, 3) `rotation` and (n, 3) `vectors`, written out so each
-    row is the same three products and two sums whatever n is."""
-    r = np.swapaxes(rotation, -1, -2) if transposed else rotation
-    return (r[:, :, 0] * vectors[:, 0:1] + r[:, :, 1] * vectors[:, 1:2]) + r[:, :, 2] * vectors[:, 2:3]
+    """R·v (or Rᵀ·v) for (n, 3, 3) `rotation` and (n, k, 3) `vectors`, (n, k, 3); written
+    out so each row is the same three products and two sums whatever n is."""
+    # (R v)_i = Σ_j v_j (Rᵀ)_ji: row j of Rᵀ scaled by v_j; for Rᵀ v, row j of R.
+    rows = rotation if transposed else np.swapaxes(rotation, -1, -2)
+    return ((vectors[:, :, 0:1] * rows[:, None, 0, :] + vectors[:, :, 1:2] * rows[:, None, 1, :])
+            + vectors[:, :, 2:3] * rows[:, None, 2, :])
 
 
 def motion_to_fields(motion):
     """(n, FIELDS) rows of the messages of the n samples of `motion` (anything with the
     DeckSample fields as (n, 3) arrays in `world`, e.g. a DeckMotion)."""
     rpy = motion.orientation_rpy
-    rotation = rotation_matrix(rpy)
-    columns = [motion.position, quaternion_from_rpy(rpy)]
-    columns += [_rotated(rotation, v, transposed=True)
-                for v in (motion.linear_velocity, motion.angular_velocity, motion.linear_acceleration,
-                          motion.angular_acceleration)]
-    return np.concatenate(columns, axis=1)
+    world = np.stack([motion.linear_velocity, motion.angular_velocity, motion.linear_acceleration,
+                      motion.angular_acceleration], axis=1)
+    deck = _rotated(rotation_matrix(rpy), world, transposed=True)
+    return np.concatenate([motion.position, quaternion_from_rpy(rpy), deck.reshape(-1, 12)], axis=1)
 
 
 def fields_to_samples(fields):
@@ -59,14 +59,13 @@ def fields_to_samples(fields):
     angular_acceleration)."""
     fields = np.asarray(fields, dtype=float)
     rpy = rpy_from_quaternion(fields[:, _QUATERNION])
-    rotation = rotation_matrix(rpy)
-    world = [_rotated(rotation, fields[:, start:start + 3], transposed=False) for start in (7, 10, 13, 16)]
-    return (fields[:, _POSITION], rpy, *world)
+    world = _rotated(rotation_matrix(rpy), fields[:, _DECK_VECTORS].reshape(-1, 4, 3), transposed=False)
+    return (fields[:, _POSITION], rpy, world[:, 0], world[:, 1], world[:, 2], world[:, 3])
 
 
 def deck_samples(fields):
     """[DeckSample] of (n, FIELDS) message rows (each field a row view of one array per field)."""
-    return [DeckSample(*row) for row in zip(*fields_to_samples(fields))]
+    return list(map(DeckSample, *fields_to_samples(fields)))
 
 
 def _set_vector(target, values):

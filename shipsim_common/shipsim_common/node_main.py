@@ -2,7 +2,8 @@
 
 Start-up errors a user can fix (a parameter out of range, an unreadable file) become
 one line on stderr naming the problem and exit status 2; Ctrl-C and external shutdown
-end quietly with status 0; a node may end itself with a status by raising NodeExit.
+end quietly with status 0; a node ends itself with a status by raising NodeExit (with
+the default executor) or by setting `node.pending_exit = NodeExit(...)` (either).
 """
 import sys
 
@@ -22,8 +23,62 @@ class NodeExit(Exception):
         self.status = status
 
 
+class EventsLoop:
+    """rclpy's EventsExecutor (rclpy.experimental), driven by spin_once from Python.
+
+    The default executor rebuilds its wait set of every subscription, timer and service
+    at each wake-up, which costs more than a lockstep step; EventsExecutor dispatches
+    several times faster. Its spin() ignores shutdown in this rclpy and it never returns
+    once a callback has raised, so a node stops it by setting `pending_exit`, which is
+    raised here between callbacks.
+    """
+
+    def __init__(self):
+        self._executor = self._node = None
+
+    def add_node(self, node):
+        from rclpy.experimental import EventsExecutor
+
+        self._node = node
+        self._executor = EventsExecutor()  # after rclpy.init: it binds the default context
+        self._executor.add_node(node)
+
+    def spin(self):
+        try:
+            while self._executor.context.ok() and getattr(self._node, "pending_exit", None) is None:
+                try:
+                    self._executor.spin_once(timeout_sec=0.1)
+                except Exception:
+                    # A SIGINT shuts the context down under a running spin_once: a callback
+                    # then fails to publish, or the executor to convert its pending event
+                    # (sometimes just before the context reports the shutdown). That is a
+                    # normal stop, not an error of the node.
+                    if not _shut_down_soon(self._executor.context):
+                        raise
+        finally:
+            self._executor.shutdown()
+        if getattr(self._node, "pending_exit", None) is not None:
+            raise self._node.pending_exit
+
+
+def _shut_down_soon(context, within=1.0):
+    """True when `context` is, or within `within` s becomes, shut down."""
+    import time
+
+    deadline = time.monotonic() + within
+    while context.ok():
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.01)
+    return True
+
+
 def run_node(node_class, args=None, executor=None):
-    """Construct `node_class()` and spin it until shutdown; return the exit status."""
+    """Construct `node_class()` and spin it until shutdown; return the exit status.
+
+    `executor`: None for rclpy's default, or an object with add_node(node) and spin()
+    such as EventsLoop(), given the node after rclpy.init.
+    """
     from shipsim_common.parameter_spec import ParameterError
 
     rclpy.init(args=args)
