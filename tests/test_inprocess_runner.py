@@ -151,6 +151,7 @@ def test_switch_takes_effect_at_its_state_and_starts_the_new_controller_there(sc
     # every state before and at the switch, then updated (the controller node's protocol).
     arm = load_arm({"payload_mass": 226.8})
     law = make_law("rlc", {"dt": 0.01}, arm)
+    law.set_target(load_scenario("sea_state_5_irregular")["/**"]["setpoint"])  # the scenario's shared target
     for j in range(k + 1):
         law.start(result.t[j], result.q[j], result.v[j])
         command = law.update(result.t[j], result.q[j], result.v[j])

@@ -25,3 +25,16 @@ def test_every_experiment_names_a_packaged_scenario_and_runs_its_controllers():
         assert experiment.scenario in SCENARIOS
         assert {name for _, name in experiment.schedule} <= set(experiment.controllers)
         assert experiment.schedule[0][0] == 0.0
+
+
+def test_a_switch_keeps_the_scenarios_shared_target():
+    """pd then ship_ff: ship_ff pulls the tip back to the target pd was holding (the
+    scenarios give every controller the same joint setpoint), not to where pd left it."""
+    import numpy as np
+
+    result = run_scenario("sea_state_5_irregular", 8.0, schedule=[(0.0, "pd"), (4.0, "ship_ff")],
+                          controllers=["pd", "ship_ff"])
+    error = np.linalg.norm(result.tip_deck - result.tip_deck[0], axis=1)
+    before, after = error[(result.t > 2.0) & (result.t < 4.0)], error[result.t > 6.0]
+    # PD leaves centimetres of error in sea state 5; ship_ff holds to well under a millimetre.
+    assert before.max() > 5e-3 and after.max() < 1e-3, (before.max(), after.max())

@@ -7,6 +7,11 @@
     # The arm, shared so the simulator and every controller load the same model.
     model: strength_amplifier_3dof
     payload_mass: 226.8               # 500 lb
+    # Every controller holds the same target (the simulator's initial pose), so a switch
+    # changes the law, not the position held (setpoint_frame none would hold wherever
+    # the arm is when the new controller takes over).
+    setpoint_frame: joint
+    setpoint: [0.0, 0.3, 0.2]
 sea_state:
   ros__parameters:
     motion_model: irregular
