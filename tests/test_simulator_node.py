@@ -7,6 +7,7 @@ latched controller state.
 """
 import math
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -242,6 +243,18 @@ def test_pause_step_resume(spawn, graph):
     assert fake.call("resume").success
     assert proc.wait(timeout=60) == 0, proc.output()
     assert "reset to the initial joint state" in proc.output()
+
+
+def test_lockstep_waits_without_watchdog_for_a_controller_started_later(spawn, graph):
+    proc = simulator(spawn, "duration:=0.2", "controllers:=pd", "command_timeout:=3.0", "resend_period:=0.05",
+                     "initial_positions:=shoulder=-0.2")
+    graph({}, 0.2)   # ship motion first, so the simulator is ready to step ...
+    time.sleep(4.0)  # ... for more than a command timeout before any controller exists; then
+    # 3 s from the controller's appearance is ample for its /joint_states subscription to match
+    graph({"pd": lambda m: list(HOLD)}, 0.2)
+    assert proc.wait(timeout=60) == 0, proc.output()
+    assert "waiting for a publisher on /controllers/pd/joint_torque" in proc.output()
+    assert "watchdog" not in proc.output()
 
 
 def test_start_paused_publishes_the_initial_state_and_waits_for_resume(spawn, graph):

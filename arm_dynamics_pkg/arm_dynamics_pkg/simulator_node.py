@@ -60,6 +60,8 @@ class SimulatorNode(Node):
         self._waiting_since = None
         self._last_send = 0.0
         self._paused = self.params["start_paused"]
+        self._heard_a_command = False
+        self._said_waiting = False
         self._single_steps = 0
         self._reset_pending = False
         self._stopping = False
@@ -142,6 +144,7 @@ class SimulatorNode(Node):
         self._last_problem = f"ship motion rejected: {reason}"
 
     def _on_command(self, controller, message):
+        self._heard_a_command = True
         reason = self.sim.offer_command(controller, time_to_ns(message.header.stamp), list(message.name),
                                         list(message.effort))
         if reason is not None:
@@ -231,6 +234,11 @@ class SimulatorNode(Node):
             self._warn_if_ship_motion_stale()
             return
         now = time.monotonic()
+        if self._no_controller_yet():
+            self._waiting_since = now  # a start-up order, not a fault: no watchdog yet
+            if now - self._last_send >= self.params["resend_period"]:
+                self._publish_state()
+            return
         # While the watchdog holds, wait only one resend period, so a dead controller does
         # not slow every step to command_timeout; a returning one is heard within a step.
         patience = self.params["resend_period"] if self.sim.watchdog_active else self.params["command_timeout"]
@@ -238,6 +246,19 @@ class SimulatorNode(Node):
             self._advance(timed_out=True)
         elif now - self._last_send >= self.params["resend_period"]:
             self._publish_state()
+
+    def _no_controller_yet(self):
+        """True before any command has come while the active controller has no publisher:
+        nodes started in terminals in any order then begin at t = 0 as in the demo."""
+        if self._heard_a_command:
+            return False
+        topic = f"/controllers/{self.sim.commands.active}/joint_torque"
+        if self.count_publishers(topic) == 0:
+            if not self._said_waiting:
+                self._said_waiting = True
+                self.get_logger().info(f"lockstep: waiting for a publisher on {topic} before the first step")
+            return True
+        return False
 
     def _on_real_time_tick(self):
         """Step with the command in force, then publish the new state for the next tick."""
