@@ -114,3 +114,15 @@ def test_events_loop_runs_callbacks_and_ends_with_the_pending_exit(capfd):
     assert run_node(_StopsLater, args=[], executor=EventsLoop()) == 4
     assert "done after 5 ticks" in capfd.readouterr().err
     assert not rclpy.ok()
+
+
+class _NeverBuilt(Node):
+    def __init__(self):
+        raise AssertionError("rclpy.init should have failed first")
+
+
+def test_unreadable_params_file_is_one_line_and_status_2(capfd, tmp_path):
+    assert run_node(_NeverBuilt, args=["--ros-args", "--params-file", str(tmp_path / "missing.yaml")]) == 2
+    ours = [line for line in capfd.readouterr().err.splitlines() if line.startswith("_NeverBuilt:")]
+    assert len(ours) == 1 and "missing.yaml" in ours[0]
+    assert not rclpy.ok()

@@ -44,7 +44,7 @@ def main(argv=None):
         prog="shipsim-run",
         description="Start a node of this project from the venv, like `ros2 run <package> <executable>`.",
         epilog="Example: shipsim-run ship_motion_pkg sea_state --ros-args -p sea_state:=5 "
-               "--params-file scenario.yaml   (double parameters need a decimal point: -p speed:=3.0)")
+               "--params-file scenario.yaml   (this project's parameters accept -p h:=3 for a number)")
     parser.add_argument("package")
     parser.add_argument("executable")
     parser.add_argument("argv", nargs=argparse.REMAINDER, help="passed to the executable (e.g. --ros-args ...)")

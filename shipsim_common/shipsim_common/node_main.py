@@ -81,10 +81,14 @@ def run_node(node_class, args=None, executor=None):
     """
     from shipsim_common.parameter_spec import ParameterError
 
-    rclpy.init(args=args)
     node = None
     status = 0
     try:
+        try:
+            rclpy.init(args=args)
+        except RuntimeError as error:  # rclpy's RCLError: a bad --params-file or --ros-args
+            print(f"{node_class.__name__}: {str(error).splitlines()[0]}", file=sys.stderr)
+            return 2
         node = node_class()
         if executor is None:
             rclpy.spin(node)
