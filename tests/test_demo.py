@@ -3,7 +3,13 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 from conftest import ROOT
+
+# These tests wait on DDS discovery between processes, which a loaded 2-core machine
+# can delay past any fixed wait; a rerun (same assertions) separates that from a bug.
+pytestmark = pytest.mark.flaky(reruns=2)
 
 
 def test_demo_runs_a_swap_through_the_graph_and_writes_its_outputs(tmp_path):

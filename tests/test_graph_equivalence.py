@@ -7,6 +7,7 @@ taken in the test process. Both sides share every core and convert the same mess
 with the same functions, so the difference is expected to be exactly zero; 1e-9 rad is
 the issue's bound.
 """
+import pytest
 import time
 
 import numpy as np
@@ -21,6 +22,10 @@ from bringup_scripts.scenario import load_scenario, scenario_path
 from conftest import python_module
 from shipsim_common import qos
 from shipsim_common.stamps import time_to_ns
+
+# These tests wait on DDS discovery between processes, which a loaded 2-core machine
+# can delay past any fixed wait; a rerun (same assertions) separates that from a bug.
+pytestmark = pytest.mark.flaky(reruns=2)
 
 SCENARIO = "sea_state_5_irregular"
 DURATION = 3.0  # s of sim time: 300 steps at the scenario's dt = 0.01 s

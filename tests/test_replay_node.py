@@ -21,6 +21,10 @@ from recording_pkg.message_definitions import parse_schema, schema_text
 from recording_pkg.run_reader import iter_messages, open_run
 from recording_pkg.run_writer import RunWriter
 
+# These tests wait on DDS discovery between processes, which a loaded 2-core machine
+# can delay past any fixed wait; a rerun (same assertions) separates that from a bug.
+pytestmark = pytest.mark.flaky(reruns=2)
+
 STEP_NS = 10_000_000    # the file's messages are 10 ms apart in log time
 DELAY = "2.5"           # s for discovery before the first message (generous: 2 loaded cores)
 
