@@ -161,13 +161,7 @@ class MovingBaseDynamics:
 
     def joint_accelerations(self, q, v, generalized_force, base):
         """q''_r of Eq. (21) for joint-space force Q_r + J^T F_ext = `generalized_force`."""
-        if base is not self._loaded:  # _load inlined: this runs at every integrator stage
-            self._q[:7] = base.configuration
-            self._v[:6] = base.twist
-            self._a[:6] = base.acceleration
-            self._loaded = base
-        self._q[7:] = q
-        self._v[6:] = v
+        self._load(q, v, base)
         bias = pinocchio.rnea(self.floating, self.floating_data, self._q, self._v, self._a)
         return pinocchio.aba(self.fixed, self.fixed_data, q, self._zero, generalized_force - bias[6:])
 
