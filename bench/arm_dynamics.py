@@ -35,21 +35,11 @@ from arm_dynamics_pkg.moving_base_dynamics import base_motion
 from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS
 from arm_dynamics_pkg.simulation import ArmSimulation
 from arm_dynamics_pkg.symbolic_lagrange import SymbolicLagrangeArm
+from bench._timing import best_per_call
 
 SCENARIO = {"initial_positions": "shoulder=-0.6, elbow=0.4", "payload_mass": 226.8}
 SEA = {"sea_state": 5, "component_count": 200, "wave_heading": 2.5, "seed": 1}
 STIFFNESS, DAMPING = 20000.0, 8000.0  # N m/rad, N m s/rad: about 3.6 rad/s, 0.7 damping with the payload
-REPEATS = 3
-
-
-def _best_per_call(function, calls):
-    best = float("inf")
-    for _ in range(REPEATS):
-        started = time.perf_counter()
-        for _ in range(calls):
-            function()
-        best = min(best, (time.perf_counter() - started) / calls)
-    return best
 
 
 class _DeckFeed:
@@ -215,12 +205,12 @@ def run():
     deck = deck_motion(SEA, np.array([3.0])).sample(0)
     q, v, tau = np.array([0.2, -0.6, 0.4]), np.array([0.1, -0.2, 0.3]), np.array([100.0, -9000.0, -3000.0])
     base = base_motion(deck)
-    forward_s = _best_per_call(lambda: arm.forward_dynamics(q, v, tau, deck), 20000)
-    hot_s = _best_per_call(lambda: arm.joint_accelerations(q, v, tau, base), 20000)
+    forward_s = best_per_call(lambda k: arm.forward_dynamics(q, v, tau, deck), 20000)
+    hot_s = best_per_call(lambda k: arm.joint_accelerations(q, v, tau, base), 20000)
     started = time.perf_counter()
     symbolic = SymbolicLagrangeArm(payload_mass=SCENARIO["payload_mass"])
     derivation_s = time.perf_counter() - started
-    symbolic_s = _best_per_call(lambda: symbolic.forward_dynamics(q, v, tau, deck), 2000)
+    symbolic_s = best_per_call(lambda k: symbolic.forward_dynamics(q, v, tau, deck), 2000)
 
     rtf_100hz, trajectory, _ = _fast_scenario(120.0, 0.01)
     baseline_100hz, worst = _symbolic_scenario(symbolic, 120.0, 0.01, trajectory)

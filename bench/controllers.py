@@ -1,7 +1,6 @@
 """Controller benchmarks (issue 5): one `update` of each control law on the 3-DOF arm with
 the 500 lb payload, fed a sea state 5 deck sample per step, target <= 100 us so a 1 kHz
 loop leaves room for DDS; plus a world-frame setpoint's per-step inverse kinematics."""
-import time
 
 import numpy as np
 from arm_dynamics_pkg import load_arm
@@ -9,6 +8,7 @@ from ship_motion_pkg import deck_motion
 
 from controllers_pkg.laws import CONTROLLER_NAMES, make_law
 from controllers_pkg.setpoints import Setpoint, SetpointResolver
+from bench._timing import best_per_call
 
 DT = 0.01
 WARM_UP = 2500  # steps: fills the RLC memories (T_d = 6 s) and the period estimator's lags
@@ -26,19 +26,6 @@ def _states(steps):
     return q, v, samples
 
 
-def _best_per_call(step, first, calls):
-    """Best of REPEATS mean wall time per call [s] over consecutive steps (the minimum is the
-    least disturbed by the other processes of a shared machine)."""
-    best = float("inf")
-    for r in range(REPEATS):
-        start = first + r * calls
-        began = time.perf_counter()
-        for k in range(start, start + calls):
-            step(k)
-        best = min(best, (time.perf_counter() - began) / calls)
-    return best
-
-
 def run():
     arm = load_arm({"payload_mass": 226.8})
     total = WARM_UP + REPEATS * MEASURED
@@ -49,12 +36,12 @@ def run():
         law.set_target(q[0])
         for k in range(WARM_UP):
             law.update(k * DT, q[k], v[k], ships[k])
-        cost = _best_per_call(lambda k: law.update(k * DT, q[k], v[k], ships[k]), WARM_UP, MEASURED)
+        cost = best_per_call(lambda k: law.update(k * DT, q[k], v[k], ships[k]), MEASURED, first=WARM_UP, repeats=REPEATS)
         rows.append({"name": f"{name} update", "value": cost * 1e6, "unit": "us", "target": "<= 100 us",
                      "note": "ControlLaw.update, 3-DOF arm, 500 lb payload, sea state 5 deck sample"})
     resolver = SetpointResolver(arm)
     resolver.request(Setpoint("world", arm.tip_position(q[0], ships[0])), q[0], ships[0])
-    cost = _best_per_call(lambda k: resolver.joint_target(ships[k]), 1, MEASURED)
+    cost = best_per_call(lambda k: resolver.joint_target(ships[k]), MEASURED, first=1, repeats=REPEATS)
     rows.append({"name": "world setpoint re-solve", "value": cost * 1e6, "unit": "us", "target": "",
                  "note": "per-step IK of a world-frame tip target on the moving deck (added to the law's update)"})
     return rows

@@ -17,7 +17,7 @@ import bench
 
 
 def benchmark_modules(only=None):
-    names = sorted(m.name for m in pkgutil.iter_modules(bench.__path__) if m.name != "run")
+    names = sorted(m.name for m in pkgutil.iter_modules(bench.__path__) if m.name != "run" and not m.name.startswith("_"))
     return [n for n in names if only is None or n in only]
 
 

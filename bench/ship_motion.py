@@ -5,29 +5,18 @@ import time
 import numpy as np
 
 from ship_motion_pkg.deck_motion import DeckMotionModel
+from bench._timing import best_per_call
 
-REPEATS = 3
-
-
-def _per_call(function, calls):
-    """Best of REPEATS mean wall time per call [s] (the minimum is the least disturbed)."""
-    best = float("inf")
-    for _ in range(REPEATS):
-        started = time.perf_counter()
-        for i in range(calls):
-            function(i)
-        best = min(best, (time.perf_counter() - started) / calls)
-    return best
 
 
 def _sample_rows(label, direction_count, target_us):
     model = DeckMotionModel.from_parameters({"sea_state": 5, "component_count": 200, "direction_count": direction_count,
                                              "wave_heading": 2.5, "ship_speed": 5.0, "mount_offset": [10.0, 2.0, 5.0]})
     harmonics = model.harmonics
-    sum_s = _per_call(lambda i: harmonics.evaluate_one(0.01 * i), 2000)
-    deck_s = _per_call(lambda i: model.sample_at(0.01 * i), 2000)
+    sum_s = best_per_call(lambda i: harmonics.evaluate_one(0.01 * i), 2000)
+    deck_s = best_per_call(lambda i: model.sample_at(0.01 * i), 2000)
     batch = np.arange(0.0, 10.0, 0.001)
-    batch_s = _per_call(lambda i: model.evaluate(batch), 1) / batch.size
+    batch_s = best_per_call(lambda i: model.evaluate(batch), 1) / batch.size
     components = harmonics.frequencies.size
     return [
         {"name": f"6-DOF sample, {label} ({components} components)", "value": sum_s * 1e6, "unit": "us",
