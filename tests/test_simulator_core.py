@@ -77,6 +77,36 @@ def test_bad_command_rejected_counted_previous_stays_until_timeout(names, effort
     assert any("watchdog at t = 0.060000 s" in e for e in simulation.events)
 
 
+def test_command_stamped_ahead_of_sim_time_is_rejected_and_does_not_lock_out_later_ones():
+    # A controller stamping wall time (no use_sim_time) sends stamps far ahead of /clock:
+    # taken as the newest, such a stamp would keep every correctly stamped command out.
+    simulation = _simulation()
+    _still_deck(simulation, 2)
+    wall_stamp = 1_797_000_000_000_000_000
+    rejection = simulation.offer_command("pd", wall_stamp, [], [1.0, 2.0, 3.0])
+    assert rejection is not None and rejection.startswith("stamp ahead of sim time") and "use_sim_time" in rejection
+    assert simulation.commands.answered(0) and not simulation.commands.answered(DT_NS)
+    assert simulation.commands.rejected["stamp ahead of sim time"] == 1
+    assert simulation.step().source == WATCHDOG
+    assert simulation.offer_command("pd", DT_NS, [], [4.0, 5.0, 6.0]) is None
+    record = simulation.step()
+    assert record.source == "pd" and np.array_equal(record.effort, [4.0, 5.0, 6.0])
+
+
+def test_tip_wrench_stamped_ahead_of_sim_time_is_rejected():
+    simulation = _simulation()
+    _still_deck(simulation, 1)
+    reason = simulation.offer_tip_wrench(DT_NS, "world", [0, 0, -1000.0], [0, 0, 0])
+    assert reason is not None and "ahead of sim time" in reason and simulation.rejected_wrenches == 1
+    assert simulation.last_wrench_rejection == reason
+    free = _simulation()
+    _still_deck(free, 1)
+    for sim in (simulation, free):
+        sim.offer_command("pd", 0, [], [0.0, 0.0, 0.0])
+        sim.step()
+    assert np.array_equal(simulation.q, free.q)  # the rejected wrench is not applied
+
+
 def test_named_command_in_any_order_is_reordered():
     simulation = _simulation()
     _still_deck(simulation, 1)
@@ -189,6 +219,9 @@ def test_reset_restores_the_initial_state_and_time_goes_on():
 @pytest.mark.parametrize("overrides, error, message", [
     ({"initial_positions": "wrist=0.1"}, ParameterError, "parameter 'initial_positions': unknown joint 'wrist'"),
     ({"initial_positions": "elbow=2.0"}, ConfigurationError, "joint 'elbow' starts outside its URDF position limits"),
+    ({"initial_positions": "elbow=0.1, elbow=0.2"}, ParameterError, "joint 'elbow' is given twice"),
+    ({"initial_velocities": "elbow=2.5"}, ConfigurationError,
+     "parameter 'initial_velocities': joint 'elbow' starts at 2.5, above its URDF speed limit 2"),
     ({"dt": 0.000000003}, ParameterError, "parameter 'dt'"),
     ({"controllers": " , "}, ParameterError, "parameter 'controllers': needs at least one"),
 ])

@@ -267,6 +267,34 @@ def test_start_paused_publishes_the_initial_state_and_waits_for_resume(spawn, gr
     assert time_to_ns(fake.joint_states[-1].header.stamp) == 50 * DT_NS
 
 
+def test_rejected_ship_motion_and_wall_stamped_commands_are_logged_and_the_run_goes_on(spawn, graph):
+    fake = graph({"pd": pd_law}, 0.3)
+    proc = simulator(spawn, "start_paused:=true", "duration:=0.3", "controllers:=pd", "initial_positions:=shoulder=-0.2")
+    assert wait_for(lambda: fake.joint_states, 30.0), proc.output()
+    # A driver's odometry in other frames (off the fake's sample grid, so it pairs with itself) ...
+    odom, accel = sample_to_messages(1_234_567, deck_at(0.0))
+    odom.header.frame_id = accel.header.frame_id = "map"
+    odom_pub = fake.node.create_publisher(Odometry, "/ship/odom", qos.SHIP_MOTION)
+    accel_pub = fake.node.create_publisher(AccelStamped, "/ship/accel", qos.SHIP_MOTION)
+    # ... and a controller stamping wall time, without use_sim_time.
+    torque_pub = fake.node.create_publisher(JointState, "/controllers/pd/joint_torque", qos.STATE)
+    wall = JointState(name=list(fake.joint_states[0].name), effort=list(HOLD))
+    wall.header.stamp.sec = 1_797_000_000
+    assert wait_for(lambda: fake.node.count_subscribers("/ship/odom") and odom_pub.get_subscription_count()
+                    and torque_pub.get_subscription_count(), 10.0)
+    odom_pub.publish(odom)
+    accel_pub.publish(accel)
+    torque_pub.publish(wall)
+    assert wait_for(lambda: "rejected" in proc.output(), 10.0), proc.output()
+    assert fake.call("resume").success
+    assert proc.wait(timeout=60) == 0, proc.output()
+    log = proc.output()
+    assert "1 ship motion message(s) rejected; last: ship motion rejected:" in log
+    assert "1 command(s) rejected; last: pd @ 1797000000000000000 ns: stamp ahead of sim time" in log
+    assert time_to_ns(fake.joint_states[-1].header.stamp) == 30 * DT_NS  # the wall stamp locked nothing out
+    assert "watchdog" not in log
+
+
 def test_real_time_mode_runs_paced(spawn, graph):
     fake = graph({"pd": pd_law}, 0.3)
     proc = simulator(spawn, "mode:=real_time", "real_time_factor:=3.0", "duration:=0.3", "controllers:=pd",

@@ -19,8 +19,9 @@ class Arm:
     """A serial arm bolted to the deck: exact Eq. (20)-(21) dynamics, kinematics and limits.
 
     Attributes: joint_names, dof, urdf (text as loaded, payload included), gravity (g),
-    tip_link, lower/upper position limits, velocity_limits, effort_limits (URDF; inf when
-    absent), friction (JointFriction), dynamics (MovingBaseDynamics: M_rr, bias, Jacobian).
+    tip_link, lower/upper position limits, velocity_limits, effort_limits (the URDF's, each
+    required: urdf_models.serial_chain), friction (JointFriction), dynamics
+    (MovingBaseDynamics: M_rr, bias, Jacobian).
     """
 
     def __init__(self, urdf, tip_link, gravity, viscous_friction=None, coulomb_friction=None, coulomb_velocity=1e-3):

@@ -7,6 +7,10 @@ valid one stamped at or before the step time and at most `timeout_ns` old. A rej
 command therefore leaves the previous valid one in force until that age runs out, when
 the caller applies its watchdog policy. Switching goes only to a known controller that
 is publishing (a valid command within the timeout of the current step).
+
+A command stamped after the simulator's present time cannot answer a state it has
+published (a controller stamping wall time, without use_sim_time, does that): it is
+rejected, or its stamp, the newest, would keep every later command out.
 """
 import math
 from collections import Counter
@@ -30,17 +34,22 @@ class CommandArbiter:
         self.rejected = Counter()  # reason -> count
         self.last_rejection = ""
 
-    def offer(self, controller, stamp_ns, names, efforts):
-        """Take a command; return None when accepted, else the reason it was rejected."""
+    def offer(self, controller, stamp_ns, names, efforts, now_ns):
+        """Take a command at sim time `now_ns`; return None when accepted, else the reason it was rejected."""
         try:
             efforts = np.asarray(efforts, dtype=float).ravel()
             reason = self._problem(names, efforts)
         except (TypeError, ValueError):
             reason = f"non-numeric effort: {efforts!r}"
+        answers = stamp_ns
+        if stamp_ns > now_ns:
+            reason = (f"stamp ahead of sim time: {stamp_ns} ns > {now_ns} ns (does the controller run with "
+                      "use_sim_time:=true?)")
+            answers = now_ns  # it answered, wrongly, the state at the present time
         if controller not in self.controllers:
             reason = f"controller {controller!r} is not configured"
         previous = self._answered.get(controller)
-        self._answered[controller] = stamp_ns if previous is None else max(previous, stamp_ns)
+        self._answered[controller] = answers if previous is None else max(previous, answers)
         if reason is not None:
             self.rejected[reason.split(":")[0]] += 1
             self.last_rejection = f"{controller} @ {stamp_ns} ns: {reason}"

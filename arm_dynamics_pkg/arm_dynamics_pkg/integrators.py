@@ -39,4 +39,8 @@ def semi_implicit_euler_step(acceleration, q, v, dt, bases):
 
 
 INTEGRATORS = {"rk4": rk4_step, "semi_implicit_euler": semi_implicit_euler_step}
+# The largest lambda dt for which a step of v' = -lambda v does not grow: the integrator's
+# stability bound on the negative real axis (RK4: |1 - x + x^2/2 - x^3/6 + x^4/24| <= 1
+# up to x = 2.785; the Euler velocity update: |1 - x| <= 1 up to x = 2).
+DECAY_STABILITY_LIMIT = {"rk4": 2.785, "semi_implicit_euler": 2.0}
 STAGES = {"rk4": (0.0, 0.5, 1.0), "semi_implicit_euler": (0.0,)}

@@ -76,7 +76,8 @@ SIMULATOR_PARAMETERS = ARM_PARAMETERS + SIMULATION_PARAMETERS
 
 
 def joint_values(name, text, joint_names):
-    """`'a=1, b=2'` as {joint: float}; ParameterError naming `name` for a bad entry or joint."""
+    """`'a=1, b=2'` as {joint: float}; ParameterError naming `name` for a bad entry, an
+    unknown joint or one given twice."""
     values = {}
     for entry in (e.strip() for e in text.split(",")):
         if not entry:
@@ -90,6 +91,8 @@ def joint_values(name, text, joint_names):
             raise ParameterError(name, f"entry {entry!r} is not 'joint=number' (e.g. '{joint_names[0]}=0.5')")
         if joint not in joint_names:
             raise ParameterError(name, f"unknown joint {joint!r}; the arm's joints are {', '.join(joint_names)}")
+        if joint in values:
+            raise ParameterError(name, f"joint {joint!r} is given twice")
         values[joint] = value
     return values
 

@@ -25,7 +25,7 @@ from shipsim_common.stamps import seconds_to_ns
 
 from arm_dynamics_pkg.command_arbiter import CommandArbiter
 from arm_dynamics_pkg.deck_buffer import DeckMotionBuffer
-from arm_dynamics_pkg.integrators import INTEGRATORS, STAGES
+from arm_dynamics_pkg.integrators import DECAY_STABILITY_LIMIT, INTEGRATORS, STAGES
 from arm_dynamics_pkg.parameters import controller_names, joint_values
 
 WATCHDOG = "watchdog"
@@ -44,6 +44,33 @@ class StepRecord(NamedTuple):
     effort: np.ndarray
     source: str
     saturated: bool
+
+
+def _check_friction_stiffness(arm, q, dt, integrator):
+    """ConfigurationError when joint friction is too stiff for the step to settle at rest.
+
+    Near v = 0 friction is a damper of slope b + f_c / v_c on an effective inertia
+    1 / (M_rr^-1)_ii; above the integrator's decay stability limit the step overshoots
+    zero speed each time and the joint creeps on instead of stopping. Checked at the
+    initial configuration (the inertia changes with it).
+    """
+    if not arm.friction.active:
+        return
+    slope = arm.friction.slope_at_rest()
+    compliance = np.diag(np.linalg.inv(arm.mass_matrix(q)))
+    rates = slope * compliance * dt
+    i = int(np.argmax(rates))
+    limit = DECAY_STABILITY_LIMIT[integrator]
+    if rates[i] < limit:
+        return
+    room = limit / (compliance[i] * dt) - arm.friction.viscous[i]
+    advice = (f"raise coulomb_velocity to at least {arm.friction.coulomb[i] / room:.3g} or lower dt"
+              if room > 0 and arm.friction.coulomb[i] > 0 else "lower dt")
+    raise ConfigurationError(
+        f"friction of joint {arm.joint_names[i]!r} is too stiff for {integrator} at dt = {dt:g} s: slope at rest "
+        f"{slope[i]:.4g} N m s/rad on an effective inertia of {1 / compliance[i]:.4g} kg m^2 (at the initial "
+        f"configuration) gives {rates[i]:.3g} per step, above {limit} where the joint no longer settles at rest; "
+        f"{advice}")
 
 
 class ArmSimulation:
@@ -81,6 +108,13 @@ class ArmSimulation:
         if outside:
             raise ConfigurationError(f"parameter 'initial_positions': joint {outside[0]!r} starts outside its "
                                      "URDF position limits")
+        too_fast = [(n, v, limit) for n, v, limit in zip(arm.joint_names, self.initial_velocities,
+                                                         arm.velocity_limits) if abs(v) > limit]
+        if too_fast:
+            name, speed, limit = too_fast[0]
+            raise ConfigurationError(f"parameter 'initial_velocities': joint {name!r} starts at {speed:g}, above "
+                                     f"its URDF speed limit {limit:g}")
+        _check_friction_stiffness(arm, self.initial_positions, self.dt, params["integrator"])
         self.t_ns = 0
         self.q = self.initial_positions.copy()
         self.v = self.initial_velocities.copy()
@@ -94,6 +128,7 @@ class ArmSimulation:
         self.saturated_steps = 0
         self.limit_stops = 0
         self.rejected_wrenches = 0
+        self.last_wrench_rejection = ""
         self.events = []  # transitions worth a log line, drained by the caller
         self._resets = 0
         self._tip_poses = (None, None)  # ((t_ns, resets), tip_poses()) of the latest state asked
@@ -116,17 +151,26 @@ class ArmSimulation:
 
     def offer_command(self, controller, stamp_ns, names, efforts):
         """A controller's torque command; None when accepted, else the rejection reason."""
-        return self.commands.offer(controller, stamp_ns, names, efforts)
+        return self.commands.offer(controller, stamp_ns, names, efforts, self.t_ns)
 
     def offer_tip_wrench(self, stamp_ns, frame, force, moment):
-        """An external tip force and moment (frame 'world' or 'deck'), applied from step `stamp_ns` on.
+        """An external tip force and moment (frame 'world' or 'deck'), applied from the next step on.
 
-        None when accepted, else the rejection reason.
+        None when accepted, else the rejection reason (also kept in `last_wrench_rejection`).
+        A stamp after the present sim time is refused: it would never come into force.
         """
         values = list(force) + list(moment)
         if frame not in WRENCH_FRAMES or not all(np.isfinite(values)):
+            reason = f"tip wrench needs frame_id in {WRENCH_FRAMES} and finite values, got {frame!r} {values}"
+        elif stamp_ns > self.t_ns:
+            reason = (f"tip wrench stamped {stamp_ns} ns, ahead of sim time {self.t_ns} ns (is its publisher "
+                      "on use_sim_time:=true?)")
+        else:
+            reason = None
+        if reason is not None:
             self.rejected_wrenches += 1
-            return f"tip wrench needs frame_id in {WRENCH_FRAMES} and finite values, got {frame!r} {values}"
+            self.last_wrench_rejection = reason
+            return reason
         self._wrenches.append((stamp_ns, frame, np.array(force, dtype=float), np.array(moment, dtype=float)))
         self._wrenches.sort(key=lambda w: w[0])
         return None

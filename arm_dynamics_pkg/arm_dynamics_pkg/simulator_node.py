@@ -77,8 +77,9 @@ class SimulatorNode(Node):
         self.pending_exit = None  # the NodeExit EventsLoop raises once the flush time is over
         self._pending_odom, self._pending_accel = {}, {}
         self.rejected_ship_motion = 0
-        self._last_problem = ""
-        self._rejections_logged = self._rejections_reported = 0
+        self._last_problem = self._last_ship_problem = ""
+        self._rejections_logged = {}  # input kind -> count already logged
+        self._rejections_reported = 0
         self._rejection_log_wall = -math.inf
         self._report_wall, self._report_sim_ns = time.monotonic(), 0
         self._real_time_factor = float("nan")
@@ -154,7 +155,8 @@ class SimulatorNode(Node):
 
     def _count_ship_problem(self, reason):
         self.rejected_ship_motion += 1
-        self._last_problem = f"ship motion rejected: {reason}"
+        self._last_ship_problem = self._last_problem = f"ship motion rejected: {reason}"
+        self._log_rejections()
 
     def _on_command(self, controller, message):
         self._heard_a_command = True
@@ -182,6 +184,7 @@ class SimulatorNode(Node):
                                            (wrench.torque.x, wrench.torque.y, wrench.torque.z))
         if reason is not None:
             self._last_problem = reason
+            self._log_rejections()
 
     # --- services -----------------------------------------------------------------------
 
@@ -375,14 +378,19 @@ class SimulatorNode(Node):
         self._last_problem = ""
 
     def _log_rejections(self, flush=False):
-        """One log line for the rejections since the last, at most once per diagnostics_period."""
-        rejected = sum(self.sim.commands.rejected.values())
+        """A log line per kind of input rejected since the last, at most once per diagnostics_period."""
         now = time.monotonic()
-        if rejected > self._rejections_logged and (flush or now - self._rejection_log_wall >= self.params[
-                "diagnostics_period"]):
-            self.get_logger().warning(f"{rejected - self._rejections_logged} command(s) rejected; last: "
-                                      f"{self.sim.commands.last_rejection}")
-            self._rejections_logged, self._rejection_log_wall = rejected, now
+        if not flush and now - self._rejection_log_wall < self.params["diagnostics_period"]:
+            return
+        sim = self.sim
+        for kind, count, last in (
+                ("command(s)", sum(sim.commands.rejected.values()), sim.commands.last_rejection),
+                ("ship motion message(s)", self.rejected_ship_motion, self._last_ship_problem),
+                ("tip wrench(es)", sim.rejected_wrenches, sim.last_wrench_rejection)):
+            logged = self._rejections_logged.get(kind, 0)
+            if count > logged:
+                self.get_logger().warning(f"{count - logged} {kind} rejected; last: {last}")
+                self._rejections_logged[kind], self._rejection_log_wall = count, now
 
     def _publish_diagnostics(self, level, summary):
         sim = self.sim

@@ -3,6 +3,8 @@
 The payload is a fixed body at the tip link, written into the URDF itself, so the text
 published on /robot_description is exactly the mechanism integrated.
 """
+import math
+import re
 import xml.etree.ElementTree as ElementTree
 from importlib import resources
 from pathlib import Path
@@ -11,6 +13,10 @@ from shipsim_common.node_main import ConfigurationError
 
 PAYLOAD_LINK = "payload"
 MOVABLE_JOINT_TYPES = ("revolute", "prismatic")
+# What urdfdom's number parser accepts (no padding, no inf/nan, no '1_0'); Python's float() is laxer.
+URDF_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+LIMIT_UNITS = {"revolute": {"effort": "N m", "velocity": "rad/s", "lower": "rad", "upper": "rad"},
+               "prismatic": {"effort": "N", "velocity": "m/s", "lower": "m", "upper": "m"}}
 
 
 def packaged_model_urdf(model):
@@ -33,7 +39,12 @@ def serial_chain(urdf_text, tip_link):
 
     Refused: invalid XML, a link with two parent joints, branches, joint types other than
     revolute, prismatic and fixed (continuous joints have no speed-safe angle range and
-    floating ones are no arm), and a tip link that is not in the file.
+    floating ones are no arm), a tip link that is not in the file, and a revolute or
+    prismatic joint anywhere in the file (Pinocchio builds them all) whose <limit> is
+    missing or lacks a usable effort, velocity, lower or upper: effort and velocity must be
+    finite numbers > 0 (URDF's default 0 would clamp every command to zero or stop the run
+    at the first motion), lower and upper finite with lower < upper (the default 0/0 pins
+    the joint). Each message is one line naming the joint, the attribute and its value.
     """
     try:
         robot = ElementTree.fromstring(urdf_text)
@@ -51,6 +62,8 @@ def serial_chain(urdf_text, tip_link):
             raise ConfigurationError(f"URDF joint {name!r} lacks a parent or child link")
         if kind not in MOVABLE_JOINT_TYPES + ("fixed",):
             raise ConfigurationError(f"URDF joint {name!r} is {kind!r}; supported: revolute, prismatic, fixed")
+        if kind in MOVABLE_JOINT_TYPES:
+            _check_limits(joint, name, kind)
         child_name = child.get("link")
         if child_name in parent_joint:
             raise ConfigurationError(f"URDF link {child_name!r} has two parent joints")
@@ -76,6 +89,30 @@ def serial_chain(urdf_text, tip_link):
         raise ConfigurationError(f"URDF already has a link named {PAYLOAD_LINK!r}; the payload is added "
                                  "by the simulator (parameters payload_mass, payload_inertia)")
     return joints, tip
+
+
+def _check_limits(joint, name, kind):
+    """ConfigurationError unless movable `joint` has <limit> with finite effort, velocity > 0 and lower < upper."""
+    limit = joint.find("limit")
+    if limit is None:
+        raise ConfigurationError(f"URDF joint {name!r} ({kind}) has no <limit>; the simulator needs its "
+                                 "effort, velocity, lower and upper limits")
+    values = {}
+    for attribute, unit in LIMIT_UNITS[kind].items():
+        text = limit.get(attribute)
+        if text is None:
+            raise ConfigurationError(f"URDF joint {name!r} ({kind}): <limit> has no {attribute!r}; the simulator "
+                                     "needs its effort, velocity, lower and upper limits")
+        value = float(text) if URDF_NUMBER.fullmatch(text) else math.nan
+        positive = attribute in ("effort", "velocity")
+        if not math.isfinite(value) or (positive and value <= 0):
+            raise ConfigurationError(f"URDF joint {name!r} ({kind}): <limit {attribute}={text!r}>; allowed: a "
+                                     f"finite number{' > 0' if positive else ''} in {unit}")
+        values[attribute] = text, value
+    (lower_text, lower), (upper_text, upper) = values["lower"], values["upper"]
+    if not lower < upper:
+        raise ConfigurationError(f"URDF joint {name!r} ({kind}): <limit lower={lower_text!r} upper={upper_text!r}>; "
+                                 "allowed: lower < upper")
 
 
 def with_payload(urdf_text, tip_link, mass, inertia):
