@@ -295,6 +295,12 @@ def test_rejected_ship_motion_and_wall_stamped_commands_are_logged_and_the_run_g
     assert "watchdog" not in log
 
 
+def test_a_ship_motion_stall_is_logged(spawn):
+    proc = simulator(spawn, "ship_motion_timeout:=0.5")  # and no sea_state at all
+    assert wait_for(lambda: "waiting" in proc.output(), 20.0), proc.output()
+    assert "for ship motion up to t = 0.010000 s (newest: none)" in proc.output()
+
+
 def test_real_time_mode_runs_paced(spawn, graph):
     fake = graph({"pd": pd_law}, 0.3)
     proc = simulator(spawn, "mode:=real_time", "real_time_factor:=3.0", "duration:=0.3", "controllers:=pd",

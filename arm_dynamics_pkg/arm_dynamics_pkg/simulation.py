@@ -101,6 +101,11 @@ class ArmSimulation:
                                        seconds_to_ns(params["command_timeout"]))
         self.watchdog_policy = params["watchdog_policy"]
         self.hold_damping = params["hold_damping"]
+        # The hold's damping torque -M c v is held over the step: explicitly, the speed
+        # scales by 1 - c dt per step, which must stay in (0, 1) not to overshoot.
+        if self.watchdog_policy == "hold" and self.hold_damping * self.dt >= 1.0:
+            raise ParameterError("hold_damping", f"{self.hold_damping:g} 1/s is too high for dt = {self.dt:g} s: "
+                                 f"the hold policy needs hold_damping < 1/dt = {1 / self.dt:g} 1/s")
         self.initial_positions = self._initial("initial_positions", params)
         self.initial_velocities = self._initial("initial_velocities", params)
         outside = [n for n, q, lo, hi in zip(arm.joint_names, self.initial_positions, arm.lower_limits,

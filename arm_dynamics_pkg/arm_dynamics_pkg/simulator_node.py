@@ -66,11 +66,12 @@ class SimulatorNode(Node):
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
 
         self._published_ns = None
-        self._waiting_since = None
+        self._waiting_since = time.monotonic()  # for ship motion, from the start; then for each command
         self._last_send = 0.0
         self._paused = self.params["start_paused"]
         self._heard_a_command = False
         self._said_waiting = False
+        self._stale_since_ns = None  # the step whose ship-motion stall was logged
         self._single_steps = 0
         self._reset_pending = False
         self._stopping = False
@@ -303,6 +304,10 @@ class SimulatorNode(Node):
             self._last_problem = (f"waiting {time.monotonic() - self._waiting_since:.0f} s for ship motion up to "
                                   f"t = {self.sim.stage_times()[-1] * 1e-9:.6f} s (newest: "
                                   f"{'none' if self.sim.deck.newest_ns is None else self.sim.deck.newest_ns * 1e-9})")
+            if self._stale_since_ns != self.sim.t_ns:  # once per stalled step, in the log as well
+                self._stale_since_ns = self.sim.t_ns
+                self.get_logger().warning(f"{self._last_problem}: is sea_state running, on this domain, "
+                                          "with a lookahead beyond the step?")
 
     def _step(self, timed_out):
         if self._paused:
