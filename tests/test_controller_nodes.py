@@ -103,7 +103,7 @@ def test_bad_parameters_refuse_start_with_the_name_and_range(spawn):
     node = spawn(python_module("controllers_pkg.rlc_node", "--ros-args", "-p", "learning_gain:=3.0"), name="rlc")
     assert node.wait(timeout=60) == 2
     lines = node.output().strip().splitlines()
-    assert lines[-1].startswith("RlcNode: parameter 'learning_gain'") and "(0, 1]" in lines[-1]
+    assert lines[-1].startswith("rlc_node.py: parameter 'learning_gain'") and "(0, 1]" in lines[-1]
     node = spawn(python_module("controllers_pkg.pd_node", "--ros-args", "-p", "setpoint_frame:=deck",
                                "-p", "setpoint:=[6.0, 0.0, 0.0]"), name="pd")
     assert node.wait(timeout=60) == 2

@@ -112,7 +112,7 @@ def test_existing_output_refused_unless_overwrite(spawn, counter, tmp_path):
     refused = start(spawn, path, name="refused")
     assert refused.wait(30) == 2
     lines = refused.output().strip().splitlines()
-    assert lines[-1] == f"RecorderNode: {path} exists; give --overwrite (overwrite=True from Python) to replace it"
+    assert lines[-1] == f"recorder_node.py: {path} exists; give --overwrite (overwrite=True from Python) to replace it"
     assert path.read_bytes() == b"precious"
     recorder = start(spawn, path, "--overwrite")
     assert counter.wait_subscribed(recorder), recorder.output()
@@ -137,7 +137,7 @@ def test_unwritable_folder_is_a_clear_error(spawn, tmp_path):
     path = os.path.join(unwritable_folder(tmp_path), "run.mcap")
     process = start(spawn, path)
     assert process.wait(30) == 2
-    assert process.output().strip().splitlines()[-1] == f"RecorderNode: cannot create {path}: Permission denied"
+    assert process.output().strip().splitlines()[-1] == f"recorder_node.py: cannot create {path}: Permission denied"
 
 
 def test_full_disk_stops_with_one_line_and_keeps_the_chunks(spawn, counter, tmp_path):
@@ -153,7 +153,7 @@ def test_full_disk_stops_with_one_line_and_keeps_the_chunks(spawn, counter, tmp_
     counter.publish_for(20.0, until=lambda: recorder.popen.poll() is not None)
     assert recorder.wait(15) == 1, recorder.output()
     last = recorder.output().strip().splitlines()[-1]
-    assert last.startswith(f"RecorderNode: cannot write {path}: File too large; the file keeps ") and "chunks" in last, \
+    assert last.startswith(f"recorder: cannot write {path}: File too large; the file keeps ") and "chunks" in last, \
         recorder.output()
     values = recorded_counts(path)
     assert len(values) > 100 and values == list(range(first, first + len(values)))

@@ -185,7 +185,7 @@ def test_unusable_file_is_one_line_naming_it(tmp_path, content, message):
     result = subprocess.run(python_module("recording_pkg.replay_node", path), capture_output=True, text=True,
                             timeout=60)
     last = result.stderr.strip().splitlines()[-1]
-    assert result.returncode == 2 and last.startswith(f"ReplayNode: {path}: ") and message in last
+    assert result.returncode == 2 and last.startswith(f"replay_node.py: {path}: ") and message in last
 
 
 @pytest.mark.parametrize("args, message", [

@@ -1,19 +1,19 @@
-"""Node `simulator`: the arm on the moving deck, the only /clock source (issue 4, point 5).
+"""Node `simulator`: the arm on the moving deck, and the only /clock source.
 
 Lockstep (docs/design.md): once the ship motion covers the next step, publish the state
 at t_k (/joint_states first, the controller's input), then /clock, then the tip poses and
 markers if anyone subscribes to them; wait for the active controller's command stamped
 t_k (re-sending the state every `resend_period`, the watchdog after `command_timeout`),
-step. Real time:
-a wall timer steps every dt / real_time_factor with the command then in force.
-All stepping logic is ArmSimulation's; this file wires topics, services and timers.
+step. Real time: a wall timer steps every dt / real_time_factor with the command then
+in force. The stepping logic is ArmSimulation's (arm_dynamics_pkg.simulation).
 
-Subscribes /ship/odom + /ship/accel (serialized, paired by stamp; deck_cdr), /controllers/<name>/joint_torque,
+Subscribes /ship/odom + /ship/accel (paired by stamp), /controllers/<name>/joint_torque,
 /arm/active_controller (latched), /arm/tip_wrench. Publishes /clock, /joint_states,
 /arm/tip_pose, /arm/tip_pose_world, /arm/markers, /robot_description and
 /arm/active_controller_state (latched), /diagnostics. Services ~/pause, ~/resume,
 ~/step (one step while paused), ~/reset (initial joint state from the next step on).
-Stops with a non-zero status on a non-finite state or a joint over its speed limit.
+Stops with status 1 on a non-finite state or a joint over its speed limit, with 0 at
+`duration`.
 """
 import math
 import time

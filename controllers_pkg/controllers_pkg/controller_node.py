@@ -1,18 +1,26 @@
-"""The node shared by every controller: its topics around a ControllerCore.
+"""Every controller node (pd, rlc, adaptive_rlc, ship_ff, gravity_hold): a law around a ControllerCore.
 
-The behaviour (what each state is answered with, activity, deck buffer, setpoints,
-problems) is controller_core's; this file declares the parameters, wires the topics,
-logs, and publishes /diagnostics: each problem the core reports, the same one at most
-once per `DIAGNOSTICS_PERIOD` while it lasts, and "normal operation" when it ends.
+Answers every /joint_states message with the law's torque command on
+/controllers/<name>/joint_torque, stamped with that state's stamp, whether or not it is the
+active controller, so the simulator can switch to it at any step (bumpless: an inactive
+controller's law is restarted at each measured state). The active one is the simulator's
+confirmed selection on /arm/active_controller_state (latched) once one has come, else the
+one requested on /arm/active_controller (latched).
 
-Subscribes /joint_states, /arm/setpoint, /arm/setpoint_joints, /arm/active_controller and
-/arm/active_controller_state (latched), and /ship/odom + /ship/accel (ship_source
-odom_accel) or /ship/imu (imu) while the core listens to deck motion
-(ControllerCore.listens_to_deck_motion: a law that uses it, or a world setpoint): a pd
-or rlc holding a joint or deck setpoint deserialises no ship motion. A world setpoint
-given later subscribes then; the ship motion topics keep their history for late joiners
-(TRANSIENT_LOCAL), so the deck sample of the present state comes with the first
-messages. Publishes /controllers/<name>/joint_torque, /diagnostics.
+Setpoints: the parameters setpoint_frame and setpoint from the start, then /arm/setpoint
+(PointStamped, frame deck or world) and /arm/setpoint_joints (JointState); a refused one is
+logged and reported, and the previous target stays.
+
+Deck motion: /ship/odom + /ship/accel (ship_source odom_accel) or /ship/imu (imu), subscribed
+only while the controller uses it: a law that needs it, or a world setpoint pending or in
+force; a pd or rlc holding a joint or deck setpoint deserialises no ship motion. Those topics
+keep their history for late joiners (TRANSIENT_LOCAL), so a late subscription still gets the
+deck sample of the present state.
+
+Publishes /diagnostics: each problem (a refused input, a safe command on NaN input, a setpoint
+out of reach), the same one at most once per `DIAGNOSTICS_PERIOD` (1 s wall) while it lasts,
+and "normal operation" when it ends. The behaviour is controller_core's (the in-process
+runner drives the same core); this module declares the parameters and wires the topics.
 """
 import time
 

@@ -1,11 +1,11 @@
 """The one `main()` every node of the project uses (demo_nodes_py hygiene).
 
 Start-up errors a user can fix (a parameter out of range, an unreadable file) become
-one line on stderr naming the problem and exit status 2; Ctrl-C and external shutdown
-end quietly with status 0; a node ends itself with a status by raising NodeExit (with
-the default executor) or by setting `node.pending_exit = NodeExit(...)` (either).
+one line on stderr, prefixed with the program's name, and exit status 2; Ctrl-C and
+external shutdown end quietly with status 0; a node ends itself with a status by raising
+NodeExit (with the default executor) or by setting `node.pending_exit = NodeExit(...)`
+(either).
 """
-import os
 import sys
 
 import rclpy
@@ -74,30 +74,39 @@ def _shut_down_soon(context, within=1.0):
     return True
 
 
+_init_arguments = None  # the argv run_node handed rclpy.init; None: rclpy's default, sys.argv
+
+
+def init_arguments():
+    """The command line rclpy was initialised with by run_node (sys.argv when given none)."""
+    return sys.argv if _init_arguments is None else _init_arguments
+
+
 def run_node(node_class, args=None, executor=None, parameters=None):
     """Construct `node_class()` and spin it until shutdown; return the exit status.
 
     `executor`: None for rclpy's default, or an object with add_node(node) and spin()
     such as EventsLoop(), given the node after rclpy.init. `parameters`: the node's
-    ParameterSpec table, printed (after the first paragraph of the node's module
-    docstring) for `-h`/`--help`.
+    ParameterSpec table, printed after the node's module docstrings (node_description)
+    for `-h`/`--help`. Errors are prefixed with the program's name (program_name).
     """
-    from shipsim_common.node_help import help_requested, parameter_help
+    global _init_arguments
+    from shipsim_common.node_help import help_requested, node_description, parameter_help, program_name
     from shipsim_common.parameter_spec import ParameterError
 
+    program = program_name(node_class, args)
     if parameters is not None and help_requested(args):
-        executable = os.path.basename((sys.argv if args is None else args)[0] or node_class.__name__)
-        module_doc = sys.modules[node_class.__module__].__doc__ or ""
-        print(parameter_help(executable, module_doc.split("\n\n")[0], parameters))
+        print(parameter_help(program, node_description(node_class), parameters))
         return 0
 
     node = None
     status = 0
     try:
+        _init_arguments = args
         try:
             rclpy.init(args=args)
         except RuntimeError as error:  # rclpy's RCLError: a bad --params-file or --ros-args
-            print(f"{node_class.__name__}: {str(error).splitlines()[0]}", file=sys.stderr)
+            print(f"{program}: {str(error).splitlines()[0]}", file=sys.stderr)
             return 2
         node = node_class()
         if executor is None:
@@ -108,13 +117,14 @@ def run_node(node_class, args=None, executor=None, parameters=None):
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ParameterError, ConfigurationError) as error:
-        print(f"{node_class.__name__}: {error}", file=sys.stderr)
+        print(f"{program}: {error}", file=sys.stderr)
         status = 2
     except NodeExit as stop:
-        print(f"{node_class.__name__}: {stop}", file=sys.stderr)
+        print(f"{program}: {stop}", file=sys.stderr)
         status = stop.status
     finally:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+        _init_arguments = None
     return status

@@ -2,13 +2,17 @@
 
 Values are validated at start-up (a bad one raises ParameterError, which `run_node`
 turns into one line and a non-zero exit) and on every later set (refused with the
-reason; the node keeps running with the old value).
+reason; the node keeps running with the old value). A key of the node's own section of
+a --params-file that it does not declare refuses the start too (ConfigurationError), as
+the in-process runner refuses it; a near miss given with -p only gets a warning.
 """
 import difflib
 
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 
+from shipsim_common.node_main import ConfigurationError, init_arguments
 from shipsim_common.parameter_spec import ParameterError, resolve
+from shipsim_common.params_files import own_parameters_in_files, params_file_paths
 
 
 def _descriptor(spec):
@@ -42,8 +46,27 @@ def likely_misspelt(given, known):
     return out
 
 
+def refuse_undeclared_in_own_sections(node, known, argv=None):
+    """ConfigurationError for the first key of `node`'s own section of a --params-file of
+    `argv` (default: the command line rclpy was started with) that `node` has not declared.
+
+    rclpy would drop it silently. The node's name is its name after remapping
+    (`-r __node:=other`); `known` (its parameter names) give the near-miss suggestion.
+    """
+    argv = init_arguments() if argv is None else argv
+    for path, section, name in own_parameters_in_files(params_file_paths(argv), node.get_fully_qualified_name()):
+        if not node.has_parameter(name):  # use_sim_time and rclpy's own are declared already
+            close = likely_misspelt([name], known)
+            hint = f"did you mean {close[0][1]!r}?" if close else "see --help for its parameters"
+            raise ConfigurationError(f"parameter {name!r} in section {section!r} of {path}: "
+                                     f"not one of this node's; {hint}")
+
+
 def declare_parameters(node, specs, on_change=None):
     """Declare `specs` on `node`; return the validated values as a dict.
+
+    Refuses keys of the node's own params-file section it does not declare
+    (refuse_undeclared_in_own_sections).
 
     `on_change(name, value)` is called for each accepted run-time change; without it,
     run-time changes are refused as read-only after start-up.
@@ -51,6 +74,7 @@ def declare_parameters(node, specs, on_change=None):
     by_name = {spec.name: spec for spec in specs}
     for spec in specs:
         node.declare_parameter(spec.name, spec.default, _descriptor(spec))
+    refuse_undeclared_in_own_sections(node, by_name)
     values = resolve(specs, {name: node.get_parameter(name).value for name in by_name})
     for name, known in likely_misspelt(_overrides(node), by_name):
         node.get_logger().warning(f"parameter {name!r} is not one of this node's and is ignored; "
