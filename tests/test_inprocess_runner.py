@@ -46,6 +46,15 @@ def test_bad_parameter_is_refused_naming_section_parameter_and_range(scenario):
         run_scenario(changed(scenario, "sea_state", publish_rat=100.0), 1.0)
 
 
+def test_near_miss_of_a_shared_key_is_warned_as_each_node_would(scenario):
+    # Under /** a key no node has is shared, not refused; a near miss of one of a node's
+    # names is what that node warns about at start in the graph.
+    events = run_scenario(changed(scenario, "/**", payload_mas=100.0), 0.02).events
+    warnings = [(e.node, e.text) for e in events if e.level == "warning"]
+    text = "parameter 'payload_mas' is not one of this node's and is ignored; did you mean 'payload_mass'?"
+    assert warnings == [("simulator", text), ("pd", text)]  # pd's arm model has a payload too; sea_state none
+
+
 def test_unknown_or_unheard_controllers_and_bad_schedules_are_refused(scenario):
     with pytest.raises(ConfigurationError, match="unknown controller 'lqr'; known: pd, rlc"):
         run_scenario(scenario, 1.0, schedule=[(0.5, "lqr")])

@@ -61,10 +61,11 @@ from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
 from shipsim_common import qos
 from shipsim_common.node_main import ConfigurationError
 from shipsim_common.parameter_spec import ParameterError, resolve
+from shipsim_common.ros_parameters import near_miss_warnings
 from shipsim_common.stamps import NS_PER_S, ns_to_time, seconds_to_ns
 from std_msgs.msg import String
 
-from bringup_scripts.scenario import load_scenario, node_parameters, scenario_path
+from bringup_scripts.scenario import SHARED, load_scenario, node_parameters, scenario_path
 from bringup_scripts.sea_state_feed import SeaStateFeed
 
 TF_RATE = 50.0  # [Hz] of sim time, the recorder's default tf_rate
@@ -204,6 +205,7 @@ class InProcessGraph:
             self.simulation = ArmSimulation(load_arm(self.simulator_parameters), self.simulator_parameters)
         self.events = []
         self.controllers = {name: self._controller(name) for name in self._running(controllers)}
+        self._warn_shared_near_misses()
         for core in self.controllers.values():
             core.on_confirmed(self.simulation.commands.active)  # the latched /arm/active_controller_state
         self.switches = []
@@ -213,6 +215,16 @@ class InProcessGraph:
         self._pending = list(self.schedule)
         self._next_sample = 0
         self._ran = False
+
+    def _warn_shared_near_misses(self):
+        """What each node logs at start for a near miss of its names among the shared `/**`
+        keys (the only ones it does not refuse: its own section is checked exactly)."""
+        shared = list(self.scenario.get(SHARED, {}))
+        nodes = [("sea_state", SEA_STATE_PARAMETERS), ("simulator", SIMULATOR_PARAMETERS)]
+        nodes += [(name, controller_parameters(name)) for name in self.controllers]
+        for node, specs in nodes:
+            for warning in near_miss_warnings(shared, [spec.name for spec in specs]):
+                self.events.append(RunEvent(0.0, node, "warning", warning))
 
     def _running(self, controllers):
         """The names of the controllers that run, checked against the schedule and the simulator."""

@@ -46,6 +46,12 @@ def likely_misspelt(given, known):
     return out
 
 
+def near_miss_warnings(given, known):
+    """The warning for each name of `given` that is a near miss of one in `known` (likely_misspelt)."""
+    return [f"parameter {name!r} is not one of this node's and is ignored; did you mean {meant!r}?"
+            for name, meant in likely_misspelt(given, known)]
+
+
 def refuse_undeclared_in_own_sections(node, known, argv=None):
     """ConfigurationError for the first key of `node`'s own section of a --params-file of
     `argv` (default: the command line rclpy was started with) that `node` has not declared.
@@ -76,9 +82,8 @@ def declare_parameters(node, specs, on_change=None):
         node.declare_parameter(spec.name, spec.default, _descriptor(spec))
     refuse_undeclared_in_own_sections(node, by_name)
     values = resolve(specs, {name: node.get_parameter(name).value for name in by_name})
-    for name, known in likely_misspelt(_overrides(node), by_name):
-        node.get_logger().warning(f"parameter {name!r} is not one of this node's and is ignored; "
-                                  f"did you mean {known!r}?")
+    for warning in near_miss_warnings(_overrides(node), by_name):
+        node.get_logger().warning(warning)
 
     def check(parameters):
         try:
