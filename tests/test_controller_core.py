@@ -1,12 +1,17 @@
 """ControllerCore: the numbers entry points (the in-process runner's) answer exactly as
 the message entry points (the controller node's) do for messages carrying those numbers."""
+import re
+
 import numpy as np
+import pytest
 from controllers_pkg.arm_terms import deck_at_rest, gravity_torque
 from controllers_pkg.controller_core import ControllerCore, controller_parameters
 from controllers_pkg.laws import CONTROLLER_NAMES
+from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PointStamped
 from sensor_msgs.msg import JointState
 from ship_motion_pkg.deck_messages import imu_message, messages_to_sample, sample_to_messages
+from shipsim_common.node_main import ConfigurationError
 from shipsim_common.parameter_spec import resolve
 from shipsim_common.stamps import ns_to_time
 
@@ -85,3 +90,25 @@ def test_deck_motion_is_taken_only_while_the_controller_can_use_it():
     assert pd.resolver.setpoint.frame == "world" and np.allclose(pd.law.target, q + 0.05, atol=1e-5)
     pd.offer_joint_setpoint(JointState(name=pd.joint_names, position=q.tolist()))
     assert not pd.listens_to_deck_motion and pd.ships.at_or_before(3 * PERIOD_NS) is None  # forgotten
+
+
+def test_a_world_start_setpoint_of_the_wrong_form_is_refused_at_start():
+    for numbers, shown in (([1.0], "got [1.0]"), ([1.0, 2.0, 3.0, 4.0], "got [1.0, 2.0, 3.0, 4.0]")):
+        with pytest.raises(ConfigurationError, match=re.escape(f"parameter 'setpoint': a world setpoint needs 3 "
+                                                               f"finite numbers, {shown}")):
+            _core("pd", setpoint_frame="world", setpoint=numbers)
+
+
+def test_a_world_start_setpoint_out_of_reach_is_refused_at_the_first_deck_pose():
+    # No reach bound at start (the mount's place is the sea state's): refused, reported,
+    # and nothing is held but the measured position.
+    reports = []
+    core = ControllerCore("pd", resolve(controller_parameters("pd"), {"setpoint_frame": "world",
+                                                                      "setpoint": [500.0, 0.0, 0.0]}),
+                          report=lambda level, text, stamp: reports.append((level, text)))
+    core.on_confirmed("pd")
+    core.add_deck_sample(0, deck_sample())
+    core.answer_state(0, np.array([0.0, 0.3, 0.2]), np.zeros(3))
+    assert core.resolver.setpoint is None
+    assert any(level == DiagnosticStatus.WARN and "world [500.0, 0.0, 0.0] refused" in text and "out of reach" in text
+               for level, text in reports)

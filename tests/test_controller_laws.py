@@ -6,6 +6,7 @@ import pytest
 from arm_dynamics_pkg import load_arm
 from controllers_pkg.arm_terms import LEVEL_DECK, deck_at_rest
 from controllers_pkg.laws import CONTROLLER_NAMES, make_law
+from controllers_pkg.safe_hold import SafeHold
 from shipsim_common.parameter_spec import ParameterError
 from ship_motion_pkg import deck_motion
 
@@ -41,6 +42,10 @@ def test_the_names_are_the_contract_and_unknown_names_are_refused(arm):
     ("adaptive_rlc", {"delay_period": 25.0}, "delay_period", "outside [2, 20]"),
     ("pd", {"dt": 0.0}, "dt", "[0.0001, 0.1]"),
     ("gravity_hold", {"crossover_frequency": 5.0}, "crossover_frequency", "unknown"),
+    ("gravity_hold", {"hold_damping": 100.0}, "hold_damping", "hold_damping < 1/dt = 100 1/s"),
+    ("gravity_hold", {"hold_damping": 250.0, "dt": 0.01}, "hold_damping", "1/dt = 100 1/s"),
+    ("pd", {"hold_damping": 1000.0}, "hold_damping", "1/dt = 100 1/s"),
+    ("ship_ff", {"hold_damping": 20.0, "dt": 0.05}, "hold_damping", "1/dt = 20 1/s"),
 ])
 def test_bad_parameters_are_refused_naming_the_parameter_and_its_range(arm, name, params, parameter, words):
     with pytest.raises(ParameterError) as refused:
@@ -50,6 +55,36 @@ def test_bad_parameters_are_refused_naming_the_parameter_and_its_range(arm, name
 
 def gravity_hold_torque(arm, q, v, rpy=(0.0, 0.0, 0.0), damping=5.0):
     return arm.bias(q, np.zeros(3), deck_at_rest(np.array(rpy))) - damping * arm.mass_matrix(q) @ v
+
+
+def _held_damping_speeds(arm, rate, dt, steps=6, substeps=20):
+    """Slew speed at each step of the hold command (gravity_hold's) held over dt on a level
+    deck (RK4); built directly, past make_law's check, since the bound is what is tested."""
+    hold = SafeHold(arm, rate)
+    q, v, speeds = Q.copy(), np.array([0.2, 0.0, 0.0]), []
+    for _ in range(steps):
+        tau = hold.command(q, v)
+        h = dt / substeps
+        for _ in range(substeps):
+            def f(x):
+                return np.concatenate([x[3:], arm.forward_dynamics(x[:3], x[3:], tau, LEVEL_DECK)])
+            x = np.concatenate([q, v])
+            k1 = f(x); k2 = f(x + h / 2 * k1); k3 = f(x + h / 2 * k2); k4 = f(x + h * k3)
+            x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            q, v = x[:3], x[3:]
+        speeds.append(v[0])
+    return np.array(speeds)
+
+
+def test_the_hold_damping_bound_is_where_the_held_damping_starts_to_overshoot(arm):
+    # -M c v held over a step scales the speed by 1 - c dt (gravity is compensated, and the
+    # slew axis is vertical so gravity adds no stiffness to it): monotone decay below
+    # c dt = 1, a reversal every step above it, growth beyond 2. The speed's own terms
+    # (Coriolis, O(v^2) at 0.2 rad/s and less) move the factor by < 1e-4; 1e-3 allowed.
+    dt = 0.01
+    for factor in (0.9, 1.5, 2.5):
+        speeds = _held_damping_speeds(arm, factor / dt, dt)
+        assert np.allclose(speeds[1:] / speeds[:-1], 1.0 - factor, rtol=1e-3), factor
 
 
 def test_gravity_hold_holds_the_arm_still_on_a_level_deck(arm):

@@ -1,5 +1,6 @@
 """PD design (issue 5, point 1 `pd`): gains from the linearised arm, margins with the
 sample-and-hold delay, the design command."""
+import re
 import subprocess
 import sys
 
@@ -10,9 +11,10 @@ from scipy.optimize import brentq
 
 from arm_dynamics_pkg import load_arm
 from controllers_pkg.arm_terms import gravity_stiffness, gravity_torque
-from controllers_pkg.laws import resolve_law_parameters
+from controllers_pkg.laws import make_law, resolve_law_parameters
 from controllers_pkg.pd_design import DesignError, design_for_margins, design_pd, joint_margins, loop_delay
 from controllers_pkg.setpoint_linearisation import REDESIGN_DISTANCE, SetpointLinearisation
+from shipsim_common.parameter_spec import ParameterError
 
 DT = 0.01
 
@@ -114,6 +116,28 @@ def test_infeasible_designs_are_refused_with_the_reason():
         design_pd(mass, np.zeros((2, 2)), DT, 50.0, 60.0)
     with pytest.raises(DesignError, match=r"gain margin .* < the required 30 dB"):
         design_for_margins(mass, np.zeros((2, 2)), DT, 10.0, 60.0, 30.0)
+
+
+def test_an_integral_time_too_short_for_the_margins_is_named_with_its_minimum():
+    arm = load_arm({})
+    with pytest.raises(ParameterError) as refused:
+        make_law("pd", {"integral_time": 0.05}, arm)
+    assert refused.value.name == "integral_time" and "crossover_frequency" not in str(refused.value)
+    shortest = float(re.search(r"use integral_time >= ([0-9.e+-]+) s", str(refused.value)).group(1))
+    # Independent lower bound: the integral lag atan(1 / (w_c T_i)) must leave a PD (< 90 deg
+    # of lead) room for the phase margin and the delay w_c * 1.5 dt.
+    room = np.pi / 2 - np.radians(60.0) - 10.0 * 1.5 * DT
+    assert shortest > 1.0 / (10.0 * np.tan(room))
+    # The minimum itself: ship_ff is designed on the decoupled loop and takes it; 1 % less
+    # misses the margins there (the search resolves 0.1 %, rounded up to 3 digits: < 0.3 %).
+    law = make_law("ship_ff", {"integral_time": shortest}, arm)
+    assert min(m.gain_margin for m in law.margins) >= 10.0 and min(m.phase_margin for m in law.margins) >= 60.0
+    with pytest.raises(DesignError, match="gain margin .* or lengthen integral_time"):
+        design_for_margins(np.eye(1), np.zeros((1, 1)), DT, 10.0, 60.0, 10.0, 0.99 * shortest)
+    # No integral time helps when the delay alone leaves no lead: crossover is named.
+    with pytest.raises(ParameterError) as refused:
+        make_law("pd", {"integral_time": 0.05, "crossover_frequency": 60.0}, arm)
+    assert refused.value.name == "crossover_frequency" and "crossover_frequency < 34.9 rad/s" in str(refused.value)
 
 
 def _design_command(*args):

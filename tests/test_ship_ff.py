@@ -67,3 +67,40 @@ def test_the_imu_estimate_recovers_the_deck_sample():
     # Not measured by an IMU, and not needed by the arm's dynamics: zero.
     assert all(isinstance(e, DeckSample) and not e.position.any() and not e.linear_velocity.any()
                for e in estimates[:3])
+
+
+def _rate_derivative_estimates(cutoff_hz, t, rate):
+    """dω_x/dt the estimator gives for a level deck rolling at the rates `rate` (rad/s) at times `t`."""
+    estimator = ImuDeckEstimator(9.80665, cutoff_hz)
+    return np.array([estimator.update(when, (0.0, 0.0, 0.0, 1.0), (omega, 0.0, 0.0), (0.0, 0.0, 9.80665))
+                     .angular_acceleration[0] for when, omega in zip(t, rate)])
+
+
+@pytest.mark.parametrize("spacing", ["regular", "irregular"])
+@pytest.mark.parametrize("cutoff_hz", [5.0, 30.0, 200.0])
+def test_the_rate_derivative_is_the_critically_damped_filter_of_the_true_one(cutoff_hz, spacing):
+    # A 1 Hz roll rate A sin(W t) sampled at 200 Hz (or at random 1-8 ms spacings). The filter
+    # w^2 s / (s + w)^2 turns it into A W w^2 / (w^2 + W^2) cos(W t - 2 atan(W / w)).
+    amplitude, frequency, cutoff = 0.05, 2 * np.pi * 1.0, 2 * np.pi * cutoff_hz
+    steps = np.full(600, 0.005) if spacing == "regular" else np.random.default_rng(3).uniform(0.001, 0.008, 600)
+    t = np.concatenate([[0.0], np.cumsum(steps)])
+    estimate = _rate_derivative_estimates(cutoff_hz, t, amplitude * np.sin(frequency * t))
+    expected = (amplitude * frequency * cutoff ** 2 / (cutoff ** 2 + frequency ** 2)
+                * np.cos(frequency * t - 2 * np.arctan(frequency / cutoff)))
+    # The estimator is exact for the rate interpolated linearly between readings, which is
+    # off the sine by at most A (W h)^2 / 8 (h the longest spacing); through the derivative
+    # filter, whose impulse response w^2 (1 - w t) e^{-w t} has L1 norm 2 w / e, that is at
+    # most 2 w / e * A (W h)^2 / 8. The start (r = w(0), r' = 0) decays as (1 + w t) e^{-w t}:
+    # below 1e-12 after 1 s at 5 Hz.
+    bound = 2 * cutoff / np.e * amplitude * (frequency * steps.max()) ** 2 / 8
+    settled = t >= 1.0
+    assert np.max(np.abs(estimate - expected)[settled]) <= bound
+    # The bound is 0.2 % of the derivative's amplitude at 5 Hz, 4.6 % at 200 Hz with 8 ms gaps:
+    # the 5 Hz filter's 4 % gain and 23 deg phase, or an unstable or mis-scaled one, fail.
+    assert bound < 0.05 * amplitude * frequency
+
+
+def test_time_going_back_restarts_the_rate_filter():
+    t = np.array([0.0, 0.01, 0.02, 0.01])
+    estimates = _rate_derivative_estimates(5.0, t, [0.0, 0.1, 0.2, 0.3])
+    assert estimates[2] > 0.0 and estimates[3] == 0.0

@@ -101,18 +101,26 @@ class ControllerCore:
         self._in_trouble = False  # a problem was reported and no clean state has followed
 
     def _start_setpoint(self, frame, numbers):
-        """The start setpoint, checked now as far as it can be without a state (world: reach needs the deck)."""
+        """The start setpoint, checked now as far as it can be without a state.
+
+        A world point is checked for its form only. Whether it is in reach depends on where
+        the mount is, i.e. on the sea state's mount offset and the ship's excursion, which
+        are not controller parameters (and an irregular sea's excursion has no hard bound),
+        so no honest reach bound exists here: the first state with a deck pose resolves it,
+        and refuses it then (a warning; the previous target, none, stays)."""
         if frame == "none":
             return None
         setpoint = Setpoint(frame, np.array(numbers, dtype=float))
         if frame == "world" and self.ship_source == "imu":
             raise ConfigurationError("parameter 'setpoint_frame': a world setpoint needs the deck pose, which "
                                      "ship_source 'imu' does not give (use odom_accel)")
-        if frame != "world":
-            try:
+        try:
+            if frame == "world":
+                self.resolver.check_form(setpoint)
+            else:
                 SetpointResolver(self.arm).request(setpoint, 0.5 * (self.resolver.lower + self.resolver.upper))
-            except SetpointRefused as error:
-                raise ConfigurationError(f"parameter 'setpoint': {error}") from None
+        except SetpointRefused as error:
+            raise ConfigurationError(f"parameter 'setpoint': {error}") from None
         return setpoint
 
     # Selection -------------------------------------------------------------------------

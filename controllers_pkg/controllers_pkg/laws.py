@@ -8,9 +8,11 @@ from shipsim_common.parameter_spec import ParameterError, resolve
 from controllers_pkg.gravity_hold_law import GravityHoldLaw
 from controllers_pkg.learning_laws import AdaptiveRepetitiveLearningLaw, RepetitiveLearningLaw
 from controllers_pkg.parameters import LAW_PARAMETERS
-from controllers_pkg.pd_design import DesignError, loop_delay, rate_gains
+from controllers_pkg.pd_design import (DesignError, loop_delay, meets_margins_decoupled, minimum_integral_time,
+                                         rate_gains)
 from controllers_pkg.position_hold_law import PositionHoldLaw
 from controllers_pkg.repetitive_learning import shortest_delay
+from controllers_pkg.setpoint_linearisation import DRIFT_ALLOWANCE
 from controllers_pkg.ship_feedforward_law import ShipFeedforwardLaw
 
 CONTROLLER_NAMES = ("pd", "rlc", "adaptive_rlc", "ship_ff", "gravity_hold")
@@ -29,15 +31,49 @@ def law_parameters(name):
 def resolve_law_parameters(name, params):
     """`params` validated for controller `name`, including the checks between parameters."""
     values = resolve(law_parameters(name), params)
+    _check_hold_damping(values)
     if "crossover_frequency" in values:
-        try:
-            rate_gains(values["crossover_frequency"], values["phase_margin"], loop_delay(values["dt"]),
-                       values["integral_time"])
-        except DesignError as error:
-            raise ParameterError("crossover_frequency", str(error)) from None
+        _check_design(values)
     if "q_filter_cutoff" in values:
         _check_learning(values)
     return values
+
+
+def _check_hold_damping(values):
+    # The hold's damping torque -M(q) c v is computed from the state at the start of a step
+    # and held over it (zero-order hold), so it is explicit damping: the velocity scales by
+    # 1 - c dt per step, which must stay in (0, 1) not to overshoot (beyond c dt = 2 it
+    # diverges, bang-bang at the effort limits).
+    damping, dt = values["hold_damping"], values["dt"]
+    if damping * dt >= 1.0:
+        raise ParameterError("hold_damping", f"{damping:g} 1/s is too high for dt = {dt:g} s: the safe hold needs "
+                                             f"hold_damping < 1/dt = {1 / dt:g} 1/s")
+
+
+def _check_design(values):
+    """ParameterError naming the parameter to change when the closed-form design does not exist."""
+    crossover, margin, dt = values["crossover_frequency"], values["phase_margin"], values["dt"]
+    try:
+        rate_gains(crossover, margin, loop_delay(dt), values["integral_time"])
+    except DesignError as error:
+        advice = _integral_time_advice(values) if error.parameter == "integral_time" else ""
+        raise ParameterError(error.parameter, f"{error}{advice}") from None
+
+
+def _integral_time_advice(values):
+    """What integral_time would do, for a design its lag makes infeasible."""
+    dt, crossover, gain_margin = values["dt"], values["crossover_frequency"], values["gain_margin"]
+    # ship_ff is designed on the decoupled loop at the phase margin itself, the setpoint-
+    # linearised laws DRIFT_ALLOWANCE above it (with the arm's coupling): the longer of the
+    # two minima serves ship_ff and is a lower bound for the others.
+    aims = (values["phase_margin"], values["phase_margin"] + DRIFT_ALLOWANCE)
+    minima = [minimum_integral_time(dt, crossover, aim, gain_margin) for aim in aims]
+    if None not in minima:
+        return (f"; use integral_time >= {max(minima):g} s (the least the decoupled joint loop takes; the arm's "
+                f"gravity stiffness at a setpoint can need more) or 0 (no integral action)")
+    if all(meets_margins_decoupled(dt, crossover, aim, gain_margin, 0.0) for aim in aims):
+        return "; no integral_time meets the margins here: use 0 (no integral action)"
+    return "; not even a PD without integral action meets the margins here: lower crossover_frequency"
 
 
 def _check_learning(values):

@@ -12,7 +12,7 @@ SHIP_SOURCES = ("odom_accel", "imu")
 SAFE_HOLD = [
     ParameterSpec("hold_damping", 5.0,
                   "safe command (gravity hold) damping rate [1/s]: torque G(q) - M(q) * rate * velocity, used on "
-                  "NaN input and by gravity_hold", minimum=0.0, maximum=1000.0),
+                  "NaN input and by gravity_hold; must be below 1/dt", minimum=0.0, maximum=1000.0),
 ]
 
 SAMPLING = [
@@ -70,7 +70,7 @@ FEEDFORWARD = [
 ]
 
 LAW_PARAMETERS = {
-    "gravity_hold": SAFE_HOLD,
+    "gravity_hold": SAMPLING + SAFE_HOLD,  # dt bounds hold_damping
     "pd": SAMPLING + PD_DESIGN + SAFE_HOLD,
     "rlc": SAMPLING + PD_DESIGN + LEARNING + [FIXED_LEARNING_GAIN] + SAFE_HOLD,
     "adaptive_rlc": SAMPLING + PD_DESIGN + LEARNING + [ADAPTIVE_LEARNING_GAIN] + PERIOD_TRACKING + SAFE_HOLD,

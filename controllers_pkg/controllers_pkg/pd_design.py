@@ -49,19 +49,33 @@ class LoopMargins:
 
 
 class DesignError(ValueError):
-    """The requested margins cannot be had at the requested crossover; says why and what to change."""
+    """The requested margins cannot be had at the requested crossover; says why and what
+    to change. `parameter` names the one to change."""
+
+    def __init__(self, message, parameter="crossover_frequency"):
+        super().__init__(message)
+        self.parameter = parameter
 
 
 def rate_gains(crossover, phase_margin_deg, delay, integral_time=0.0):
-    """(a, d) of the closed-form design (module docstring), DesignError if infeasible."""
+    """(a, d) of the closed-form design (module docstring), DesignError if infeasible:
+    naming crossover_frequency when the delay alone leaves a PD no lead for the phase
+    margin, integral_time when its lag is what takes the last of it."""
     integral_lag = np.arctan(1.0 / (crossover * integral_time)) if integral_time > 0.0 else 0.0
-    lead = np.radians(phase_margin_deg) + crossover * delay + integral_lag
-    if lead >= np.pi / 2:
-        limit = (np.pi / 2 - np.radians(phase_margin_deg) - integral_lag) / delay
+    room = np.pi / 2 - np.radians(phase_margin_deg) - crossover * delay  # lead a PD (< 90 deg) has left
+    if room <= 0.0:
+        limit = (np.pi / 2 - np.radians(phase_margin_deg)) / delay
         raise DesignError(
             f"a PD cannot give {phase_margin_deg:g} deg phase margin at crossover {crossover:g} rad/s with a "
-            f"{delay * 1e3:g} ms loop delay (needs {np.degrees(lead):.0f} deg of lead, a PD has < 90); "
-            f"use crossover_frequency < {max(limit, 0.0):.3g} rad/s or a smaller dt")
+            f"{delay * 1e3:g} ms loop delay (needs {np.degrees(np.pi / 2 - room):.0f} deg of lead, a PD has < 90); "
+            f"use crossover_frequency < {limit:.3g} rad/s{' (less with integral action)' if integral_lag else ''} "
+            f"or a smaller dt")
+    if integral_lag >= room:
+        raise DesignError(
+            f"integral_time {integral_time:g} s lags the loop {np.degrees(integral_lag):.0f} deg at crossover "
+            f"{crossover:g} rad/s, and a PD has only {np.degrees(room):.0f} deg of lead left after the "
+            f"{phase_margin_deg:g} deg phase margin and the {delay * 1e3:g} ms loop delay", "integral_time")
+    lead = np.radians(phase_margin_deg) + crossover * delay + integral_lag
     integral_gain = np.hypot(1.0, 1.0 / (crossover * integral_time)) if integral_time > 0.0 else 1.0
     magnitude = crossover ** 2 / integral_gain
     return magnitude * np.cos(lead), magnitude * np.sin(lead) / crossover
@@ -167,6 +181,47 @@ def design_for_margins(mass, gravity_stiffness, dt, crossover, phase_margin_deg,
                           f"{crossover:g} rad/s; lower crossover_frequency")
     worst = min(m.gain_margin for m in result)
     if worst < gain_margin_db:
+        # Integral action lowers the gain margin at low frequency (the loop is conditionally
+        # stable with it), so a longer T_i is a remedy too.
+        remedy = ", or lengthen integral_time" if integral_time > 0.0 else ""
         raise DesignError(f"gain margin {worst:.1f} dB < the required {gain_margin_db:g} dB at crossover "
-                          f"{crossover:g} rad/s; lower crossover_frequency or dt")
+                          f"{crossover:g} rad/s; lower crossover_frequency or dt{remedy}")
     return gains, result
+
+
+def meets_margins_decoupled(dt, crossover, phase_margin_deg, gain_margin_db, integral_time):
+    """Whether design_for_margins succeeds on the decoupled joint loop (unit double
+    integrator: what the closed form designs every joint for, coupling aside)."""
+    unit = np.eye(1)
+    try:
+        design_for_margins(unit, 0.0 * unit, dt, crossover, phase_margin_deg, gain_margin_db, integral_time)
+    except DesignError:
+        return False
+    return True
+
+
+def minimum_integral_time(dt, crossover, phase_margin_deg, gain_margin_db, longest=1e4):
+    """The shortest T_i [s] (to 0.1 %, rounded up) with which the decoupled joint loop meets
+    both margins (meets_margins_decoupled), None when none up to `longest` does.
+
+    Shorter T_i only adds lag and low-frequency gain, so feasibility is taken as monotone
+    in T_i (as it is on a scan of the defaults) and bisected from the closed form's bound,
+    where the integral lag takes all the lead a PD has left (infeasible there).
+    """
+    room = np.pi / 2 - np.radians(phase_margin_deg) - crossover * loop_delay(dt)
+    if room <= 0.0:
+        return None
+    low = 1.0 / (crossover * np.tan(room))
+    high = 2.0 * low
+    while not meets_margins_decoupled(dt, crossover, phase_margin_deg, gain_margin_db, high):
+        if high >= longest:
+            return None
+        low, high = high, min(2.0 * high, longest)
+    while high > 1.001 * low:
+        middle = np.sqrt(low * high)
+        if meets_margins_decoupled(dt, crossover, phase_margin_deg, gain_margin_db, middle):
+            high = middle
+        else:
+            low = middle
+    scale = 10.0 ** (np.floor(np.log10(high)) - 2)  # three significant digits, rounded up
+    return float(np.ceil(high / scale) * scale)

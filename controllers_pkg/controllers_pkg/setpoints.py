@@ -62,12 +62,7 @@ class SetpointResolver:
         `accept(target, rate)`, when given, is called before the setpoint is taken; a
         ValueError from it (a law that cannot be designed there) refuses the setpoint too.
         """
-        value = np.asarray(setpoint.value, dtype=float)
-        if setpoint.frame not in FRAMES:
-            raise SetpointRefused(f"frame '{setpoint.frame}' is not one of {', '.join(FRAMES)}")
-        size = len(self.lower) if setpoint.frame == "joint" else 3
-        if value.shape != (size,) or not all_finite(value):
-            raise SetpointRefused(f"a {setpoint.frame} setpoint needs {size} finite numbers, got {value.tolist()}")
+        value = self.check_form(setpoint)
         q_now = np.clip(np.asarray(q_now, dtype=float), self.lower, self.upper)
         if setpoint.frame == "joint":
             self._check_limits(value)
@@ -85,6 +80,17 @@ class SetpointResolver:
         self.setpoint, self.problem = Setpoint(setpoint.frame, value), None
         self._target, self._velocity = target, velocity
         return target
+
+    def check_form(self, setpoint):
+        """The setpoint's numbers as an array; SetpointRefused unless its frame is one of
+        FRAMES and it has as many finite numbers as that frame needs (joints or x, y, z)."""
+        value = np.asarray(setpoint.value, dtype=float)
+        if setpoint.frame not in FRAMES:
+            raise SetpointRefused(f"frame '{setpoint.frame}' is not one of {', '.join(FRAMES)}")
+        size = len(self.lower) if setpoint.frame == "joint" else 3
+        if value.shape != (size,) or not all_finite(value):
+            raise SetpointRefused(f"a {setpoint.frame} setpoint needs {size} finite numbers, got {value.tolist()}")
+        return value
 
     def joint_target(self, ship=None):
         """(joint target, joint target rate) for this control step; None before any setpoint."""
