@@ -8,6 +8,7 @@ import json
 
 import numpy as np
 import pytest
+import yaml
 from scipy.spatial.transform import Rotation
 
 from recording_pkg import cdr, mcap_layout, message_definitions
@@ -16,6 +17,7 @@ from recording_pkg.metrics import METRES_PER_INCH, roll_pitch_yaw, run_metrics, 
 from recording_pkg.run_series import RunSeries, Series, load_run_series
 from recording_pkg.run_writer import RunWriter
 from recording_pkg.synthetic_run import SyntheticRun, write_synthetic_run
+from recording_pkg.topic_arrays import load_topics
 
 SPEC = SyntheticRun(duration=30.0, rate=100.0)
 REL = 1e-9
@@ -201,3 +203,156 @@ def test_plot_decimation_keeps_the_envelope():
     y = np.sin(7 * t) * np.exp(-t / 50) + (t == t[123_457]) * 3.0   # one spike must survive
     td, yd = decimated(t, y)
     assert len(td) == 2 * PLOT_BUCKETS and yd.max() == y.max() and yd.min() == y.min()
+
+
+# ---- the reference: controller setpoints from the run's metadata --------------------------------
+
+def _with_scenario(run, sections):
+    run.metadata = {"shipsim_run": {"parameters": yaml.safe_dump(sections)}}
+    return run
+
+
+def _still_deck(t):
+    return (Series(t, np.zeros((len(t), 3))), Series(t, np.tile([0.0, 0.0, 0.0, 1.0], (len(t), 1))))
+
+
+def test_reference_follows_the_active_controller_of_an_inprocess_run(tmp_path):
+    """run_inprocess records no /arm/setpoint: pd holds a joint setpoint (its tip by
+    arm_dynamics_pkg's own model: an independent forward kinematics), then from 1.5 s
+    ship_ff a world point (the review's case: before, both were measured from the first
+    tip position). Expected errors from the recorded tips and deck poses by scipy."""
+    from types import SimpleNamespace
+
+    from arm_dynamics_pkg.arm import load_arm
+    from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS
+    from bringup_scripts.inprocess_runner import run_scenario
+    from bringup_scripts.scenario import load_scenario, node_parameters
+
+    scenario = load_scenario("sea_state_5_irregular")
+    joint_setpoint = [0.05, 0.35, 0.25]                  # the run starts at (0, 0.3, 0.2)
+    world_point = np.array([0.8826, 0.306, 2.875])       # near the tip at t = 0 in this sea
+    scenario["pd"] = {"setpoint_frame": "joint", "setpoint": joint_setpoint}
+    scenario["ship_ff"] = {"setpoint_frame": "world", "setpoint": world_point.tolist()}
+    path = tmp_path / "run.mcap"
+    run_scenario(scenario, 3.0, schedule=[(0.0, "pd"), (1.5, "ship_ff")], record=path)
+
+    arm = load_arm(node_parameters(scenario, "simulator", {spec.name for spec in SIMULATOR_PARAMETERS}))
+    at_rest = SimpleNamespace(**{name: np.zeros(3) for name in ("position", "orientation_rpy", "linear_velocity",
+                                                                "angular_velocity", "linear_acceleration",
+                                                                "angular_acceleration")})
+    deck_point = arm.tip_position(joint_setpoint, at_rest)
+    run = load_run_series(path)
+    tip = load_topics(path, {"/arm/tip_pose": ["pose.position"], "/arm/tip_pose_world": ["pose.position"],
+                             "/ship/odom": ["pose.pose.position", "pose.pose.orientation"]})
+    odom = tip["/ship/odom"]
+    stamps, first = np.unique(odom["publish_time"], return_index=True)
+    at = np.searchsorted(stamps, tip["/arm/tip_pose"]["publish_time"])   # the tips' stamps are on the odom grid
+    origin = odom["pose.pose.position"][first][at]
+    rotation = Rotation.from_quat(odom["pose.pose.orientation"][first][at])
+    t = tip["/arm/tip_pose"]["publish_time"] / 1e9
+    later = (t >= 1.5)[:, None]
+    expected_deck = tip["/arm/tip_pose"]["pose.position"] - np.where(
+        later, rotation.inv().apply(world_point - origin), deck_point)
+    expected_world = tip["/arm/tip_pose_world"]["pose.position"] - np.where(
+        later, world_point, origin + rotation.apply(deck_point))
+
+    errors, note = tip_errors(run)
+    # 1e-9 m: the same float64 numbers through two rotation codes (~1e-15 m apart) and the
+    # two forward kinematics (Pinocchio both, ~1e-15 m); a wrong reference is >= 1 mm off.
+    assert np.allclose(errors["deck"][1], expected_deck, rtol=0, atol=1e-9)
+    assert np.allclose(errors["world"][1], expected_world, rtol=0, atol=1e-9)
+    assert np.allclose(errors["deck"][0], t)
+    assert note.startswith("pd: joint setpoint [0.05, 0.35, 0.25] rad") and "from 1.500 s: ship_ff: world setpoint" in note
+    result = run_metrics(run)["tip_error"]
+    assert [(p["start_s"], p["frame"]) for p in result["reference"]] == [(None, "deck"), (1.5, "world")]
+    assert result["reference"][1]["point_m"] == world_point.tolist()
+    assert np.allclose(result["reference"][0]["point_m"], deck_point, atol=1e-12)
+    assert result["world"]["vertical"]["rms_m"] == pytest.approx(np.sqrt(np.mean(expected_world[:, 2] ** 2)), rel=1e-9)
+
+
+def test_setpoint_frame_none_holds_the_tip_of_each_activation():
+    """pd then rlc, both without a setpoint: each holds the deck tip of its activation."""
+    t = np.linspace(0.0, 2.0, 201)
+    tip_deck = np.column_stack([1.0 + 0.01 * t, np.zeros_like(t), 0.5 + 0.002 * np.sin(5 * t)])
+    run = _with_scenario(RunSeries(path="x", truncated=None, metadata={}, counts={}, tip_deck=Series(t, tip_deck),
+                                   active_controller=Series(np.array([0.0, 1.0]), np.array(["pd", "rlc"], object))),
+                         {"/**": {"dt": 0.01}, "simulator": {"active_controller": "pd"}})
+    errors, note = tip_errors(run)
+    switch = int(np.searchsorted(t, 1.0))
+    expected = tip_deck - np.where((t >= 1.0)[:, None], tip_deck[switch], tip_deck[0])
+    assert np.allclose(errors["deck"][1], expected, rtol=0, atol=1e-15)
+    assert "pd: holds its position at activation" in note and "from 1.000 s: rlc: holds" in note
+    assert "world" not in errors      # no /ship/odom: no world tip
+
+
+def test_setpoint_message_takes_over_and_a_joint_setpoint_without_urdf_is_a_stand_in():
+    """pd holds a joint setpoint, but no /robot_description was recorded: the first tip
+    stands in (and the note says so) until /arm/setpoint (deck) arrives at 1 s."""
+    t = np.linspace(0.0, 2.0, 201)
+    tip_deck = np.column_stack([1.0 + 0.01 * t, np.zeros_like(t), 0.5 + 0.002 * np.sin(5 * t)])
+    target = np.array([1.02, 0.0, 0.5])
+    run = _with_scenario(RunSeries(path="x", truncated=None, metadata={}, counts={}, tip_deck=Series(t, tip_deck),
+                                   setpoint=Series(np.array([1.0]), target[None, :], ["deck"])),
+                         {"/**": {"setpoint_frame": "joint", "setpoint": [0.0, 0.3, 0.2]},
+                          "simulator": {"active_controller": "pd"}})
+    errors, note = tip_errors(run)
+    expected = tip_deck - np.where((t >= 1.0)[:, None], target, tip_deck[0])
+    assert np.allclose(errors["deck"][1], expected, rtol=0, atol=1e-15)
+    assert note == ("first tip position in deck (a stand-in: pd holds a joint setpoint, and no /robot_description "
+                    "recorded for its forward kinematics); from 1.000 s: /arm/setpoint")
+
+
+def test_deck_setpoint_from_the_params_file_a_graph_recorder_stores():
+    """The node graph's recorder keeps its own parameters and the --params-file it was given."""
+    from recording_pkg.run_metadata import describe_run, scenario_sections
+    t = np.linspace(0.0, 1.0, 101)
+    point = np.array([1.0, 0.2, 0.6])
+    tip_deck = point + np.column_stack([0.003 * np.sin(3 * t), np.zeros_like(t), 0.001 * np.cos(3 * t)])
+    text = ("/**:\n  ros__parameters:\n    setpoint_frame: joint\n    setpoint: [0.0, 0.3, 0.2]\n"
+            "rlc:\n  ros__parameters:\n    setpoint_frame: deck\n    setpoint: [1.0, 0.2, 0.6]\n")
+    entries = {"parameters": yaml.safe_dump({"output": "run.mcap", "topics": ""}),
+               "params_files": yaml.safe_dump({"scenario.yaml": text})}
+    assert scenario_sections(entries)["rlc"] == {"setpoint_frame": "deck", "setpoint": [1.0, 0.2, 0.6]}
+    assert scenario_sections({"parameters": describe_run({"output": "run.mcap"})["parameters"]}) == {}
+    run = RunSeries(path="x", truncated=None, metadata={"shipsim_run": entries}, counts={},
+                    tip_deck=Series(t, tip_deck), active_controller=Series(np.array([0.0]), np.array(["rlc"], object)))
+    errors, note = tip_errors(run)
+    assert np.allclose(errors["deck"][1], tip_deck - point, rtol=0, atol=1e-15)
+    assert note == "rlc: deck setpoint [1.0000, 0.2000, 0.6000] m (run metadata)"
+
+
+def test_deck_tip_derived_from_the_world_tip_and_the_deck_pose():
+    """Only /arm/tip_pose_world and /ship/odom recorded: the deck tip is Rᵀ(p − o), so the
+    first-tip reference and both frames' errors are known (deck: e(t); world: R e(t))."""
+    t = np.linspace(0, 2, 201)
+    psi, heave = 0.3 * np.sin(t), 0.2 * np.cos(t)
+    held = np.array([1.5, 0.4, 0.9])
+    own = np.column_stack([0.002 * np.sin(4 * t), 0.001 * t, -0.003 * np.sin(2 * t)])   # e(0) = 0
+    tip_deck = held + own
+    origin = np.column_stack([np.zeros_like(t), np.zeros_like(t), heave])
+    rotation = Rotation.from_euler("z", psi[:, None])
+    run = RunSeries(path="x", truncated=None, metadata={}, counts={},
+                    tip_world=Series(t, origin + rotation.apply(tip_deck)),
+                    deck_position=Series(t, origin), deck_orientation=Series(t, rotation.as_quat()))
+    errors, note = tip_errors(run)
+    assert note.startswith("first tip position in deck (a stand-in: no /arm/setpoint")
+    # 1e-12 m: rotations of metre-sized vectors by two codes.
+    assert np.allclose(errors["deck"][1], own, rtol=0, atol=1e-12)
+    assert np.allclose(errors["world"][1], rotation.apply(own), rtol=0, atol=1e-12)
+    assert run_metrics(run)["tip_error"]["tip_source"] == {"world": "/arm/tip_pose_world",
+                                                           "deck": "/arm/tip_pose_world and /ship/odom"}
+    alone = RunSeries(path="x", truncated=None, metadata={}, counts={}, tip_world=run.tip_world)
+    assert run_metrics(alone)["tip_error"]["left_out"]["deck"] == \
+        "no /arm/tip_pose recorded, and /arm/tip_pose_world cannot be carried over without /ship/odom"
+
+
+def test_readme_names_python_functions_that_exist():
+    import importlib
+    import re
+    from pathlib import Path
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    named = set(re.findall(r"`(recording_pkg(?:\.\w+)+)\(", readme))
+    assert "recording_pkg.topic_arrays.load_topics" in named
+    for dotted in named:
+        module, _, name = dotted.rpartition(".")
+        assert callable(getattr(importlib.import_module(module), name, None)), f"README names {dotted}"

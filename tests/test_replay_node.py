@@ -1,6 +1,7 @@
 """The replay node: what it publishes, when, with which QoS; /clock; bad files."""
 import signal
 import subprocess
+import sys
 import threading
 import time
 
@@ -18,6 +19,7 @@ from std_msgs.msg import UInt32
 
 from recording_pkg import cdr, mcap_layout
 from recording_pkg.message_definitions import parse_schema, schema_text
+from recording_pkg.replay_settings import window
 from recording_pkg.run_reader import iter_messages, open_run
 from recording_pkg.run_writer import RunWriter
 
@@ -209,3 +211,46 @@ def test_reliable_transient_qos_comes_from_the_file(spawn, listener, tmp_path):
         assert qos.durability == DurabilityPolicy.TRANSIENT_LOCAL and qos.reliability == ReliabilityPolicy.RELIABLE
     finally:
         assert process.stop(signal.SIGINT) == 0
+
+
+def test_start_offset_past_the_end_is_refused_with_the_file_span(tmp_path):
+    path = make_run(tmp_path / "run.mcap")      # 100 messages, log times 0 to 0.99 s
+    result = subprocess.run(python_module("recording_pkg.replay_node", path, "--start-offset", "5"),
+                            capture_output=True, text=True, timeout=60)
+    last = result.stderr.strip().splitlines()[-1]
+    assert result.returncode == 2 and last.endswith(
+        "parameter 'start_offset': 5 s is past the end of the file, whose messages span 0.990 s of log time "
+        "(0.000 s to 0.990 s); give at most 0.990"), result.stderr
+    assert window(0, 990_000_000, 0.99, 0.0) == (990_000_000, 990_000_001)   # the last message alone: kept
+
+
+def test_a_failure_while_playing_ends_with_one_line_and_status_1(tmp_path):
+    """Whatever stops the worker (here a read error from the disk) reaches the exit status."""
+    path = make_run(tmp_path / "run.mcap", counters=3)
+    script = ("import sys, recording_pkg.replay_node as replay\n"
+              "def unreadable(*args, **kwargs):\n"
+              "    raise OSError(5, 'Input/output error')\n"
+              "replay.iter_messages = unreadable\n"
+              f"sys.exit(replay.main(['replay', {str(path)!r}, '--delay', '0']))\n")
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 1, result.stderr
+    assert result.stderr.strip().splitlines()[-1] == \
+        f"replay: {path}: replay stopped after 0 messages: OSError: [Errno 5] Input/output error"
+    assert "Traceback" not in result.stderr and "Exception in thread" not in result.stderr
+
+
+def test_a_damaged_message_index_replays_every_message(spawn, listener, tmp_path):
+    path = make_run(tmp_path / "run.mcap", chunk_size=600)
+    data = bytearray(path.read_bytes())
+    run = open_run(path)
+    first = run.chunks[0]
+    index = next(iter(first.indexes.values()))
+    # The chunk's first message index entry: its offset field, as XORed bytes leave it.
+    at = bytes(data).index(bytes(index[:16]), first.offset + 9 + len(first.content)) + 8
+    data[at:at + 8] = (0xB7F3_0000_0000_1234).to_bytes(8, "little")
+    path.write_bytes(bytes(data))
+    listener.listen("/counter", UInt32, STATE)
+    process = replay(spawn, path, "--rate", "4")
+    assert process.wait(30) == 0, process.output()
+    assert wait_for(lambda: listener.values("/counter") == list(range(100)), 5), process.output()
+    assert f"{path}: chunk at byte {first.offset} with a damaged message index" in process.output()

@@ -1,12 +1,15 @@
 """Metrics of one run (metrics.json): tip error, torques, ship motion, switches, watchdog.
 
-Tip error is the tip position minus the setpoint, in `deck` and in `world`:
-- the setpoint is /arm/setpoint (geometry_msgs/PointStamped, held from each message to
-  the next; frame_id `deck` holds it relative to the deck, `world` in space; samples
-  before the first setpoint are left out); without one it is the first recorded tip
-  position, held fixed relative to the deck (the paper's "commanded to stay at a
-  specific position", §V);
-- a setpoint in the other frame is carried over with the deck pose from /ship/odom at
+Tip error is the tip position minus the reference, in `deck` and in `world`:
+- the reference (tip_reference) is /arm/setpoint (geometry_msgs/PointStamped, held from
+  each message to the next; frame_id `deck` holds it relative to the deck, `world` in
+  space), before it the start setpoint of the active controller from the run's
+  metadata, and when nothing is known the first recorded tip position, held fixed
+  relative to the deck; metrics.json and the report say which (`setpoint`, `reference`);
+- the tip in a frame is /arm/tip_pose (deck) or /arm/tip_pose_world, or when one is not
+  recorded, the other carried over with the deck pose (`tip_source`); a frame without
+  an error says why (`left_out`);
+- a point in the other frame is carried over with the deck pose from /ship/odom at
   the tip's stamp (position interpolated linearly, orientation by normalised linear
   interpolation of the quaternions, which at the ship-motion sample rates is far below
   the errors of interest);
@@ -18,7 +21,12 @@ pitch, yaw (R = Rz(yaw)·Ry(pitch)·Rx(roll), ARCHITECTURE.md) with mean, standa
 extremes, significant double amplitude 4σ (the narrow-band estimate of H1/3, cf. the
 paper's Table 1) and the period at the spectral peak.
 """
+from dataclasses import dataclass, field
+
 import numpy as np
+
+from recording_pkg.run_series import Series
+from recording_pkg.tip_reference import FRAMES, reference_note, reference_pieces
 
 METRES_PER_INCH = 0.0254
 SHIP_DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
@@ -56,48 +64,92 @@ def deck_pose_at(t, deck_position, deck_orientation):
     return origin, quaternion_matrices(qt)
 
 
-def _hold(t, series):
-    """Index of the setpoint message in force at each t (-1 before the first)."""
-    return np.searchsorted(series.t, t, side="right") - 1
+@dataclass
+class TipErrors:
+    """The tip error of a run (see the module doc) and what it was measured with."""
+
+    errors: dict                  # frame -> (t (n,), e (n, 3)) for "deck" and "world"
+    pieces: list                  # tip_reference.ReferencePiece in time order
+    tips: dict                    # frame -> where its tip positions come from
+    left_out: dict = field(default_factory=dict)   # frame -> why it (or some of its samples) has no error
+
+
+def frame_tips(run):
+    """({frame: Series of the tip in that frame}, {frame: source}): recorded, or derived
+    from the other frame's tip and the deck pose (/ship/odom) at its stamps."""
+    tips, sources = {}, {}
+    recorded = {"deck": (run.tip_deck, "/arm/tip_pose"), "world": (run.tip_world, "/arm/tip_pose_world")}
+    for frame, (series, topic) in recorded.items():
+        if series is not None:
+            tips[frame], sources[frame] = series, topic
+    if run.deck_position is not None and run.deck_orientation is not None:
+        for frame, other in (("deck", "world"), ("world", "deck")):
+            if frame in tips or other not in tips:
+                continue
+            t, values = tips[other].t, np.asarray(tips[other].values, dtype=float)
+            origin, rotation = deck_pose_at(t, run.deck_position, run.deck_orientation)
+            derived = np.einsum("nji,nj->ni", rotation, values - origin) if frame == "deck" else \
+                origin + np.einsum("nij,nj->ni", rotation, values)
+            tips[frame], sources[frame] = Series(t, derived), f"{sources[other]} and /ship/odom"
+    return tips, sources
+
+
+def _why_no_tip(run, frame):
+    topic = "/arm/tip_pose" if frame == "deck" else "/arm/tip_pose_world"
+    other = "/arm/tip_pose_world" if frame == "deck" else "/arm/tip_pose"
+    if run.tip_deck is None and run.tip_world is None:
+        return "no /arm/tip_pose or /arm/tip_pose_world recorded"
+    return f"no {topic} recorded, and {other} cannot be carried over without /ship/odom"
+
+
+def tip_error_analysis(run):
+    """TipErrors of the RunSeries `run`: each frame's tip minus the reference piece in force."""
+    tips, sources = frame_tips(run)
+    pieces = reference_pieces(run, tips.get("deck")) if tips else []
+    have_deck_pose = run.deck_position is not None and run.deck_orientation is not None
+    result = TipErrors({}, pieces, sources)
+    starts = np.array([piece.start_s for piece in pieces])
+    frames = np.array([piece.frame or "" for piece in pieces])
+    points = np.array([np.full(3, np.nan) if piece.point is None else piece.point for piece in pieces])
+    for frame in FRAMES:
+        tip = tips.get(frame)
+        if tip is None:
+            result.left_out[frame] = _why_no_tip(run, frame)
+            continue
+        index = np.searchsorted(starts, tip.t, side="right") - 1
+        valid = index >= 0
+        index = np.maximum(index, 0)
+        target, held_in = points[index], frames[index]
+        unknown = valid & (held_in == "")
+        if unknown.any():
+            result.left_out[frame] = pieces[index[np.argmax(unknown)]].source
+        other = valid & (held_in != "") & (held_in != frame)
+        if other.any() and not have_deck_pose:
+            piece = pieces[index[np.argmax(other)]]
+            result.left_out[frame] = f"{piece.source} is in {piece.frame}: without /ship/odom it cannot be seen in {frame}"
+        elif other.any():
+            origin, rotation = deck_pose_at(tip.t[other], run.deck_position, run.deck_orientation)
+            if frame == "world":     # deck-held targets seen in world
+                target[other] = origin + np.einsum("nij,nj->ni", rotation, target[other])
+            else:                    # world-held targets seen from the deck
+                target[other] = np.einsum("nji,nj->ni", rotation, target[other] - origin)
+            other[:] = False         # carried over: compared like the rest
+        valid &= ~unknown & ~other
+        if valid.any():
+            result.errors[frame] = (tip.t[valid], (np.asarray(tip.values, dtype=float) - target)[valid])
+        else:
+            result.left_out.setdefault(frame, "no tip sample after the first setpoint")
+    return result
+
+
+def _note(analysis):
+    return reference_note(analysis.pieces) if analysis.pieces else "none: no tip position recorded"
 
 
 def tip_errors(run):
-    """{'deck': (t, e (n, 3)), 'world': (t, e)} and a note on where the setpoint came from."""
-    have_deck_pose = run.deck_position is not None and run.deck_orientation is not None
-    errors = {}
-    if run.setpoint is None:
-        if run.tip_deck is None:
-            return errors, "no /arm/tip_pose recorded"
-        first_tip = run.tip_deck.values[0]
-        note = "first tip position in deck (no /arm/setpoint recorded)"
-
-        def setpoint(t, frame):
-            return np.repeat(first_tip[None, :], len(t), axis=0), np.ones(len(t), bool), "deck"
-    else:
-        note = "/arm/setpoint"
-
-        def setpoint(t, frame):
-            index = _hold(t, run.setpoint)
-            valid = index >= 0
-            safe = np.maximum(index, 0)
-            frames = np.array(run.setpoint.names)[safe]
-            if len(set(frames[valid])) > 1:
-                raise ValueError("/arm/setpoint changes its frame_id during the run")
-            return run.setpoint.values[safe], valid, frames[valid][0] if valid.any() else frame
-    for frame, tip in (("deck", run.tip_deck), ("world", run.tip_world)):
-        if tip is None:
-            continue
-        target, valid, target_frame = setpoint(tip.t, frame)
-        if target_frame != frame:
-            if not have_deck_pose:
-                continue
-            origin, rotation = deck_pose_at(tip.t, run.deck_position, run.deck_orientation)
-            if frame == "world":     # deck-held target seen in world
-                target = origin + np.einsum("nij,nj->ni", rotation, target)
-            else:                    # world-held target seen from the deck
-                target = np.einsum("nji,nj->ni", rotation, target - origin)
-        errors[frame] = (tip.t[valid], (tip.values - target)[valid])
-    return errors, note
+    """{'deck': (t, e (n, 3)), 'world': (t, e)} and a one-line note on the reference used."""
+    analysis = tip_error_analysis(run)
+    return analysis.errors, _note(analysis)
 
 
 def _magnitude_stats(values):
@@ -107,14 +159,20 @@ def _magnitude_stats(values):
     return {"rms_m": rms, "max_m": peak, "rms_in": rms / METRES_PER_INCH, "max_in": peak / METRES_PER_INCH}
 
 
+REFERENCE_PIECES_LISTED = 20   # metrics.json lists this many pieces (a streamed setpoint has thousands)
+
+
 def tip_error_metrics(run):
-    errors, note = tip_errors(run)
-    result = {"setpoint": note}
-    for frame, (t, e) in errors.items():
-        if not len(t):
-            continue
+    analysis = tip_error_analysis(run)
+    pieces = analysis.pieces
+    result = {"setpoint": _note(analysis),
+              "reference": [piece.as_dict() for piece in pieces[:REFERENCE_PIECES_LISTED]],
+              "reference_pieces": len(pieces), "tip_source": analysis.tips}
+    for frame, (t, e) in analysis.errors.items():
         result[frame] = {"horizontal": _magnitude_stats(np.hypot(e[:, 0], e[:, 1])),
                          "vertical": _magnitude_stats(e[:, 2]), "samples": int(len(t))}
+    if analysis.left_out:
+        result["left_out"] = analysis.left_out
     return result
 
 
@@ -223,7 +281,8 @@ def is_watchdog_event(event):
 def run_metrics(run):
     """The metrics.json entry of one RunSeries."""
     events = diagnostic_events(run)
-    span = run.tip_deck.t if run.tip_deck is not None else run.joint_effort.t if run.joint_effort is not None else None
+    timed = [s for s in (run.tip_deck, run.tip_world, run.joint_effort) if s is not None]
+    span = timed[0].t if timed else None
     meta = run.metadata.get("shipsim_run", {})
     return {
         "file": run.path,

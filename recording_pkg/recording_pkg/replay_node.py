@@ -4,7 +4,9 @@ Messages go out as the recorded CDR bytes on publishers with the reliability and
 durability stored in the file's `offered_qos_profiles`; a worker thread paces them
 while the executor serves the live /clock (follow_clock). `clock` publishes /clock
 from the log so that nodes with use_sim_time follow the replay. The node ends when the
-window has been played (never with `loop`).
+window has been played (never with `loop`), with status 0; a start offset past the end
+of the file is refused (status 2); a failure while playing ends it with one line and
+status 1.
 """
 import sys
 import threading
@@ -14,7 +16,7 @@ from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from shipsim_common.node_main import ConfigurationError, run_node
+from shipsim_common.node_main import ConfigurationError, NodeExit, run_node
 from shipsim_common.qos import CLOCK
 from shipsim_common.ros_parameters import declare_parameters
 from shipsim_common.stamps import ns_to_time
@@ -57,6 +59,8 @@ class ReplayNode(Node):
         if settings["follow_clock"]:
             self.create_subscription(Clock, CLOCK_TOPIC, self.on_live_clock, CLOCK, raw=True)
         self.counts = {topic: 0 for topic in self.topics}
+        self.failure = None
+        self.failed = self.create_guard_condition(self.on_failure)
         self.stopping = threading.Event()
         self.worker = threading.Thread(target=self.play, name="replay", daemon=True)
         self.worker.start()
@@ -82,18 +86,34 @@ class ReplayNode(Node):
     # ---- worker thread ------------------------------------------------------------------
 
     def play(self):
+        """The worker: the window once (or in a loop); a failure ends the node with status 1
+        and one line (raised in the executor by `on_failure`), never a silent exit 0."""
         try:
-            if self.stopping.wait(self.settings["delay"]):
-                return
-            while not self.stopping.is_set():
-                self.play_window()
-                if not self.settings["loop"]:
-                    break
-            total = ", ".join(f"{t} {n}" for t, n in self.counts.items())
-            print(f"replay: published {total or 'nothing'}", file=sys.stderr, flush=True)
-        finally:
-            if not self.stopping.is_set():
-                self.context.try_shutdown()
+            self.play_all()
+        except Exception as error:   # whatever stops the playback must reach the exit status
+            played = sum(self.counts.values())
+            self.failure = NodeExit(1, f"{self.settings['file']}: replay stopped after {played} messages: "
+                                       f"{type(error).__name__}: {error}")
+            self.failed.trigger()
+            return
+        if not self.stopping.is_set():
+            self.context.try_shutdown()
+
+    def play_all(self):
+        noted = self.run.truncated
+        if self.stopping.wait(self.settings["delay"]):
+            return
+        while not self.stopping.is_set():
+            self.play_window()
+            if not self.settings["loop"]:
+                break
+        if self.run.truncated != noted:    # damage found while reading the chunks
+            self.get_logger().warning(self.run.truncated)
+        total = ", ".join(f"{t} {n}" for t, n in self.counts.items())
+        print(f"replay: published {total or 'nothing'}", file=sys.stderr, flush=True)
+
+    def on_failure(self):
+        raise self.failure
 
     def play_window(self):
         start_ns, end_ns = self.window

@@ -84,8 +84,14 @@ def selected_topics(file_topics, topics="", exclude="", clock=False):
 
 
 def window(first_log_ns, last_log_ns, start_offset, duration):
-    """[start, end) of log time to replay; end is past the last message when duration is 0."""
+    """[start, end) of log time to replay; end is past the last message when duration is 0.
+    ParameterError (start_offset) when the window starts after the last message."""
     start = first_log_ns + round(start_offset * 1e9)
+    if start > last_log_ns:
+        span = (last_log_ns - first_log_ns) / 1e9
+        raise ParameterError("start_offset", f"{start_offset:g} s is past the end of the file, whose messages span "
+                                             f"{span:.3f} s of log time ({first_log_ns / 1e9:.3f} s to "
+                                             f"{last_log_ns / 1e9:.3f} s); give at most {span:.3f}")
     end = last_log_ns + 1 if duration == 0 else start + round(duration * 1e9)
     return start, end
 

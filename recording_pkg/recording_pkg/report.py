@@ -109,6 +109,18 @@ def _error_table(metrics, labels):
     return lines
 
 
+def _reference_lines(metrics, labels):
+    """Per run: what the tip error is measured from, the tips used, and what is left out."""
+    lines = []
+    for m, label in zip(metrics, labels):
+        error = m["tip_error"]
+        tips = ", ".join(f"{frame} from {source}" for frame, source in error["tip_source"].items())
+        lines.append(f"- {label}: reference: {error['setpoint']}; tip {tips or 'not recorded'}")
+        for frame, why in error.get("left_out", {}).items():
+            lines.append(f"  - {frame}: left out: {why}")
+    return lines
+
+
 def _torque_table(metrics, labels):
     lines = ["| run | source | joint | RMS [N·m] | peak [N·m] |", "|---|---|---|---|---|"]
     for m, label in zip(metrics, labels):
@@ -147,8 +159,9 @@ def write_report(runs, metrics, labels, folder):
         lines.append(f"| {label} | {os.path.basename(m['file'])} | {m['duration_s']:.3f} | {m['seed'] or '—'} | "
                      f"{(m['git_commit'] or '—')[:12]} | {m['tip_error'].get('setpoint', '—')} | "
                      f"{'truncated: recovered complete chunks' if m['truncated'] else ''} |")
-    lines += ["", "## Tip error", "", "Horizontal = |(e_x, e_y)|, vertical = e_z, from the setpoint; metres "
-              "and inches (the paper's unit).", ""] + _error_table(metrics, labels)
+    lines += ["", "## Tip error", "", "Horizontal = |(e_x, e_y)|, vertical = e_z, from the reference; metres "
+              "and inches (the paper's unit).", ""] + _reference_lines(metrics, labels) + [""] \
+        + _error_table(metrics, labels)
     for name, title in (("horizontal_response.png", "Horizontal response"), ("vertical_response.png", "Vertical response")):
         if drawn[name]:
             lines += ["", f"![{title}](figures/{name})"]

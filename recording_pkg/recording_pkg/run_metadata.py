@@ -5,7 +5,7 @@ for the in-process runner), `params_files` (each --params-file of the command li
 verbatim, so the scenario and its seed are in the file), `seed` (when a parameter or
 params file names one), `command_line`, `package_versions` (YAML), `git_commit` and
 `git_dirty` (of the working tree the packages come from; "unknown" outside git),
-`start_time_utc`.
+`start_time_utc`. `scenario_sections` reads the parameters back from these entries.
 """
 import datetime
 import importlib.metadata
@@ -17,6 +17,7 @@ from pathlib import Path
 import yaml
 
 RECORD_NAME = "shipsim_run"
+SHARED_SECTION = "/**"   # a parameter file's keys for every node
 PACKAGES = ("shipsim_common", "ship_motion_pkg", "arm_dynamics_pkg", "controllers_pkg", "recording_pkg",
             "bringup_scripts", "rclpy", "mcap", "mcap-ros2-support", "numpy", "scipy", "pin")
 
@@ -90,3 +91,36 @@ def describe_run(parameters=None, argv=None):
         "start_time_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
         "host": os.uname().nodename,
     }
+
+
+def _yaml(text):
+    try:
+        return yaml.safe_load(text or "")
+    except yaml.YAMLError:
+        return None
+
+
+def scenario_sections(entries):
+    """{node name or '/**': {parameter: value}} of the run whose metadata `entries` (as
+    describe_run wrote them) are given: the in-process runner's `parameters` (a
+    scenario's sections), else the `params_files` (ROS parameter files, a later file
+    overriding an earlier one); {} when neither holds any (a recorder started without
+    --params-file: its own parameters say nothing of the other nodes)."""
+    parameters = _yaml(entries.get("parameters"))
+    if isinstance(parameters, dict) and parameters and all(isinstance(v, dict) for v in parameters.values()):
+        return parameters
+    files = _yaml(entries.get("params_files"))
+    sections = {}
+    for text in files.values() if isinstance(files, dict) else ():
+        document = _yaml(text)
+        for node, body in document.items() if isinstance(document, dict) else ():
+            values = body.get("ros__parameters") if isinstance(body, dict) else None
+            if isinstance(values, dict):
+                name = node if node == SHARED_SECTION else str(node).lstrip("/")
+                sections.setdefault(name, {}).update(values)
+    return sections
+
+
+def node_section(sections, node):
+    """The parameters `node` was given in `sections`: the shared ones overlaid by its own."""
+    return {**sections.get(SHARED_SECTION, {}), **sections.get(node, {})}

@@ -19,6 +19,10 @@ import numpy as np
 from recording_pkg import mcap_records as rec
 
 _LOG_TIME_AT = 1 + 8 + 2 + 4   # opcode, length, channel id, sequence
+_UNREADABLE = "unreadable ({detail}); skipped"
+_BAD_INDEX = "with a damaged message index ({detail}); read by walking its records"
+_BROKEN_INDEX = -1   # channel key marking a chunk whose message index record could not be parsed
+_LISTED = 5   # chunk offsets named in a note of damage; the rest are counted
 
 
 class RunFileError(ValueError):
@@ -42,8 +46,10 @@ class Block:
 
 @dataclass
 class RunFile:
-    """What `open_run` found; `truncated` is a one-line note when the file ends early (or
-    a chunk in it cannot be read, which is then skipped)."""
+    """What `open_run` found; `truncated` is a one-line note when the file ends early, or
+    (once its blocks have been read) when chunks in it are damaged: a chunk that cannot
+    be read is skipped, a chunk whose message index does not match its records is read
+    by walking the records; each kind is counted in the note."""
 
     path: str
     profile: str
@@ -55,6 +61,8 @@ class RunFile:
     top_level: Dict[int, List[int]]
     truncated: Optional[str]
     _view: memoryview = None
+    _scan_note: Optional[str] = None
+    _damage: Dict[str, Dict[int, str]] = field(default_factory=dict)   # kind -> {chunk offset: detail}
 
     def topics(self):
         """{topic: type name} of every channel."""
@@ -96,16 +104,16 @@ class RunFile:
             parsed = rec.parse_chunk(chunk.content)
             data = _decompress(parsed)
         except (rec.McapFormatError, ValueError, struct.error, RuntimeError) as error:
-            self._note(f"chunk at byte {chunk.offset} unreadable ({error}); skipped")
+            self._note(_UNREADABLE, chunk.offset, str(error))
             return None
-        if chunk.indexes and all(c in self.channels for c in chunk.indexes):
-            offsets = {}
-            for channel_id, pairs in chunk.indexes.items():
-                if wanted is None or channel_id in wanted:
-                    table = np.frombuffer(pairs, dtype="<u8").reshape(-1, 2)
-                    order = np.argsort(table[:, 0], kind="stable")
-                    offsets[channel_id] = table[order, 1].astype(np.int64)
-            return Block(memoryview(data), offsets)
+        if _BROKEN_INDEX in chunk.indexes:
+            self._note(_BAD_INDEX, chunk.offset, "malformed message index record")
+        elif chunk.indexes and all(c in self.channels for c in chunk.indexes):
+            indexed = _indexed_offsets(data, {c: pairs for c, pairs in chunk.indexes.items()
+                                              if wanted is None or c in wanted})
+            if isinstance(indexed, dict):
+                return Block(memoryview(data), indexed)
+            self._note(_BAD_INDEX, chunk.offset, indexed)
         return Block(memoryview(data), self._walk_chunk(data, wanted))
 
     def _walk_chunk(self, data, wanted):
@@ -129,15 +137,52 @@ class RunFile:
             position = content_start + length
         return {c: _time_sorted(data, np.asarray(o, dtype=np.int64)) for c, o in found.items()}
 
-    def _note(self, text):
-        note = f"{self.path}: {text}"
-        self.truncated = note if self.truncated is None else f"{self.truncated}; {text}"
+    def _note(self, kind, offset, detail):
+        """Count damage of `kind` (a phrase with {detail}) in the chunk at byte `offset`; say it in `truncated`."""
+        self._damage.setdefault(kind, {}).setdefault(offset, detail)
+        parts = "; ".join(_damage_phrase(kind, chunks) for kind, chunks in self._damage.items())
+        self.truncated = f"{self._scan_note}; {parts}" if self._scan_note else f"{self.path}: {parts}"
 
     def discover_channels(self):
         """Walk chunks without usable indexes, so channels defined only inside chunks are known."""
         for chunk in self.chunks:
             if not chunk.indexes or not all(c in self.channels for c in chunk.indexes):
                 self._chunk_block(chunk, set())
+
+
+def _damage_phrase(kind, chunks):
+    (first, detail), *rest = chunks.items()
+    if not rest:
+        return f"chunk at byte {first} {kind.format(detail=detail)}"
+    shown = ", ".join(str(offset) for offset in list(chunks)[:_LISTED]) + (", ..." if len(chunks) > _LISTED else "")
+    return f"{len(chunks)} chunks at bytes {shown} {kind.format(detail=f'first: {detail}')}"
+
+
+def _indexed_offsets(data, indexes):
+    """{channel: record offsets in log-time order} from message indexes of a chunk, or a
+    short phrase saying why they cannot be trusted: an entry must point inside the
+    chunk at a message record of its channel, with its log time, that fits in the chunk
+    (damaged index bytes point anywhere, also at other records)."""
+    size = len(data)
+    found = {}
+    for channel_id, pairs in indexes.items():
+        if len(pairs) % 16:
+            return f"channel {channel_id}: {len(pairs)} bytes of index entries, not whole (log time, offset) pairs"
+        table = np.frombuffer(pairs, dtype="<u8").reshape(-1, 2)
+        last_start = size - rec.MESSAGE_PREFIX.size   # the last offset a message record fits at
+        beyond = table[:, 1] > last_start if last_start >= 0 else np.ones(len(table), bool)
+        if beyond.any():
+            return f"channel {channel_id}: offset {int(table[beyond][0, 1])} outside the chunk's {size} bytes"
+        offsets = table[:, 1].astype(np.int64)
+        head = gather(data, offsets, rec.MESSAGE_PREFIX.size)
+        length = head[:, 1:9].copy().view("<u8").ravel()
+        matches = ((head[:, 0] == rec.MESSAGE) & (head[:, 9:11].copy().view("<u2").ravel() == channel_id)
+                   & (head[:, _LOG_TIME_AT:_LOG_TIME_AT + 8].copy().view("<u8").ravel() == table[:, 0])
+                   & (length >= rec.MESSAGE_FIXED) & (length <= (size - 9 - offsets).astype(np.uint64)))
+        if not matches.all():
+            return f"channel {channel_id}: entry at offset {int(offsets[~matches][0])} is not its message record"
+        found[channel_id] = offsets[np.argsort(table[:, 0], kind="stable")]
+    return found
 
 
 def gather(data, offsets, width):
@@ -220,8 +265,12 @@ def _scan(path, view):
             elif opcode == rec.CHUNK:
                 run.chunks.append(ChunkRef(position, content))
             elif opcode == rec.MESSAGE_INDEX and run.chunks:
-                channel_id, pairs = rec.parse_message_index(content)
-                run.chunks[-1].indexes[channel_id] = pairs
+                try:
+                    channel_id, pairs = rec.parse_message_index(content)
+                    run.chunks[-1].indexes[channel_id] = pairs
+                except (rec.McapFormatError, struct.error):
+                    # Only the index is lost: the chunk is read by walking its records.
+                    run.chunks[-1].indexes[_BROKEN_INDEX] = memoryview(b"")
             elif opcode == rec.MESSAGE:
                 (channel_id,) = struct.unpack_from("<H", content, 0)
                 run.top_level.setdefault(channel_id, []).append(position)
@@ -245,18 +294,21 @@ def _scan(path, view):
         if run.chunks:
             # The cut may have fallen among the last chunk's message indexes: walk that chunk.
             run.chunks[-1].indexes = {}
+    run._scan_note = run.truncated
     return run
 
 
 def iter_messages(run, topics=None, start_ns=None, end_ns=None):
-    """Yield (channel, log_time_ns, publish_time_ns, data bytes) in log-time order per block."""
+    """Yield (channel, log_time_ns, publish_time_ns, data bytes) in log-time order per block
+    (equal log times in file order)."""
     channels = run.channel_ids(topics)
     low = -1 if start_ns is None else start_ns
     high = 2**64 if end_ns is None else end_ns
     for block in run.blocks(channels):
         merged = np.concatenate(list(block.offsets.values()))
         data = block.data
-        for index in np.argsort(log_times(data, merged), kind="stable"):
+        # Equal log times keep the order they were written in, with or without an index.
+        for index in np.lexsort((merged, log_times(data, merged))):
             offset = int(merged[index])
             _, length, channel_id, _, log_time, publish_time = rec.MESSAGE_PREFIX.unpack_from(data, offset)
             if low <= log_time < high:

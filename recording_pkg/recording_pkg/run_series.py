@@ -3,7 +3,8 @@
 Times are seconds of sim time: header stamps for stamped state (tip poses, ship motion,
 joint states, torque commands, setpoints, diagnostics) and log time (receive time) for
 the controller selection, which has no stamp: /arm/active_controller_state (what the
-simulator applies) when recorded, else the requests on /arm/active_controller. Missing
+simulator applies) when recorded, else the requests on /arm/active_controller. The first
+URDF on /robot_description is kept (the tip of a joint setpoint, tip_reference). Missing
 topics give None.
 """
 import re
@@ -17,6 +18,7 @@ from recording_pkg.topic_arrays import load_topics
 
 TIP_DECK, TIP_WORLD, SETPOINT, ODOMETRY = "/arm/tip_pose", "/arm/tip_pose_world", "/arm/setpoint", "/ship/odom"
 JOINT_STATES, ACTIVE_CONTROLLER, DIAGNOSTICS = "/joint_states", "/arm/active_controller", "/diagnostics"
+ROBOT_DESCRIPTION = "/robot_description"
 # The simulator's confirmed selection: a refused request on /arm/active_controller is not a switch.
 ACTIVE_CONTROLLER_STATE = "/arm/active_controller_state"
 _TORQUE_TOPIC = re.compile(r"^/controllers/([^/]+)/joint_torque$")
@@ -41,9 +43,11 @@ class RunSeries:
     deck_position: Optional[Series] = None     # world position of deck (n, 3)
     deck_orientation: Optional[Series] = None  # quaternion xyzw (n, 4)
     joint_effort: Optional[Series] = None
+    joint_position: Optional[Series] = None    # names = joint names
     controller_torque: Dict[str, Series] = field(default_factory=dict)
     active_controller: Optional[Series] = None
     diagnostics: Optional[Series] = None       # values: list of DiagnosticStatus dicts per message
+    robot_description: Optional[str] = None    # the first URDF on /robot_description
 
 
 def _seconds(ns):
@@ -62,8 +66,10 @@ def load_run_series(path):
     topics = run.topics()
     request = {TIP_DECK: ["pose.position"], TIP_WORLD: ["pose.position"],
                ODOMETRY: ["pose.pose.position", "pose.pose.orientation"],
-               JOINT_STATES: ["name", "effort"], ACTIVE_CONTROLLER: ["data"], ACTIVE_CONTROLLER_STATE: ["data"],
-               DIAGNOSTICS: ["status"]}
+               JOINT_STATES: ["name", "effort", "position"], ACTIVE_CONTROLLER: ["data"],
+               ACTIVE_CONTROLLER_STATE: ["data"], DIAGNOSTICS: ["status"]}
+    if topics.get(ROBOT_DESCRIPTION) == "std_msgs/msg/String":
+        request[ROBOT_DESCRIPTION] = ["data"]
     if topics.get(SETPOINT) == "geometry_msgs/msg/PointStamped":
         request[SETPOINT] = ["point", "header.frame_id"]
     torque_topics = {t: m.group(1) for t in topics if (m := _TORQUE_TOPIC.match(t))}
@@ -85,26 +91,33 @@ def load_run_series(path):
         series.deck_position = _by_stamp(data[ODOMETRY], "pose.pose.position")
         series.deck_orientation = _by_stamp(data[ODOMETRY], "pose.pose.orientation")
     if data.get(JOINT_STATES) is not None and len(data[JOINT_STATES]["log_time"]):
-        series.joint_effort = _effort(data[JOINT_STATES])
+        series.joint_effort = _per_joint(data[JOINT_STATES], "effort")
+        try:   # positions only serve to find the URDF's tip link (tip_reference): optional
+            series.joint_position = _per_joint(data[JOINT_STATES], "position")
+        except ValueError:
+            series.joint_position = None
     for topic, controller in torque_topics.items():
         if len(data[topic]["log_time"]):
-            series.controller_torque[controller] = _effort(data[topic])
+            series.controller_torque[controller] = _per_joint(data[topic], "effort")
     selection = ACTIVE_CONTROLLER_STATE if len(data.get(ACTIVE_CONTROLLER_STATE, {}).get("log_time", [])) else \
         ACTIVE_CONTROLLER
     if data.get(selection) is not None and len(data[selection]["log_time"]):
         entry = data[selection]
         series.active_controller = Series(_seconds(entry["log_time"]), entry["data"])
+    if data.get(ROBOT_DESCRIPTION) is not None and len(data[ROBOT_DESCRIPTION]["log_time"]):
+        series.robot_description = str(data[ROBOT_DESCRIPTION]["data"][0])
     if data.get(DIAGNOSTICS) is not None and len(data[DIAGNOSTICS]["log_time"]):
         entry = data[DIAGNOSTICS]
         series.diagnostics = Series(_seconds(entry["publish_time"]), entry["status"])
     return series
 
 
-def _effort(entry):
-    """Effort per joint; the joint names of the first message (a changing set is refused)."""
-    series = _by_stamp(entry, "effort")
+def _per_joint(entry, key):
+    """`key` (effort, position) per joint; the joint names of the first message (a changing
+    set is refused)."""
+    series = _by_stamp(entry, key)
     names = entry["name"][0]
     values = series.values
     if values.dtype == object:
-        raise ValueError("the number of joints changes during the run; effort cannot be tabulated")
+        raise ValueError(f"the number of joints changes during the run; {key} cannot be tabulated")
     return Series(series.t, values, list(names))

@@ -1,4 +1,5 @@
-"""Parent-to-child transforms of every URDF joint for given joint positions (Pinocchio).
+"""Parent-to-child transforms of every URDF joint, and the origins of its links, for given
+joint positions (Pinocchio).
 
 The transforms are what /tf carries for a robot: one per URDF joint, from its parent
 link's frame to its child link's frame, computed from Pinocchio's forward kinematics
@@ -48,6 +49,12 @@ class UrdfKinematics:
             elif size == 2:
                 q[index], q[index + 1] = np.cos(value), np.sin(value)
         return q
+
+    def link_origins(self, names, positions):
+        """{link: origin (3,) in the root link's frame} for the joint positions given."""
+        self._pin.framesForwardKinematics(self.model, self.data, self.configuration(names, positions))
+        root = self.data.oMf[self._frame[self.root_link]]
+        return {link: np.array(root.actInv(self.data.oMf[frame]).translation) for link, frame in self._frame.items()}
 
     def joint_transforms(self, names, positions):
         """[(parent link, child link, translation (3,), quaternion xyzw (4,))] per URDF joint."""
