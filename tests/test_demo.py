@@ -32,8 +32,22 @@ def test_demo_runs_a_swap_through_the_graph_and_writes_its_outputs(tmp_path):
     assert "wrote" in result.stdout and str(out) in result.stdout
 
 
-def test_demo_refuses_unknown_experiment_and_bad_duration(tmp_path):
-    for args, words in ((["--only", "nope"], "unknown experiment(s) nope"), (["--duration", "0"], "--duration")):
-        result = subprocess.run([sys.executable, "-m", "bringup_scripts.demo_command", "--output", str(tmp_path), *args],
-                                capture_output=True, text=True, timeout=60, cwd=ROOT)
-        assert result.returncode == 2 and words in result.stderr
+@pytest.mark.parametrize("args, words", [
+    (["--only", "nope"], "unknown experiment(s) nope; known: regular_pd, "),
+    (["--only"], "--only needs at least one experiment name, of: regular_pd, "),
+    (["--only", "--duration", "2"], "--only needs at least one experiment name"),
+    (["--duration", "0"], "argument --duration: must be a finite number of seconds > 0, got '0'"),
+    (["--duration", "nan"], "argument --duration: must be a finite number of seconds > 0, got 'nan'"),
+    (["--duration", "inf"], "argument --duration: must be a finite number of seconds > 0, got 'inf'"),
+    (["--wall-timeout", "nan"], "argument --wall-timeout: must be a finite number")],
+    ids=["unknown", "only_empty", "only_then_option", "duration_0", "duration_nan", "duration_inf", "wall_nan"])
+def test_demo_refuses_bad_arguments_with_one_line_and_leaves_earlier_outputs(tmp_path, args, words):
+    earlier = {name: f"an earlier demo's {name}" for name in ("metrics.json", "report.md")}
+    for name, text in earlier.items():
+        (tmp_path / name).write_text(text)
+    # A refusal is immediate; a run it let through would take minutes and overrun the timeout.
+    result = subprocess.run([sys.executable, "-m", "bringup_scripts.demo_command", "--output", str(tmp_path), *args],
+                            capture_output=True, text=True, timeout=60, cwd=ROOT)
+    assert result.returncode == 2 and words in result.stderr, result.stderr
+    assert result.stderr.splitlines()[-1].startswith("demo: error: ")
+    assert {name: (tmp_path / name).read_text() for name in earlier} == earlier

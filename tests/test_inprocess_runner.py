@@ -44,6 +44,9 @@ def test_bad_parameter_is_refused_naming_section_parameter_and_range(scenario):
         run_scenario(changed(scenario, "pd", phase_margin=90.0), 1.0)
     with pytest.raises(ConfigurationError, match="section 'sea_state': parameter 'publish_rat': unknown"):
         run_scenario(changed(scenario, "sea_state", publish_rat=100.0), 1.0)
+    # as the sea_state node refuses it (ship_motion_pkg.lookahead)
+    with pytest.raises(ConfigurationError, match=r"section 'sea_state': parameter 'lookahead': 0 s is shorter"):
+        run_scenario(changed(scenario, "sea_state", lookahead=0.0), 1.0)
 
 
 def test_near_miss_of_a_shared_key_is_warned_as_each_node_would(scenario):

@@ -6,6 +6,7 @@ publishing on /arm/active_controller at the scheduled sim times, stops when /clo
 the duration, then analyses every recording into metrics.json and report.md.
 """
 import argparse
+import math
 import os
 import random
 import sys
@@ -85,26 +86,38 @@ def _progress(experiment):
     return show
 
 
+def _positive_seconds(text):
+    """argparse type: a finite number of seconds > 0 (nan and inf refused with the rest)."""
+    try:
+        seconds = float(text)
+    except ValueError:
+        seconds = math.nan
+    if not (math.isfinite(seconds) and seconds > 0):
+        raise argparse.ArgumentTypeError(f"must be a finite number of seconds > 0, got {text!r}")
+    return seconds
+
+
 def main(argv=None):
+    names = [e.name for e in EXPERIMENTS]
     parser = argparse.ArgumentParser(
         prog="demo", description="Run the project's experiments through the node graph, record them to MCAP "
                                  "and write metrics.json and report.md.")
     parser.add_argument("--output", default="runs/demo", help="output directory (default: runs/demo)")
     parser.add_argument("--only", nargs="*", default=None, metavar="NAME",
-                        help=f"run only these experiments (of: {', '.join(e.name for e in EXPERIMENTS)})")
-    parser.add_argument("--duration", type=float, default=None,
+                        help=f"run only these experiments, at least one (of: {', '.join(names)})")
+    parser.add_argument("--duration", type=_positive_seconds, default=None,
                         help="sim seconds per experiment, switch times scaled alike (default: each experiment's own, "
                              "the paper's 120 s)")
-    parser.add_argument("--wall-timeout", type=float, default=600.0,
+    parser.add_argument("--wall-timeout", type=_positive_seconds, default=600.0,
                         help="give up an experiment after this many wall-clock seconds (default 600)")
     args = parser.parse_args(argv)
-    if args.duration is not None and args.duration <= 0:
-        parser.error(f"--duration must be > 0 s, got {args.duration}")
+    if args.only is not None and not args.only:
+        parser.error(f"--only needs at least one experiment name, of: {', '.join(names)}")
+    unknown = set(args.only or []) - set(names)
+    if unknown:
+        parser.error(f"unknown experiment(s) {', '.join(sorted(unknown))}; known: {', '.join(names)}")
     selected = [e if args.duration is None else _shortened(e, args.duration)
                 for e in EXPERIMENTS if args.only is None or e.name in args.only]
-    unknown = set(args.only or []) - {e.name for e in EXPERIMENTS}
-    if unknown:
-        parser.error(f"unknown experiment(s) {', '.join(sorted(unknown))}")
     output = Path(args.output)
     output.mkdir(parents=True, exist_ok=True)
     os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(1, 100)))

@@ -57,6 +57,7 @@ from recording_pkg.run_writer import RunWriteError, RunWriter
 from recording_pkg.tf_synthesis import TfSynthesizer
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from ship_motion_pkg.lookahead import check_lookahead
 from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
 from shipsim_common import qos
 from shipsim_common.node_main import ConfigurationError
@@ -421,7 +422,10 @@ class _Recorder:
 def sea_state_feed(scenario, keep=False):
     """The SeaStateFeed of `scenario`'s sea_state section (dict from load_scenario, or a name or path)."""
     scenario = load_scenario(scenario) if not isinstance(scenario, dict) else scenario
-    return SeaStateFeed(_node_values(scenario, "sea_state", SEA_STATE_PARAMETERS), keep)
+    parameters = _node_values(scenario, "sea_state", SEA_STATE_PARAMETERS)
+    with _section("sea_state"):  # what the node refuses, though here no lockstep could stall
+        check_lookahead(parameters, qos.SHIP_MOTION.depth)
+    return SeaStateFeed(parameters, keep)
 
 
 def run_scenario(scenario, duration, schedule=None, record=None, controllers=None, overwrite=False, argv=None,
