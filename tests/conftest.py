@@ -83,6 +83,22 @@ def spawn(tmp_path):
             proc.popen.wait()
 
 
+@pytest.fixture
+def ros_node():
+    """(node, executor) in a context of this test's own: a probe for the nodes it starts."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node("test_probe", context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    yield node, executor
+    executor.shutdown()
+    node.destroy_node()
+    rclpy.shutdown(context=context)
+
+
 def python_module(module, *args):
     """argv that runs `python -m module args` with the test interpreter."""
     return [sys.executable, "-m", module, *args]

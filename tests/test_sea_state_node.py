@@ -2,7 +2,6 @@
 late joiners, diagnostics, refused parameters at start-up and at run time."""
 import numpy as np
 import pytest
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import AccelStamped, PointStamped
 from nav_msgs.msg import Odometry
@@ -34,19 +33,6 @@ def ros_args(params):
     return args
 
 
-@pytest.fixture
-def ros():
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    node = rclpy.create_node("sea_state_test", context=context)
-    executor = rclpy.executors.SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    yield node, executor
-    executor.shutdown()
-    node.destroy_node()
-    rclpy.shutdown(context=context)
-
-
 def collect(node, message_type, topic, qos_profile=qos.SHIP_MOTION):
     received = {}
 
@@ -63,8 +49,8 @@ def spin_until(executor, predicate, timeout):
     return wait_for(step, timeout, interval=0.0)
 
 
-def test_samples_on_the_grid_equal_deck_motion_and_follow_the_clock(ros, spawn):
-    node, executor = ros
+def test_samples_on_the_grid_equal_deck_motion_and_follow_the_clock(ros_node, spawn):
+    node, executor = ros_node
     odom = collect(node, Odometry, "/ship/odom")
     accel = collect(node, AccelStamped, "/ship/accel")
     imu = collect(node, Imu, "/ship/imu")

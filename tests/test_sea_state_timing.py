@@ -2,7 +2,6 @@
 simulator and the node itself) and a /clock that goes back (a new simulator, a loop)."""
 import numpy as np
 import pytest
-import rclpy
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
@@ -94,21 +93,8 @@ def test_a_lookahead_too_short_for_the_simulator_stops_the_node_with_one_line(sp
     assert len(lines) == 1 and "'lookahead'" in lines[0] and f">= {bound} s" in lines[0], lines
 
 
-@pytest.fixture
-def ros():
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    node = rclpy.create_node("sea_state_timing_test", context=context)
-    executor = rclpy.executors.SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    yield node, executor
-    executor.shutdown()
-    node.destroy_node()
-    rclpy.shutdown(context=context)
-
-
-def test_a_clock_going_back_restarts_the_samples_at_the_new_time(ros, spawn):
-    node, executor = ros
+def test_a_clock_going_back_restarts_the_samples_at_the_new_time(ros_node, spawn):
+    node, executor = ros_node
     received = {Odometry: {}, Imu: {}}  # stamp [ns] -> every message received with it
 
     def store(kind):
