@@ -188,6 +188,35 @@ def test_run_file_read_by_mcap_ros2_and_rosbags(tmp_path, compression):
                 if c.topic == "/arm/active_controller"] == [f"pd{k}" for k in range(0, 300, 3)]
 
 
+def test_a_write_interrupted_by_ctrl_c_leaves_a_consistent_file(tmp_path, monkeypatch):
+    # A recorder stopped by Ctrl-C can take the KeyboardInterrupt inside RunWriter.write
+    # (seen at the end of a demo run): the file must not index a message it lacks.
+    import recording_pkg.run_writer as run_writer
+    path = tmp_path / "run.mcap"
+    writer = RunWriter(path)
+    writer.add_topic("/clock", "rosgraph_msgs/msg/Clock")
+    clock = {"clock": {"sec": 0, "nanosec": 0}}
+    for k in range(10):
+        writer.write("/clock", encode("rosgraph_msgs/msg/Clock", clock), k)
+    prefix = run_writer.rec.MESSAGE_PREFIX
+
+    class Interrupted:
+        def pack(self, *fields):
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(run_writer.rec, "MESSAGE_PREFIX", Interrupted())
+    with pytest.raises(KeyboardInterrupt):
+        writer.write("/clock", encode("rosgraph_msgs/msg/Clock", clock), 10)
+    monkeypatch.setattr(run_writer.rec, "MESSAGE_PREFIX", prefix)
+    writer.write("/clock", encode("rosgraph_msgs/msg/Clock", clock), 11)
+    writer.close()
+    run = open_run(path)
+    assert [log_time for _, log_time, _, _ in iter_messages(run)] == list(range(10)) + [11]
+    assert run.truncated is None  # no damaged index noted
+    with open(path, "rb") as handle:
+        assert [m.log_time for _, _, m in make_reader(handle).iter_messages()] == list(range(10)) + [11]
+
+
 def test_existing_output_refused_without_overwrite(tmp_path):
     path = tmp_path / "run.mcap"
     path.write_bytes(b"keep me")

@@ -181,12 +181,14 @@ class RunWriter:
         buffer = self._chunk
         if not buffer:
             self._chunk_opened = time.monotonic()
-        index = self._chunk_counts[entry.channel_id]
-        index.append(log_time)
-        index.append(len(buffer))
-        buffer += rec.MESSAGE_PREFIX.pack(rec.MESSAGE, rec.MESSAGE_FIXED + len(data), entry.channel_id,
-                                          entry.count & 0xFFFFFFFF, log_time, publish_time)
-        buffer += data
+        record = rec.MESSAGE_PREFIX.pack(rec.MESSAGE, rec.MESSAGE_FIXED + len(data), entry.channel_id,
+                                         entry.count & 0xFFFFFFFF, log_time, publish_time) + data
+        # The record goes in whole, then its index entry, each in one step: a Ctrl-C raised
+        # in between (Python checks signals between bytecodes) leaves at worst an unindexed
+        # message, never an index entry pointing past the chunk.
+        offset = len(buffer)
+        buffer += record
+        self._chunk_counts[entry.channel_id].extend((log_time, offset))
         entry.count += 1
         self._message_count += 1
         if log_time < self._chunk_start:
