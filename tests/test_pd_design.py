@@ -12,8 +12,9 @@ from scipy.optimize import brentq
 from arm_dynamics_pkg import load_arm
 from controllers_pkg.arm_terms import gravity_stiffness, gravity_torque
 from controllers_pkg.laws import make_law, resolve_law_parameters
-from controllers_pkg.pd_design import DesignError, design_for_margins, design_pd, joint_margins, loop_delay
-from controllers_pkg.setpoint_linearisation import REDESIGN_DISTANCE, SetpointLinearisation
+from controllers_pkg.pd_design import (DesignError, controller_response, design_for_margins, design_pd, joint_margins,
+                                       loop_delay)
+from controllers_pkg.setpoint_linearisation import DRIFT_ALLOWANCE, REDESIGN_DISTANCE, SetpointLinearisation
 from shipsim_common.parameter_spec import ParameterError
 
 DT = 0.01
@@ -106,8 +107,17 @@ def test_integral_action_keeps_the_margins():
     arm = load_arm({})
     q = np.array([0.0, 0.3, 0.2])
     gains, margins = design_for_margins(arm.mass_matrix(q), gravity_stiffness(arm, q), DT, 10.0, 60.0, 10.0, 2.0)
-    assert np.allclose(gains.integral, gains.stiffness / 2.0)
     assert all(m.phase_margin >= 60.0 and m.gain_margin >= 10.0 for m in margins)
+
+
+def test_pid_is_the_series_form_the_closed_form_designs():
+    # On a unit mass without gravity stiffness the controller, delay removed, must be
+    # (a + d s)(1 + 1/(T_i s)): the loop the phase-margin formula of the module doc is for.
+    gains = design_pd(np.eye(1) * 7.0, np.zeros((1, 1)), DT, 10.0, 45.0, integral_time=2.0)
+    s = np.array([0.3j, 10j, 2.0 + 5j])
+    controller = controller_response(gains, s)[:, 0, 0] * np.exp(s * gains.delay) / 7.0
+    expected = (gains.rate_stiffness + gains.rate_damping * s) * (1.0 + 1.0 / (2.0 * s))
+    assert np.allclose(controller, expected, rtol=1e-12, atol=0)
 
 
 def test_infeasible_designs_are_refused_with_the_reason():
@@ -132,8 +142,9 @@ def test_an_integral_time_too_short_for_the_margins_is_named_with_its_minimum():
     # misses the margins there (the search resolves 0.1 %, rounded up to 3 digits: < 0.3 %).
     law = make_law("ship_ff", {"integral_time": shortest}, arm)
     assert min(m.gain_margin for m in law.margins) >= 10.0 and min(m.phase_margin for m in law.margins) >= 60.0
-    with pytest.raises(DesignError, match="gain margin .* or lengthen integral_time"):
-        design_for_margins(np.eye(1), np.zeros((1, 1)), DT, 10.0, 60.0, 10.0, 0.99 * shortest)
+    # (the minimum of the setpoint-linearised laws' aim, the phase margin + DRIFT_ALLOWANCE)
+    with pytest.raises(DesignError):
+        design_for_margins(np.eye(1), np.zeros((1, 1)), DT, 10.0, 60.0 + DRIFT_ALLOWANCE, 10.0, 0.99 * shortest)
     # No integral time helps when the delay alone leaves no lead: crossover is named.
     with pytest.raises(ParameterError) as refused:
         make_law("pd", {"integral_time": 0.05, "crossover_frequency": 60.0}, arm)

@@ -3,10 +3,11 @@
 About the setpoint q* the arm is M δq̈ + K_g δq = δτ (M = M(q*), K_g = ∂G/∂q at q*, the
 gravity stiffness). The gains
 
-    Kp = M·a − K_g,   Kd = M·d,   Ki = Kp / T_i
+    Kp = M·(a + d/T_i) − K_g,   Kd = M·d,   Ki = M·a / T_i   (without integral: Kp = M·a − K_g, Ki = 0)
 
-make the closed joint loop M(δq̈ + d δq̇ + a δq) = 0 once the delay is ignored: every joint
-(every mode of M) sees the same double-integrator loop L(s) = (a + d s)(1 + 1/(T_i s)) e^{−sτ} / s².
+make every joint (every mode of M) see the same double-integrator loop
+L(s) = (a + d s)(1 + 1/(T_i s)) e^{−sτ} / s², the PID in series form: the gravity
+stiffness is cancelled and (a + d s)(1 + 1/(T_i s)) = a + d/T_i + d s + a/(T_i s).
 The delay τ = T/2 + T stands for the zero-order hold (≈ e^{−sT/2}) plus one step of
 computation delay. a, d follow in closed form from the crossover ω_c and the phase margin
 PM: at ω_c, a + j d ω_c = ω_c² e^{jφ} / |1 + 1/(jω_c T_i)| with
@@ -87,8 +88,10 @@ def design_pd(mass, gravity_stiffness, dt, crossover, phase_margin_deg, integral
     gravity_stiffness = np.asarray(gravity_stiffness, dtype=float)
     delay = loop_delay(dt)
     a, d = rate_gains(crossover, phase_margin_deg, delay, integral_time)
-    stiffness = mass * a - gravity_stiffness
-    integral = stiffness / integral_time if integral_time > 0.0 else np.zeros_like(stiffness)
+    if integral_time > 0.0:  # the series form of the module doc
+        stiffness, integral = mass * (a + d / integral_time) - gravity_stiffness, mass * a / integral_time
+    else:
+        stiffness, integral = mass * a - gravity_stiffness, np.zeros_like(mass)
     return PdGains(stiffness, mass * d, integral, a, d, crossover, delay)
 
 
