@@ -5,7 +5,10 @@ import sys
 
 import pytest
 
-from conftest import ROOT
+from bringup_scripts.demo_command import _experiment_scenario
+from bringup_scripts.experiments import EXPERIMENTS
+from bringup_scripts.scenario import load_scenario
+from conftest import ROOT, python_module, wait_for
 
 # These tests wait on DDS discovery between processes, which a loaded 2-core machine
 # can delay past any fixed wait; a rerun (same assertions) separates that from a bug.
@@ -51,3 +54,15 @@ def test_demo_refuses_bad_arguments_with_one_line_and_leaves_earlier_outputs(tmp
     assert result.returncode == 2 and words in result.stderr, result.stderr
     assert result.stderr.splitlines()[-1].startswith("demo: error: ")
     assert {name: (tmp_path / name).read_text() for name in earlier} == earlier
+
+
+def test_each_experiment_starts_the_simulator_paused_on_its_first_controller(tmp_path, spawn):
+    # Through the scenario file, not -p: a node's own section beats -p in ROS, so a
+    # `-p active_controller:=rlc` left the scenario's pd active and raced the t = 0 switch.
+    experiment = next(e for e in EXPERIMENTS if e.name == "regular_rlc")
+    path = _experiment_scenario(experiment, tmp_path)
+    proc = spawn(python_module("arm_dynamics_pkg.simulator_node", "--ros-args", "-r", "__node:=simulator",
+                               "--params-file", str(path)), name="simulator")
+    assert wait_for(lambda: "active controller" in proc.output(), 30.0), proc.output()
+    assert "lockstep, active controller 'rlc'" in proc.output()
+    assert load_scenario(path)["simulator"]["start_paused"] is True

@@ -14,6 +14,8 @@ import time
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+import yaml
+
 from bringup_scripts.experiments import EXPERIMENTS
 from bringup_scripts.graph_bringup import GraphProcesses
 from bringup_scripts.scenario import scenario_path
@@ -30,9 +32,9 @@ class Outcome:
 
 def run_experiment(experiment, output, wall_timeout):
     """Run one experiment through the graph; return its Outcome."""
-    scenario = scenario_path(experiment.scenario)
     recording = output / f"{experiment.name}.mcap"
     graph = GraphProcesses(output / "logs" / experiment.name)
+    scenario = _experiment_scenario(experiment, graph.log_dir)
     supervisor = Supervisor(experiment.schedule)
     failure = ""
     try:
@@ -42,9 +44,7 @@ def run_experiment(experiment, output, wall_timeout):
         graph.start("ship_motion_pkg", "sea_state", "sea_state", scenario)
         for controller in experiment.controllers:
             graph.start("controllers_pkg", controller, controller, scenario)
-        graph.start("arm_dynamics_pkg", "simulator", "simulator", scenario,
-                    extra_ros_args=["-p", f"active_controller:={experiment.first_controller}",
-                                    "-p", "start_paused:=true"])
+        graph.start("arm_dynamics_pkg", "simulator", "simulator", scenario)
         # The simulator waits paused until the recorder and every controller listen, so the
         # recording starts at t = 0 and no controller misses a state.
         failure = (supervisor.wait_for_subscribers(_listeners(experiment), 60.0)
@@ -58,6 +58,24 @@ def run_experiment(experiment, output, wall_timeout):
     if bad and not failure:
         failure = f"nodes exited with {bad}; logs in {graph.log_dir}"
     return Outcome(experiment.name, recording, reached, failure)
+
+
+def _experiment_scenario(experiment, folder):
+    """The scenario file the experiment's nodes read: its scenario with the simulator
+    starting paused on the first controller of the schedule.
+
+    Written into the scenario's own `simulator` section, not given as `-p`: ROS gives a
+    node's section of a params file precedence over `-p`, so `-p active_controller:=rlc`
+    would leave a scenario's `pd` active, and the schedule's switch at t = 0 would be
+    refused until rlc had answered a state (a race the demo once lost).
+    """
+    document = yaml.safe_load(scenario_path(experiment.scenario).read_text())
+    section = document.setdefault("simulator", {}).setdefault("ros__parameters", {})
+    section.update(active_controller=experiment.first_controller, start_paused=True)
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "scenario.yaml"
+    path.write_text(yaml.safe_dump(document, sort_keys=False))
+    return path
 
 
 def _shortened(experiment, duration):
