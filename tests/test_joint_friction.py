@@ -45,12 +45,12 @@ def _rotor(rotor_file, **overrides):
     return ArmSimulation(load_arm(params), params)
 
 
-def _coast(simulation, seconds):
+def _coast(simulation, seconds, efforts=(0.0,)):
     steps = int(round(seconds / simulation.dt))
     for k in range(2 * steps + 1):
         simulation.deck.add(k * simulation.dt_ns // 2, deck_sample())
     for _ in range(steps):
-        simulation.offer_command("pd", simulation.t_ns, [], [0.0])
+        simulation.offer_command("pd", simulation.t_ns, [], list(efforts))
         simulation.step()
 
 
@@ -70,13 +70,29 @@ def test_friction_too_stiff_for_the_step_is_refused_with_the_coulomb_velocity_th
     with pytest.raises(ConfigurationError) as refused:
         _rotor(rotor_file)
     text = str(refused.value)
-    assert "friction of joint 'slew' is too stiff for rk4 at dt = 0.01 s" in text
+    assert "joint friction is too stiff for rk4 at dt = 0.01 s" in text
     advised = float(text.split("raise coulomb_velocity to at least ")[1].split()[0])
-    # 2.785 (RK4's real-axis limit) = f_c dt / (I v_c)
-    assert advised == pytest.approx(COULOMB * 0.01 / (INERTIA * 2.785), rel=1e-3)
-    simulation = _rotor(rotor_file, coulomb_velocity=1.01 * advised)
+    # 2.785 (RK4's real-axis limit) = f_c dt / (I v_c); found to 0.1 %, rounded up to 3 digits
+    assert 0 <= advised / (COULOMB * 0.01 / (INERTIA * 2.785)) - 1 < 5e-3
+    simulation = _rotor(rotor_file, coulomb_velocity=advised)  # as printed, it is accepted
     _coast(simulation, 5.0)
     assert abs(simulation.v[0]) < 1e-6  # settles: this is what the refusal protects
+
+
+def test_the_coupled_arms_friction_is_checked_as_a_whole():
+    # Equal Coulomb friction on the 3 coupled joints of the packaged arm (no gravity, so
+    # only friction stops it): the joints' inertia coupling makes the damping's fastest
+    # mode faster than any joint's own (diagonal) rate; 100 N m passed a per-joint check
+    # and crept on for ever at the default coulomb_velocity.
+    params = {"gravity": 0.0, "coulomb_friction": "slew=100, shoulder=100, elbow=100", "controllers": "pd",
+              "initial_velocities": "slew=0.02, shoulder=-0.02, elbow=0.03"}
+    with pytest.raises(ConfigurationError, match="joint friction is too stiff") as refused:
+        ArmSimulation(load_arm(resolve(SIMULATOR_PARAMETERS, params)), resolve(SIMULATOR_PARAMETERS, params))
+    advised = float(str(refused.value).split("at least ")[1].split()[0])
+    params = resolve(SIMULATOR_PARAMETERS, {**params, "coulomb_velocity": advised})
+    simulation = ArmSimulation(load_arm(params), params)
+    _coast(simulation, 10.0, efforts=[0.0, 0.0, 0.0])
+    assert np.abs(simulation.v).max() < 1e-6
 
 
 def test_semi_implicit_euler_has_its_own_limit(rotor_file):

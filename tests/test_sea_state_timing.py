@@ -22,9 +22,10 @@ DEPTH = qos.SHIP_MOTION.depth
 def lockstep_steps(dt, publish_rate, lookahead, steps):
     """Steps a model of the simulator makes against the top-up rule before it stalls.
 
-    The simulator at t steps once it has the sample at t + dt or samples on both sides of
-    it (DeckMotionBuffer.covers), then sends /clock t + dt; sea_state publishes 0 ..
-    lookahead before any clock and tops up on each /clock (top_up_end)."""
+    sea_state publishes 0 .. lookahead before any clock. The simulator at t publishes
+    /clock t once it has the sample at t + dt or samples on both sides of it
+    (DeckMotionBuffer.covers); sea_state tops up on that /clock (top_up_end); the
+    controller answers and the simulator steps to t + dt."""
     dt_ns, period_ns, lookahead_ns = seconds_to_ns(dt), int(round(NS_PER_S / publish_rate)), seconds_to_ns(lookahead)
     published_to = lookahead_ns // period_ns * period_ns
     t = 0
@@ -32,29 +33,35 @@ def lockstep_steps(dt, publish_rate, lookahead, steps):
         need = t + dt_ns
         if not (need % period_ns == 0 and need <= published_to) and not need < published_to:
             return step
-        t = need
-        end = top_up_end(published_to, t, lookahead_ns, period_ns)
+        end = top_up_end(published_to, t, lookahead_ns, period_ns)  # on /clock t
         if end is not None:
             published_to = max(published_to, end // period_ns * period_ns)
+        t = need
     return steps
 
 
 @pytest.mark.parametrize("dt, publish_rate", [(0.01, 200.0), (0.01, 30.0), (0.003, 1000.0), (0.05, 7.0),
-                                              (0.01, 100.0)])
-def test_the_shortest_lookahead_allowed_keeps_the_lockstep_going(dt, publish_rate):
-    shortest = 2 * dt + 1.0 / publish_rate
-    params = {"dt": dt, "publish_rate": publish_rate, "lookahead": shortest}
-    check_lookahead(params, DEPTH)  # the bound itself is allowed
-    assert lockstep_steps(dt, publish_rate, shortest, 2000) == 2000
+                                              (0.01, 100.0), (0.01, 1000.0), (0.02, 1000.0), (0.01, 300.0)])
+def test_no_lookahead_allowed_stops_the_lockstep_and_zero_does(dt, publish_rate):
+    shortest = max(4 * dt, 2 * dt + 1.0 / publish_rate)
+    params = {"dt": dt, "publish_rate": publish_rate}
+    check_lookahead({**params, "lookahead": shortest}, DEPTH)  # the bound itself is allowed
+    for lookahead in shortest * np.array([1.0, 1.01, 1.13, 1.5, 1.99, 2.7, 5.0]):
+        assert lockstep_steps(dt, publish_rate, lookahead, 3000) == 3000, lookahead
     # lookahead 0 (the deadlock reported): no first step, and it is refused
-    assert lockstep_steps(dt, publish_rate, 0.0, 2000) == 0
+    assert lockstep_steps(dt, publish_rate, 0.0, 3000) == 0
     with pytest.raises(ParameterError, match=r"parameter 'lookahead': 0 s .* lookahead >= "):
         check_lookahead({**params, "lookahead": 0.0}, DEPTH)
 
 
+def test_the_bound_is_needed_somewhere():
+    # Just under 4 dt at a fast publish rate, the model does stall (the reviewed case).
+    assert lockstep_steps(0.01, 1000.0, 0.025, 3000) < 3000
+
+
 def test_lookahead_bounds_name_the_parameter_and_the_limit():
-    params = resolve(SEA_STATE_PARAMETERS, {"publish_rate": 200.0, "dt": 0.01, "lookahead": 0.0249})
-    with pytest.raises(ParameterError, match=r"'lookahead'.*2 dt \+ 1/publish_rate = 0.025 s.*>= 0.025 s") as error:
+    params = resolve(SEA_STATE_PARAMETERS, {"publish_rate": 200.0, "dt": 0.01, "lookahead": 0.0399})
+    with pytest.raises(ParameterError, match=r"'lookahead'.*max\(4 dt, 2 dt \+ 1/publish_rate\) = 0.04 s.*>= 0.04 s") as error:
         check_lookahead(params, DEPTH)
     assert "\n" not in str(error.value)
     # The QoS history: (depth - 1) periods ahead plus the sample at the clock fit, one more does not.
@@ -83,8 +90,8 @@ def test_a_restarted_sampler_repeats_the_motion_and_the_imu_noise_only_from_the_
     assert not np.any(again_1.imu[:, 4:] == first_pass[1][0].imu[:, 4:])
 
 
-@pytest.mark.parametrize("args, bound", [(["-p", "lookahead:=0.0"], "0.025"),
-                                         (["-p", "dt:=0.05", "-p", "lookahead:=0.1"], "0.105")])
+@pytest.mark.parametrize("args, bound", [(["-p", "lookahead:=0.0"], "0.04"),
+                                         (["-p", "dt:=0.05", "-p", "lookahead:=0.1"], "0.2")])
 def test_a_lookahead_too_short_for_the_simulator_stops_the_node_with_one_line(spawn, args, bound):
     proc = spawn(python_module("ship_motion_pkg.sea_state_node", "--ros-args", "-p", "component_count:=5", *args),
                  name="short_lookahead")

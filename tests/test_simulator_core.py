@@ -224,7 +224,8 @@ def test_reset_restores_the_initial_state_and_time_goes_on():
      "parameter 'initial_velocities': joint 'elbow' starts at 2.5, above its URDF speed limit 2"),
     ({"dt": 0.000000003}, ParameterError, "parameter 'dt'"),
     ({"watchdog_policy": "hold", "hold_damping": 100.0}, ParameterError,
-     "parameter 'hold_damping': 100 1/s is too high for dt = 0.01 s: the hold policy needs hold_damping < 1/dt = 100"),
+     "parameter 'hold_damping': 100 1/s is too high for dt = 0.01 s: a damping held over each step needs "
+     "hold_damping < 1/dt = 100"),
     ({"controllers": " , "}, ParameterError, "parameter 'controllers': needs at least one"),
 ])
 def test_bad_simulation_parameters_refused(overrides, error, message):

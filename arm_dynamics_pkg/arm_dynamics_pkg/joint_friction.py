@@ -15,10 +15,6 @@ class JointFriction:
         self.coulomb_velocity = float(coulomb_velocity)
         self.active = bool(np.any(self.viscous) or np.any(self.coulomb))
 
-    def slope_at_rest(self):
-        """-d torque / d v at v = 0 per joint: b + f_c / v_c, the damping an integrator must resolve."""
-        return self.viscous + self.coulomb / self.coulomb_velocity
-
     def torque(self, v):
         """The friction torque acting on the joints (negative of the motion's sense)."""
         return -(self.viscous * v + self.coulomb * np.tanh(v / self.coulomb_velocity))

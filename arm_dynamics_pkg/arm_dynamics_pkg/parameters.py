@@ -106,3 +106,17 @@ def controller_names(text):
         if not n.replace("_", "").isalnum():
             raise ParameterError("controllers", f"{n!r} is not a valid topic name part (letters, digits, _)")
     return names
+
+
+def check_hold_damping(damping, dt):
+    """ParameterError naming hold_damping unless damping * dt < 1 (the simulator's hold
+    policy and the controllers' hold use the same damping torque).
+
+    The damping torque -M(q) c v is computed from the state at the start of a step and
+    held over it (zero-order hold), so it is explicit damping: the velocity scales by
+    1 - c dt per step, which must stay in (0, 1) not to overshoot (beyond c dt = 2 it
+    diverges, bang-bang at the effort limits).
+    """
+    if damping * dt >= 1.0:
+        raise ParameterError("hold_damping", f"{damping:g} 1/s is too high for dt = {dt:g} s: a damping held over "
+                                             f"each step needs hold_damping < 1/dt = {1 / dt:g} 1/s")

@@ -26,7 +26,7 @@ from shipsim_common.stamps import seconds_to_ns
 from arm_dynamics_pkg.command_arbiter import CommandArbiter
 from arm_dynamics_pkg.deck_buffer import DeckMotionBuffer
 from arm_dynamics_pkg.integrators import DECAY_STABILITY_LIMIT, INTEGRATORS, STAGES
-from arm_dynamics_pkg.parameters import controller_names, joint_values
+from arm_dynamics_pkg.parameters import check_hold_damping, controller_names, joint_values
 
 WATCHDOG = "watchdog"
 WRENCH_FRAMES = ("world", "deck")
@@ -46,31 +46,42 @@ class StepRecord(NamedTuple):
     saturated: bool
 
 
-def _check_friction_stiffness(arm, q, dt, integrator):
-    """ConfigurationError when joint friction is too stiff for the step to settle at rest.
+def _friction_step_rate(friction, compliance, dt, coulomb_velocity):
+    """The largest decay rate x dt of the joints' friction near rest: near v = 0 friction
+    is a damper S = diag(b + f_c / v_c) on the arm, v' = -M^-1 S v, whose rates are the
+    eigenvalues of S^1/2 M^-1 S^1/2 (symmetric, so real)."""
+    root = np.sqrt(friction.viscous + friction.coulomb / coulomb_velocity)
+    return float(np.linalg.eigvalsh(dt * root[:, None] * compliance * root[None, :]).max())
 
-    Near v = 0 friction is a damper of slope b + f_c / v_c on an effective inertia
-    1 / (M_rr^-1)_ii; above the integrator's decay stability limit the step overshoots
-    zero speed each time and the joint creeps on instead of stopping. Checked at the
-    initial configuration (the inertia changes with it).
+
+def _check_friction_stiffness(arm, q, dt, integrator):
+    """ConfigurationError when joint friction is too stiff for the step to settle at rest:
+    above the integrator's decay stability limit the step overshoots zero speed each time
+    and the joints creep on instead of stopping. Checked at the initial configuration
+    (the inertia changes with it); the advice is the least coulomb_velocity that passes.
     """
-    if not arm.friction.active:
+    friction = arm.friction
+    if not friction.active:
         return
-    slope = arm.friction.slope_at_rest()
-    compliance = np.diag(np.linalg.inv(arm.mass_matrix(q)))
-    rates = slope * compliance * dt
-    i = int(np.argmax(rates))
+    compliance = np.linalg.inv(arm.mass_matrix(q))
     limit = DECAY_STABILITY_LIMIT[integrator]
-    if rates[i] < limit:
+    rate = _friction_step_rate(friction, compliance, dt, friction.coulomb_velocity)
+    if rate < limit:
         return
-    room = limit / (compliance[i] * dt) - arm.friction.viscous[i]
-    advice = (f"raise coulomb_velocity to at least {arm.friction.coulomb[i] / room:.3g} or lower dt"
-              if room > 0 and arm.friction.coulomb[i] > 0 else "lower dt")
+    advice = "lower dt"
+    if friction.coulomb.any() and _friction_step_rate(friction, compliance, dt, np.inf) < limit:
+        low, high = friction.coulomb_velocity, 2.0 * friction.coulomb_velocity
+        while _friction_step_rate(friction, compliance, dt, high) >= limit:
+            low, high = high, 2.0 * high
+        while high > 1.001 * low:  # the rate falls as coulomb_velocity grows
+            middle = np.sqrt(low * high)
+            low, high = (middle, high) if _friction_step_rate(friction, compliance, dt, middle) >= limit else \
+                (low, middle)
+        scale = 10.0 ** (np.floor(np.log10(high)) - 2)  # three significant digits, rounded up
+        advice = f"raise coulomb_velocity to at least {np.ceil(high / scale) * scale:.3g} rad/s or lower dt"
     raise ConfigurationError(
-        f"friction of joint {arm.joint_names[i]!r} is too stiff for {integrator} at dt = {dt:g} s: slope at rest "
-        f"{slope[i]:.4g} N m s/rad on an effective inertia of {1 / compliance[i]:.4g} kg m^2 (at the initial "
-        f"configuration) gives {rates[i]:.3g} per step, above {limit} where the joint no longer settles at rest; "
-        f"{advice}")
+        f"joint friction is too stiff for {integrator} at dt = {dt:g} s: near rest it damps the arm (at its initial "
+        f"configuration) at {rate:.3g} per step, above {limit} where the joints no longer settle at rest; {advice}")
 
 
 class ArmSimulation:
@@ -101,11 +112,8 @@ class ArmSimulation:
                                        seconds_to_ns(params["command_timeout"]))
         self.watchdog_policy = params["watchdog_policy"]
         self.hold_damping = params["hold_damping"]
-        # The hold's damping torque -M c v is held over the step: explicitly, the speed
-        # scales by 1 - c dt per step, which must stay in (0, 1) not to overshoot.
-        if self.watchdog_policy == "hold" and self.hold_damping * self.dt >= 1.0:
-            raise ParameterError("hold_damping", f"{self.hold_damping:g} 1/s is too high for dt = {self.dt:g} s: "
-                                 f"the hold policy needs hold_damping < 1/dt = {1 / self.dt:g} 1/s")
+        if self.watchdog_policy == "hold":
+            check_hold_damping(self.hold_damping, self.dt)
         self.initial_positions = self._initial("initial_positions", params)
         self.initial_velocities = self._initial("initial_velocities", params)
         outside = [n for n, q, lo, hi in zip(arm.joint_names, self.initial_positions, arm.lower_limits,
@@ -162,7 +170,8 @@ class ArmSimulation:
         """An external tip force and moment (frame 'world' or 'deck'), applied from the next step on.
 
         None when accepted, else the rejection reason (also kept in `last_wrench_rejection`).
-        A stamp after the present sim time is refused: it would never come into force.
+        A stamp after the present sim time is refused (a publisher on wall time would
+        otherwise wait for that far-off sim time): a wrench applies from when it is sent.
         """
         values = list(force) + list(moment)
         if frame not in WRENCH_FRAMES or not all(np.isfinite(values)):

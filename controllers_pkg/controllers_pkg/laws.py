@@ -3,6 +3,7 @@ the contract every law keeps). `params` uses the controller node's parameter nam
 (parameters.LAW_PARAMETERS[name]); missing ones take their defaults, a bad one raises
 ParameterError naming it and its allowed range.
 """
+from arm_dynamics_pkg.parameters import check_hold_damping
 from shipsim_common.parameter_spec import ParameterError, resolve
 
 from controllers_pkg.gravity_hold_law import GravityHoldLaw
@@ -31,23 +32,12 @@ def law_parameters(name):
 def resolve_law_parameters(name, params):
     """`params` validated for controller `name`, including the checks between parameters."""
     values = resolve(law_parameters(name), params)
-    _check_hold_damping(values)
+    check_hold_damping(values["hold_damping"], values["dt"])
     if "crossover_frequency" in values:
         _check_design(values)
     if "q_filter_cutoff" in values:
         _check_learning(values)
     return values
-
-
-def _check_hold_damping(values):
-    # The hold's damping torque -M(q) c v is computed from the state at the start of a step
-    # and held over it (zero-order hold), so it is explicit damping: the velocity scales by
-    # 1 - c dt per step, which must stay in (0, 1) not to overshoot (beyond c dt = 2 it
-    # diverges, bang-bang at the effort limits).
-    damping, dt = values["hold_damping"], values["dt"]
-    if damping * dt >= 1.0:
-        raise ParameterError("hold_damping", f"{damping:g} 1/s is too high for dt = {dt:g} s: the safe hold needs "
-                                             f"hold_damping < 1/dt = {1 / dt:g} 1/s")
 
 
 def _check_design(values):

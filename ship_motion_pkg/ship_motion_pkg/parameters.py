@@ -81,9 +81,9 @@ PUBLISHING_PARAMETERS = [
                   "deck motion samples per second of sim time (default 2/dt for dt = 0.01 s: the RK4 stages fall "
                   "on the grid)", minimum=1.0, maximum=10000.0),
     ParameterSpec("lookahead", 1.0,
-                  "how far ahead of the newest /clock samples are published [s]; at least 2 dt + 1/publish_rate "
-                  "(refused below: the simulator's next step would never get its ship motion), since it is topped "
-                  "up when half of it is left",
+                  "how far ahead of the newest /clock samples are published [s]; at least max(4 dt, 2 dt + "
+                  "1/publish_rate) (refused below: the simulator's next step would never get its ship motion), "
+                  "since it is topped up only on /clock, when half of it is left",
                   minimum=0.0, maximum=60.0),
     ParameterSpec("dt", 0.01, "the simulator's integration step [s] (scenarios set it for every node under /**); "
                   "only bounds lookahead from below", minimum=1e-5, maximum=1.0),
