@@ -356,3 +356,10 @@ def test_readme_names_python_functions_that_exist():
     for dotted in named:
         module, _, name = dotted.rpartition(".")
         assert callable(getattr(importlib.import_module(module), name, None)), f"README names {dotted}"
+
+
+def test_a_setpoint_frame_without_its_numbers_is_the_controllers_default_point():
+    # The controller node takes setpoint [0, 0, 0] when the scenario names only the frame.
+    from recording_pkg.tip_reference import controller_piece
+    piece = controller_piece(0.0, "ship_ff", {"setpoint_frame": "world"}, None, None)
+    assert piece.frame == "world" and np.array_equal(piece.point, [0.0, 0.0, 0.0])

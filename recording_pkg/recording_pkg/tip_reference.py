@@ -35,7 +35,12 @@ from recording_pkg.run_metadata import RECORD_NAME, node_section, scenario_secti
 from recording_pkg.urdf_kinematics import UrdfError, UrdfKinematics
 
 FRAMES = ("deck", "world")
-SETPOINT_FRAME_DEFAULT = "none"   # the controllers' default (controllers_pkg.parameters NODE_PARAMETERS)
+# Defaults of the nodes' parameters, for a run whose metadata leaves them out
+# (controllers_pkg.parameters NODE_PARAMETERS, arm_dynamics_pkg.parameters SIMULATION_PARAMETERS;
+# recording_pkg knows message types only, so they are restated here).
+SETPOINT_FRAME_DEFAULT = "none"
+SETPOINT_DEFAULT = (0.0, 0.0, 0.0)
+ACTIVE_CONTROLLER_DEFAULT = "pd"
 FIRST_TIP = "first tip position in deck"
 # The recorded tip and this forward kinematics are the same float64 chain of transforms
 # (agreeing to ~1e-15 m); a link next to the tip is centimetres or more away.
@@ -75,7 +80,7 @@ def controller_piece(start, controller, parameters, tip_deck, joint_tip):
     """The piece of `controller` activated at `start` with node `parameters`; `joint_tip`
     maps joint positions to (tip point in deck, link name) or (None, why not)."""
     frame = str(parameters.get("setpoint_frame", SETPOINT_FRAME_DEFAULT))
-    numbers = parameters.get("setpoint")
+    numbers = parameters.get("setpoint", list(SETPOINT_DEFAULT))
     if frame in FRAMES:
         try:
             point = np.array(numbers, dtype=float)
@@ -151,8 +156,8 @@ def _activations(run, sections):
         changes = [(float(t), str(name).strip()) for t, name in zip(run.active_controller.t,
                                                                   run.active_controller.values)]
     else:
-        name = node_section(sections, "simulator").get("active_controller")
-        changes = [(-np.inf, str(name).strip())] if name else []
+        name = node_section(sections, "simulator").get("active_controller", ACTIVE_CONTROLLER_DEFAULT)
+        changes = [(-np.inf, str(name).strip())] if sections else []
     result = []
     for start, name in changes:
         if result and start == result[-1][0]:
