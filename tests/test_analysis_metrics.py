@@ -17,6 +17,7 @@ from recording_pkg.metrics import METRES_PER_INCH, roll_pitch_yaw, run_metrics, 
 from recording_pkg.run_series import RunSeries, Series, load_run_series
 from recording_pkg.run_writer import RunWriter
 from recording_pkg.synthetic_run import SyntheticRun, write_synthetic_run
+from recording_pkg.tip_reference import controller_piece
 from recording_pkg.topic_arrays import load_topics
 
 SPEC = SyntheticRun(duration=30.0, rate=100.0)
@@ -360,6 +361,5 @@ def test_readme_names_python_functions_that_exist():
 
 def test_a_setpoint_frame_without_its_numbers_is_the_controllers_default_point():
     # The controller node takes setpoint [0, 0, 0] when the scenario names only the frame.
-    from recording_pkg.tip_reference import controller_piece
     piece = controller_piece(0.0, "ship_ff", {"setpoint_frame": "world"}, None, None)
     assert piece.frame == "world" and np.array_equal(piece.point, [0.0, 0.0, 0.0])
