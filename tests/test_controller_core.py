@@ -9,6 +9,7 @@ from controllers_pkg.controller_core import ControllerCore, controller_parameter
 from controllers_pkg.laws import CONTROLLER_NAMES
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PointStamped
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 from ship_motion_pkg.deck_messages import imu_message, messages_to_sample, sample_to_messages
 from shipsim_common.node_main import ConfigurationError
@@ -43,8 +44,8 @@ def test_answer_state_is_answer_without_the_messages():
         ship = deck_sample(position=[0.1 * k, 0.0, 0.2], orientation_rpy=[0.05, -0.02 * k, 0.3],
                            angular_velocity=[0.01, 0.02, -0.03], linear_acceleration=[0.0, 0.3, -0.1 * k])
         odom, accel = sample_to_messages(stamp, ship)
-        by_message.add_odom(odom)
-        by_message.add_accel(accel)
+        by_message.add_odom(serialize_message(odom))  # what the node's raw subscription gets
+        by_message.add_accel(serialize_message(accel))
         by_numbers.add_deck_sample(*messages_to_sample(odom, accel))
         command = by_message.answer(_joint_state(stamp, q, v, by_message.joint_names))
         effort = by_numbers.answer_state(stamp, q.copy(), v.copy())

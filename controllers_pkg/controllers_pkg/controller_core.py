@@ -16,7 +16,7 @@ graph and in one process.
   leaves the old controller active), else the requested one (/arm/active_controller,
   `on_request`).
 - Deck motion: /ship/odom + /ship/accel paired by stamp (ship_source odom_accel:
-  `add_odom`, `add_accel`, or `add_deck_sample` for a caller that converted the pair
+  `add_odom`, `add_accel` with their serialized bytes, or `add_deck_sample` for a caller that converted the pair
   with deck_messages' arithmetic already) or /ship/imu through ImuDeckEstimator (imu:
   `add_imu`, or `add_imu_reading` with the numbers it carries), in a stamp-keyed
   buffer; a state is answered with the sample stamped at it or the newest before it,
@@ -50,7 +50,8 @@ from arm_dynamics_pkg.arm import load_arm
 from arm_dynamics_pkg.parameters import ARM_PARAMETERS
 from diagnostic_msgs.msg import DiagnosticStatus
 from sensor_msgs.msg import JointState
-from ship_motion_pkg.deck_messages import messages_to_sample
+from ship_motion_pkg.deck_cdr import cdr_fields, stamp_of
+from ship_motion_pkg.deck_messages import deck_samples
 from shipsim_common.node_main import ConfigurationError
 from shipsim_common.stamps import NS_PER_S, time_to_ns
 
@@ -156,25 +157,28 @@ class ControllerCore:
         else:
             self.pairs = MessagePairs()
 
-    def add_odom(self, message):
+    def add_odom(self, data):
+        """Serialized /ship/odom bytes (a raw subscription: converting an Odometry to Python
+        costs more than the law's update, and an inactive controller must keep pace)."""
         if self.listens_to_deck_motion:
-            self._add_ship("odom", message)
+            self._add_ship("odom", data)
 
-    def add_accel(self, message):
+    def add_accel(self, data):
+        """Serialized /ship/accel bytes (see add_odom)."""
         if self.listens_to_deck_motion:
-            self._add_ship("accel", message)
+            self._add_ship("accel", data)
 
-    def _add_ship(self, kind, message):
-        stamp = time_to_ns(message.header.stamp)
-        pair = self.pairs.add(kind, stamp, message)
-        if pair is None:
-            return
+    def _add_ship(self, kind, data):
         try:
-            stamp, sample = messages_to_sample(*pair)
+            stamp = stamp_of(data)
+            pair = self.pairs.add(kind, stamp, data)
+            if pair is None:
+                return
+            stamp, row = cdr_fields(*pair)
         except ValueError as error:
-            self._problem(DiagnosticStatus.WARN, f"ship motion refused: {error}", stamp)
+            self._problem(DiagnosticStatus.WARN, f"ship motion refused: {error}", None)
             return
-        self.add_deck_sample(stamp, sample)
+        self.add_deck_sample(stamp, deck_samples(np.array([row]))[0])  # messages_to_sample's arithmetic
 
     def add_deck_sample(self, stamp_ns, sample):
         """A deck sample (world frame) stamped `stamp_ns`, as messages_to_sample (or

@@ -94,7 +94,8 @@ class ControllerNode(Node):
             else:
                 topics = [(Odometry, "/ship/odom", self.core.add_odom),
                           (AccelStamped, "/ship/accel", self.core.add_accel)]
-            self._deck_subscriptions = [self.create_subscription(kind, topic, callback, qos.SHIP_MOTION)
+            raw = self.core.ship_source != "imu"  # the core reads Odometry + AccelStamped bytes (deck_cdr)
+            self._deck_subscriptions = [self.create_subscription(kind, topic, callback, qos.SHIP_MOTION, raw=raw)
                                         for kind, topic, callback in topics]
             self.get_logger().info(f"{self.law_name}: listening to the deck motion")
         elif not listens and self._deck_subscriptions:
