@@ -184,6 +184,46 @@ def test_ship_ff_node_answers_with_the_deck_sample_of_the_state_not_the_newest(s
         assert not np.allclose(command, newest, rtol=1e-6)  # the newest sample would give another command
 
 
+def test_a_state_waits_for_its_own_deck_sample(spawn, probe):
+    # In lockstep sea_state publishes the sample for t long before the state at t, but on
+    # a loaded machine it can arrive after it: the answer must still use it.
+    node = spawn(python_module("controllers_pkg.ship_ff_node", "--ros-args", "-p", "setpoint_frame:=joint",
+                               "-p", f"setpoint:={TARGET}"), name="ship_ff")
+    p = probe("ship_ff")
+    assert p.connected(), node.output()
+    model = DeckMotionModel.from_parameters(REGULAR)
+    samples = {}
+
+    def publish(k):
+        t_ns = seconds_to_ns(0.01 * k)
+        odom, accel = sample_to_messages(t_ns, model.sample_at(0.01 * k)[0])
+        p.odom_pub.publish(odom)
+        p.accel_pub.publish(accel)
+        samples[k] = messages_to_sample(odom, accel)[1]
+
+    for k in range(5):
+        publish(k)
+    p.spin_until(lambda: False, 0.5)
+    q, v = np.array(TARGET) + 0.01, np.array([0.1, 0.0, -0.1])
+    before = len(p.commands)
+    p.state_pub.publish(JointState(header=Header(stamp=ns_to_time(seconds_to_ns(0.06))), name=JOINTS,
+                                   position=q.tolist(), velocity=v.tolist()))
+    assert not p.spin_until(lambda: len(p.commands) > before, 0.1)  # waits for the sample at 0.06 s
+    for k in range(5, 9):
+        publish(k)
+    assert p.spin_until(lambda: len(p.commands) > before, 5.0)
+    law = make_law("ship_ff", {}, load_arm({}))
+    law.set_target(TARGET)
+    law.start(0.06, q, v)
+    assert np.allclose(p.commands[-1].effort, law.update(0.06, q, v, samples[6]), rtol=1e-9)
+    # No sample at all for a later state: answered after the wait, with the newest earlier one.
+    started = time.monotonic()
+    command = p.state(0.5, q, v)
+    assert time.monotonic() - started >= 0.2
+    law.start(0.5, q, v)
+    assert np.allclose(command, law.update(0.5, q, v, samples[8]), rtol=1e-9)
+
+
 def test_ship_ff_node_estimates_the_deck_from_the_imu(spawn, probe):
     node = spawn(python_module("controllers_pkg.ship_ff_node", "--ros-args", "-p", "ship_source:=imu",
                                "-p", "setpoint_frame:=joint", "-p", f"setpoint:={TARGET}"), name="ship_ff")

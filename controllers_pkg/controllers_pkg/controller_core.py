@@ -180,6 +180,15 @@ class ControllerCore:
             return
         self.add_deck_sample(stamp, deck_samples(np.array([row]))[0])  # messages_to_sample's arithmetic
 
+    def has_deck_motion_for(self, stamp_ns):
+        """False while the core listens to deck motion and holds no sample stamped at or
+        after `stamp_ns`: the state's own sample may still be on its way (the node waits
+        for it a little, so the answer does not depend on delivery timing)."""
+        if not self.listens_to_deck_motion:
+            return True
+        newest = self.ships.newest_ns
+        return newest is not None and newest >= stamp_ns
+
     def add_deck_sample(self, stamp_ns, sample):
         """A deck sample (world frame) stamped `stamp_ns`, as messages_to_sample (or
         deck_messages.deck_samples on the same numbers) gives it; dropped when not listening."""

@@ -15,7 +15,9 @@ Deck motion: /ship/odom + /ship/accel (ship_source odom_accel) or /ship/imu (imu
 only while the controller uses it: a law that needs it, or a world setpoint pending or in
 force; a pd or rlc holding a joint or deck setpoint deserialises no ship motion. Those topics
 keep their history for late joiners (TRANSIENT_LOCAL), so a late subscription still gets the
-deck sample of the present state.
+deck sample of the present state. A state whose own deck sample has not come yet waits for
+it up to DECK_MOTION_WAIT (0.25 s wall), so in lockstep the answer does not depend on
+delivery timing; after that it is answered with the newest earlier sample.
 
 Publishes /diagnostics: each problem (a refused input, a safe command on NaN input, a setpoint
 out of reach), the same one at most once per `DIAGNOSTICS_PERIOD` (1 s wall) while it lasts,
@@ -27,17 +29,22 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import AccelStamped, PointStamped
 from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
 from shipsim_common import qos
 from shipsim_common.node_main import EventsLoop, run_node
 from shipsim_common.ros_parameters import declare_parameters
-from shipsim_common.stamps import ns_to_time
+from shipsim_common.stamps import ns_to_time, time_to_ns
 from std_msgs.msg import String
 
 from controllers_pkg.controller_core import ControllerCore, controller_parameters
 
 DIAGNOSTICS_PERIOD = 1.0  # [s] wall, between reports of a lasting problem
+# [s] wall a state waits for its own deck sample before it is answered with the newest
+# earlier one: sea_state publishes ahead, so it only waits when the sample is in flight
+# (a loaded machine) or sea_state is not running; well below the simulator's command_timeout.
+DECK_MOTION_WAIT = 0.25
 
 
 class ControllerNode(Node):
@@ -62,6 +69,8 @@ class ControllerNode(Node):
         self.create_subscription(String, "/arm/active_controller_state", lambda m: self.core.on_confirmed(m.data),
                                  qos.LATCHED)
         self._deck_subscriptions = []
+        self._waiting = None  # (JointState, wall time): a state waiting for its deck sample
+        self.create_timer(DECK_MOTION_WAIT / 5, self._on_wait_tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self._follow_deck_listening()
         self.get_logger().info(f"{law_name}: waiting for /joint_states (the simulator publishes them)")
 
@@ -71,6 +80,24 @@ class ControllerNode(Node):
         return run_node(cls, args, executor=EventsLoop(), parameters=controller_parameters(cls.law_name))
 
     def _on_state(self, message):
+        if self.core.has_deck_motion_for(time_to_ns(message.header.stamp)):
+            self._waiting = None
+            self._answer(message)
+        else:  # its deck sample, published before it by sea_state, may not be here yet
+            self._waiting = (message, time.monotonic())
+
+    def _on_deck_motion(self, add, data):
+        add(data)
+        if self._waiting is not None and self.core.has_deck_motion_for(time_to_ns(self._waiting[0].header.stamp)):
+            message, self._waiting = self._waiting[0], None
+            self._answer(message)
+
+    def _on_wait_tick(self):
+        if self._waiting is not None and time.monotonic() - self._waiting[1] >= DECK_MOTION_WAIT:
+            message, self._waiting = self._waiting[0], None
+            self._answer(message)  # with the newest earlier sample, or none (the core says so)
+
+    def _answer(self, message):
         command = self.core.answer(message)
         if command is not None:
             self.command_pub.publish(command)
@@ -95,8 +122,10 @@ class ControllerNode(Node):
                 topics = [(Odometry, "/ship/odom", self.core.add_odom),
                           (AccelStamped, "/ship/accel", self.core.add_accel)]
             raw = self.core.ship_source != "imu"  # the core reads Odometry + AccelStamped bytes (deck_cdr)
-            self._deck_subscriptions = [self.create_subscription(kind, topic, callback, qos.SHIP_MOTION, raw=raw)
-                                        for kind, topic, callback in topics]
+            self._deck_subscriptions = [
+                self.create_subscription(kind, topic, lambda data, add=add: self._on_deck_motion(add, data),
+                                         qos.SHIP_MOTION, raw=raw)
+                for kind, topic, add in topics]
             self.get_logger().info(f"{self.law_name}: listening to the deck motion")
         elif not listens and self._deck_subscriptions:
             for subscription in self._deck_subscriptions:

@@ -21,6 +21,11 @@ class DeckSampleBuffer:
             bisect.insort(self._stamps, stamp_ns)
         self._samples[stamp_ns] = sample
 
+    @property
+    def newest_ns(self):
+        """The stamp of the newest sample held, or None."""
+        return self._stamps[-1] if self._stamps else None
+
     def at_or_before(self, stamp_ns):
         """(stamp, sample) of the newest sample stamped ≤ stamp_ns, or None; forgets older ones."""
         index = bisect.bisect_right(self._stamps, stamp_ns) - 1
