@@ -228,6 +228,34 @@ def test_switch_refuses_unknown_then_takes_a_publishing_controller(spawn, graph)
     assert efforts[13] == list(HOLD + 1.0)  # within one step of the request at step 10 (plus the state's lag of one)
 
 
+def test_lockstep_switch_waits_for_the_new_controller_to_answer(spawn, graph):
+    # An inactive controller can lag a lockstep running faster than real time (the demo's
+    # swap was refused so): the switch is made at the first state it has answered.
+    seen = set()
+
+    def late_rlc(message):  # answers each state only when it is sent again
+        k = time_to_ns(message.header.stamp) // DT_NS
+        if k not in seen:
+            seen.add(k)
+            return None
+        return list(HOLD + 1.0)
+
+    def pd(message):
+        if time_to_ns(message.header.stamp) // DT_NS == 8 and "asked" not in seen:
+            seen.add("asked")
+            fake.select_pub.publish(String(data="rlc"))
+        return list(HOLD)
+
+    fake = graph({"pd": pd, "rlc": late_rlc}, 0.2)
+    proc = simulator(spawn, "duration:=0.2", "controllers:=pd, rlc", "command_timeout:=3.0", "resend_period:=0.05",
+                     "initial_positions:=shoulder=-0.2")
+    assert proc.wait(timeout=60) == 0, proc.output()
+    log = proc.output()
+    assert "refused" not in log and "switched from 'pd' to 'rlc' at t = 0.0" in log, log
+    efforts = {time_to_ns(m.header.stamp) // DT_NS: list(m.effort) for m in fake.joint_states}
+    assert efforts[20] == list(HOLD + 1.0)
+
+
 def test_pause_step_resume(spawn, graph):
     fake = graph({"pd": pd_law}, 3.0)
     proc = simulator(spawn, "duration:=3.0", "controllers:=pd", "initial_positions:=shoulder=-0.2")

@@ -83,9 +83,9 @@ class CommandArbiter:
             return f"non-finite effort: {efforts.tolist()}"
         return None
 
-    def answered(self, t_ns):
-        """True when the active controller has answered (validly or not) the state stamped `t_ns`."""
-        return self._answered.get(self.active, -1) >= t_ns
+    def answered(self, t_ns, controller=None):
+        """True when `controller` (default: the active one) has answered (validly or not) the state stamped `t_ns`."""
+        return self._answered.get(self.active if controller is None else controller, -1) >= t_ns
 
     def command_for(self, t_ns):
         """The active controller's effort in force at `t_ns`, or None (watchdog)."""

@@ -74,6 +74,7 @@ class SimulatorNode(Node):
         self._stale_since_ns = None  # the step whose ship-motion stall was logged
         self._single_steps = 0
         self._reset_pending = False
+        self._pending_switch = None  # lockstep: the controller a requested switch goes to
         self._stopping = False
         self.pending_exit = None  # the NodeExit EventsLoop raises once the flush time is over
         self._pending_odom, self._pending_accel = {}, {}
@@ -169,7 +170,18 @@ class SimulatorNode(Node):
             self._advance()
 
     def _on_select(self, message):
-        accepted, text = self.sim.commands.select(message.data.strip(), self.sim.t_ns)
+        name = message.data.strip()
+        commands = self.sim.commands
+        if self.lockstep and name != commands.active and name in commands.controllers:
+            # Made at the first state the new controller has answered (an inactive one may
+            # lag a lockstep running faster than real time), as the in-process runner does.
+            self._pending_switch = name
+            self._advance()
+            return
+        self._switch(name)
+
+    def _switch(self, name):
+        accepted, text = self.sim.commands.select(name, self.sim.t_ns)
         if accepted:
             self.get_logger().info(text)
             self.active_pub.publish(String(data=self.sim.commands.active))
@@ -177,6 +189,17 @@ class SimulatorNode(Node):
             self.get_logger().warning(text)
         self._publish_diagnostics(DiagnosticStatus.OK if accepted else DiagnosticStatus.WARN, text)
         self._advance()
+
+    def _answered(self, t_ns):
+        """The active controller, and the one a pending switch goes to, have answered the state at t_ns."""
+        commands = self.sim.commands
+        return commands.answered(t_ns) and (self._pending_switch is None or
+                                            commands.answered(t_ns, self._pending_switch))
+
+    def _make_pending_switch(self):
+        if self._pending_switch is not None:
+            name, self._pending_switch = self._pending_switch, None
+            self._switch(name)  # refused, with the reason, when it has not answered in time
 
     def _on_wrench(self, message):
         wrench = message.wrench
@@ -241,7 +264,10 @@ class SimulatorNode(Node):
                     self._note_waiting()
                     return
                 self._publish_state()
-            if not self._may_step() or not (timed_out or self.sim.commands.answered(self.sim.t_ns)):
+            if not self._may_step() or not (timed_out or self._answered(self.sim.t_ns)):
+                return
+            if self._pending_switch is not None:
+                self._make_pending_switch()  # calls _advance, which goes on from here
                 return
             self._step(timed_out)
             timed_out = False
