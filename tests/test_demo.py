@@ -65,4 +65,5 @@ def test_each_experiment_starts_the_simulator_paused_on_its_first_controller(tmp
                                "--params-file", str(path)), name="simulator")
     assert wait_for(lambda: "active controller" in proc.output(), 30.0), proc.output()
     assert "lockstep, active controller 'rlc'" in proc.output()
-    assert load_scenario(path)["simulator"]["start_paused"] is True
+    simulator = load_scenario(path)["simulator"]
+    assert simulator["start_paused"] is True and simulator["duration"] == experiment.duration

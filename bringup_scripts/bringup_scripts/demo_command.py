@@ -62,7 +62,8 @@ def run_experiment(experiment, output, wall_timeout):
 
 def _experiment_scenario(experiment, folder):
     """The scenario file the experiment's nodes read: its scenario with the simulator
-    starting paused on the first controller of the schedule.
+    starting paused on the first controller of the schedule and stopping at the
+    experiment's duration (so every run records exactly that span of states).
 
     Written into the scenario's own `simulator` section, not given as `-p`: ROS gives a
     node's section of a params file precedence over `-p`, so `-p active_controller:=rlc`
@@ -71,7 +72,7 @@ def _experiment_scenario(experiment, folder):
     """
     document = yaml.safe_load(scenario_path(experiment.scenario).read_text())
     section = document.setdefault("simulator", {}).setdefault("ros__parameters", {})
-    section.update(active_controller=experiment.first_controller, start_paused=True)
+    section.update(active_controller=experiment.first_controller, start_paused=True, duration=experiment.duration)
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / "scenario.yaml"
     path.write_text(yaml.safe_dump(document, sort_keys=False))
