@@ -8,6 +8,7 @@ import pytest
 from bringup_scripts.demo_command import _experiment_scenario
 from bringup_scripts.experiments import EXPERIMENTS
 from bringup_scripts.scenario import load_scenario
+from recording_pkg.topic_arrays import load_topics
 from conftest import ROOT, python_module, wait_for
 
 # These tests wait on DDS discovery between processes, which a loaded 2-core machine
@@ -33,6 +34,10 @@ def test_demo_runs_a_swap_through_the_graph_and_writes_its_outputs(tmp_path):
     assert [name for name, _ in switches] == ["pd", "ship_ff"], switches
     assert 1.0 <= switches[1][1] <= 1.2, switches
     assert "wrote" in result.stdout and str(out) in result.stdout
+    # Nothing lost at the end: the simulator stops at the duration, the recorder after it
+    # has written every state (stopped with the rest, it dropped those still queued).
+    states = load_topics(out / "irregular_swap_pd_to_ship_ff.mcap", {"/joint_states": []})["/joint_states"]
+    assert len(states["publish_time"]) == 201 and states["publish_time"][-1] == 2_000_000_000
 
 
 @pytest.mark.parametrize("args, words", [

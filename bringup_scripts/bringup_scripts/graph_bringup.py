@@ -50,18 +50,30 @@ class GraphProcesses:
         """Nodes that have exited, as (name, status, last lines of the log)."""
         return [(n.name, n.popen.returncode, _tail(n.log_path)) for n in self.nodes if n.popen.poll() is not None]
 
-    def stop(self, grace=10.0):
-        """SIGINT every group, wait up to `grace` s, SIGKILL the rest; return {name: status}."""
-        for node in self.nodes:
-            _signal_group(node.popen, signal.SIGINT)
-        deadline = time.monotonic() + grace
-        for node in self.nodes:
-            try:
-                node.popen.wait(timeout=max(0.0, deadline - time.monotonic()))
-            except subprocess.TimeoutExpired:
-                _signal_group(node.popen, signal.SIGKILL)
-                node.popen.wait()
+    def stop(self, grace=10.0, last=(), drained=None):
+        """SIGINT every group, wait up to `grace` s, SIGKILL the rest; return {name: status}.
+
+        The nodes named in `last` (a recorder) are stopped after the others, once
+        `drained()` returns (it waits for them to have taken in what was sent).
+        """
+        first = [node for node in self.nodes if node.name not in last]
+        _stop(first, grace)
+        if drained is not None:
+            drained()
+        _stop([node for node in self.nodes if node.name in last], grace)
         return {node.name: node.popen.returncode for node in self.nodes}
+
+
+def _stop(nodes, grace):
+    for node in nodes:
+        _signal_group(node.popen, signal.SIGINT)
+    deadline = time.monotonic() + grace
+    for node in nodes:
+        try:
+            node.popen.wait(timeout=max(0.0, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            _signal_group(node.popen, signal.SIGKILL)
+            node.popen.wait()
 
 
 def _signal_group(popen, sig):
