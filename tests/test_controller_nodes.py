@@ -156,19 +156,26 @@ def test_pd_node_answers_every_state_and_integrates_only_while_active(spawn, pro
     assert np.allclose(p.state(0.22, q), expected, rtol=1e-12)  # still the old target
 
 
-def test_ship_ff_node_answers_with_the_deck_sample_of_the_state_not_the_newest(spawn, probe):
+def _ship_ff_on_a_regular_sea(spawn, probe):
+    """A ship_ff node holding TARGET, its probe, and publish(k): the regular sea's deck
+    sample at k * 10 ms on /ship/odom + /ship/accel, returning the DeckSample it carries."""
     node = spawn(python_module("controllers_pkg.ship_ff_node", "--ros-args", "-p", "setpoint_frame:=joint",
                                "-p", f"setpoint:={TARGET}"), name="ship_ff")
     p = probe("ship_ff")
     assert p.connected(), node.output()
     model = DeckMotionModel.from_parameters(REGULAR)
-    sent = {}
-    for k in range(101):  # 0 … 1 s: the sea runs ahead of the states
-        t_ns = seconds_to_ns(0.01 * k)
-        odom, accel = sample_to_messages(t_ns, model.sample_at(0.01 * k)[0])
+
+    def publish(k):
+        odom, accel = sample_to_messages(seconds_to_ns(0.01 * k), model.sample_at(0.01 * k)[0])
         p.odom_pub.publish(odom)
         p.accel_pub.publish(accel)
-        sent[t_ns] = messages_to_sample(odom, accel)[1]
+        return messages_to_sample(odom, accel)[1]
+    return p, publish
+
+
+def test_ship_ff_node_answers_with_the_deck_sample_of_the_state_not_the_newest(spawn, probe):
+    p, publish = _ship_ff_on_a_regular_sea(spawn, probe)
+    sent = {seconds_to_ns(0.01 * k): publish(k) for k in range(101)}  # 0 … 1 s: the sea runs ahead of the states
     time.sleep(1.0)
     p.spin_until(lambda: False, 0.5)
 
@@ -187,30 +194,15 @@ def test_ship_ff_node_answers_with_the_deck_sample_of_the_state_not_the_newest(s
 def test_a_state_waits_for_its_own_deck_sample(spawn, probe):
     # In lockstep sea_state publishes the sample for t long before the state at t, but on
     # a loaded machine it can arrive after it: the answer must still use it.
-    node = spawn(python_module("controllers_pkg.ship_ff_node", "--ros-args", "-p", "setpoint_frame:=joint",
-                               "-p", f"setpoint:={TARGET}"), name="ship_ff")
-    p = probe("ship_ff")
-    assert p.connected(), node.output()
-    model = DeckMotionModel.from_parameters(REGULAR)
-    samples = {}
-
-    def publish(k):
-        t_ns = seconds_to_ns(0.01 * k)
-        odom, accel = sample_to_messages(t_ns, model.sample_at(0.01 * k)[0])
-        p.odom_pub.publish(odom)
-        p.accel_pub.publish(accel)
-        samples[k] = messages_to_sample(odom, accel)[1]
-
-    for k in range(5):
-        publish(k)
+    p, publish = _ship_ff_on_a_regular_sea(spawn, probe)
+    samples = {k: publish(k) for k in range(5)}
     p.spin_until(lambda: False, 0.5)
     q, v = np.array(TARGET) + 0.01, np.array([0.1, 0.0, -0.1])
     before = len(p.commands)
     p.state_pub.publish(JointState(header=Header(stamp=ns_to_time(seconds_to_ns(0.06))), name=JOINTS,
                                    position=q.tolist(), velocity=v.tolist()))
     assert not p.spin_until(lambda: len(p.commands) > before, 0.1)  # waits for the sample at 0.06 s
-    for k in range(5, 9):
-        publish(k)
+    samples.update({k: publish(k) for k in range(5, 9)})
     assert p.spin_until(lambda: len(p.commands) > before, 5.0)
     law = make_law("ship_ff", {}, load_arm({}))
     law.set_target(TARGET)
