@@ -3,6 +3,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from bringup_scripts.demo_command import _experiment_scenario
@@ -32,12 +33,15 @@ def test_demo_runs_a_swap_through_the_graph_and_writes_its_outputs(tmp_path):
     # The swap at half time (60 of 120 s, scaled to 1 of 2 s) happened through the topic.
     switches = [(s["controller"], s["time_s"]) for s in run["controller_switches"]]
     assert [name for name, _ in switches] == ["pd", "ship_ff"], switches
-    assert 1.0 <= switches[1][1] <= 1.2, switches
+    # Requested when the demo sees /clock pass 1 s, made at the first state ship_ff has
+    # answered after it arrives: wall-clock driven (docs/design.md, 8), so a window.
+    assert 1.0 <= switches[1][1] <= 1.6, switches
     assert "wrote" in result.stdout and str(out) in result.stdout
     # Nothing lost at the end: the simulator stops at the duration, the recorder after it
     # has written every state (stopped with the rest, it dropped those still queued).
     states = load_topics(out / "irregular_swap_pd_to_ship_ff.mcap", {"/joint_states": []})["/joint_states"]
-    assert len(states["publish_time"]) == 201 and states["publish_time"][-1] == 2_000_000_000
+    stamps = np.unique(states["publish_time"])  # the paused initial state is re-sent until resume
+    assert stamps[0] == 0 and np.array_equal(np.diff(stamps), np.full(200, 10_000_000)) and stamps[-1] == 2_000_000_000
 
 
 @pytest.mark.parametrize("args, words", [

@@ -22,6 +22,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import AccelStamped, PoseStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock as ClockMessage
@@ -45,6 +46,7 @@ from arm_dynamics_pkg.simulator_messages import (clock_message, diagnostics_mess
 STOP_STATUS = 1
 PENDING_LIMIT = 10000
 FLUSH_SECONDS = 0.5  # wall time for the last messages to reach subscribers before exiting
+ACK_WAIT_SECONDS = 5.0  # then at most this long per publisher until its reliable readers acknowledged all
 
 
 class SimulatorNode(Node):
@@ -382,6 +384,12 @@ class SimulatorNode(Node):
 
         def leave():
             timer.cancel()
+            # A reliable message whose packet was lost on the way is re-sent only after the
+            # reader hears a heartbeat (DDS: every few seconds), so a writer that exits
+            # at once can lose the last state or a latched /arm/active_controller_state.
+            for publisher in (self.joint_pub, self.clock_pub, self.active_pub, self.tip_pub, self.tip_world_pub,
+                              self.diagnostics_pub):
+                publisher.wait_for_all_acked(Duration(seconds=ACK_WAIT_SECONDS))
             self.pending_exit = NodeExit(status, reason)
 
         timer = self.create_timer(FLUSH_SECONDS, leave, clock=self.wall)

@@ -22,6 +22,9 @@ from bringup_scripts.scenario import scenario_path
 from bringup_scripts.supervisor import Supervisor
 
 
+MATCH_SETTLE = 1.0  # [s] wall between seeing every subscriber and resuming the simulator
+
+
 @dataclass
 class Outcome:
     name: str
@@ -46,9 +49,12 @@ def run_experiment(experiment, output, wall_timeout):
             graph.start("controllers_pkg", controller, controller, scenario)
         graph.start("arm_dynamics_pkg", "simulator", "simulator", scenario)
         # The simulator waits paused until the recorder and every controller listen, so the
-        # recording starts at t = 0 and no controller misses a state.
-        failure = (supervisor.wait_for_subscribers(_listeners(experiment), 60.0)
-                   or supervisor.trigger("/simulator/resume"))
+        # recording starts at t = 0 and no controller misses a state. Seen here is not yet
+        # matched there: the paused simulator re-sends its state every resend_period, so a
+        # short settle lets the late-matched ones have it.
+        failure = supervisor.wait_for_subscribers(_listeners(experiment), 60.0)
+        time.sleep(MATCH_SETTLE)
+        failure = failure or supervisor.trigger("/simulator/resume")
         failure = failure or supervisor.run_until(experiment.duration, wall_timeout, graph.dead, progress=_progress(experiment))
     finally:
         reached = supervisor.clock
