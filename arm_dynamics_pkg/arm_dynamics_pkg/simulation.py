@@ -22,6 +22,7 @@ import numpy as np
 from shipsim_common.node_main import ConfigurationError
 from shipsim_common.parameter_spec import ParameterError
 from shipsim_common.stamps import seconds_to_ns
+from shipsim_common.threshold_search import least_passing
 
 from arm_dynamics_pkg.command_arbiter import CommandArbiter
 from arm_dynamics_pkg.deck_buffer import DeckMotionBuffer
@@ -70,15 +71,10 @@ def _check_friction_stiffness(arm, q, dt, integrator):
         return
     advice = "lower dt"
     if friction.coulomb.any() and _friction_step_rate(friction, compliance, dt, np.inf) < limit:
-        low, high = friction.coulomb_velocity, 2.0 * friction.coulomb_velocity
-        while _friction_step_rate(friction, compliance, dt, high) >= limit:
-            low, high = high, 2.0 * high
-        while high > 1.001 * low:  # the rate falls as coulomb_velocity grows
-            middle = np.sqrt(low * high)
-            low, high = (middle, high) if _friction_step_rate(friction, compliance, dt, middle) >= limit else \
-                (low, middle)
-        scale = 10.0 ** (np.floor(np.log10(high)) - 2)  # three significant digits, rounded up
-        advice = f"raise coulomb_velocity to at least {np.ceil(high / scale) * scale:.3g} rad/s or lower dt"
+        # The rate falls as coulomb_velocity grows, and passes at infinity (just checked).
+        least = least_passing(lambda v_c: _friction_step_rate(friction, compliance, dt, v_c) < limit,
+                              friction.coulomb_velocity)
+        advice = f"raise coulomb_velocity to at least {least:.3g} rad/s or lower dt"
     raise ConfigurationError(
         f"joint friction is too stiff for {integrator} at dt = {dt:g} s: near rest it damps the arm (at its initial "
         f"configuration) at {rate:.3g} per step, above {limit} where the joints no longer settle at rest; {advice}")

@@ -19,6 +19,7 @@ delayed loop, is accounted for.
 from dataclasses import dataclass
 
 import numpy as np
+from shipsim_common.threshold_search import least_passing
 
 
 def loop_delay(dt):
@@ -214,17 +215,5 @@ def minimum_integral_time(dt, crossover, phase_margin_deg, gain_margin_db, longe
     room = np.pi / 2 - np.radians(phase_margin_deg) - crossover * loop_delay(dt)
     if room <= 0.0:
         return None
-    low = 1.0 / (crossover * np.tan(room))
-    high = 2.0 * low
-    while not meets_margins_decoupled(dt, crossover, phase_margin_deg, gain_margin_db, high):
-        if high >= longest:
-            return None
-        low, high = high, min(2.0 * high, longest)
-    while high > 1.001 * low:
-        middle = np.sqrt(low * high)
-        if meets_margins_decoupled(dt, crossover, phase_margin_deg, gain_margin_db, middle):
-            high = middle
-        else:
-            low = middle
-    scale = 10.0 ** (np.floor(np.log10(high)) - 2)  # three significant digits, rounded up
-    return float(np.ceil(high / scale) * scale)
+    return least_passing(lambda t_i: meets_margins_decoupled(dt, crossover, phase_margin_deg, gain_margin_db, t_i),
+                         1.0 / (crossover * np.tan(room)), ceiling=longest)
