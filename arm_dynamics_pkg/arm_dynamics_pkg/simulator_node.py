@@ -178,9 +178,9 @@ class SimulatorNode(Node):
             # Made at the first state the new controller has answered (an inactive one may
             # lag a lockstep running faster than real time), as the in-process runner does.
             self._pending_switch = name
-            self._advance()
-            return
-        self._switch(name)
+        else:
+            self._switch(name)
+        self._advance()
 
     def _switch(self, name):
         accepted, text = self.sim.commands.select(name, self.sim.t_ns)
@@ -190,18 +190,12 @@ class SimulatorNode(Node):
         else:
             self.get_logger().warning(text)
         self._publish_diagnostics(DiagnosticStatus.OK if accepted else DiagnosticStatus.WARN, text)
-        self._advance()
 
     def _answered(self, t_ns):
         """The active controller, and the one a pending switch goes to, have answered the state at t_ns."""
         commands = self.sim.commands
         return commands.answered(t_ns) and (self._pending_switch is None or
                                             commands.answered(t_ns, self._pending_switch))
-
-    def _make_pending_switch(self):
-        if self._pending_switch is not None:
-            name, self._pending_switch = self._pending_switch, None
-            self._switch(name)  # refused, with the reason, when it has not answered in time
 
     def _on_wrench(self, message):
         wrench = message.wrench
@@ -269,8 +263,9 @@ class SimulatorNode(Node):
             if not self._may_step() or not (timed_out or self._answered(self.sim.t_ns)):
                 return
             if self._pending_switch is not None:
-                self._make_pending_switch()  # calls _advance, which goes on from here
-                return
+                name, self._pending_switch = self._pending_switch, None
+                self._switch(name)  # refused, with the reason, when it has not answered in time
+                timed_out = timed_out and not self.sim.commands.answered(self.sim.t_ns)
             self._step(timed_out)
             timed_out = False
 
