@@ -25,7 +25,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-import yaml
 from ship_motion_pkg import deck_motion
 from ship_motion_pkg.deck_messages import motion_to_fields
 from ship_motion_pkg.deck_motion import DeckSample
@@ -37,6 +36,7 @@ from arm_dynamics_pkg.moving_base_dynamics import base_motion
 from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS
 from arm_dynamics_pkg.simulation import ArmSimulation
 from arm_dynamics_pkg.symbolic_lagrange import SymbolicLagrangeArm
+from bringup_scripts.scenario import write_scenario_with
 from bench._timing import best_per_call
 
 SCENARIO = {"initial_positions": "shoulder=-0.6, elbow=0.4", "payload_mass": 226.8}
@@ -127,18 +127,11 @@ GRAPH_TIMEOUT = 240.0  # wall s before a stuck graph run is abandoned
 
 
 def _graph_scenario(dt, publish_rate, seconds, folder):
-    """The scenario file of a row: the packaged one with its values in their own sections.
-
-    Not `-p` overrides: ROS gives a node's own section of a params file precedence over
-    `-p` (a wildcard rule), so `-p publish_rate:=2000` would leave sea_state at 200 Hz.
-    """
-    scenario = yaml.safe_load(SCENARIO_FILE.read_text())
-    scenario["/**"]["ros__parameters"]["dt"] = dt
-    scenario["sea_state"]["ros__parameters"]["publish_rate"] = publish_rate
-    scenario["simulator"]["ros__parameters"]["duration"] = seconds
-    path = Path(folder) / f"graph_dt_{dt:g}.yaml"
-    path.write_text(yaml.safe_dump(scenario))
-    return path
+    """The scenario file of a row: the packaged one with its values in their own sections
+    (write_scenario_with: `-p publish_rate:=2000` would leave sea_state at 200 Hz)."""
+    return write_scenario_with(SCENARIO_FILE, {"/**": {"dt": dt}, "sea_state": {"publish_rate": publish_rate},
+                                               "simulator": {"duration": seconds}},
+                               Path(folder) / f"graph_dt_{dt:g}.yaml")
 
 
 def _graph_command(scenario_file):

@@ -14,11 +14,9 @@ import time
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-import yaml
-
 from bringup_scripts.experiments import EXPERIMENTS
 from bringup_scripts.graph_bringup import GraphProcesses
-from bringup_scripts.scenario import scenario_path
+from bringup_scripts.scenario import write_scenario_with
 from bringup_scripts.supervisor import Supervisor
 
 
@@ -87,18 +85,13 @@ def _experiment_scenario(experiment, folder):
     starting paused on the first controller of the schedule and stopping at the
     experiment's duration (so every run records exactly that span of states).
 
-    Written into the scenario's own `simulator` section, not given as `-p`: ROS gives a
-    node's section of a params file precedence over `-p`, so `-p active_controller:=rlc`
-    would leave a scenario's `pd` active, and the schedule's switch at t = 0 would be
-    refused until rlc had answered a state (a race the demo once lost).
+    In the file (write_scenario_with), not as `-p active_controller:=rlc`, which a
+    scenario's `pd` would override: the schedule's switch at t = 0 was then refused until
+    rlc had answered a state (a race the demo once lost).
     """
-    document = yaml.safe_load(scenario_path(experiment.scenario).read_text())
-    section = document.setdefault("simulator", {}).setdefault("ros__parameters", {})
-    section.update(active_controller=experiment.first_controller, start_paused=True, duration=experiment.duration)
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / "scenario.yaml"
-    path.write_text(yaml.safe_dump(document, sort_keys=False))
-    return path
+    return write_scenario_with(experiment.scenario, {"simulator": {
+        "active_controller": experiment.first_controller, "start_paused": True, "duration": experiment.duration}},
+        folder / "scenario.yaml")
 
 
 def _shortened(experiment, duration):

@@ -45,3 +45,19 @@ def node_parameters(scenario, node, known):
     """Parameters of `node`: shared keys it knows (in `known`) overlaid by its own section."""
     shared = {k: v for k, v in scenario.get(SHARED, {}).items() if k in known}
     return {**shared, **scenario.get(node, {})}
+
+
+def write_scenario_with(name_or_path, changes, path):
+    """Write to `path` the scenario file `name_or_path` with `changes` ({section:
+    {parameter: value}}) set in those sections (made if missing); return `path`.
+
+    The values go into the sections, not onto `-p`: ROS gives a node's own section of a
+    params file precedence over `-p` (a wildcard rule), so `-p` would lose to them.
+    """
+    document = yaml.safe_load(scenario_path(name_or_path).read_text())
+    for section, values in changes.items():
+        document.setdefault(section, {}).setdefault("ros__parameters", {}).update(values)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump(document, sort_keys=False))
+    return path
