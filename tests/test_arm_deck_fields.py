@@ -1,5 +1,5 @@
 """The simulator's deck path: the numbers of an Odometry + AccelStamped pair straight to
-Pinocchio (deck_frame_base_motion), checked against the older independent path from a
+Pinocchio (deck_frame_base_motions), checked against the older independent path from a
 world-frame DeckSample through roll, pitch, yaw (base_motion), at large attitudes too.
 
 Tolerances: both paths are a handful of float operations from the same sample (one via
@@ -13,7 +13,7 @@ import pytest
 from arm_deck_samples import deck_sample, random_deck
 from arm_dynamics_pkg import load_arm
 from arm_dynamics_pkg.deck_buffer import DeckMotionBuffer
-from arm_dynamics_pkg.moving_base_dynamics import base_motion, deck_frame_base_motion, ship_motion_problem
+from arm_dynamics_pkg.moving_base_dynamics import BaseMotion, base_motion, deck_frame_base_motions, ship_motion_problem
 from ship_motion_pkg.deck_messages import motion_to_fields
 
 TOLERANCE = 1e-12
@@ -39,8 +39,9 @@ def _numbers(sample):
 
 
 def test_message_numbers_give_the_base_motion_of_the_angles_path():
-    for sample in _samples():
-        fields, angles = deck_frame_base_motion(_numbers(sample)), base_motion(sample)
+    samples = _samples()
+    for sample, fields in zip(samples, deck_frame_base_motions([_numbers(sample) for sample in samples])):
+        angles = base_motion(sample)
         np.testing.assert_allclose(fields.rotation, angles.rotation, rtol=0, atol=TOLERANCE)
         # q and -q are one rotation; the messages carry quaternion_from_rpy's sign
         sign = np.sign(fields.configuration[6] * angles.configuration[6]) or 1.0
@@ -50,6 +51,29 @@ def test_message_numbers_give_the_base_motion_of_the_angles_path():
         np.testing.assert_allclose(fields.twist, angles.twist, rtol=0, atol=TOLERANCE * scale)
         np.testing.assert_allclose(fields.acceleration, angles.acceleration, rtol=0, atol=TOLERANCE * scale)
         assert np.linalg.det(fields.rotation) == pytest.approx(1.0, abs=TOLERANCE)
+
+
+def test_a_block_converts_each_row_to_the_bits_it_has_alone():
+    rows = [_numbers(sample) for sample in _samples()]
+    block = deck_frame_base_motions(rows)
+    for row, together in zip(rows, block):
+        (alone,) = deck_frame_base_motions([row])
+        for name in BaseMotion.__slots__:
+            assert np.array_equal(getattr(alone, name), getattr(together, name)), name
+
+
+def test_the_buffer_converts_what_it_holds_ahead_with_the_stamp_asked_for():
+    rows = [_numbers(sample) for sample in _samples()]
+    buffer = DeckMotionBuffer()
+    for i, row in enumerate(rows[:-1]):
+        buffer.add_message_fields(i, row)
+    first = buffer.base(3)
+    converted = [buffer._held[i].base for i in range(len(rows) - 1)]
+    assert converted[:3] == [None] * 3 and None not in converted[3:]  # the stamp asked and those after it
+    assert buffer.base(3) is first and buffer.base(7) is converted[7]
+    buffer.add_message_fields(len(rows) - 1, rows[-1])  # a later arrival is converted when asked for
+    (alone,) = deck_frame_base_motions([rows[-1]])
+    assert np.array_equal(buffer.base(len(rows) - 1).acceleration, alone.acceleration)
 
 
 def test_joint_accelerations_and_tip_pose_are_those_of_the_deck_sample():

@@ -153,8 +153,13 @@ def test_run_file_has_the_recorders_topics_and_the_result_numbers(scenario, tmp_
     tips = np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z]
                      for _, _, m in messages["/arm/tip_pose_world"]])
     assert np.allclose(tips, result.tip_world, rtol=0, atol=1e-12)
-    odom_stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for _, _, m in messages["/ship/odom"]]
-    assert odom_stamps == list(range(0, 500_000_001, 5_000_000))  # the 200 Hz grid up to the last state
+    odom = [(log, m.header.stamp.sec * 10**9 + m.header.stamp.nanosec) for _, log, m in messages["/ship/odom"]]
+    # sea_state's 200 Hz grid as it publishes it: ahead of /clock (logged no later than
+    # stamped), past the last state by at most its look-ahead.
+    lookahead_ns = round(scenario["sea_state"]["lookahead"] * 1e9)
+    assert [stamp for _, stamp in odom] == list(range(0, len(odom) * 5_000_000, 5_000_000))
+    assert 500_000_000 <= odom[-1][1] <= 500_000_000 + lookahead_ns
+    assert all(log <= stamp for log, stamp in odom)
     assert "<robot" in messages["/robot_description"][0][2].data
 
 

@@ -11,8 +11,9 @@ and accelerations follow from omega and omega', the angles unwrapped across +-pi
 Samples come as DeckSamples (world frame, `add`) or as the numbers of the Odometry +
 AccelStamped pair they arrive in (`add_message_fields`, what the simulator node and the
 in-process runner feed). `base(t)` of a stamp held as message numbers is computed from
-them directly (moving_base_dynamics.deck_frame_base_motion: no trigonometry); a
-DeckSample is made from them only when something asks for one (an interpolation).
+them directly (moving_base_dynamics.deck_frame_base_motions: no trigonometry, and a
+block of stamps at once); a DeckSample is made from them only when something asks for
+one (an interpolation).
 
 Accuracy: for motion of amplitude A and highest frequency w between samples h apart,
 the value is within A (w h)^6 / 46080 (Hermite remainder f^(6) (s(1-s)h)^3 / 720 at
@@ -29,7 +30,7 @@ from ship_motion_pkg.deck_messages import deck_samples
 from ship_motion_pkg.deck_motion import DeckSample
 
 from arm_dynamics_pkg.euler_rates import rpy_rates
-from arm_dynamics_pkg.moving_base_dynamics import base_motion, deck_frame_base_motion
+from arm_dynamics_pkg.moving_base_dynamics import base_motion, deck_frame_base_motions
 
 
 def _hermite(value0, rate0, acc0, value1, rate1, acc1, h, s):
@@ -70,21 +71,19 @@ def interpolate(t0_ns, sample0, t1_ns, sample1, t_ns):
 
 
 class _Held:
-    """A stamp's deck motion: message numbers, a DeckSample, or both once converted."""
+    """A stamp's deck motion: message numbers, a DeckSample, or both once converted; and
+    its BaseMotion once asked for."""
 
-    __slots__ = ("fields", "_sample")
+    __slots__ = ("fields", "_sample", "base")
 
     def __init__(self, fields, sample):
-        self.fields, self._sample = fields, sample
+        self.fields, self._sample, self.base = fields, sample, None
 
     @property
     def sample(self):
         if self._sample is None:
             self._sample = deck_samples(np.array([self.fields], dtype=float))[0]
         return self._sample
-
-    def base(self):
-        return base_motion(self._sample) if self.fields is None else deck_frame_base_motion(self.fields)
 
 
 class DeckMotionBuffer:
@@ -138,11 +137,27 @@ class DeckMotionBuffer:
         return self._interpolated(t_ns)
 
     def base(self, t_ns):
-        """The BaseMotion (moving_base_dynamics) at `t_ns`; LookupError when not covered."""
+        """The BaseMotion (moving_base_dynamics) at `t_ns`; LookupError when not covered.
+
+        A stamp held as message numbers is converted together with every later one held
+        unconverted (samples come ahead of the clock: one block conversion serves the
+        steps that follow, see deck_frame_base_motions)."""
         exact = self._held.get(t_ns)
-        if exact is not None:
-            return exact.base()
-        return base_motion(self._interpolated(t_ns))
+        if exact is None:
+            return base_motion(self._interpolated(t_ns))
+        if exact.base is None:
+            if exact.fields is None:
+                exact.base = base_motion(exact.sample)
+            else:
+                self._convert_from(t_ns)
+        return exact.base
+
+    def _convert_from(self, t_ns):
+        start = bisect.bisect_left(self._stamps, t_ns, lo=self._first)
+        pending = [held for held in map(self._held.__getitem__, self._stamps[start:])
+                   if held.base is None and held.fields is not None]
+        for held, base in zip(pending, deck_frame_base_motions([held.fields for held in pending])):
+            held.base = base
 
     def _interpolated(self, t_ns):
         if not self.covers(t_ns):

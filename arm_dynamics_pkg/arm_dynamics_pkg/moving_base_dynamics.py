@@ -23,7 +23,9 @@ stages of consecutive steps share samples).
 import math
 import numpy as np
 import pinocchio
+from ship_motion_pkg.deck_messages import FIELDS
 from shipsim_common.float_lists import all_finite_floats, floats
+from shipsim_common.quaternions import quaternion_matrices
 
 
 class BaseMotion:
@@ -31,20 +33,14 @@ class BaseMotion:
 
     configuration: [position (world), quaternion x, y, z, w]; twist: [R^T p', R^T omega]
     (body frame); acceleration: its time derivative, [R^T p'' - omega_b x v_b, R^T omega'];
-    rotation: R (deck to world), built on first use (the hot path does not need it).
+    rotation: R (deck to world), 3 x 3. Arrays, possibly views into a block of samples:
+    not to be modified.
     """
 
-    __slots__ = ("configuration", "twist", "acceleration", "_rows", "_rotation")
+    __slots__ = ("configuration", "twist", "acceleration", "rotation")
 
-    def __init__(self, configuration, twist, acceleration, rows):
-        self.configuration, self.twist, self.acceleration = configuration, twist, acceleration
-        self._rows, self._rotation = rows, None
-
-    @property
-    def rotation(self):
-        if self._rotation is None:
-            self._rotation = np.array(self._rows)
-        return self._rotation
+    def __init__(self, configuration, twist, acceleration, rotation):
+        self.configuration, self.twist, self.acceleration, self.rotation = configuration, twist, acceleration, rotation
 
 
 def rotation_rows(roll, pitch, yaw):
@@ -84,23 +80,14 @@ def base_motion(deck):
     acceleration = np.array((ax, ay, az, r00 * x + r10 * y + r20 * z, r01 * x + r11 * y + r21 * z,
                              r02 * x + r12 * y + r22 * z))
     configuration = np.array((*floats(deck.position), *deck_quaternion(roll, pitch, yaw)))
-    return BaseMotion(configuration, np.array((vx, vy, vz, wx, wy, wz)), acceleration, rows)
-
-
-def quaternion_rows(x, y, z, w):
-    """Rows of the rotation of the unit quaternion (x, y, z, w)."""
-    xx, yy, zz = x * x, y * y, z * z
-    xy, xz, yz, wx, wy, wz = x * y, x * z, y * z, w * x, w * y, w * z
-    return ((1.0 - 2.0 * (yy + zz), 2.0 * (xy - wz), 2.0 * (xz + wy)),
-            (2.0 * (xy + wz), 1.0 - 2.0 * (xx + zz), 2.0 * (yz - wx)),
-            (2.0 * (xz - wy), 2.0 * (yz + wx), 1.0 - 2.0 * (xx + yy)))
+    return BaseMotion(configuration, np.array((vx, vy, vz, wx, wy, wz)), acceleration, np.array(rows))
 
 
 UNIT_TOLERANCE = 1e-6  # on |q|^2 - 1: float32 round trips pass, a scaled quaternion does not
 
 
 def ship_motion_problem(numbers):
-    """Why the 19 numbers `deck_frame_base_motion` takes cannot be used (a phrase), or None."""
+    """Why the 19 numbers of a row `deck_frame_base_motions` takes cannot be used (a phrase), or None."""
     if not all_finite_floats(numbers):
         return "non-finite numbers"
     norm = sum(x * x for x in numbers[3:7])
@@ -109,21 +96,23 @@ def ship_motion_problem(numbers):
     return None
 
 
-def deck_frame_base_motion(numbers):
-    """The `BaseMotion` of the 19 numbers an Odometry + AccelStamped pair of the contract
-    carries: position (3) and quaternion x, y, z, w (4) of `deck` in `world`, then in
-    `deck` axes the twist R^T p', R^T omega (6) and the acceleration R^T p'', R^T omega' (6).
+def deck_frame_base_motions(rows):
+    """The `BaseMotion`s of rows of the 19 numbers an Odometry + AccelStamped pair of the
+    contract carries: position (3) and quaternion x, y, z, w (4) of `deck` in `world`,
+    then in `deck` axes the twist R^T p', R^T omega (6) and the acceleration R^T p'',
+    R^T omega' (6).
 
     Those are Pinocchio's free-flyer configuration and body twist already, so unlike
     `base_motion` this needs no trigonometry: one cross product turns R^T p'' into the
-    body-frame spatial acceleration. `numbers`: a sequence of floats or a float array,
-    finite and with a unit quaternion (`ship_motion_problem` says when not).
+    body-frame spatial acceleration. `rows`: (n, 19) floats, finite and with unit
+    quaternions (`ship_motion_problem` says when not). Converted as one block (a
+    sample costs a few numpy calls shared by the block, not a few per sample); each
+    row's bits are those it would have alone (elementwise arithmetic only).
     """
-    (px, py, pz, qx, qy, qz, qw, vx, vy, vz, wx, wy, wz, ax, ay, az, bx, by, bz) = floats(numbers)
-    acceleration = np.array((ax - (wy * vz - wz * vy), ay - (wz * vx - wx * vz), az - (wx * vy - wy * vx),
-                             bx, by, bz))
-    return BaseMotion(np.array((px, py, pz, qx, qy, qz, qw)), np.array((vx, vy, vz, wx, wy, wz)), acceleration,
-                      quaternion_rows(qx, qy, qz, qw))
+    rows = np.asarray(rows, dtype=float).reshape(-1, FIELDS)
+    acceleration = rows[:, 13:19].copy()
+    acceleration[:, :3] -= np.cross(rows[:, 10:13], rows[:, 7:10])
+    return list(map(BaseMotion, rows[:, :7], rows[:, 7:13], acceleration, quaternion_matrices(rows[:, 3:7])))
 
 
 class MovingBaseDynamics:

@@ -57,7 +57,7 @@ from recording_pkg.run_writer import RunWriteError, RunWriter
 from recording_pkg.tf_synthesis import TfSynthesizer
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from ship_motion_pkg.lookahead import check_lookahead
+from ship_motion_pkg.lookahead import check_lookahead, top_up_end
 from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
 from shipsim_common import qos
 from shipsim_common.node_main import ConfigurationError
@@ -215,6 +215,7 @@ class InProcessGraph:
                                 [c for c in cores if c.ship_source != "imu"])
         self._pending = list(self.schedule)
         self._next_sample = 0
+        self._lookahead_ns = seconds_to_ns(self.sea.parameters["lookahead"])
         self._ran = False
 
     def _warn_shared_near_misses(self):
@@ -268,9 +269,13 @@ class InProcessGraph:
 
     # --- the loop ------------------------------------------------------------------------
 
-    def _feed_deck_motion(self, until_ns, recorder):
-        """Deliver every grid sample up to the first at or after `until_ns`, in stamp order."""
-        last = -(-until_ns // self.sea.period_ns)
+    def _feed_deck_motion(self, now, needed_ns, recorder):
+        """Deliver, in stamp order, the grid samples sea_state publishes by the /clock `now`
+        (its top-up rule: up to now + lookahead when half of it is used up), and in any
+        case every one up to the first at or after `needed_ns`."""
+        period = self.sea.period_ns
+        end = top_up_end((self._next_sample - 1) * period, now, self._lookahead_ns, period)
+        last = -(-max(needed_ns, -1 if end is None else end) // period)
         if last < self._next_sample:
             return
         # Only to the cores that listen now, as a node subscribes only then (and a
@@ -328,7 +333,7 @@ class InProcessGraph:
         sim = self.simulation
         now = sim.t_ns
         # The deck motion the step from here integrates over (after the last state: its own).
-        self._feed_deck_motion(now if last else sim.stage_times()[-1], recorder)
+        self._feed_deck_motion(now, now if last else sim.stage_times()[-1], recorder)
         if recorder is not None:
             recorder.state(sim)
         q, v = sim.q.copy(), sim.v.copy()

@@ -24,6 +24,7 @@ paper's Table 1) and the period at the spectral peak.
 from dataclasses import dataclass, field
 
 import numpy as np
+from shipsim_common.quaternions import quaternion_matrices
 
 from recording_pkg.run_series import Series
 from recording_pkg.tip_reference import FRAMES, reference_note, reference_pieces
@@ -34,19 +35,15 @@ DIAGNOSTIC_LEVELS = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}
 _STILL = 1e-12   # m or rad: a degree of freedom that does not move has no spectral peak
 
 
-def quaternion_matrices(quaternions):
-    """(n, 3, 3) rotation matrices of (n, 4) quaternions x, y, z, w (normalised here)."""
-    q = quaternions / np.linalg.norm(quaternions, axis=1, keepdims=True)
-    x, y, z, w = q.T
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], axis=-1),
-        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], axis=-1),
-        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], axis=-1)], axis=1)
+def normalised_quaternion_matrices(quaternions):
+    """(n, 3, 3) rotation matrices of (n, 4) quaternions x, y, z, w, normalised first
+    (recorded float32 round trips and interpolated ones are off the unit sphere)."""
+    return quaternion_matrices(quaternions / np.linalg.norm(quaternions, axis=1, keepdims=True))
 
 
 def roll_pitch_yaw(quaternions):
     """(n, 3) roll, pitch, yaw of R = Rz(yaw)·Ry(pitch)·Rx(roll) (paper Eq. 7 order)."""
-    r = quaternion_matrices(quaternions)
+    r = normalised_quaternion_matrices(quaternions)
     roll = np.arctan2(r[:, 2, 1], r[:, 2, 2])
     pitch = -np.arcsin(np.clip(r[:, 2, 0], -1.0, 1.0))
     yaw = np.arctan2(r[:, 1, 0], r[:, 0, 0])
@@ -61,7 +58,7 @@ def deck_pose_at(t, deck_position, deck_orientation):
     flips = np.cumsum(np.concatenate([[0], (np.sum(q[1:] * q[:-1], axis=1) < 0).astype(int)])) % 2
     q[flips == 1] *= -1
     qt = np.column_stack([np.interp(t, deck_orientation.t, q[:, k]) for k in range(4)])
-    return origin, quaternion_matrices(qt)
+    return origin, normalised_quaternion_matrices(qt)
 
 
 @dataclass
