@@ -22,12 +22,22 @@ $(DEPS_STAMP): requirements.txt
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt
 	touch $@
 
-$(STAMP): $(DEPS_STAMP) $(SOURCES)
+# The compiled RK4 step, built in place once (about 2 min: Pinocchio's headers) for the
+# tests, which run the sources; the install below reuses it (arm_dynamics_pkg/setup.py).
+COMPILED_STAMP := $(VENV)/.compiled
+COMPILED_SOURCES := $(wildcard arm_dynamics_pkg/src/*.cpp)
+
+$(COMPILED_STAMP): $(DEPS_STAMP) $(COMPILED_SOURCES) arm_dynamics_pkg/setup.py
+	cd arm_dynamics_pkg && ../$(PY) setup.py --quiet build_ext --inplace
+	touch $@
+
+$(STAMP): $(DEPS_STAMP) $(COMPILED_STAMP) $(SOURCES)
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation --force-reinstall $(foreach p,$(PACKAGES),./$(p))
 	touch $@
 
+# Here the compiled step must have been built: a missing one fails its test instead of skipping.
 test: $(STAMP)
-	./env.sh $(PY) -m pytest -q tests $(PYTEST_ARGS)
+	SHIPSIM_EXPECT_COMPILED_RK4=1 ./env.sh $(PY) -m pytest -q tests $(PYTEST_ARGS)
 
 demo: $(STAMP)
 	./env.sh $(PY) -m bringup_scripts.demo_command --output runs/demo
@@ -45,4 +55,4 @@ lock:
 	} > requirements.txt
 
 clean:
-	rm -rf $(VENV) build */build */*.egg-info
+	rm -rf $(VENV) build */build */*.egg-info arm_dynamics_pkg/arm_dynamics_pkg/*.so

@@ -3,10 +3,18 @@
 Executables are launchers installed as data files into lib/arm_dynamics_pkg/, so a stock
 `ros2 run arm_dynamics_pkg <exe>` finds them after colcon build and after a pip install alike
 (a wheel ignores setup.cfg's install_scripts, so console_scripts would land in bin/).
+
+The compiled RK4 step (src/moving_base_rk4.cpp, arm_dynamics_pkg.compiled_rk4) is an
+optional extension: built where Pinocchio's and Eigen's headers and pybind11 are found
+(the venv's cmeel prefix of the `pin` and `cmeel-eigen` wheels, or an ament/CMake prefix
+such as /opt/ros/jazzy), skipped with a warning otherwise; the Python path then runs.
 """
 import os
+import shutil
+import sysconfig
 
-from setuptools import find_packages, setup
+from setuptools import Extension, find_packages, setup
+from setuptools.command.build_ext import build_ext
 
 PACKAGE = "arm_dynamics_pkg"
 EXECUTABLES = {
@@ -36,6 +44,63 @@ def share_files(folder):
     return out
 
 
+def _prefixes():
+    """Where Pinocchio may be installed: the `pin` wheel's cmeel prefix, then ament/CMake prefixes."""
+    paths = [os.path.join(sysconfig.get_paths()["purelib"], "cmeel.prefix")]
+    for variable in ("AMENT_PREFIX_PATH", "CMAKE_PREFIX_PATH"):
+        paths += [p for p in os.environ.get(variable, "").split(os.pathsep) if p]
+    return paths + ["/usr/local", "/usr"]
+
+
+def _found(candidates, relative):
+    return next((c for c in candidates if os.path.exists(os.path.join(c, relative))), None)
+
+
+def compiled_rk4_extension():
+    """The Extension of the compiled RK4 step, or None (with a note) when its headers are missing."""
+    try:
+        import pybind11
+    except ImportError:
+        print("arm_dynamics_pkg: pybind11 not found; building without the compiled RK4 step")
+        return None
+    prefixes = _prefixes()
+    pinocchio = _found([os.path.join(p, "include") for p in prefixes], "pinocchio/multibody.hpp")
+    eigen = _found([os.path.join(p, "include", sub) for p in prefixes for sub in ("eigen3", "")], "Eigen/Core")
+    if pinocchio is None or eigen is None:
+        print("arm_dynamics_pkg: Pinocchio 4 or Eigen headers not found; building without the compiled RK4 step")
+        return None
+    library = os.path.join(os.path.dirname(pinocchio), "lib")
+    return Extension(
+        f"{PACKAGE}._moving_base_rk4", [os.path.join("src", "moving_base_rk4.cpp")],
+        include_dirs=[pinocchio, eigen, pybind11.get_include()], library_dirs=[library],
+        runtime_library_dirs=[library], libraries=["pinocchio_default", "boost_serialization"],
+        # The definitions Pinocchio's CMake targets export (lib/cmake/pinocchio/pinocchioTargets.cmake):
+        # its Boost.MPL variant sizes, and the explicit instantiations in libpinocchio_default.
+        define_macros=[("BOOST_MPL_LIMIT_LIST_SIZE", "30"), ("BOOST_MPL_LIMIT_VECTOR_SIZE", "30"),
+                       ("BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", None), ("BOOST_FUSION_INVOKE_MAX_ARITY", "12"),
+                       ("PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION", None)],
+        extra_compile_args=["-std=c++17", "-O2", "-g0", "-Wno-deprecated-declarations"],
+        depends=[os.path.join("src", "moving_base_rk4.cpp")], optional=True, language="c++")
+
+
+class BuildExtensions(build_ext):
+    """build_ext that reuses an up-to-date in-place build (`setup.py build_ext --inplace`,
+    what `make` does for the source tree) instead of compiling Pinocchio's headers again."""
+
+    def build_extension(self, ext):
+        target = self.get_ext_fullpath(ext.name)
+        here = os.path.join(os.path.dirname(os.path.abspath(__file__)), *ext.name.split("."))
+        inplace = here + sysconfig.get_config_var("EXT_SUFFIX")
+        if not self.inplace and os.path.exists(inplace) and \
+                all(os.path.getmtime(inplace) >= os.path.getmtime(source) for source in ext.sources):
+            os.makedirs(os.path.dirname(target), exist_ok=True)
+            shutil.copy2(inplace, target)
+            return
+        super().build_extension(ext)
+
+
+EXTENSION = compiled_rk4_extension()
+
 setup(
     name=PACKAGE,
     version="0.1.0",
@@ -46,8 +111,10 @@ setup(
         ("share/" + PACKAGE, ["package.xml"]),
         ("lib/" + PACKAGE, launchers()),
     ] + share_files("models") + share_files("scenarios"),
+    ext_modules=[] if EXTENSION is None else [EXTENSION],
+    cmdclass={"build_ext": BuildExtensions},
     install_requires=["setuptools"],
-    zip_safe=True,
+    zip_safe=False,
     maintainer="Shipboard manipulator simulator maintainers",
     maintainer_email="maintainers@shipsim.dev",
     description="Exact Pinocchio dynamics of a URDF arm on a moving deck; the simulator node.",

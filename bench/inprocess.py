@@ -47,6 +47,9 @@ class SymbolicDynamics:
     def joint_accelerations(self, q, v, generalized_force, base):
         return self._symbolic.forward_dynamics(q, v, generalized_force, _deck_sample(base))
 
+    def compiled_rk4(self):
+        return None  # the peer is stepped by the Python RK4 around its own accelerations
+
 
 class _Deck:
     __slots__ = ("position", "orientation_rpy", "linear_velocity", "angular_velocity", "linear_acceleration",

@@ -23,6 +23,7 @@ stages of consecutive steps share samples).
 import math
 import numpy as np
 import pinocchio
+from arm_dynamics_pkg.compiled_rk4 import compiled_rk4
 from ship_motion_pkg.deck_messages import FIELDS
 from shipsim_common.float_lists import all_finite_floats, floats
 from shipsim_common.quaternions import quaternion_matrices
@@ -31,16 +32,18 @@ from shipsim_common.quaternions import quaternion_matrices
 class BaseMotion:
     """Deck state in Pinocchio's free-flyer convention.
 
+    motion: the 19 numbers [configuration (7), twist (6), acceleration (6)], of which
     configuration: [position (world), quaternion x, y, z, w]; twist: [R^T p', R^T omega]
     (body frame); acceleration: its time derivative, [R^T p'' - omega_b x v_b, R^T omega'];
-    rotation: R (deck to world), 3 x 3. Arrays, possibly views into a block of samples:
-    not to be modified.
+    the three are views of `motion`. rotation: R (deck to world), 3 x 3. Arrays, possibly
+    views into a block of samples: not to be modified.
     """
 
-    __slots__ = ("configuration", "twist", "acceleration", "rotation")
+    __slots__ = ("motion", "configuration", "twist", "acceleration", "rotation")
 
-    def __init__(self, configuration, twist, acceleration, rotation):
-        self.configuration, self.twist, self.acceleration, self.rotation = configuration, twist, acceleration, rotation
+    def __init__(self, motion, rotation):
+        self.motion, self.rotation = motion, rotation
+        self.configuration, self.twist, self.acceleration = motion[:7], motion[7:13], motion[13:]
 
 
 def rotation_rows(roll, pitch, yaw):
@@ -77,10 +80,9 @@ def base_motion(deck):
     ay = r01 * x + r11 * y + r21 * z - (wz * vx - wx * vz)
     az = r02 * x + r12 * y + r22 * z - (wx * vy - wy * vx)
     x, y, z = floats(deck.angular_acceleration)
-    acceleration = np.array((ax, ay, az, r00 * x + r10 * y + r20 * z, r01 * x + r11 * y + r21 * z,
-                             r02 * x + r12 * y + r22 * z))
-    configuration = np.array((*floats(deck.position), *deck_quaternion(roll, pitch, yaw)))
-    return BaseMotion(configuration, np.array((vx, vy, vz, wx, wy, wz)), acceleration, np.array(rows))
+    motion = np.array((*floats(deck.position), *deck_quaternion(roll, pitch, yaw), vx, vy, vz, wx, wy, wz,
+                       ax, ay, az, r00 * x + r10 * y + r20 * z, r01 * x + r11 * y + r21 * z, r02 * x + r12 * y + r22 * z))
+    return BaseMotion(motion, np.array(rows))
 
 
 UNIT_TOLERANCE = 1e-6  # on |q|^2 - 1: float32 round trips pass, a scaled quaternion does not
@@ -109,10 +111,9 @@ def deck_frame_base_motions(rows):
     sample costs a few numpy calls shared by the block, not a few per sample); each
     row's bits are those it would have alone (elementwise arithmetic only).
     """
-    rows = np.asarray(rows, dtype=float).reshape(-1, FIELDS)
-    acceleration = rows[:, 13:19].copy()
-    acceleration[:, :3] -= np.cross(rows[:, 10:13], rows[:, 7:10])
-    return list(map(BaseMotion, rows[:, :7], rows[:, 7:13], acceleration, quaternion_matrices(rows[:, 3:7])))
+    motions = np.array(rows, dtype=float).reshape(-1, FIELDS)  # a copy: the acceleration changes
+    motions[:, 13:16] -= np.cross(motions[:, 10:13], motions[:, 7:10])
+    return list(map(BaseMotion, motions, quaternion_matrices(motions[:, 3:7])))
 
 
 class MovingBaseDynamics:
@@ -139,6 +140,14 @@ class MovingBaseDynamics:
         self._a = np.zeros(self.floating.nv)
         self._zero = np.zeros(self.dof)
         self._loaded = None  # the BaseMotion in the scratch arrays (RK4 stages share them)
+        self._compiled = None
+
+    def compiled_rk4(self):
+        """The compiled RK4 step of these models (arm_dynamics_pkg.compiled_rk4), or None where
+        it is not built or is switched off; made on first use (the controllers never ask)."""
+        if self._compiled is None:
+            self._compiled = (compiled_rk4(self.floating, self.fixed),)
+        return self._compiled[0]
 
     def _load(self, q, v, base):
         if base is not self._loaded:

@@ -8,8 +8,10 @@ A step from t_k to t_k+1 applies, held over the step, the active controller's co
 force at t_k (see CommandArbiter), or the watchdog policy when there is none or the
 caller says the wait for it timed out; saturates it at the URDF effort limits; adds
 the tip wrench stamped at or before t_k; integrates with the deck motion at the
-integrator's stage times; stops a joint that reaches a URDF position limit (inelastic
-stop: position clamped, velocity into the limit removed). A non-finite state or a
+integrator's stage times (RK4 without friction or tip wrench: the compiled step where it
+is built, arm_dynamics_pkg.compiled_rk4, the same bits as the Python path); stops a
+joint that reaches a URDF position limit (inelastic stop: position clamped, velocity
+into the limit removed). A non-finite state or a
 joint speed above its URDF limit raises SimulationStopped and leaves the state as it
 was. `reset()` restores the initial joint state but keeps the clock running forward:
 /clock never jumps back for the other nodes.
@@ -97,6 +99,7 @@ class ArmSimulation:
         self._effort_limits = arm.effort_limits.tolist()
         self._position_limits = (arm.lower_limits.tolist(), arm.upper_limits.tolist())
         self._integrate = INTEGRATORS[params["integrator"]]
+        self._rk4 = params["integrator"] == "rk4"  # the one the compiled step implements
         self._stage_offsets = tuple(int(round(f * self.dt_ns)) for f in STAGES[params["integrator"]])
         self.deck = DeckMotionBuffer()
         self._bases = {}
@@ -236,16 +239,18 @@ class ArmSimulation:
         wrench = self._tip_wrench(start)
         arm = self.arm
         if wrench is None and not arm.friction.active:
-            # What Arm.joint_accelerations reduces to without friction or wrench, one call less per stage.
-            dynamics = arm.dynamics.joint_accelerations
-
-            def acceleration(q, v, base):
-                return dynamics(q, v, effort, base)
+            compiled = arm.dynamics.compiled_rk4() if self._rk4 else None
+            if compiled is not None:
+                q, v = compiled.step(self.q, self.v, effort, self.dt, bases[0].motion, bases[1].motion,
+                                     bases[2].motion)
+            else:
+                # What Arm.joint_accelerations reduces to without friction or wrench, one call less per stage.
+                dynamics = arm.dynamics.joint_accelerations
+                q, v = self._integrate(lambda q, v, base: dynamics(q, v, effort, base), self.q, self.v, self.dt,
+                                       bases)
         else:
-            def acceleration(q, v, base):
-                return arm.joint_accelerations(q, v, effort, base, wrench)
-
-        q, v = self._integrate(acceleration, self.q, self.v, self.dt, bases)
+            q, v = self._integrate(lambda q, v, base: arm.joint_accelerations(q, v, effort, base, wrench), self.q,
+                                   self.v, self.dt, bases)
         self._check(q, v)
         q, v = self._stop_at_limits(q, v)
         self.q, self.v, self.effort = q, v, effort
