@@ -7,6 +7,10 @@
   <maintainer email="maintainers@shipsim.dev">Shipboard manipulator simulator maintainers</maintainer>
   <license>MIT</license>
 
+  <!-- the optional compiled RK4 step (src/moving_base_rk4.cpp; skipped without them) -->
+  <build_depend>pinocchio</build_depend>
+  <build_depend>eigen</build_depend>
+  <build_depend>pybind11-dev</build_depend>
   <exec_depend>shipsim_common</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>ship_motion_pkg</exec_depend>

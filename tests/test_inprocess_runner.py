@@ -150,9 +150,11 @@ def test_run_file_has_the_recorders_topics_and_the_result_numbers(scenario, tmp_
     assert np.array_equal([list(m.effort) for _, _, m in states][1:], result.effort)
     assert [m.data for _, _, m in messages["/arm/active_controller_state"]] == ["pd", "pd", "rlc"]
     assert len(messages["/controllers/rlc/joint_torque"]) == 51
-    tips = np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z]
-                     for _, _, m in messages["/arm/tip_pose_world"]])
-    assert np.allclose(tips, result.tip_world, rtol=0, atol=1e-12)
+    # The recorder's tip poses are the simulator's, state by state; the result's are
+    # computed for all states at the end: the same kinematics to rounding.
+    for topic, points in (("/arm/tip_pose_world", result.tip_world), ("/arm/tip_pose", result.tip_deck)):
+        tips = np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z] for _, _, m in messages[topic]])
+        assert np.allclose(tips, points, rtol=0, atol=1e-12)
     odom = [(log, m.header.stamp.sec * 10**9 + m.header.stamp.nanosec) for _, log, m in messages["/ship/odom"]]
     # sea_state's 200 Hz grid as it publishes it: ahead of /clock (logged no later than
     # stamped), past the last state by at most its look-ahead.

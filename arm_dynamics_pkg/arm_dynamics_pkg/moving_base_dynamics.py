@@ -116,6 +116,13 @@ def deck_frame_base_motions(rows):
     return list(map(BaseMotion, motions, quaternion_matrices(motions[:, 3:7])))
 
 
+def points_in_world(deck_poses, points):
+    """(n, 3) world positions of `points` (n, 3) given in `deck`, for the deck poses
+    (n, 7: position, quaternion x, y, z, w of `deck` in `world`): p + R x."""
+    rotations = quaternion_matrices(deck_poses[:, 3:7])
+    return deck_poses[:, :3] + np.einsum("nij,nj->ni", rotations, points)
+
+
 class MovingBaseDynamics:
     """Eq. (20)-(21) terms of the arm in `urdf_text` bolted (root link) to the moving deck.
 
@@ -214,6 +221,16 @@ class MovingBaseDynamics:
         pinocchio.framesForwardKinematics(self.fixed, self.fixed_data, q)
         placement = self.fixed_data.oMf[self._fixed_tip_frame]
         return placement.translation.copy(), placement.rotation.copy()
+
+    def tip_positions_in_deck(self, positions):
+        """(n, 3) tip points in `deck` of the joint positions `positions` (n, dof): the
+        point of `tip_in_deck`, for many states."""
+        model, data, frame = self.fixed, self.fixed_data, self._fixed_tip_frame
+        points = np.empty((len(positions), 3))
+        for i, q in enumerate(positions):
+            pinocchio.framesForwardKinematics(model, data, q)
+            points[i] = data.oMf[frame].translation
+        return points
 
     def link_positions(self, q, base):
         """World positions of every joint origin and of the tip, root to tip (for markers)."""

@@ -40,6 +40,7 @@ from typing import List, NamedTuple, Optional
 
 import numpy as np
 from arm_dynamics_pkg.arm import load_arm
+from arm_dynamics_pkg.moving_base_dynamics import points_in_world
 from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS, controller_names
 from arm_dynamics_pkg.simulation import ArmSimulation, SimulationStopped
 from arm_dynamics_pkg.simulator_messages import clock_message, joint_state_message, tip_pose_messages
@@ -136,29 +137,31 @@ def _positive_seconds(duration):
 
 
 class _Trajectory:
-    """The RunResult arrays, filled state by state and step by step."""
+    """The RunResult arrays, filled state by state and step by step; the tip points at the
+    end, for all states at once (the same kinematics as the simulator's tip poses)."""
 
     def __init__(self, steps, dof):
         self.t = np.empty(steps + 1)
         self.q, self.v = np.empty((steps + 1, dof)), np.empty((steps + 1, dof))
-        self.tip_deck, self.tip_world = np.empty((steps + 1, 3)), np.empty((steps + 1, 3))
+        self.deck_pose = np.empty((steps + 1, 7))  # position, quaternion x, y, z, w of `deck` in `world`
         self.effort, self.source = np.empty((steps, dof)), np.empty(steps, dtype=object)
         self.saturated = np.empty(steps, dtype=bool)
         self.states = 0
 
     def state(self, k, sim):
         self.t[k], self.q[k], self.v[k] = sim.t_ns / NS_PER_S, sim.q, sim.v
-        (self.tip_deck[k], _), (self.tip_world[k], _) = sim.tip_poses()
+        self.deck_pose[k] = sim.current_base().configuration
         self.states = k + 1
 
     def step(self, k, record):
         self.effort[k], self.source[k], self.saturated[k] = record.effort, record.source, record.saturated
 
-    def result(self, joint_names, switches, events, stopped):
+    def result(self, dynamics, switches, events, stopped):
         n, steps = self.states, self.states - 1
-        return RunResult(joint_names, self.t[:n], self.q[:n], self.v[:n], self.effort[:steps],
-                         self.source[:steps].astype(str), self.saturated[:steps], self.tip_deck[:n],
-                         self.tip_world[:n], list(switches), events, stopped)
+        tip_deck = dynamics.tip_positions_in_deck(self.q[:n])
+        return RunResult(list(dynamics.joint_names), self.t[:n], self.q[:n], self.v[:n], self.effort[:steps],
+                         self.source[:steps].astype(str), self.saturated[:steps], tip_deck,
+                         points_in_world(self.deck_pose[:n], tip_deck), list(switches), events, stopped)
 
 
 def _schedule(schedule):
@@ -325,7 +328,7 @@ class InProcessGraph:
         finally:
             if recorder is not None:
                 recorder.close()
-        return trajectory.result(list(sim.arm.joint_names), self.switches, list(self.events), stopped)
+        return trajectory.result(sim.arm.dynamics, self.switches, list(self.events), stopped)
 
     def _state(self, last, recorder):
         """Lockstep at the present time: deck motion in, /joint_states out, every
