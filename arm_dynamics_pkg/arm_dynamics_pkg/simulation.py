@@ -16,7 +16,6 @@ joint speed above its URDF limit raises SimulationStopped and leaves the state a
 was. `reset()` restores the initial joint state but keeps the clock running forward:
 /clock never jumps back for the other nodes.
 """
-import math
 from operator import gt, le
 from typing import NamedTuple
 
@@ -251,8 +250,7 @@ class ArmSimulation:
         else:
             q, v = self._integrate(lambda q, v, base: arm.joint_accelerations(q, v, effort, base, wrench), self.q,
                                    self.v, self.dt, bases)
-        self._check(q, v)
-        q, v = self._stop_at_limits(q, v)
+        q, v = self._checked(q, v)
         self.q, self.v, self.effort = q, v, effort
         self.t_ns += self.dt_ns
         self.steps += 1
@@ -260,26 +258,31 @@ class ArmSimulation:
         self.deck.discard_before(self.t_ns)
         return StepRecord(self.t_ns, effort, source, saturated)
 
+    def _checked(self, q, v):
+        """The new state after the speed check (SimulationStopped) and the position limits."""
+        # Plain floats: cheaper than numpy for a handful of joints; NaN and inf fail one of
+        # the comparisons, so the usual case is these three.
+        positions = q.tolist()
+        lower, upper = self._position_limits
+        if all(map(le, map(abs, v.tolist()), self._speed_limits)) and all(map(le, lower, positions)) and \
+                all(map(le, positions, upper)):
+            return q, v
+        self._check(q, v)
+        return self._stop_at_limits(q, v)
+
     def _check(self, q, v):
-        # Plain floats: cheaper than numpy for a handful of joints; NaN fails every comparison
-        # and makes the sum NaN.
-        if all(map(le, map(abs, v.tolist()), self._speed_limits)) and math.isfinite(sum(q.tolist())):
-            return
         t = (self.t_ns + self.dt_ns) * 1e-9
         if not (np.isfinite(q).all() and np.isfinite(v).all()):
             raise SimulationStopped(f"non-finite joint state at t = {t:.6f} s (q = {q.tolist()}, v = {v.tolist()}); "
                                     "stopped")
         over = np.abs(v) > self.arm.velocity_limits
         if not over.any():
-            return  # finite after all: the sum overflowed
+            return  # finite and within the speed limits: a position limit was reached
         i = int(np.argmax(over))
         raise SimulationStopped(f"joint {self.arm.joint_names[i]!r} speed {abs(v[i]):.4g} above its limit "
                                 f"{self.arm.velocity_limits[i]:.4g} at t = {t:.6f} s; stopped")
 
     def _stop_at_limits(self, q, v):
-        positions = q.tolist()
-        if all(map(le, self._position_limits[0], positions)) and all(map(le, positions, self._position_limits[1])):
-            return q, v
         low, high = q < self.arm.lower_limits, q > self.arm.upper_limits
         self.limit_stops += 1
         q = np.clip(q, self.arm.lower_limits, self.arm.upper_limits)
