@@ -1,5 +1,25 @@
 """The per-call timing every benchmark module uses (not a benchmark itself: run.py skips it)."""
+import os
 import time
+from contextlib import contextmanager
+
+from arm_dynamics_pkg.compiled_rk4 import PYTHON_ONLY_VARIABLE, MovingBaseRk4
+
+DYNAMICS_PATH = "compiled RK4 step" if MovingBaseRk4 is not None else "Python RK4 (compiled step not built)"
+
+
+@contextmanager
+def python_dynamics():
+    """The simulations made inside step with the Python path (the compiled step's reference)."""
+    before = os.environ.get(PYTHON_ONLY_VARIABLE)
+    os.environ[PYTHON_ONLY_VARIABLE] = "1"
+    try:
+        yield
+    finally:
+        if before is None:
+            del os.environ[PYTHON_ONLY_VARIABLE]
+        else:
+            os.environ[PYTHON_ONLY_VARIABLE] = before
 
 
 def best_per_call(step, calls, first=0, repeats=3):

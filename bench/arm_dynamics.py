@@ -37,7 +37,7 @@ from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS
 from arm_dynamics_pkg.simulation import ArmSimulation
 from arm_dynamics_pkg.symbolic_lagrange import SymbolicLagrangeArm
 from bringup_scripts.scenario import write_scenario_with
-from bench._timing import best_per_call
+from bench._timing import DYNAMICS_PATH, best_per_call, python_dynamics
 
 SCENARIO = {"initial_positions": "shoulder=-0.6, elbow=0.4", "payload_mass": 226.8}
 SEA = {"sea_state": 5, "component_count": 200, "wave_heading": 2.5, "seed": 1}
@@ -222,6 +222,9 @@ def run():
     symbolic_s = best_per_call(lambda k: symbolic.forward_dynamics(q, v, tau, deck), 2000)
 
     rtf_100hz, trajectory, _ = _fast_scenario(120.0, 0.01)
+    with python_dynamics():
+        python_100hz, python_trajectory, _ = _fast_scenario(120.0, 0.01)
+    python_gap = float(np.max(np.abs(python_trajectory - trajectory)))
     baseline_100hz, worst = _symbolic_scenario(symbolic, 120.0, 0.01, trajectory)
     rtf_1khz, _, _ = _fast_scenario(120.0, 0.001)
     baseline_1khz, _ = _symbolic_scenario(symbolic, 6.0, 0.001, _fast_scenario(6.0, 0.001)[1])
@@ -235,10 +238,12 @@ def run():
          "note": "the integrators' hot path, deck already converted"},
         {"name": "symbolic Lagrange forward dynamics", "value": symbolic_s * 1e6, "unit": "us", "target": "",
          "note": f"paper's method (sympy, lambdify+cse, numpy solve); derivation {derivation_s:.1f} s"},
-        {"name": "paper scenario in process, dt 10 ms", "value": rtf_100hz, "unit": "x real", "target": ">= 200 x",
-         "note": f"120 s, RK4, PD, SS5 6-DOF deck; symbolic baseline {baseline_100hz:.1f} x "
+        {"name": "simulator core stepping, dt 10 ms", "value": rtf_100hz, "unit": "x real", "target": "",
+         "note": f"ArmSimulation alone ({DYNAMICS_PATH}; the issue's targets are the in-process runner's rows): "
+                 f"120 s, RK4, a local PD, SS5 6-DOF deck samples made beforehand; Python path {python_100hz:.0f} x "
+                 f"(max |q - q_python| {python_gap:.1e} rad); symbolic baseline {baseline_100hz:.1f} x "
                  f"(ratio {rtf_100hz / baseline_100hz:.0f}); max |q - q_sym| {worst:.1e} rad, arm moved {moved:.2f} rad"},
-        {"name": "paper scenario in process, dt 1 ms", "value": rtf_1khz, "unit": "x real", "target": ">= 20 x",
+        {"name": "simulator core stepping, dt 1 ms", "value": rtf_1khz, "unit": "x real", "target": "",
          "note": f"120 s; symbolic baseline {baseline_1khz:.1f} x over 6 s (ratio {rtf_1khz / baseline_1khz:.0f})"},
         {"name": "node graph lockstep, dt 10 ms", "value": graph_100hz, "unit": "x real", "target": ">= 10 x",
          "note": f"3 processes (sea_state, pd, simulator), sea_state_5_irregular, {context_100hz}; "

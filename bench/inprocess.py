@@ -19,6 +19,7 @@ from arm_dynamics_pkg.symbolic_lagrange import SymbolicLagrangeArm
 
 from bringup_scripts.inprocess_runner import InProcessGraph, sea_state_feed
 from bringup_scripts.scenario import load_scenario
+from bench._timing import DYNAMICS_PATH, python_dynamics
 
 SCENARIO = "sea_state_5_irregular"
 PAPER_SECONDS = 120.0
@@ -85,6 +86,9 @@ def run():
     rtf, paper = _timed(paper_graph, PAPER_SECONDS)  # computes the sea state
     rtf_kept, _ = _timed(InProcessGraph(coarse, sea=kept), PAPER_SECONDS)  # reuses it
     del kept
+    with python_dynamics():
+        rtf_python, python = _timed(InProcessGraph(coarse), PAPER_SECONDS)
+    python_gap = float(np.max(np.abs(python.q - paper.q)))
     sea_cost = (PAPER_SECONDS / rtf - PAPER_SECONDS / rtf_kept) / (2 * len(paper.effort) + 1)
     fine = _scenario(0.001)
     rtf_fine, fine_run = _timed(InProcessGraph(fine), FINE_SECONDS)
@@ -108,8 +112,9 @@ def run():
     moved = float(np.max(np.abs(paper.q - paper.q[0])))
     return [
         {"name": "in-process paper scenario, dt 10 ms", "value": rtf, "unit": "x real", "target": ">= 200 x",
-         "note": f"run_scenario {SCENARIO}, {PAPER_SECONDS:g} s, RK4, PD, end to end; with the sea state computed "
-                 f"beforehand {rtf_kept:.0f} x; symbolic Lagrange peer {peer_coarse:.2f} x over {PEER_SECONDS:g} s "
+         "note": f"run_scenario {SCENARIO}, {PAPER_SECONDS:g} s, RK4 ({DYNAMICS_PATH}), PD, end to end; with the "
+                 f"sea state computed beforehand {rtf_kept:.0f} x; with the Python dynamics path {rtf_python:.0f} x "
+                 f"(max |q - q_python| {python_gap:.1e} rad); symbolic Lagrange peer {peer_coarse:.2f} x over {PEER_SECONDS:g} s "
                  f"(ours / peer {rtf / peer_coarse:.0f}), max |q - q_peer| {gap_coarse:.1e} rad, arm moved "
                  f"{moved:.3f} rad"},
         {"name": "in-process paper scenario, dt 1 ms", "value": rtf_fine, "unit": "x real", "target": ">= 20 x",
@@ -123,7 +128,9 @@ def run():
         {"name": "in-process symbolic Lagrange peer, dt 10 ms", "value": peer_coarse, "unit": "x real",
          "target": "", "note": f"the paper's method in the simulator's place, derivation {derivation:.1f} s"},
         {"name": "in-process ours / symbolic peer, dt 10 ms", "value": rtf / peer_coarse, "unit": "ratio",
-         "target": "", "note": "same sea state, controller and loop; only the dynamics differ"},
+         "target": "", "note": "same sea state, controller and loop; the dynamics differ, and their integration (ours: "
+                 f"{DYNAMICS_PATH}; the peer: the Python RK4 around its accelerations); with our Python path "
+                 f"{rtf_python / peer_coarse:.0f}"},
     ]
 
 

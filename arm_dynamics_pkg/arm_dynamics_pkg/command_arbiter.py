@@ -37,8 +37,9 @@ class CommandArbiter:
     def offer(self, controller, stamp_ns, names, efforts, now_ns):
         """Take a command at sim time `now_ns`; return None when accepted, else the reason it was rejected."""
         try:
-            efforts = np.asarray(efforts, dtype=float).ravel()
-            reason = self._problem(names, efforts)
+            efforts = np.array(efforts, dtype=float).ravel()  # a copy, kept: the caller may reuse its buffer
+            in_order = not names or list(names) == self.joint_names  # the usual case: every joint, in order
+            reason = self._problem(names, in_order, efforts)
         except (TypeError, ValueError):
             reason = f"non-numeric effort: {efforts!r}"
         answers = stamp_ns
@@ -49,24 +50,23 @@ class CommandArbiter:
         if controller not in self.controllers:
             reason = f"controller {controller!r} is not configured"
         previous = self._answered.get(controller)
-        self._answered[controller] = answers if previous is None else max(previous, answers)
+        if previous is None or answers > previous:
+            self._answered[controller] = answers
         if reason is not None:
             self.rejected[reason.split(":")[0]] += 1
             self.last_rejection = f"{controller} @ {stamp_ns} ns: {reason}"
             return reason
-        if names and list(names) != self.joint_names:
+        if not in_order:
             position = {name: i for i, name in enumerate(names)}
-            effort = efforts[[position[joint] for joint in self.joint_names]]
-        else:
-            effort = efforts.copy()
+            efforts = efforts[[position[joint] for joint in self.joint_names]]
         latest = self._latest.get(controller)
         if latest is None or stamp_ns > latest[0]:  # a re-sent state's second answer does not replace the first
-            self._latest[controller] = (stamp_ns, effort)
+            self._latest[controller] = (stamp_ns, efforts)
         return None
 
-    def _problem(self, names, efforts):
+    def _problem(self, names, in_order, efforts):
         n = len(self.joint_names)
-        if names and list(names) == self.joint_names:  # the usual case: every joint, in order
+        if names and in_order:
             if len(efforts) != n:
                 return f"wrong length: {len(efforts)} efforts for {n} names"
         elif names:
