@@ -3,9 +3,9 @@ import os
 import time
 from contextlib import contextmanager
 
-from arm_dynamics_pkg.compiled_rk4 import PYTHON_ONLY_VARIABLE, MovingBaseRk4
+from arm_dynamics_pkg.compiled_rk4 import PYTHON_ONLY_VARIABLE, stepping_note
 
-DYNAMICS_PATH = "compiled RK4 step" if MovingBaseRk4 is not None else "Python RK4 (compiled step not built)"
+DYNAMICS_PATH = stepping_note("rk4")
 
 
 @contextmanager

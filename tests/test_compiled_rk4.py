@@ -18,7 +18,7 @@ from shipsim_common.parameter_spec import resolve
 
 from arm_deck_samples import random_deck
 from arm_dynamics_pkg import load_arm
-from arm_dynamics_pkg.compiled_rk4 import PYTHON_ONLY_VARIABLE, MovingBaseRk4
+from arm_dynamics_pkg.compiled_rk4 import PYTHON_ONLY_VARIABLE, MovingBaseRk4, stepping_note
 from arm_dynamics_pkg.integrators import rk4_step
 from arm_dynamics_pkg.moving_base_dynamics import base_motion
 from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS
@@ -99,8 +99,11 @@ def test_the_simulator_integrates_the_same_trajectory_with_the_python_path(monke
     np.testing.assert_allclose(compiled, python, rtol=0, atol=TOLERANCE * 100 * (1.0 + np.abs(python).max()))
 
 
-def test_the_python_path_is_chosen_by_the_environment(monkeypatch):
+def test_the_python_path_is_chosen_by_the_environment_and_said(monkeypatch):
     monkeypatch.setenv(PYTHON_ONLY_VARIABLE, "1")
     assert load_arm({}).dynamics.compiled_rk4() is None
+    assert stepping_note("rk4") == f"Python RK4 step ({PYTHON_ONLY_VARIABLE} is set)"
     monkeypatch.setenv(PYTHON_ONLY_VARIABLE, "0")
     assert load_arm({}).dynamics.compiled_rk4() is not None
+    assert stepping_note("rk4") == "compiled RK4 step"
+    assert stepping_note("semi_implicit_euler") == "Python semi_implicit_euler step"

@@ -14,10 +14,28 @@ import os
 
 try:
     from arm_dynamics_pkg._moving_base_rk4 import MovingBaseRk4
-except ImportError:
-    MovingBaseRk4 = None
+    NOT_BUILT = None
+except ImportError as error:  # not built here, or built against another Pinocchio
+    MovingBaseRk4, NOT_BUILT = None, str(error)
 
 PYTHON_ONLY_VARIABLE = "SHIPSIM_PYTHON_DYNAMICS"
+
+
+def python_only():
+    """True when SHIPSIM_PYTHON_DYNAMICS asks for the Python path."""
+    return os.environ.get(PYTHON_ONLY_VARIABLE, "") not in ("", "0")
+
+
+def stepping_note(integrator):
+    """How a step of `integrator` ('rk4' or 'semi_implicit_euler') without friction or
+    tip wrench runs here, for a start-up line: 'compiled RK4 step' or 'Python ... (why)'."""
+    if integrator != "rk4":
+        return f"Python {integrator} step"
+    if python_only():
+        return f"Python RK4 step ({PYTHON_ONLY_VARIABLE} is set)"
+    if MovingBaseRk4 is None:
+        return f"Python RK4 step (the compiled one is not available: {NOT_BUILT})"
+    return "compiled RK4 step"
 
 
 def compiled_rk4(floating, fixed):
@@ -26,6 +44,6 @@ def compiled_rk4(floating, fixed):
     or SHIPSIM_PYTHON_DYNAMICS is set. Its `step(q, v, tau, dt, start, half, end)` returns
     the (q, v) arrays after one RK4 step, the deck motions (BaseMotion.motion) at t,
     t + dt/2 and t + dt."""
-    if MovingBaseRk4 is None or os.environ.get(PYTHON_ONLY_VARIABLE, "") not in ("", "0"):
+    if MovingBaseRk4 is None or python_only():
         return None
     return MovingBaseRk4(floating.saveToString(), fixed.saveToString())

@@ -40,6 +40,7 @@ from typing import List, NamedTuple, Optional
 
 import numpy as np
 from arm_dynamics_pkg.arm import load_arm
+from arm_dynamics_pkg.compiled_rk4 import stepping_note
 from arm_dynamics_pkg.moving_base_dynamics import points_in_world
 from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS, controller_names
 from arm_dynamics_pkg.simulation import ArmSimulation, SimulationStopped
@@ -516,7 +517,8 @@ def main(argv=None):
             print(f"run_inprocess: t = {event.t:.3f} s {event.node}: {event.text}", file=sys.stderr)
     simulated = result.t[-1] - result.t[0]
     watchdog = int(np.sum(result.source == "watchdog"))
-    print(f"{args.scenario}: {simulated:g} s simulated in {wall:.2f} s ({simulated / wall:.0f}x real time), "
+    print(f"{args.scenario}: {simulated:g} s simulated in {wall:.2f} s ({simulated / wall:.0f}x real time, "
+          f"{stepping_note(graph.simulator_parameters['integrator'])}), "
           f"{len(result.effort)} steps, controllers {', '.join(graph.controllers)}, switches "
           f"{', '.join(f'{name} at {when:g} s' for when, name in result.switches) or 'none'}, "
           f"{watchdog} watchdog and {int(result.saturated.sum())} saturated steps"
