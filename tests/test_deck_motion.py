@@ -1,4 +1,5 @@
 """Deck motion: exact derivatives, ω from roll/pitch/yaw, lever arm, regular mode, seeds."""
+import dataclasses
 import math
 
 import numpy as np
@@ -171,3 +172,32 @@ def test_bad_parameters_are_refused_naming_the_parameter(name, value):
 def test_bad_times_are_refused():
     with pytest.raises(ValueError, match="t must be"):
         deck_motion({}, np.array([0.0, float("nan")]))
+
+
+def test_rotation_is_rz_ry_rx_of_elementary_rotations_at_any_angle():
+    # Attitude takes the whole angles' sines and cosines from the half angles' (double-angle
+    # formulas), each within an ulp of 1, so every entry is within a few ulp of 1 of the
+    # product of elementary rotations built from np.cos / np.sin (≤ 7e-16 over 1e5 random
+    # attitudes), also near ±π and ±π/2; a wrong sign or formula is off by O(1).
+    rng = np.random.default_rng(8)
+    rpy = np.vstack([rng.uniform(-np.pi, np.pi, (200, 3)), [[np.pi / 2, -np.pi / 2, 3.1], [-3.14, 1.57, -1.5708]]])
+    c, s = np.cos(rpy), np.sin(rpy)
+    one, zero = np.ones(len(rpy)), np.zeros(len(rpy))
+    rx = np.stack([np.stack([one, zero, zero], -1), np.stack([zero, c[:, 0], -s[:, 0]], -1),
+                   np.stack([zero, s[:, 0], c[:, 0]], -1)], -2)
+    ry = np.stack([np.stack([c[:, 1], zero, s[:, 1]], -1), np.stack([zero, one, zero], -1),
+                   np.stack([-s[:, 1], zero, c[:, 1]], -1)], -2)
+    rz = np.stack([np.stack([c[:, 2], -s[:, 2], zero], -1), np.stack([s[:, 2], c[:, 2], zero], -1),
+                   np.stack([zero, zero, one], -1)], -2)
+    np.testing.assert_allclose(rotation_matrix(rpy), rz @ ry @ rx, rtol=0, atol=2e-15)
+
+
+def test_a_motion_carries_the_attitude_of_its_own_orientation():
+    # The model hands its Attitude on (the IMU and the messages use its trigonometry); one
+    # carried over from other angles (dataclasses.replace) is recomputed, not kept.
+    motion = large_motion(np.linspace(0.0, 10.0, 21))
+    np.testing.assert_array_equal(rotation_matrix(motion.orientation_rpy),
+                                  np.moveaxis(motion.attitude.matrix, (0, 1), (-2, -1)))
+    turned = dataclasses.replace(motion, orientation_rpy=motion.orientation_rpy[::-1].copy())
+    np.testing.assert_array_equal(np.moveaxis(turned.attitude.matrix, (0, 1), (-2, -1)),
+                                  rotation_matrix(motion.orientation_rpy[::-1]))

@@ -3,62 +3,104 @@ applied in that order, R = Rz(ψ)·Ry(θ)·Rx(φ) (paper §IV, Eq. 7), and its k
 
 The angular velocity in `world` is the sum of the three rates about the axes they turn
 about at that moment: ω = ψ̇·e_z + θ̇·Rz e_y + φ̇·Rz Ry e_x, i.e. Ṙ Rᵀ = [ω]×. Its time
-derivative is taken term by term, exactly. All functions are vectorised over a leading
-axis: rpy arrays are (..., 3).
+derivative is taken term by term, exactly.
+
+`Attitude` holds the sines and cosines of one set of attitudes, so the rotation, its
+action on vectors, the quaternion and the rate transforms share them; its arrays are
+component-major, (3, ...), so each component is one contiguous array over the samples.
+The functions below are the same over a trailing axis: rpy arrays are (..., 3).
+Everything is elementwise over the samples (no sums across them).
 """
 import numpy as np
 
 
+class Attitude:
+    """The attitudes `rpy` (3, *S): roll, pitch, yaw [rad], each of shape S. `matrix` is
+    R (3, 3, *S), matrix[i, j] the entry R_ij of every sample. Vectors are (3, ..., *S),
+    one or more per sample, or (3,), one for all."""
+
+    def __init__(self, rpy):
+        self.rpy = np.asarray(rpy, dtype=float)
+        # One cosine and one sine per angle, of its half: the quaternion needs those, and
+        # the double-angle formulas give the whole angle's to within an ulp of 1.
+        half = 0.5 * self.rpy
+        self._half_cos, self._half_sin = np.cos(half), np.sin(half)
+        c, s = self._half_cos, self._half_sin
+        self._cos, self._sin = (c - s) * (c + s), 2.0 * s * c
+        (cr, cp, cy), (sr, sp, sy) = self._cos, self._sin
+        cy_sp, sy_sp = cy * sp, sy * sp
+        self._yawed_sin_pitch = cy_sp, sy_sp  # R and dω/dt share them
+        self.matrix = np.array([[cy * cp, cy_sp * sr - sy * cr, cy_sp * cr + sy * sr],
+                                [sy * cp, sy_sp * sr + cy * cr, sy_sp * cr - cy * sr],
+                                [-sp, cp * sr, cp * cr]])
+
+    def to_world(self, vectors):
+        """R·v: world components of vectors given in `deck` axes."""
+        columns = self._broadcast(vectors).swapaxes(0, 1)
+        return columns[0] * vectors[0] + columns[1] * vectors[1] + columns[2] * vectors[2]
+
+    def to_deck(self, vectors):
+        """Rᵀ·v: `deck` components of vectors given in `world`."""
+        rows = self._broadcast(vectors)
+        return rows[0] * vectors[0] + rows[1] * vectors[1] + rows[2] * vectors[2]
+
+    def _broadcast(self, vectors):
+        """`matrix` with axes inserted after the two of R to line up with vectors (3, ..., *S)."""
+        extra = np.ndim(vectors) - self.rpy.ndim
+        return self.matrix.reshape((3, 3) + (1,) * extra + self.rpy.shape[1:]) if extra > 0 else self.matrix
+
+    def angular_velocity(self, rpy_rate):
+        """ω in `world` [rad/s] (3, *S) of the rpy rates (3, *S)."""
+        r, (dr, dp, dy), cy, sy = self.matrix, rpy_rate, self._cos[2], self._sin[2]
+        # R e_x = Rz Ry e_x is the first column of R; Rz e_y = (−sin ψ, cos ψ, 0).
+        return np.array([dr * r[0, 0] - dp * sy, dr * r[1, 0] + dp * cy, dy + dr * r[2, 0]])
+
+    def angular_acceleration(self, rpy_rate, rpy_acceleration):
+        """dω/dt in `world` [rad/s²] (3, *S), the exact derivative of `angular_velocity`."""
+        r, (dr, dp, dy), (ar, ap, ay) = self.matrix, rpy_rate, rpy_acceleration
+        (_, cp, cy), sy, (cy_sp, sy_sp) = self._cos, self._sin[2], self._yawed_sin_pitch
+        dp_dy = dp * dy
+        return np.array([ar * r[0, 0] - ap * sy - dr * (dy * r[1, 0] + dp * cy_sp) - dp_dy * cy,
+                         ar * r[1, 0] + ap * cy + dr * (dy * r[0, 0] - dp * sy_sp) - dp_dy * sy,
+                         ay + ar * r[2, 0] - dr * dp * cp])
+
+    def quaternion(self):
+        """Unit quaternions (x, y, z, w) of R, (4, *S), w ≥ 0 for |roll|, |pitch|, |yaw| < π."""
+        (cr, cp, cy), (sr, sp, sy) = self._half_cos, self._half_sin
+        cr_cp, sr_sp, sr_cp, cr_sp = cr * cp, sr * sp, sr * cp, cr * sp
+        return np.array([sr_cp * cy - cr_sp * sy, cr_sp * cy + sr_cp * sy, cr_cp * sy - sr_sp * cy,
+                         cr_cp * cy + sr_sp * sy])
+
+
+# The functions over a trailing axis: `.T` puts the components first (and the sample
+# axes, if several, in reverse order, which elementwise arithmetic does not mind).
+def _attitude(rpy):
+    return Attitude(np.asarray(rpy, dtype=float).T)
+
+
+def _components_last(vectors):
+    return np.ascontiguousarray(vectors.T)
+
+
 def rotation_matrix(rpy):
     """R = Rz(yaw)·Ry(pitch)·Rx(roll), shape (..., 3, 3)."""
-    rpy = np.asarray(rpy, dtype=float)
-    cr, cp, cy = np.cos(rpy[..., 0]), np.cos(rpy[..., 1]), np.cos(rpy[..., 2])
-    sr, sp, sy = np.sin(rpy[..., 0]), np.sin(rpy[..., 1]), np.sin(rpy[..., 2])
-    rows = [
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ]
-    return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
+    return _components_last(_attitude(rpy).matrix.swapaxes(0, 1))
 
 
 def angular_velocity(rpy, rpy_rate):
     """ω in `world` [rad/s] from the attitude and its rates, (..., 3)."""
-    rpy = np.asarray(rpy, dtype=float)
-    rate = np.asarray(rpy_rate, dtype=float)
-    cp, cy = np.cos(rpy[..., 1]), np.cos(rpy[..., 2])
-    sp, sy = np.sin(rpy[..., 1]), np.sin(rpy[..., 2])
-    dr, dp, dy = rate[..., 0], rate[..., 1], rate[..., 2]
-    return np.stack([dr * cy * cp - dp * sy, dr * sy * cp + dp * cy, dy - dr * sp], axis=-1)
+    return _components_last(_attitude(rpy).angular_velocity(np.asarray(rpy_rate, dtype=float).T))
 
 
 def angular_acceleration(rpy, rpy_rate, rpy_acceleration):
     """dω/dt in `world` [rad/s²], the exact derivative of `angular_velocity`, (..., 3)."""
-    rpy = np.asarray(rpy, dtype=float)
-    rate = np.asarray(rpy_rate, dtype=float)
-    acc = np.asarray(rpy_acceleration, dtype=float)
-    cp, cy = np.cos(rpy[..., 1]), np.cos(rpy[..., 2])
-    sp, sy = np.sin(rpy[..., 1]), np.sin(rpy[..., 2])
-    dr, dp, dy = rate[..., 0], rate[..., 1], rate[..., 2]
-    ar, ap, ay = acc[..., 0], acc[..., 1], acc[..., 2]
-    return np.stack([
-        ar * cy * cp - ap * sy - dr * (dy * sy * cp + dp * cy * sp) - dp * dy * cy,
-        ar * sy * cp + ap * cy + dr * (dy * cy * cp - dp * sy * sp) - dp * dy * sy,
-        ay - ar * sp - dr * dp * cp,
-    ], axis=-1)
+    rate, acceleration = np.asarray(rpy_rate, dtype=float).T, np.asarray(rpy_acceleration, dtype=float).T
+    return _components_last(_attitude(rpy).angular_acceleration(rate, acceleration))
 
 
 def quaternion_from_rpy(rpy):
     """Unit quaternion (x, y, z, w) of R(rpy), (..., 4), w ≥ 0 for |roll|, |pitch|, |yaw| < π."""
-    half = 0.5 * np.asarray(rpy, dtype=float)
-    cr, cp, cy = np.cos(half[..., 0]), np.cos(half[..., 1]), np.cos(half[..., 2])
-    sr, sp, sy = np.sin(half[..., 0]), np.sin(half[..., 1]), np.sin(half[..., 2])
-    return np.stack([
-        sr * cp * cy - cr * sp * sy,
-        cr * sp * cy + sr * cp * sy,
-        cr * cp * sy - sr * sp * cy,
-        cr * cp * cy + sr * sp * sy,
-    ], axis=-1)
+    return _components_last(_attitude(rpy).quaternion())
 
 
 def rpy_from_quaternion(quaternion):

@@ -22,8 +22,8 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu
 from shipsim_common.stamps import ns_to_time, time_to_ns
 
-from ship_motion_pkg.attitude import quaternion_from_rpy, rotation_matrix, rpy_from_quaternion
-from ship_motion_pkg.deck_motion import SAMPLE_FIELDS, DeckSample
+from ship_motion_pkg.attitude import Attitude, rpy_from_quaternion
+from ship_motion_pkg.deck_motion import SAMPLE_FIELDS, DeckMotion, DeckSample
 
 WORLD_FRAME = "world"
 DECK_FRAME = "deck"
@@ -34,23 +34,15 @@ FIELDS = 19
 _POSITION, _QUATERNION, _DECK_VECTORS = slice(0, 3), slice(3, 7), slice(7, 19)
 
 
-def _rotated(rotation, vectors, transposed):
-    """R·v (or Rᵀ·v) for (n, 3, 3) `rotation` and (n, k, 3) `vectors`, (n, k, 3); written
-    out so each row is the same three products and two sums whatever n is."""
-    # (R v)_i = Σ_j v_j (Rᵀ)_ji: row j of Rᵀ scaled by v_j; for Rᵀ v, row j of R.
-    rows = rotation if transposed else np.swapaxes(rotation, -1, -2)
-    return ((vectors[:, :, 0:1] * rows[:, None, 0, :] + vectors[:, :, 1:2] * rows[:, None, 1, :])
-            + vectors[:, :, 2:3] * rows[:, None, 2, :])
-
-
 def motion_to_fields(motion):
     """(n, FIELDS) rows of the messages of the n samples of `motion` (anything with the
-    DeckSample fields as (n, 3) arrays in `world`, e.g. a DeckMotion)."""
-    rpy = motion.orientation_rpy
-    world = np.stack([motion.linear_velocity, motion.angular_velocity, motion.linear_acceleration,
-                      motion.angular_acceleration], axis=1)
-    deck = _rotated(rotation_matrix(rpy), world, transposed=True)
-    return np.concatenate([motion.position, quaternion_from_rpy(rpy), deck.reshape(-1, 12)], axis=1)
+    DeckSample fields as (n, 3) arrays in `world`, e.g. a DeckMotion, whose Attitude is used)."""
+    attitude = motion.attitude if isinstance(motion, DeckMotion) else Attitude(np.asarray(motion.orientation_rpy).T)
+    # (3, 4, n): the four vectors of each sample, component-major (a DeckMotion's arrays are views of such).
+    world = np.array([motion.linear_velocity.T, motion.angular_velocity.T, motion.linear_acceleration.T,
+                      motion.angular_acceleration.T]).swapaxes(0, 1)
+    deck = attitude.to_deck(world).swapaxes(0, 1).reshape(12, -1)
+    return np.concatenate([motion.position.T, attitude.quaternion(), deck]).T.copy()
 
 
 def fields_to_samples(fields):
@@ -58,9 +50,10 @@ def fields_to_samples(fields):
     (position, orientation_rpy, linear_velocity, angular_velocity, linear_acceleration,
     angular_acceleration)."""
     fields = np.asarray(fields, dtype=float)
-    rpy = rpy_from_quaternion(fields[:, _QUATERNION])
-    world = _rotated(rotation_matrix(rpy), fields[:, _DECK_VECTORS].reshape(-1, 4, 3), transposed=False)
-    return (fields[:, _POSITION], rpy, world[:, 0], world[:, 1], world[:, 2], world[:, 3])
+    attitude = Attitude(rpy_from_quaternion(fields[:, _QUATERNION]).T)
+    # (3, 4, n), as in motion_to_fields.
+    world = attitude.to_world(fields[:, _DECK_VECTORS].reshape(-1, 4, 3).transpose(2, 1, 0)).transpose(2, 1, 0)
+    return (fields[:, _POSITION], attitude.rpy.T, world[:, 0], world[:, 1], world[:, 2], world[:, 3])
 
 
 def deck_samples(fields):

@@ -11,6 +11,7 @@ AccelStamped pair, the Imu's orientation, angular velocity and specific force, t
 elevation); `GridBlock.messages(i)` packs row i into the four messages (serialized, as
 sea_state publishes them: deck_cdr), a lossless copy.
 """
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import List
 
@@ -22,11 +23,25 @@ from ship_motion_pkg.deck_cdr import imu_cdr, odom_accel_cdr, wave_elevation_cdr
 from ship_motion_pkg.deck_messages import motion_to_fields
 
 BLOCK = 256
-# A block's product (256 x 400 @ 400 x 21) runs on one BLAS thread: a dgemm's last bits
+# A block's product (21 x 400 @ 400 x 256) runs on one BLAS thread: a dgemm's last bits
 # can depend on its thread count (5e-14 between 1 and 2 threads for random matrices of
 # that shape here), and the graph and the in-process runner must see the same bits
 # whatever the process has set; on a busy machine the threads only wait for cores.
-_BLAS = ThreadpoolController()
+_BLAS = ThreadpoolController().select(user_api="blas").lib_controllers
+
+
+@contextmanager
+def _one_blas_thread():
+    """BLAS on one thread inside, as it was outside; threadpoolctl's `limit` does the same
+    with bookkeeping that costs 12-35 µs a call, a tenth of a block's work."""
+    threads = [lib.num_threads for lib in _BLAS]
+    for lib in _BLAS:
+        lib.set_num_threads(1)
+    try:
+        yield
+    finally:
+        for lib, count in zip(_BLAS, threads):
+            lib.set_num_threads(count)
 
 
 @dataclass(frozen=True)
@@ -106,10 +121,10 @@ class GridSampler:
             if first == self._block.first:
                 return self._block
             raise ValueError(f"grid block {block_index} asked for after block {self._block.first // BLOCK}")
-        stamps = (np.arange(BLOCK, dtype=np.int64) + first) * self.period_ns
-        with _BLAS.limit(limits=1, user_api="blas"):
+        with _one_blas_thread():
             motion = self.model.evaluate_grid(first * self.period_ns / NS_PER_S, self.period_ns / NS_PER_S, BLOCK)
             readings = self.imu.read(_Evaluated(self.model, motion.t, motion), motion.t)
         imu = np.concatenate([readings.orientation, readings.angular_velocity, readings.specific_force], axis=1)
-        self._block = GridBlock(first, stamps.tolist(), motion_to_fields(motion), imu, motion.wave_elevation)
+        stamps = list(range(first * self.period_ns, (first + BLOCK) * self.period_ns, self.period_ns))
+        self._block = GridBlock(first, stamps, motion_to_fields(motion), imu, motion.wave_elevation)
         return self._block

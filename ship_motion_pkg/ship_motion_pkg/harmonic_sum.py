@@ -24,13 +24,14 @@ class HarmonicSum:
         self.coefficients = c
         self.channels = c.shape[1]
         w = omega[:, None]
-        # Re{c e^{iωt}} = cr cos − ci sin; rate: −ω(ci cos + cr sin); acceleration: −ω² value.
-        on_cos = np.hstack([c.real, -w * c.imag, -w ** 2 * c.real])
-        on_sin = np.hstack([-c.imag, -w * c.real, w ** 2 * c.imag])
+        # Value, rate and acceleration of channel j are Re Σ_k P_kj exp(i ω_k t), P = (c, iωc, −ω²c),
+        # and Re{P e^{iωt}} = Re P cos ωt − Im P sin ωt.
+        phasors = np.hstack([c, 1j * w * c, -w ** 2 * c])
         self._weights = np.empty((2 * omega.shape[0], 3 * self.channels))
-        self._weights[0::2] = on_cos
-        self._weights[1::2] = on_sin
-        self._steps = None  # ((step, count), exp(iω·k·step)) of the latest evaluate_grid
+        self._weights[0::2] = phasors.real
+        self._weights[1::2] = -phasors.imag
+        self._conjugate_phasors = np.ascontiguousarray(phasors.conj().T)  # (3m, K)
+        self._steps = None  # ((step, count), (cos, sin) of ω·k·step as (2K, count)) of the latest evaluate_grid
 
     def evaluate(self, t):
         """(value, rate, acceleration) at times `t` (n,), each (n, m)."""
@@ -46,17 +47,20 @@ class HarmonicSum:
     def evaluate_grid(self, start, step, count):
         """(value, rate, acceleration) at the `count` times start + k·step, each (count, m).
 
-        exp(iω(start + k·step)) is taken as exp(iω·start)·exp(iω·k·step), the second factor
-        computed once per (step, count) and kept: one complex product per term instead of
-        an exp, a few ulp from `evaluate` at the same times.
+        exp(iω(start + k·step)) is taken as exp(iω·k·step)·exp(iω·start): the first factor
+        is computed once per (step, count) and kept, the second goes into the (3m, K)
+        weights, so a call costs K exps and one real matrix product, nothing else per
+        term; a few ulp from `evaluate` at the same times. The arrays returned are
+        transposed views of one (3m, count) product: each channel is a contiguous row.
         """
         if self._steps is None or self._steps[0] != (step, count):
-            self._steps = ((step, count), np.exp(1j * np.multiply.outer(np.arange(count) * float(step),
-                                                                        self.frequencies)))
-        rotor = self._steps[1] * np.exp(1j * float(start) * self.frequencies)
-        out = rotor.view(float) @ self._weights
+            steps = np.exp(1j * np.multiply.outer(np.arange(count) * float(step), self.frequencies))
+            self._steps = ((step, count), np.ascontiguousarray(steps.view(float).T))
+        # Re{P e^{iωs} z} = (Re, Im) of conj(P e^{iωs}) · (Re z, Im z).
+        weights = self._conjugate_phasors * np.exp(-1j * float(start) * self.frequencies)
+        out = weights.view(float) @ self._steps[1]
         m = self.channels
-        return out[:, :m], out[:, m:2 * m], out[:, 2 * m:]
+        return out[:m].T, out[m:2 * m].T, out[2 * m:].T
 
     def evaluate_one(self, t):
         """(value, rate, acceleration) at the single time `t`, each (m,)."""

@@ -5,13 +5,13 @@ Specific force f = Rᵀ(a − g_vec) with g_vec = (0, 0, −g) in `world`, so at
 bias and white noise of the given standard deviation per sample. The orientation is
 reported without error. A reading stamped t describes the motion at t − latency. Noise
 is drawn from a generator seeded with (seed, 1), a stream of its own apart from the
-waves', in stamp order: the same stamps in any batching give the same readings.
+waves', in stamp order (none while both noise levels are zero): the same stamps in any
+batching give the same readings.
 """
 from dataclasses import dataclass
 
 import numpy as np
 
-from ship_motion_pkg.attitude import quaternion_from_rpy, rotation_matrix
 
 _IMU_STREAM = 1
 
@@ -50,13 +50,12 @@ class ImuModel:
         """ImuReadings stamped `t` (n,) of the DeckMotionModel `deck_model`; draws noise."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         motion = deck_model.evaluate(t - self.latency)
-        rotation_t = np.swapaxes(rotation_matrix(motion.orientation_rpy), -1, -2)
-        gravity_up = np.array([0.0, 0.0, self.gravity])
-        force = np.einsum("nij,nj->ni", rotation_t, motion.linear_acceleration + gravity_up)
-        rate = np.einsum("nij,nj->ni", rotation_t, motion.angular_velocity)
-        noise = self._rng.standard_normal((t.shape[0], 6))
-        return ImuReadings(
-            t=t.copy(),
-            orientation=quaternion_from_rpy(motion.orientation_rpy),
-            angular_velocity=rate + self.gyro_bias + self.gyro_noise * noise[:, 3:],
-            specific_force=force + self.accel_bias + self.accel_noise * noise[:, :3])
+        attitude = motion.attitude
+        # In `deck` axes, component-major (3, n) (the motion's arrays are views of such).
+        force = attitude.to_deck(motion.linear_acceleration.T + np.array([[0.0], [0.0], [self.gravity]]))
+        rate = attitude.to_deck(motion.angular_velocity.T)
+        force, rate = force.T + self.accel_bias, rate.T + self.gyro_bias
+        if self.accel_noise or self.gyro_noise:
+            noise = self._rng.standard_normal((t.shape[0], 6))
+            force, rate = force + self.accel_noise * noise[:, :3], rate + self.gyro_noise * noise[:, 3:]
+        return ImuReadings(t=t.copy(), orientation=attitude.quaternion().T, angular_velocity=rate, specific_force=force)
