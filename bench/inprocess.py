@@ -2,7 +2,9 @@
 500 lb payload, sea state 5 irregular 6-DOF deck motion (the packaged
 sea_state_5_irregular), RK4, PD — through `run_scenario` end to end (sea state samples
 and their conversion, simulator core, controller core, no recording) as a real-time
-factor, at dt = 10 ms over the paper's 120 s and at dt = 1 ms over a shorter span.
+factor, at dt = 10 ms over the paper's 120 s and at dt = 1 ms over a shorter span; each
+the best of two runs, every run a new graph with its own sea state computed as it runs.
+The Python dynamics path (SHIPSIM_PYTHON_DYNAMICS) is timed the same way beside it.
 
 The peer baseline, in the same run: the same composition with the paper's own method in
 the simulator's place, the symbolically derived Lagrange model (Appendix A) evaluated
@@ -72,41 +74,53 @@ def _deck_sample(base):
     return deck
 
 
-def _timed(graph, seconds):
-    """(real-time factor, RunResult) of `seconds` of sim time."""
-    started = time.perf_counter()
-    result = graph.run(seconds)
-    return seconds / (time.perf_counter() - started), result
+REPEATS = 2  # the best of two: the run least disturbed by the machine's other work (bench._timing)
+
+
+def _timed(make_graph, seconds, repeats=REPEATS):
+    """(best real-time factor over `repeats` runs of `seconds` of sim time, RunResult of
+    the first); `make_graph()` builds each run's graph (a graph runs once)."""
+    best, first = 0.0, None
+    for _ in range(repeats):
+        graph = make_graph()
+        started = time.perf_counter()
+        result = graph.run(seconds)
+        best = max(best, seconds / (time.perf_counter() - started))
+        first = result if first is None else first
+    return best, first
 
 
 def run():
     coarse = _scenario(0.01)
+    rtf, paper = _timed(lambda: InProcessGraph(coarse), PAPER_SECONDS)  # the sea state computed as it runs
     kept = sea_state_feed(coarse, keep=True)
-    paper_graph = InProcessGraph(coarse, sea=kept)
-    rtf, paper = _timed(paper_graph, PAPER_SECONDS)  # computes the sea state
-    rtf_kept, _ = _timed(InProcessGraph(coarse, sea=kept), PAPER_SECONDS)  # reuses it
+    _timed(lambda: InProcessGraph(coarse, sea=kept), PAPER_SECONDS, repeats=1)  # computes and keeps it
+    rtf_kept, _ = _timed(lambda: InProcessGraph(coarse, sea=kept), PAPER_SECONDS)  # reuses it
     del kept
     with python_dynamics():
-        rtf_python, python = _timed(InProcessGraph(coarse), PAPER_SECONDS)
+        rtf_python, python = _timed(lambda: InProcessGraph(coarse), PAPER_SECONDS)
     python_gap = float(np.max(np.abs(python.q - paper.q)))
     sea_cost = (PAPER_SECONDS / rtf - PAPER_SECONDS / rtf_kept) / (2 * len(paper.effort) + 1)
     fine = _scenario(0.001)
-    rtf_fine, fine_run = _timed(InProcessGraph(fine), FINE_SECONDS)
+    rtf_fine, fine_run = _timed(lambda: InProcessGraph(fine), FINE_SECONDS)
     sparse = load_scenario(SCENARIO)  # dt = 1 ms on the scenario's own 200 Hz samples
     sparse["/**"]["dt"] = 0.001
-    rtf_sparse, _ = _timed(InProcessGraph(sparse), FINE_SECONDS)
+    rtf_sparse, _ = _timed(lambda: InProcessGraph(sparse), FINE_SECONDS, repeats=1)
 
     started = time.perf_counter()
-    simulator = paper_graph.simulator_parameters
+    simulator = InProcessGraph(coarse).simulator_parameters
     symbolic = SymbolicLagrangeArm(payload_mass=simulator["payload_mass"], payload_inertia=simulator["payload_inertia"],
                                    gravity=simulator["gravity"])
     derivation = time.perf_counter() - started
     peers = []
     for scenario, seconds, reference in ((coarse, PEER_SECONDS, paper), (fine, PEER_FINE_SECONDS, fine_run)):
-        graph = InProcessGraph(scenario)
-        arm = graph.simulation.arm  # this graph's own Arm: the swap touches nothing else
-        arm.dynamics = SymbolicDynamics(arm.dynamics, symbolic)
-        peer_rtf, peer = _timed(graph, seconds)
+        def peer_graph(scenario=scenario):
+            graph = InProcessGraph(scenario)
+            arm = graph.simulation.arm  # this graph's own Arm: the swap touches nothing else
+            arm.dynamics = SymbolicDynamics(arm.dynamics, symbolic)
+            return graph
+
+        peer_rtf, peer = _timed(peer_graph, seconds, repeats=1)
         peers.append((peer_rtf, float(np.max(np.abs(peer.q - reference.q[:len(peer.q)])))))
     (peer_coarse, gap_coarse), (peer_fine, gap_fine) = peers
     moved = float(np.max(np.abs(paper.q - paper.q[0])))
