@@ -230,7 +230,7 @@ def run():
     baseline_1khz, _ = _symbolic_scenario(symbolic, 6.0, 0.001, _fast_scenario(6.0, 0.001)[1])
     moved = float(np.max(np.abs(trajectory - trajectory[0])))
     graph_100hz, context_100hz = _graph_row(0.01, 200.0, 60.0)
-    graph_1khz, context_1khz = _graph_row(0.001, 2000.0, 6.0)
+    graph_1khz, context_1khz = _graph_row(0.001, 2000.0, 20.0)
     return [
         {"name": "arm forward_dynamics (deck sample)", "value": forward_s * 1e6, "unit": "us", "target": "",
          "note": "Arm.forward_dynamics: deck conversion + Eq. 21 (RNEA free-flyer + ABA solve)"},
