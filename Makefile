@@ -35,9 +35,12 @@ $(STAMP): $(DEPS_STAMP) $(COMPILED_STAMP) $(SOURCES)
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation --force-reinstall $(foreach p,$(PACKAGES),./$(p))
 	touch $@
 
-# Here the compiled step must have been built: a missing one fails its test instead of skipping.
+# With a C++ compiler here the compiled step must have been built: a missing one fails
+# its test instead of skipping.
+EXPECT_COMPILED := $(if $(shell command -v c++ 2>/dev/null),1,)
+
 test: $(STAMP)
-	SHIPSIM_EXPECT_COMPILED_RK4=1 ./env.sh $(PY) -m pytest -q tests $(PYTEST_ARGS)
+	SHIPSIM_EXPECT_COMPILED_RK4=$(EXPECT_COMPILED) ./env.sh $(PY) -m pytest -q tests $(PYTEST_ARGS)
 
 demo: $(STAMP)
 	./env.sh $(PY) -m bringup_scripts.demo_command --output runs/demo
