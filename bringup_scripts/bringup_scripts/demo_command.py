@@ -2,8 +2,10 @@
 
 Each experiment starts sea_state, simulator, the controllers it uses and the recorder as
 their own processes (logs in <output>/logs/<experiment>/), switches controllers by
-publishing on /arm/active_controller at the scheduled sim times, stops when /clock passes
-the duration, then analyses every recording into metrics.json and report.md.
+publishing on /arm/active_controller at the scheduled sim times; once /clock reaches the
+duration it waits for the simulator to stop by itself (it has then sent its last state
+to every reader), stops the others, the recorder last, then analyses every recording
+into metrics.json and report.md.
 """
 import argparse
 import math
@@ -21,6 +23,10 @@ from bringup_scripts.supervisor import Supervisor
 
 
 MATCH_SETTLE = 1.0  # [s] wall between seeing every subscriber and resuming the simulator
+# [s] wall for the simulator to stop by itself at the duration: it publishes its last
+# state and waits until its reliable readers acknowledged it (simulator_node._stop);
+# an interrupt before that had lost the final state's /clock and tip poses.
+SIMULATOR_EXIT_WAIT = 15.0
 
 
 @dataclass
@@ -54,6 +60,8 @@ def run_experiment(experiment, output, wall_timeout):
         time.sleep(MATCH_SETTLE)
         failure = failure or supervisor.trigger("/simulator/resume")
         failure = failure or supervisor.run_until(experiment.duration, wall_timeout, graph.dead, progress=_progress(experiment))
+        if not failure and graph.wait_for_exit("simulator", SIMULATOR_EXIT_WAIT) is None:
+            failure = f"the simulator had not exited {SIMULATOR_EXIT_WAIT:g} s after reaching the duration"
     finally:
         reached = supervisor.clock
         supervisor.close()

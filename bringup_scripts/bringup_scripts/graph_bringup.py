@@ -50,6 +50,15 @@ class GraphProcesses:
         """Nodes that have exited, as (name, status, last lines of the log)."""
         return [(n.name, n.popen.returncode, _tail(n.log_path)) for n in self.nodes if n.popen.poll() is not None]
 
+    def wait_for_exit(self, name, timeout):
+        """Wait up to `timeout` s for the node `name` to exit on its own; its status, or
+        None while it still runs."""
+        node = next(node for node in self.nodes if node.name == name)
+        try:
+            return node.popen.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            return None
+
     def stop(self, grace=10.0, last=(), drained=None):
         """SIGINT every group, wait up to `grace` s, SIGKILL the rest; return {name: status}.
 
