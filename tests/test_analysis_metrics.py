@@ -13,7 +13,7 @@ from scipy.spatial.transform import Rotation
 
 from recording_pkg import cdr, mcap_layout, message_definitions
 from recording_pkg.analyze_command import main as analyze_main
-from recording_pkg.metrics import METRES_PER_INCH, roll_pitch_yaw, run_metrics, tip_errors
+from recording_pkg.metrics import METRES_PER_INCH, missing_states_text, roll_pitch_yaw, run_metrics, tip_errors
 from recording_pkg.run_series import RunSeries, Series, load_run_series
 from recording_pkg.run_writer import RunWriter
 from recording_pkg.synthetic_run import SyntheticRun, write_synthetic_run
@@ -363,3 +363,17 @@ def test_a_setpoint_frame_without_its_numbers_is_the_controllers_default_point()
     # The controller node takes setpoint [0, 0, 0] when the scenario names only the frame.
     piece = controller_piece(0.0, "ship_ff", {"setpoint_frame": "world"}, None, None)
     assert piece.frame == "world" and np.array_equal(piece.point, [0.0, 0.0, 0.0])
+
+
+def test_states_the_recording_lacks_are_counted_and_named_in_the_report(synthetic, tmp_path):
+    assert run_metrics(load_run_series(synthetic[0]))["missing_states"] == \
+        {"count": 0, "largest_gap_s": pytest.approx(1.0 / SPEC.rate, rel=1e-6), "at_s": None}
+    t = np.round(np.arange(0, 1001) * 0.01, 9)
+    kept = np.ones(len(t), dtype=bool)
+    kept[[300, 301, 302, 640]] = False  # three states lost after 2.99 s, one after 6.39 s
+    run = RunSeries(path="gappy.mcap", truncated=None, metadata={}, counts={},
+                    joint_position=Series(t[kept], np.zeros((kept.sum(), 2)), ["a", "b"]))
+    missing = run_metrics(run)["missing_states"]
+    assert missing["count"] == 4
+    assert missing["largest_gap_s"] == pytest.approx(0.04) and missing["at_s"] == pytest.approx(2.99)
+    assert missing_states_text(missing) == "4 states missing from /joint_states (widest gap 0.040 s after t = 2.990 s)"

@@ -10,7 +10,7 @@ import argparse
 import os
 import sys
 
-from recording_pkg.metrics import run_metrics
+from recording_pkg.metrics import missing_states_text, run_metrics
 from recording_pkg.report import write_report
 from recording_pkg.run_reader import RunFileError
 from recording_pkg.run_series import load_run_series
@@ -47,6 +47,8 @@ def analyze(paths, output, labels=None):
             metrics.append(run_metrics(run))
         except ValueError as error:
             raise ValueError(f"{run.path}: {error}") from None
+        if metrics[-1]["missing_states"]["count"]:
+            print(f"analyze: warning: {run.path}: {missing_states_text(metrics[-1]['missing_states'])}", file=sys.stderr)
     return write_report(runs, metrics, labels, output)
 
 

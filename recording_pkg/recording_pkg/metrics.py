@@ -275,6 +275,31 @@ def is_watchdog_event(event):
     return "watchdog" in event["name"].lower() or "watchdog" in event["message"].lower()
 
 
+def missing_states(run):
+    """States the recording lacks: {'count', 'largest_gap_s', 'at_s'} of the /joint_states
+    stamps against the run's own step (their median spacing); at_s, the stamp the widest
+    gap follows, None when none is missing. The simulator stamps its
+    states on the sim-time grid whatever the wall clock does (pauses, real-time jitter),
+    so a gap is a state the recorder never got."""
+    series = run.joint_position if run.joint_position is not None else run.joint_effort
+    t = np.unique(np.asarray(series.t, dtype=float)) if series is not None else np.empty(0)
+    if len(t) < 3:
+        return {"count": 0, "largest_gap_s": 0.0, "at_s": None}
+    spacing = np.diff(t)
+    step = float(np.median(spacing))
+    missing = np.rint(spacing / step).astype(int) - 1
+    widest, count = int(np.argmax(spacing)), int(missing[missing > 0].sum())
+    return {"count": count, "largest_gap_s": float(spacing[widest]), "at_s": float(t[widest]) if count else None}
+
+
+def missing_states_text(missing):
+    """The `missing_states` entry as a phrase, or '' when none is missing."""
+    if not missing["count"]:
+        return ""
+    return (f"{missing['count']} states missing from /joint_states (widest gap {missing['largest_gap_s']:.3f} s "
+            f"after t = {missing['at_s']:.3f} s)")
+
+
 def run_metrics(run):
     """The metrics.json entry of one RunSeries."""
     events = diagnostic_events(run)
@@ -287,6 +312,7 @@ def run_metrics(run):
         "seed": meta.get("seed") or None,
         "git_commit": meta.get("git_commit"),
         "duration_s": float(span[-1] - span[0]) if span is not None and len(span) > 1 else 0.0,
+        "missing_states": missing_states(run),
         "message_counts": run.counts,
         "tip_error": tip_error_metrics(run),
         "torque": {"applied": torque_metrics(run.joint_effort) if run.joint_effort is not None else {},

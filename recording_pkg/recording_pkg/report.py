@@ -11,7 +11,7 @@ import os
 import numpy as np
 from matplotlib.figure import Figure   # without pyplot: no GUI backend, faster to import
 
-from recording_pkg.metrics import METRES_PER_INCH, motion_spectrum, ship_motion, tip_errors
+from recording_pkg.metrics import METRES_PER_INCH, missing_states_text, motion_spectrum, ship_motion, tip_errors
 
 FIGURE_DPI = 110
 PLOT_BUCKETS = 2000   # a line keeps each bucket's min and max: the envelope a figure can show
@@ -141,6 +141,12 @@ def _ship_table(metrics, labels):
     return lines
 
 
+def _run_note(m):
+    """What a reader of the table must know about the recording itself."""
+    notes = ["truncated: recovered complete chunks" if m["truncated"] else "", missing_states_text(m["missing_states"])]
+    return "; ".join(note for note in notes if note)
+
+
 def write_report(runs, metrics, labels, folder):
     """Write metrics.json, report.md and figures/*.png into `folder`; return the report path."""
     figures = os.path.join(folder, "figures")
@@ -158,7 +164,7 @@ def write_report(runs, metrics, labels, folder):
     for m, label in zip(metrics, labels):
         lines.append(f"| {label} | {os.path.basename(m['file'])} | {m['duration_s']:.3f} | {m['seed'] or '—'} | "
                      f"{(m['git_commit'] or '—')[:12]} | {m['tip_error'].get('setpoint', '—')} | "
-                     f"{'truncated: recovered complete chunks' if m['truncated'] else ''} |")
+                     f"{_run_note(m)} |")
     lines += ["", "## Tip error", "", "Horizontal = |(e_x, e_y)|, vertical = e_z, from the reference; metres "
               "and inches (the paper's unit).", ""] + _reference_lines(metrics, labels) + [""] \
         + _error_table(metrics, labels)
