@@ -198,3 +198,21 @@ def test_a_kept_sea_state_feed_serves_several_runs_with_the_same_bits(scenario):
     run_scenario(scenario, 0.1, sea=streaming)
     with pytest.raises(ValueError, match="keep=True"):
         run_scenario(scenario, 0.1, sea=streaming)
+
+
+def test_ship_motion_arrives_as_sea_state_publishes_it(scenario, tmp_path):
+    """The runner delivers each grid sample at the /clock at which the sea_state node
+    publishes it: up to now + lookahead (on or before it: a look-ahead off the sample
+    grid publishes the sample before) whenever less than half the look-ahead and a
+    sample are left. dt 3 ms on 200 Hz samples with a 0.4985 s look-ahead: off the grid."""
+    params = changed(changed(scenario, "/**", dt=0.003), "sea_state", lookahead=0.4985)
+    run_scenario(params, 1.2, record=tmp_path / "run.mcap")
+    logged = {publish: log for topic, log, publish, _ in recorded(tmp_path / "run.mcap") if topic == "/ship/odom"}
+    period, lookahead = 5_000_000, 498_500_000
+    expected, published_to = {}, -period
+    for now in range(0, 1_200_000_001, 3_000_000):  # every state's /clock
+        if published_to - now < lookahead // 2 + period:
+            end = (now + lookahead) // period * period
+            expected.update({stamp: now for stamp in range(published_to + period, end + 1, period)})
+            published_to = max(published_to, end)
+    assert logged == expected

@@ -102,12 +102,16 @@ class DeckMotionBuffer:
         return len(self._stamps) - self._first
 
     def add(self, t_ns, sample):
-        """Store the DeckSample `sample` at `t_ns`; a stamp already held keeps its first sample (returns False)."""
+        """Store the DeckSample `sample` at `t_ns`; a stamp already held keeps its first sample (returns False).
+        The buffer keeps `sample` (and what it derives from it): not to be modified afterwards."""
         return self._add(int(t_ns), _Held(None, sample))
 
     def add_message_fields(self, t_ns, numbers):
         """Store at `t_ns` the 19 numbers of an Odometry + AccelStamped pair (ship_motion_pkg.
-        deck_messages.FIELDS order, floats or a float array); False if the stamp is held."""
+        deck_messages.FIELDS order, floats or a float array, valid: moving_base_dynamics.
+        ship_motion_problem says None, as the simulator node checks; they are converted
+        with their neighbours, so a malformed row would fail its block); False if the
+        stamp is held."""
         return self._add(int(t_ns), _Held(numbers, None))
 
     def _add(self, t_ns, held):
@@ -170,6 +174,8 @@ class DeckMotionBuffer:
     def discard_before(self, t_ns):
         """Forget samples no stage at or after `t_ns` can need (keeps the one at or before it)."""
         keep = bisect.bisect_right(self._stamps, t_ns, lo=self._first) - 1
+        if keep <= self._first:
+            return  # nothing held before the newest one at or before t_ns
         for stamp in self._stamps[self._first:keep]:
             del self._held[stamp]
         self._first = max(self._first, keep)

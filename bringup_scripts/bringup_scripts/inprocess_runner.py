@@ -11,9 +11,10 @@ section), and the same cores in the lockstep order of docs/design.md:
   readings to those whose ship_source is imu). A feed built with keep=True serves
   several runs on one sea.
 - simulator: ArmSimulation of the `simulator` section. At each t_k it is given the deck
-  motion up to its last RK4 stage, every running controller answers its /joint_states,
-  switches due at t_k are made (the arbiter decides, as on /arm/active_controller),
-  then it steps with the active controller's command.
+  motion sea_state would have published by /clock t_k (its top-up rule, look-ahead
+  included; at least up to the step's last RK4 stage), every running controller
+  answers its /joint_states, switches due at t_k are made (the arbiter decides, as on
+  /arm/active_controller), then it steps with the active controller's command.
 
 Messages carry float64s losslessly, so the cores are handed the numbers the messages
 would carry (ControllerCore.answer_state, SeaStateFeed's deck samples, converted by the
@@ -279,7 +280,8 @@ class InProcessGraph:
         case every one up to the first at or after `needed_ns`."""
         period = self.sea.period_ns
         end = top_up_end((self._next_sample - 1) * period, now, self._lookahead_ns, period)
-        last = -(-max(needed_ns, -1 if end is None else end) // period)
+        # the node publishes the grid up to `end`; a stage needs the first sample at or after it
+        last = max(-(-needed_ns // period), -1 if end is None else end // period)
         if last < self._next_sample:
             return
         # Only to the cores that listen now, as a node subscribes only then (and a
@@ -314,6 +316,7 @@ class InProcessGraph:
         try:
             if recorder is not None:
                 recorder.start(sim)
+            self._feed_deck_motion(sim.t_ns, sim.t_ns, recorder)  # sea_state's publish at its start
             for k in range(steps + 1):
                 self._state(k == steps, recorder)
                 trajectory.state(k, sim)
@@ -336,10 +339,11 @@ class InProcessGraph:
         controller's answer in, the switches due; then the simulator may step."""
         sim = self.simulation
         now = sim.t_ns
-        # The deck motion the step from here integrates over (after the last state: its own).
-        self._feed_deck_motion(now, now if last else sim.stage_times()[-1], recorder)
         if recorder is not None:
             recorder.state(sim)
+        # What sea_state publishes on this /clock, and in any case the deck motion the
+        # step from here integrates over (after the last state: its own).
+        self._feed_deck_motion(now, now if last else sim.stage_times()[-1], recorder)
         q, v = sim.q.copy(), sim.v.copy()
         for name, core in self.controllers.items():
             effort = core.answer_state(now, q, v)
