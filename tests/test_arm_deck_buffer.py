@@ -84,3 +84,12 @@ def test_covers_lookup_error_and_discard():
     buffer.discard_before(25)
     assert len(buffer) == 3 and buffer.covers(25) and not buffer.covers(15)
     assert buffer.newest_ns == 40
+
+
+def test_discard_before_the_first_stamp_keeps_everything():
+    buffer = DeckMotionBuffer()
+    for stamp, x in ((10, 0.0), (20, 1.0), (30, 2.0)):
+        buffer.add(stamp, deck_sample(position=(x, 0, 0)))
+    buffer.discard_before(5)
+    assert len(buffer) == 3 and buffer.covers(15)
+    assert buffer.sample(15).position[0] == pytest.approx(0.5, abs=1e-12)  # midway, the samples at rest
