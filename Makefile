@@ -22,25 +22,30 @@ $(DEPS_STAMP): requirements.txt
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt
 	touch $@
 
-# The compiled RK4 step, built in place once (about 2 min: Pinocchio's headers) for the
-# tests, which run the sources; the install below reuses it (arm_dynamics_pkg/setup.py).
+# The compiled RK4 step, built in place (about 2 min: Pinocchio's headers) for the tests,
+# which run the sources, whenever its source, its build or the dependencies change; the
+# install below reuses it (arm_dynamics_pkg/setup.py). Where a C++ compiler and Python's
+# headers are found it must build (make stops otherwise); elsewhere it is skipped and the
+# Python path runs.
 COMPILED_STAMP := $(VENV)/.compiled
 COMPILED_SOURCES := $(wildcard arm_dynamics_pkg/src/*.cpp)
+CAN_COMPILE = $(shell command -v c++ >/dev/null 2>&1 && test -f "$$($(PY) -c 'import sysconfig; print(sysconfig.get_paths()["include"])')/Python.h" && echo 1)
 
 $(COMPILED_STAMP): $(DEPS_STAMP) $(COMPILED_SOURCES) arm_dynamics_pkg/setup.py
-	cd arm_dynamics_pkg && ../$(PY) setup.py --quiet build_ext --inplace
+	rm -f arm_dynamics_pkg/arm_dynamics_pkg/_moving_base_rk4*.so
+	cd arm_dynamics_pkg && ../$(PY) setup.py --quiet build_ext --inplace --force
+	@if [ -n "$(CAN_COMPILE)" ] && ! ls arm_dynamics_pkg/arm_dynamics_pkg/_moving_base_rk4*.so >/dev/null 2>&1; then \
+	  echo "make: the compiled RK4 step did not build (see above): fix that, or run make CAN_COMPILE= to go on with the Python path" >&2; exit 1; fi
 	touch $@
 
 $(STAMP): $(DEPS_STAMP) $(COMPILED_STAMP) $(SOURCES)
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation --force-reinstall $(foreach p,$(PACKAGES),./$(p))
 	touch $@
 
-# With a C++ compiler here the compiled step must have been built: a missing one fails
+# Where it can be compiled the compiled step must have been built: a missing one fails
 # its test instead of skipping.
-EXPECT_COMPILED := $(if $(shell command -v c++ 2>/dev/null),1,)
-
 test: $(STAMP)
-	SHIPSIM_EXPECT_COMPILED_RK4=$(EXPECT_COMPILED) ./env.sh $(PY) -m pytest -q tests $(PYTEST_ARGS)
+	SHIPSIM_EXPECT_COMPILED_RK4=$(CAN_COMPILE) ./env.sh $(PY) -m pytest -q tests $(PYTEST_ARGS)
 
 demo: $(STAMP)
 	./env.sh $(PY) -m bringup_scripts.demo_command --output runs/demo

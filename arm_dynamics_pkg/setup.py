@@ -79,20 +79,24 @@ def compiled_rk4_extension():
         define_macros=[("BOOST_MPL_LIMIT_LIST_SIZE", "30"), ("BOOST_MPL_LIMIT_VECTOR_SIZE", "30"),
                        ("BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", None), ("BOOST_FUSION_INVOKE_MAX_ARITY", "12"),
                        ("PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION", None)],
-        extra_compile_args=["-std=c++17", "-O2", "-g0", "-Wno-deprecated-declarations"],
+        # No fused multiply-add: the same roundings as the Python path's arithmetic.
+        extra_compile_args=["-std=c++17", "-O2", "-g0", "-ffp-contract=off", "-Wno-deprecated-declarations"],
         depends=[os.path.join("src", "moving_base_rk4.cpp")], optional=True, language="c++")
 
 
 class BuildExtensions(build_ext):
     """build_ext that reuses an up-to-date in-place build (`setup.py build_ext --inplace`,
-    what `make` does for the source tree) instead of compiling Pinocchio's headers again."""
+    what `make` does for the source tree) instead of compiling Pinocchio's headers again:
+    one newer than its sources, this file and the Pinocchio library it links."""
 
     def build_extension(self, ext):
         target = self.get_ext_fullpath(ext.name)
-        here = os.path.join(os.path.dirname(os.path.abspath(__file__)), *ext.name.split("."))
-        inplace = here + sysconfig.get_config_var("EXT_SUFFIX")
-        if not self.inplace and os.path.exists(inplace) and \
-                all(os.path.getmtime(inplace) >= os.path.getmtime(source) for source in ext.sources):
+        here = os.path.dirname(os.path.abspath(__file__))
+        inplace = os.path.join(here, *ext.name.split(".")) + sysconfig.get_config_var("EXT_SUFFIX")
+        inputs = ext.sources + [os.path.join(here, "setup.py")] + [
+            os.path.join(folder, f"lib{name}.so") for folder in ext.library_dirs for name in ext.libraries]
+        if not self.inplace and os.path.exists(inplace) and all(
+                os.path.getmtime(inplace) >= os.path.getmtime(path) for path in inputs if os.path.exists(path)):
             os.makedirs(os.path.dirname(target), exist_ok=True)
             shutil.copy2(inplace, target)
             return

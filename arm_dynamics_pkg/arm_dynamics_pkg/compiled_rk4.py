@@ -26,24 +26,18 @@ def python_only():
     return os.environ.get(PYTHON_ONLY_VARIABLE, "") not in ("", "0")
 
 
-def stepping_note(integrator):
-    """How a step of `integrator` ('rk4' or 'semi_implicit_euler') without friction or
-    tip wrench runs here, for a start-up line: 'compiled RK4 step' or 'Python ... (why)'."""
-    if integrator != "rk4":
-        return f"Python {integrator} step"
-    if python_only():
-        return f"Python RK4 step ({PYTHON_ONLY_VARIABLE} is set)"
-    if MovingBaseRk4 is None:
-        return f"Python RK4 step (the compiled one is not available: {NOT_BUILT})"
-    return "compiled RK4 step"
-
-
 def compiled_rk4(floating, fixed):
-    """A compiled stepper of the Pinocchio models `floating` (the arm on a free flyer) and
-    `fixed` (the fixed-base arm without gravity), or None when the extension is not built
-    or SHIPSIM_PYTHON_DYNAMICS is set. Its `step(q, v, tau, dt, start, half, end)` returns
-    the (q, v) arrays after one RK4 step, the deck motions (BaseMotion.motion) at t,
-    t + dt/2 and t + dt."""
-    if MovingBaseRk4 is None or python_only():
-        return None
-    return MovingBaseRk4(floating.saveToString(), fixed.saveToString())
+    """(stepper, None), or (None, why not) when the extension is not built, is switched
+    off by SHIPSIM_PYTHON_DYNAMICS or cannot load the Pinocchio models `floating` (the arm
+    on a free flyer) and `fixed` (the fixed-base arm without gravity). The stepper's
+    `step(q, v, tau, dt, start, half, end)` returns (q, v) after one RK4 step, the deck
+    motions (BaseMotion.motion) at t, t + dt/2 and t + dt; `joint_accelerations(q, v, tau,
+    motion)` is Eq. (21) at one of them."""
+    if python_only():
+        return None, f"{PYTHON_ONLY_VARIABLE} is set"
+    if MovingBaseRk4 is None:
+        return None, f"the compiled one is not available: {NOT_BUILT}"
+    try:
+        return MovingBaseRk4(floating.saveToString(), fixed.saveToString()), None
+    except (RuntimeError, ValueError) as error:  # a model text of another Pinocchio version
+        return None, f"the compiled one cannot load the model: {error}"

@@ -151,10 +151,32 @@ class MovingBaseDynamics:
 
     def compiled_rk4(self):
         """The compiled RK4 step of these models (arm_dynamics_pkg.compiled_rk4), or None where
-        it is not built or is switched off; made on first use (the controllers never ask)."""
+        it is not built, is switched off or disagrees with this Python path (`compiled_rk4_note`
+        says which); made on first use (the controllers never ask)."""
         if self._compiled is None:
-            self._compiled = (compiled_rk4(self.floating, self.fixed),)
+            stepper, why = compiled_rk4(self.floating, self.fixed)
+            if stepper is not None and not self._agrees_with(stepper):
+                stepper, why = None, "the compiled one disagrees with the Python path (built against another Pinocchio?)"
+            self._compiled = (stepper, why)
         return self._compiled[0]
+
+    def compiled_rk4_note(self):
+        """Why `compiled_rk4()` is None ('' when it is not)."""
+        self.compiled_rk4()
+        return self._compiled[1] or ""
+
+    def _agrees_with(self, stepper):
+        """One set of accelerations of a moving, turning deck from both paths, to rounding
+        (1e-9 relative: a model loaded wrongly is off by far more)."""
+        rng = np.random.default_rng(0)
+        fields = np.concatenate([[0.1, -0.2, 0.3], [0.1, 0.2, -0.1, 0.0], rng.normal(size=12)])
+        fields[3:7] /= np.linalg.norm(fields[3:7])
+        (base,) = deck_frame_base_motions([fields])
+        q = np.clip(rng.uniform(-1.0, 1.0, self.dof), self.fixed.lowerPositionLimit, self.fixed.upperPositionLimit)
+        v, tau = rng.normal(size=self.dof), rng.normal(size=self.dof) * 100.0
+        reference = self.joint_accelerations(q, v, tau, base)
+        compiled = stepper.joint_accelerations(q, v, tau, base.motion)
+        return bool(np.all(np.abs(compiled - reference) <= 1e-9 * (1.0 + np.abs(reference).max())))
 
     def _load(self, q, v, base):
         if base is not self._loaded:

@@ -98,7 +98,8 @@ class ArmSimulation:
         self._effort_limits = arm.effort_limits.tolist()
         self._position_limits = (arm.lower_limits.tolist(), arm.upper_limits.tolist())
         self._integrate = INTEGRATORS[params["integrator"]]
-        self._rk4 = params["integrator"] == "rk4"  # the one the compiled step implements
+        self.integrator = params["integrator"]
+        self._rk4 = self.integrator == "rk4"  # the one the compiled step implements
         self._stage_offsets = tuple(int(round(f * self.dt_ns)) for f in STAGES[params["integrator"]])
         self.deck = DeckMotionBuffer()
         self._bases = {}
@@ -147,6 +148,17 @@ class ArmSimulation:
     def _initial(self, name, params):
         values = joint_values(name, params[name], self.arm.joint_names)
         return np.array([values.get(joint, 0.0) for joint in self.arm.joint_names])
+
+    def stepping_note(self):
+        """How a step without a tip wrench runs here, for a start-up line: 'compiled RK4
+        step', or the Python path and why."""
+        if not self._rk4:
+            return f"Python {self.integrator} step"
+        if self.arm.friction.active:
+            return "Python RK4 step (joint friction)"
+        if self.arm.dynamics.compiled_rk4() is None:
+            return f"Python RK4 step ({self.arm.dynamics.compiled_rk4_note()})"
+        return "compiled RK4 step"
 
     def stage_times(self):
         """Stamps (ns) of the deck samples the next step uses."""

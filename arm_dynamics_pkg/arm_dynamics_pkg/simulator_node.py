@@ -37,7 +37,6 @@ from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from arm_dynamics_pkg.arm import load_arm
-from arm_dynamics_pkg.compiled_rk4 import stepping_note
 from arm_dynamics_pkg.moving_base_dynamics import ship_motion_problem
 from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS
 from arm_dynamics_pkg.simulation import ArmSimulation, SimulationStopped
@@ -120,7 +119,7 @@ class SimulatorNode(Node):
         self.create_timer(self.params["diagnostics_period"], self._report, clock=self.wall)
         self.get_logger().info(
             f"{self.params['model']} ({', '.join(self.arm.joint_names)}), payload {self.params['payload_mass']:g} kg, "
-            f"{self.params['integrator']} at dt = {self.sim.dt:g} s ({stepping_note(self.params['integrator'])}), "
+            f"{self.params['integrator']} at dt = {self.sim.dt:g} s ({self.sim.stepping_note()}), "
             f"{self.params['mode']}, "
             f"active controller {self.sim.commands.active!r}")
 

@@ -5,7 +5,7 @@
 // free-flyer model at zero arm acceleration for M_rs q''_s + NLT_r, ABA of the
 // fixed-base arm at zero velocity and gravity for M_rr^-1) and the same arithmetic in
 // the same order, without the Python around each of its eight calls. The Python path
-// stays the reference (tests/test_native_rk4.py holds the two together); this is its
+// stays the reference (tests/test_compiled_rk4.py holds the two together); this is its
 // fast path for the common case: a held torque, no joint friction, no tip wrench.
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
@@ -106,7 +106,7 @@ class MovingBaseRk4 {
 }  // namespace
 
 PYBIND11_MODULE(_moving_base_rk4, module) {
-  module.doc() = "Compiled RK4 step of an arm on a prescribed moving deck (see arm_dynamics_pkg.native_rk4).";
+  module.doc() = "Compiled RK4 step of an arm on a prescribed moving deck (see arm_dynamics_pkg.compiled_rk4).";
   py::class_<MovingBaseRk4>(module, "MovingBaseRk4")
       .def(py::init<const std::string&, const std::string&>(), py::arg("floating"), py::arg("fixed"))
       .def("step", &MovingBaseRk4::step, py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("dt"),

@@ -41,7 +41,6 @@ from typing import List, NamedTuple, Optional
 
 import numpy as np
 from arm_dynamics_pkg.arm import load_arm
-from arm_dynamics_pkg.compiled_rk4 import stepping_note
 from arm_dynamics_pkg.moving_base_dynamics import points_in_world
 from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS, controller_names
 from arm_dynamics_pkg.simulation import ArmSimulation, SimulationStopped
@@ -522,7 +521,7 @@ def main(argv=None):
     simulated = result.t[-1] - result.t[0]
     watchdog = int(np.sum(result.source == "watchdog"))
     print(f"{args.scenario}: {simulated:g} s simulated in {wall:.2f} s ({simulated / wall:.0f}x real time, "
-          f"{stepping_note(graph.simulator_parameters['integrator'])}), "
+          f"{graph.simulation.stepping_note()}), "
           f"{len(result.effort)} steps, controllers {', '.join(graph.controllers)}, switches "
           f"{', '.join(f'{name} at {when:g} s' for when, name in result.switches) or 'none'}, "
           f"{watchdog} watchdog and {int(result.saturated.sum())} saturated steps"
