@@ -3,12 +3,7 @@ import os
 import time
 from contextlib import contextmanager
 
-from arm_dynamics_pkg.arm import load_arm
 from arm_dynamics_pkg.compiled_rk4 import PYTHON_ONLY_VARIABLE
-
-_DYNAMICS = load_arm({}).dynamics
-DYNAMICS_PATH = "compiled RK4 step" if _DYNAMICS.compiled_rk4() is not None else \
-    f"Python RK4 step ({_DYNAMICS.compiled_rk4_note()})"
 
 
 @contextmanager

@@ -37,7 +37,7 @@ from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS
 from arm_dynamics_pkg.simulation import ArmSimulation
 from arm_dynamics_pkg.symbolic_lagrange import SymbolicLagrangeArm
 from bringup_scripts.scenario import write_scenario_with
-from bench._timing import DYNAMICS_PATH, best_per_call, python_dynamics
+from bench._timing import best_per_call, python_dynamics
 
 SCENARIO = {"initial_positions": "shoulder=-0.6, elbow=0.4", "payload_mass": 226.8}
 SEA = {"sea_state": 5, "component_count": 200, "wave_heading": 2.5, "seed": 1}
@@ -221,7 +221,7 @@ def run():
     derivation_s = time.perf_counter() - started
     symbolic_s = best_per_call(lambda k: symbolic.forward_dynamics(q, v, tau, deck), 2000)
 
-    rtf_100hz, trajectory, _ = _fast_scenario(120.0, 0.01)
+    rtf_100hz, trajectory, simulation = _fast_scenario(120.0, 0.01)
     with python_dynamics():
         python_100hz, python_trajectory, _ = _fast_scenario(120.0, 0.01)
     python_gap = float(np.max(np.abs(python_trajectory - trajectory)))
@@ -239,7 +239,7 @@ def run():
         {"name": "symbolic Lagrange forward dynamics", "value": symbolic_s * 1e6, "unit": "us", "target": "",
          "note": f"paper's method (sympy, lambdify+cse, numpy solve); derivation {derivation_s:.1f} s"},
         {"name": "simulator core stepping, dt 10 ms", "value": rtf_100hz, "unit": "x real", "target": "",
-         "note": f"ArmSimulation alone ({DYNAMICS_PATH}; the issue's targets are the in-process runner's rows): "
+         "note": f"ArmSimulation alone ({simulation.stepping_note()}; the issue's targets are the in-process runner's rows): "
                  f"120 s, RK4, a local PD, SS5 6-DOF deck samples made beforehand; Python path {python_100hz:.0f} x "
                  f"(max |q - q_python| {python_gap:.1e} rad); symbolic baseline {baseline_100hz:.1f} x "
                  f"(ratio {rtf_100hz / baseline_100hz:.0f}); max |q - q_sym| {worst:.1e} rad, arm moved {moved:.2f} rad"},

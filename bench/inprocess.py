@@ -21,7 +21,7 @@ from arm_dynamics_pkg.symbolic_lagrange import SymbolicLagrangeArm
 
 from bringup_scripts.inprocess_runner import InProcessGraph, sea_state_feed
 from bringup_scripts.scenario import load_scenario
-from bench._timing import DYNAMICS_PATH, python_dynamics
+from bench._timing import python_dynamics
 
 SCENARIO = "sea_state_5_irregular"
 PAPER_SECONDS = 120.0
@@ -108,7 +108,8 @@ def run():
     rtf_sparse, _ = _timed(lambda: InProcessGraph(sparse), FINE_SECONDS, repeats=1)
 
     started = time.perf_counter()
-    simulator = InProcessGraph(coarse).simulator_parameters
+    composed = InProcessGraph(coarse)
+    simulator, stepping = composed.simulator_parameters, composed.simulation.stepping_note()
     symbolic = SymbolicLagrangeArm(payload_mass=simulator["payload_mass"], payload_inertia=simulator["payload_inertia"],
                                    gravity=simulator["gravity"])
     derivation = time.perf_counter() - started
@@ -126,7 +127,7 @@ def run():
     moved = float(np.max(np.abs(paper.q - paper.q[0])))
     return [
         {"name": "in-process paper scenario, dt 10 ms", "value": rtf, "unit": "x real", "target": ">= 200 x",
-         "note": f"run_scenario {SCENARIO}, {PAPER_SECONDS:g} s, RK4 ({DYNAMICS_PATH}), PD, end to end; with the "
+         "note": f"run_scenario {SCENARIO}, {PAPER_SECONDS:g} s, RK4 ({stepping}), PD, end to end; with the "
                  f"sea state computed beforehand {rtf_kept:.0f} x; with the Python dynamics path {rtf_python:.0f} x "
                  f"(max |q - q_python| {python_gap:.1e} rad); symbolic Lagrange peer {peer_coarse:.2f} x over {PEER_SECONDS:g} s "
                  f"(ours / peer {rtf / peer_coarse:.0f}), max |q - q_peer| {gap_coarse:.1e} rad, arm moved "
@@ -143,7 +144,7 @@ def run():
          "target": "", "note": f"the paper's method in the simulator's place, derivation {derivation:.1f} s"},
         {"name": "in-process ours / symbolic peer, dt 10 ms", "value": rtf / peer_coarse, "unit": "ratio",
          "target": "", "note": "same sea state, controller and loop; the dynamics differ, and their integration (ours: "
-                 f"{DYNAMICS_PATH}; the peer: the Python RK4 around its accelerations); with our Python path "
+                 f"{stepping}; the peer: the Python RK4 around its accelerations); with our Python path "
                  f"{rtf_python / peer_coarse:.0f}"},
     ]
 

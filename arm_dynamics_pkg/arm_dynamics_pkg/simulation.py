@@ -11,9 +11,8 @@ the tip wrench stamped at or before t_k; integrates with the deck motion at the
 integrator's stage times (RK4 without friction or tip wrench: the compiled step where it
 is built, arm_dynamics_pkg.compiled_rk4, the same bits as the Python path); stops a
 joint that reaches a URDF position limit (inelastic stop: position clamped, velocity
-into the limit removed). A non-finite state or a
-joint speed above its URDF limit raises SimulationStopped and leaves the state as it
-was. `reset()` restores the initial joint state but keeps the clock running forward:
+into the limit removed). A non-finite state or a joint speed above its URDF limit
+raises SimulationStopped and leaves the state as it was. `reset()` restores the initial joint state but keeps the clock running forward:
 /clock never jumps back for the other nodes.
 """
 from operator import gt, le
@@ -97,10 +96,10 @@ class ArmSimulation:
         self._speed_limits = arm.velocity_limits.tolist()
         self._effort_limits = arm.effort_limits.tolist()
         self._position_limits = (arm.lower_limits.tolist(), arm.upper_limits.tolist())
-        self._integrate = INTEGRATORS[params["integrator"]]
         self.integrator = params["integrator"]
+        self._integrate = INTEGRATORS[self.integrator]
         self._rk4 = self.integrator == "rk4"  # the one the compiled step implements
-        self._stage_offsets = tuple(int(round(f * self.dt_ns)) for f in STAGES[params["integrator"]])
+        self._stage_offsets = tuple(int(round(f * self.dt_ns)) for f in STAGES[self.integrator])
         self.deck = DeckMotionBuffer()
         self._bases = {}
         controllers = controller_names(params["controllers"])
