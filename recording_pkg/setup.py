@@ -13,6 +13,7 @@ EXECUTABLES = {
     "recorder": "recording_pkg.recorder_node:main",
     "replay": "recording_pkg.replay_node:main",
     "analyze": "recording_pkg.analyze_command:main",
+    "recover": "recording_pkg.recovery:main",
 }
 
 

@@ -52,7 +52,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import AccelStamped, PoseStamped
 from nav_msgs.msg import Odometry
 from recording_pkg import mcap_layout
-from recording_pkg.message_encoding import encode_message, type_name_of
+from recording_pkg.message_types import serialize_rclpy, type_name_of
 from recording_pkg.ros_bridge import offered_profile
 from recording_pkg.run_metadata import RECORD_NAME, describe_run
 from recording_pkg.run_writer import RunWriteError, RunWriter
@@ -398,7 +398,7 @@ class _Recorder:
         self.now = 0
 
     def _write(self, topic, message, stamp_ns=None):
-        self.writer.write(topic, encode_message(message), self.now, self.now if stamp_ns is None else stamp_ns)
+        self.writer.write(topic, serialize_rclpy(message), self.now, self.now if stamp_ns is None else stamp_ns)
 
     def start(self, sim):
         self.now = sim.t_ns

@@ -17,8 +17,9 @@ from rclpy.node import Node
 from shipsim_common.node_main import ConfigurationError, EventsLoop, NodeExit, run_node
 from shipsim_common.ros_parameters import declare_parameters
 
-from recording_pkg import cdr, mcap_layout
-from recording_pkg.message_definitions import DefinitionError, parse_schema, schema_text, short_name
+from shipsim_common.stamps import header_stamp_ns
+
+from recording_pkg import mcap_layout, message_types
 from recording_pkg.recorder_settings import RECORDER_PARAMETERS, TopicSelection, recorder_ros_arguments, subscription_qos
 from recording_pkg.ros_bridge import message_class, offered_profile, qos_from_profile
 from recording_pkg.run_metadata import RECORD_NAME, describe_run
@@ -49,6 +50,7 @@ class RecorderNode(Node):
         self.now_ns = 0
         self.subscribed = {}
         self.skipped = set()
+        self.malformed = {}
         self.failure = None
         self.pending_exit = None  # a failed write ends the node with status 1 (EventsLoop)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -85,8 +87,8 @@ class RecorderNode(Node):
             self.skip(topic, f"type {type_name} is not installed")
             return
         try:
-            stamped = cdr.has_header(parse_schema(type_name, schema_text(type_name)), short_name(type_name))
-        except DefinitionError as error:
+            stamped = message_types.has_header(type_name)
+        except message_types.DefinitionError as error:
             self.skip(topic, str(error))
             return
         offered = [offered_profile(p.qos_profile) for p in publishers]
@@ -110,17 +112,25 @@ class RecorderNode(Node):
         wall = not self.sim_time
 
         def on_message(data):
-            if tick:
-                self.now_ns = cdr.leading_time_ns(data)
-            log_time = time.time_ns() if wall else self.now_ns
             try:
+                if tick:
+                    self.now_ns = header_stamp_ns(data)
+                log_time = time.time_ns() if wall else self.now_ns
                 if record:
-                    writer.write(topic, data, log_time, cdr.leading_time_ns(data) if stamped else log_time)
+                    writer.write(topic, data, log_time, header_stamp_ns(data) if stamped else log_time)
                 elif source:
                     writer.offer_tf_source(topic, data, log_time)
             except RunWriteError as error:
                 self._fail(str(error))
+            except ValueError as error:   # a stamped message too short to hold its stamp
+                self.count_malformed(topic, error)
         return on_message
+
+    def count_malformed(self, topic, error):
+        count = self.malformed.get(topic, 0) + 1
+        self.malformed[topic] = count
+        if count == 1:
+            self.get_logger().warning(f"{topic}: malformed message not recorded ({error}); further ones are counted")
 
     def close_old_chunk(self):
         if self.failure is None and self.writer.chunk_age >= self.settings["chunk_period"]:

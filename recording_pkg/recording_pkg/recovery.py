@@ -1,28 +1,74 @@
-"""Rewrite what a damaged run holds (every complete chunk) as a finalised run file.
+"""recover: rewrite what a damaged run holds (every complete chunk) as a finalised run file.
 
 Tools that seek to the summary (rosbags, ros2 bag, Foxglove) refuse a file without one,
 such as a recording ended by SIGKILL or a full disk; `recover` copies its schemas,
-channels (with their QoS metadata), messages and metadata records into a new file with
-a summary, which they all read.
+channels (with their QoS metadata), messages and metadata records, read with the
+library's records (run_reader), into a new file written by the library (run_writer).
 """
+import argparse
+import sys
+
 from recording_pkg import mcap_layout
-from recording_pkg.run_reader import iter_messages, open_run
-from recording_pkg.run_writer import RunWriter
+from recording_pkg.run_reader import RunFileError, iter_messages, open_run
+from recording_pkg.run_writer import RunWriteError, RunWriter
 
 
-def recover(path, output, overwrite=False):
-    """Write the readable content of `path` to `output`; return {topic: messages copied}."""
+def recover(path, output, overwrite=False, notes=None):
+    """Write the readable content of `path` to `output`; return {topic: messages copied}.
+
+    The reader's one line about what was cut or damaged, if any, is appended to `notes`.
+    """
     run = open_run(path)
-    run.discover_channels()
-    metadata = {name: entries for name, entries in run.metadata.items() if name != mcap_layout.ROSBAG2_METADATA_NAME}
-    with RunWriter(output, overwrite=overwrite, metadata=metadata) as writer:
-        for channel in run.channels.values():
-            schema = run.schemas.get(channel.schema_id)
-            if schema is None:
-                continue
-            writer.add_topic(channel.topic, schema.name, channel.metadata.get("offered_qos_profiles", ""),
-                             channel.metadata.get("topic_type_hash", ""), definition=schema.data.decode("utf-8"))
-        for channel, log_time, publish_time, data in iter_messages(run):
-            if channel.schema_id in run.schemas:
-                writer.write(channel.topic, data, log_time, publish_time)
-        return {topic: count for topic, (_, count) in writer.topics().items()}
+    try:
+        run.discover_channels()
+        metadata = {name: entries for name, entries in run.metadata.items()
+                    if name != mcap_layout.ROSBAG2_METADATA_NAME}
+        with RunWriter(output, overwrite=overwrite, metadata=metadata) as writer:
+            for channel in run.channels.values():
+                schema = run.schemas.get(channel.schema_id)
+                if schema is None:
+                    continue
+                writer.add_topic(channel.topic, schema.name, channel.metadata.get("offered_qos_profiles", ""),
+                                 channel.metadata.get("topic_type_hash", ""), definition=schema.data.decode("utf-8"))
+            for channel, log_time, publish_time, data in iter_messages(run):
+                if channel.schema_id in run.schemas:
+                    writer.write(channel.topic, data, log_time, publish_time)
+            counts = {topic: count for topic, (_, count) in writer.topics().items()}
+        if notes is not None and run.truncated:
+            notes.append(run.truncated)
+        return counts
+    finally:
+        run.close()
+
+
+def parser():
+    result = argparse.ArgumentParser(
+        prog="recover",
+        description="Rewrite a run file that was cut short (SIGKILL, full disk) or damaged into a complete MCAP "
+                    "file with a summary, keeping every complete chunk: schemas, channels with their QoS, "
+                    "messages and the run's metadata.",
+        epilog="Example: recover runs/killed.mcap -o runs/killed_fixed.mcap")
+    result.add_argument("run", help="the damaged MCAP run file")
+    result.add_argument("-o", "--output", required=True, help="the complete MCAP file to write")
+    result.add_argument("--overwrite", action="store_true", help="replace --output if it exists")
+    return result
+
+
+def main(argv=None):
+    args = parser().parse_args(argv)
+    try:
+        notes = []
+        counts = recover(args.run, args.output, args.overwrite, notes)
+    except (RunFileError, RunWriteError) as error:
+        print(f"recover: {error}", file=sys.stderr)
+        return 2
+    for note in notes:
+        print(f"recover: {note}", file=sys.stderr)
+    total = sum(counts.values())
+    print(f"recover: wrote {args.output}: {total} messages on {len(counts)} topics"
+          + "".join(f"\n  {topic}: {n}" for topic, n in sorted(counts.items())))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -19,9 +19,9 @@ from rosgraph_msgs.msg import Clock
 from shipsim_common.node_main import ConfigurationError, NodeExit, run_node
 from shipsim_common.qos import CLOCK
 from shipsim_common.ros_parameters import declare_parameters
-from shipsim_common.stamps import ns_to_time
+from shipsim_common.stamps import header_stamp_ns, ns_to_time
 
-from recording_pkg import cdr, mcap_layout
+from recording_pkg import mcap_layout
 from recording_pkg.replay_settings import (REPLAY_PARAMETERS, check_combination, due_wall_time, log_position,
                                            replay_ros_arguments, selected_topics, window)
 from recording_pkg.ros_bridge import message_class, qos_from_profile
@@ -81,7 +81,10 @@ class ReplayNode(Node):
                                                                        qos_from_profile(profile))
 
     def on_live_clock(self, data):
-        self.live_clock_ns = cdr.leading_time_ns(data)
+        try:
+            self.live_clock_ns = header_stamp_ns(data)
+        except ValueError:
+            pass   # a malformed /clock from another publisher: keep the last good one
 
     # ---- worker thread ------------------------------------------------------------------
 

@@ -5,7 +5,7 @@ from rclpy.duration import Duration
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile, ReliabilityPolicy
 
 from recording_pkg import mcap_layout
-from recording_pkg.message_definitions import full_name
+from recording_pkg.message_types import full_name
 
 _POLICIES = {"history": HistoryPolicy, "reliability": ReliabilityPolicy, "durability": DurabilityPolicy,
              "liveliness": LivelinessPolicy}

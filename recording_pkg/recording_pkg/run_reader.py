@@ -1,28 +1,93 @@
-"""Read a run's MCAP file, complete or cut short (a crash, a full disk, a copy in progress).
+"""Read a run's MCAP file through the `mcap` library, complete or cut short.
 
-`open_run(path)` scans the top-level records from the start, so it needs no summary:
-a file that ends early yields every complete chunk (and says so in `RunFile.truncated`);
-an empty or non-MCAP file raises RunFileError with one line naming the file.
-Messages come in blocks (one per chunk) with numpy arrays of record offsets per
-channel, which `topic_arrays` turns into arrays of fields without a Python loop per
-message; `iter_messages` gives them one by one in log-time order (for replay).
+A complete file is opened with `mcap.reader.make_reader`: header, schemas, channels,
+metadata and chunk indexes come from its summary, and `iter_messages` is the library's
+(topic selection, time window, log-time order). A file without a usable summary (a
+crash, a full disk, a copy in progress) is scanned with the library's StreamReader up
+to the first record it cannot read; every complete chunk is then read, and
+`RunFile.truncated` says what was cut. Damage inside a chunk is counted in that note:
+a chunk that cannot be read is skipped, a chunk whose message index does not match its
+records is read by the library's record walk (`breakup_chunk`).
+
+`chunk_messages` serves the columnar reader (topic_arrays): per chunk, only the
+messages of the wanted channels, located by the chunk's message index and parsed by the
+library's Message record reader.
 """
-import mmap
+from __future__ import annotations
+
+import io
 import os
 import struct
-import zlib
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional
+from typing import Dict, Iterable, Iterator, List, Optional, Tuple
 
-import numpy as np
+from mcap.data_stream import ReadDataStream
+from mcap.exceptions import EndOfFile, McapError
+from mcap.opcode import Opcode
+from mcap.reader import SeekingReader
+from mcap.records import Channel, Chunk, DataEnd, Footer, Header, Message, MessageIndex, Metadata, Schema
+from mcap.stream_reader import MAGIC_SIZE, StreamReader, breakup_chunk, get_chunk_data_stream
 
-from recording_pkg import mcap_records as rec
-
-_LOG_TIME_AT = 1 + 8 + 2 + 4   # opcode, length, channel id, sequence
+MAGIC = b"\x89MCAP0\r\n"
 _UNREADABLE = "unreadable ({detail}); skipped"
 _BAD_INDEX = "with a damaged message index ({detail}); read by walking its records"
-_BROKEN_INDEX = -1   # channel key marking a chunk whose message index record could not be parsed
 _LISTED = 5   # chunk offsets named in a note of damage; the rest are counted
+# What the library raises on bytes that break the format (it has no one error type for it).
+_FORMAT_ERRORS = (McapError, struct.error, ValueError, KeyError, IndexError, UnicodeDecodeError, RuntimeError,
+                  MemoryError, OverflowError, EOFError)
+
+
+_U16, _U32, _U64 = struct.Struct("<H"), struct.Struct("<I"), struct.Struct("<Q")
+_RECORD_PREFIX = struct.Struct("<BQ")
+
+
+class _ByteSource:
+    """The stream interface the library's record readers take (read1 ... read8, read,
+    count), over bytes in memory: the library's ReadDataStream wraps a file object and
+    costs several times more per field, which dominates reading a million messages."""
+
+    __slots__ = ("data", "count", "size")
+
+    def __init__(self, data, position: int = 0) -> None:
+        self.data, self.count, self.size = data, position, len(data)
+
+    def read1(self) -> int:
+        start = self.count
+        self.count = start + 1
+        if start >= self.size:
+            raise EndOfFile()
+        return self.data[start]
+
+    def read2(self) -> int:
+        start = self.count
+        self.count = start + 2
+        if self.count > self.size:
+            raise EndOfFile()
+        return _U16.unpack_from(self.data, start)[0]
+
+    def read4(self) -> int:
+        start = self.count
+        self.count = start + 4
+        if self.count > self.size:
+            raise EndOfFile()
+        return _U32.unpack_from(self.data, start)[0]
+
+    def read8(self) -> int:
+        start = self.count
+        self.count = start + 8
+        if self.count > self.size:
+            raise EndOfFile()
+        return _U64.unpack_from(self.data, start)[0]
+
+    def read(self, length: int) -> bytes:
+        start = self.count
+        self.count = start + length
+        if self.count > self.size:
+            raise EndOfFile()
+        return self.data[start:self.count]
+
+    def read_prefixed_string(self) -> str:
+        return str(self.read(self.read4()), "utf-8")
 
 
 class RunFileError(ValueError):
@@ -31,126 +96,149 @@ class RunFileError(ValueError):
 
 @dataclass
 class ChunkRef:
-    offset: int                       # of the chunk record in the file
-    content: memoryview               # the chunk record's content
-    indexes: Dict[int, memoryview] = field(default_factory=dict)   # channel -> (log_time, offset) u64 pairs
-
-
-@dataclass
-class Block:
-    """Message records of one chunk (or of the file's top level) by channel."""
-
-    data: memoryview                  # bytes the offsets point into
-    offsets: Dict[int, np.ndarray]    # channel id -> record offsets (int64), in log-time order
+    offset: int                                   # of the chunk record in the file
+    start_time: int
+    end_time: int
+    index_offsets: Dict[int, int] = field(default_factory=dict)   # channel -> MessageIndex offset (summary)
+    indexes: Optional[Dict[int, MessageIndex]] = None             # found by a scan; None: walk the chunk
+    record: Optional[Chunk] = None                                # kept by a scan
 
 
 @dataclass
 class RunFile:
-    """What `open_run` found; `truncated` is a one-line note when the file ends early, or
-    (once its blocks have been read) when chunks in it are damaged: a chunk that cannot
-    be read is skipped, a chunk whose message index does not match its records is read
-    by walking the records; each kind is counted in the note."""
+    """What `open_run` found (see the module docstring)."""
 
     path: str
     profile: str
     library: str
-    schemas: Dict[int, rec.SchemaRecord]
-    channels: Dict[int, rec.ChannelRecord]
+    schemas: Dict[int, Schema]
+    channels: Dict[int, Channel]
     metadata: Dict[str, Dict[str, str]]
     chunks: List[ChunkRef]
-    top_level: Dict[int, List[int]]
     truncated: Optional[str]
-    _view: memoryview = None
+    complete: bool
+    _file: io.BufferedReader = None
     _scan_note: Optional[str] = None
     _damage: Dict[str, Dict[int, str]] = field(default_factory=dict)   # kind -> {chunk offset: detail}
 
-    def topics(self):
+    def topics(self) -> Dict[str, str]:
         """{topic: type name} of every channel."""
         return {c.topic: self.schemas[c.schema_id].name if c.schema_id in self.schemas else ""
                 for c in self.channels.values()}
 
-    def channel_ids(self, topics=None):
-        """Ids of the channels on `topics` (all when None)."""
+    def channel_ids(self, topics: Optional[Iterable[str]] = None) -> List[int]:
         wanted = None if topics is None else set(topics)
         return [c.id for c in self.channels.values() if wanted is None or c.topic in wanted]
 
-    def time_range(self):
+    def time_range(self) -> Tuple[Optional[int], Optional[int]]:
         """(first, last) log time in ns of the messages, (None, None) when there are none."""
-        bounds = []
-        for chunk in self.chunks:
-            start, end = struct.unpack_from("<QQ", chunk.content, 0)
-            if start <= end:
-                bounds += [start, end]
-        for offsets in self.top_level.values():
-            times = log_times(self._view, np.asarray(offsets, dtype=np.int64))
-            bounds += [int(times.min()), int(times.max())]
+        bounds = [t for c in self.chunks for t in (c.start_time, c.end_time)]
         return (min(bounds), max(bounds)) if bounds else (None, None)
 
-    def blocks(self, channel_ids=None):
-        """Yield a Block per chunk (decompressed one at a time) and one for top-level messages."""
+    def close(self) -> None:
+        if self._file is not None:
+            self._file.close()
+
+    # ---- chunks -------------------------------------------------------------------------
+
+    def _chunk_record(self, chunk: ChunkRef) -> Chunk:
+        if chunk.record is not None:
+            return chunk.record
+        self._file.seek(chunk.offset + 1 + 8)
+        return Chunk.read(ReadDataStream(self._file))
+
+    def _chunk_data(self, chunk: ChunkRef) -> Optional[bytes]:
+        try:
+            record = self._chunk_record(chunk)
+            stream, size = get_chunk_data_stream(record, validate_crc=True)
+            data = stream.read(size)
+        except _FORMAT_ERRORS + (Exception,) as error:  # zstd and lz4 raise their own error types
+            self._note(_UNREADABLE, chunk.offset, str(error) or type(error).__name__)
+            return None
+        if len(data) != record.uncompressed_size:
+            self._note(_UNREADABLE, chunk.offset, f"decompressed to {len(data)} bytes, "
+                                                  f"expected {record.uncompressed_size}")
+            return None
+        return data
+
+    def _indexes(self, chunk: ChunkRef, wanted: Optional[set]) -> Optional[Dict[int, MessageIndex]]:
+        """The chunk's message indexes of the wanted channels, None when they cannot be used."""
+        if chunk.indexes is not None:
+            return {c: i for c, i in chunk.indexes.items() if wanted is None or c in wanted}
+        if not chunk.index_offsets:
+            return None
+        found = {}
+        for channel_id, offset in chunk.index_offsets.items():
+            if wanted is not None and channel_id not in wanted:
+                continue
+            try:
+                self._file.seek(offset)
+                prefix = self._file.read(9)
+                opcode, length = prefix[0], _U64.unpack_from(prefix, 1)[0]
+                record = MessageIndex.read(_ByteSource(self._file.read(length))) \
+                    if opcode == Opcode.MESSAGE_INDEX else None
+            except (IndexError, *_FORMAT_ERRORS):
+                record = None
+            if not isinstance(record, MessageIndex) or record.channel_id != channel_id:
+                self._note(_BAD_INDEX, chunk.offset, f"no message index record of channel {channel_id} "
+                                                     f"at byte {offset}")
+                return None
+            found[channel_id] = record
+        return found
+
+    def chunk_messages(self, channel_ids: Optional[Iterable[int]] = None) -> Iterator[List[Message]]:
+        """Per readable chunk, its messages of `channel_ids` (all when None), in file order."""
         wanted = None if channel_ids is None else set(channel_ids)
         for chunk in self.chunks:
-            block = self._chunk_block(chunk, wanted)
-            if block is not None and block.offsets:
-                yield block
-        if self.top_level:
-            offsets = {c: np.asarray(o, dtype=np.int64) for c, o in self.top_level.items()
-                       if wanted is None or c in wanted}
-            if offsets:
-                yield Block(self._view, offsets)
+            if wanted is not None and chunk.index_offsets and not wanted & chunk.index_offsets.keys():
+                continue   # the summary says the chunk holds none of them
+            data = self._chunk_data(chunk)
+            if data is None:
+                continue
+            indexes = self._indexes(chunk, wanted)
+            messages = _indexed(data, indexes) if indexes is not None else None
+            if isinstance(messages, str):
+                self._note(_BAD_INDEX, chunk.offset, messages)
+                messages = None
+            if messages is None:
+                messages = self._walk(chunk, data, wanted)
+            if messages:
+                yield messages
 
-    def _chunk_block(self, chunk, wanted):
+    def _walk(self, chunk: ChunkRef, data: bytes, wanted: Optional[set]) -> List[Message]:
+        record = Chunk(compression="", data=data, message_start_time=chunk.start_time,
+                       message_end_time=chunk.end_time, uncompressed_crc=0, uncompressed_size=len(data))
         try:
-            parsed = rec.parse_chunk(chunk.content)
-            data = _decompress(parsed)
-        except (rec.McapFormatError, ValueError, struct.error, RuntimeError) as error:
-            self._note(_UNREADABLE, chunk.offset, str(error))
-            return None
-        if _BROKEN_INDEX in chunk.indexes:
-            self._note(_BAD_INDEX, chunk.offset, "malformed message index record")
-        elif chunk.indexes and all(c in self.channels for c in chunk.indexes):
-            indexed = _indexed_offsets(data, {c: pairs for c, pairs in chunk.indexes.items()
-                                              if wanted is None or c in wanted})
-            if isinstance(indexed, dict):
-                return Block(memoryview(data), indexed)
-            self._note(_BAD_INDEX, chunk.offset, indexed)
-        return Block(memoryview(data), self._walk_chunk(data, wanted))
+            records = breakup_chunk(record)
+        except _FORMAT_ERRORS as error:
+            self._note(_UNREADABLE, chunk.offset, f"records: {error or type(error).__name__}")
+            return []
+        messages = []
+        for item in records:
+            if isinstance(item, Schema):
+                self.schemas.setdefault(item.id, item)
+            elif isinstance(item, Channel):
+                self.channels.setdefault(item.id, item)
+            elif isinstance(item, Message) and (wanted is None or item.channel_id in wanted):
+                messages.append(item)
+        return messages
 
-    def _walk_chunk(self, data, wanted):
-        """Message offsets by channel from the records themselves (no message index)."""
-        found, position, size = {}, 0, len(data)
-        while position + 9 <= size:
-            opcode, length = rec.RECORD_PREFIX.unpack_from(data, position)
-            content_start = position + 9
-            if content_start + length > size:
-                break
-            if opcode == rec.MESSAGE:
-                (channel_id,) = struct.unpack_from("<H", data, content_start)
-                if wanted is None or channel_id in wanted:
-                    found.setdefault(channel_id, []).append(position)
-            elif opcode == rec.SCHEMA:
-                schema = rec.parse_schema(data[content_start:content_start + length])
-                self.schemas.setdefault(schema.id, schema)
-            elif opcode == rec.CHANNEL:
-                channel = rec.parse_channel(data[content_start:content_start + length])
-                self.channels.setdefault(channel.id, channel)
-            position = content_start + length
-        return {c: _time_sorted(data, np.asarray(o, dtype=np.int64)) for c, o in found.items()}
+    def discover_channels(self) -> None:
+        """Walk the chunks of a scanned file, so channels defined only inside chunks are known."""
+        if self.complete:
+            return
+        for chunk in self.chunks:
+            data = self._chunk_data(chunk)
+            if data is not None:
+                self._walk(chunk, data, set())
 
-    def _note(self, kind, offset, detail):
-        """Count damage of `kind` (a phrase with {detail}) in the chunk at byte `offset`; say it in `truncated`."""
+    def _note(self, kind: str, offset: int, detail: str) -> None:
         self._damage.setdefault(kind, {}).setdefault(offset, detail)
-        parts = "; ".join(_damage_phrase(kind, chunks) for kind, chunks in self._damage.items())
+        parts = "; ".join(_damage_phrase(k, chunks) for k, chunks in self._damage.items())
         self.truncated = f"{self._scan_note}; {parts}" if self._scan_note else f"{self.path}: {parts}"
 
-    def discover_channels(self):
-        """Walk chunks without usable indexes, so channels defined only inside chunks are known."""
-        for chunk in self.chunks:
-            if not chunk.indexes or not all(c in self.channels for c in chunk.indexes):
-                self._chunk_block(chunk, set())
 
-
-def _damage_phrase(kind, chunks):
+def _damage_phrase(kind: str, chunks: Dict[int, str]) -> str:
     (first, detail), *rest = chunks.items()
     if not rest:
         return f"chunk at byte {first} {kind.format(detail=detail)}"
@@ -158,159 +246,149 @@ def _damage_phrase(kind, chunks):
     return f"{len(chunks)} chunks at bytes {shown} {kind.format(detail=f'first: {detail}')}"
 
 
-def _indexed_offsets(data, indexes):
-    """{channel: record offsets in log-time order} from message indexes of a chunk, or a
-    short phrase saying why they cannot be trusted: an entry must point inside the
-    chunk at a message record of its channel, with its log time, that fits in the chunk
-    (damaged index bytes point anywhere, also at other records)."""
+def _indexed(data: bytes, indexes: Dict[int, MessageIndex]):
+    """Messages at the index entries (the library's Message reader at each offset), or a
+    phrase saying why the index cannot be trusted: every entry must point at a message
+    record of its channel with its log time."""
+    reader = _ByteSource(data)
     size = len(data)
-    found = {}
-    for channel_id, pairs in indexes.items():
-        if len(pairs) % 16:
-            return f"channel {channel_id}: {len(pairs)} bytes of index entries, not whole (log time, offset) pairs"
-        table = np.frombuffer(pairs, dtype="<u8").reshape(-1, 2)
-        last_start = size - rec.MESSAGE_PREFIX.size   # the last offset a message record fits at
-        beyond = table[:, 1] > last_start if last_start >= 0 else np.ones(len(table), bool)
-        if beyond.any():
-            return f"channel {channel_id}: offset {int(table[beyond][0, 1])} outside the chunk's {size} bytes"
-        offsets = table[:, 1].astype(np.int64)
-        head = gather(data, offsets, rec.MESSAGE_PREFIX.size)
-        length = head[:, 1:9].copy().view("<u8").ravel()
-        matches = ((head[:, 0] == rec.MESSAGE) & (head[:, 9:11].copy().view("<u2").ravel() == channel_id)
-                   & (head[:, _LOG_TIME_AT:_LOG_TIME_AT + 8].copy().view("<u8").ravel() == table[:, 0])
-                   & (length >= rec.MESSAGE_FIXED) & (length <= (size - 9 - offsets).astype(np.uint64)))
-        if not matches.all():
-            return f"channel {channel_id}: entry at offset {int(offsets[~matches][0])} is not its message record"
-        found[channel_id] = offsets[np.argsort(table[:, 0], kind="stable")]
-    return found
+    messages = []
+    read = Message.read
+    for channel_id, index in indexes.items():
+        for log_time, offset in index.records:
+            if offset + 9 + 22 > size:
+                return f"channel {channel_id}: offset {offset} outside the chunk's {size} bytes"
+            opcode, length = _RECORD_PREFIX.unpack_from(data, offset)
+            reader.count = offset + 9
+            if opcode != Opcode.MESSAGE or length < 22 or offset + 9 + length > size:
+                return f"channel {channel_id}: entry at offset {offset} is not a message record"
+            message = read(reader, length)
+            if message.channel_id != channel_id or message.log_time != log_time:
+                return f"channel {channel_id}: entry at offset {offset} is not its message record"
+            messages.append((offset, message))
+    messages.sort(key=lambda pair: pair[0])
+    return [m for _, m in messages]
 
 
-def gather(data, offsets, width):
-    """(n, width) uint8 rows of `data` starting at each of `offsets`."""
-    raw = np.frombuffer(data, dtype=np.uint8)
-    return raw[offsets[:, None] + np.arange(width)]
-
-
-def log_times(data, offsets):
-    """log_time (uint64) of the message records at `offsets`."""
-    return gather(data, offsets + _LOG_TIME_AT, 8).view("<u8").ravel()
-
-
-def _time_sorted(data, offsets):
-    return offsets[np.argsort(log_times(data, offsets), kind="stable")] if len(offsets) > 1 else offsets
-
-
-def _decompress(chunk):
-    if chunk.compression == "":
-        data = bytes(chunk.compressed)
-    elif chunk.compression == "zstd":
-        import zstandard
-        try:
-            data = zstandard.ZstdDecompressor().decompress(chunk.compressed, max_output_size=chunk.uncompressed_size)
-        except zstandard.ZstdError as error:
-            raise ValueError(f"zstd: {error}") from None
-    elif chunk.compression == "lz4":
-        import lz4.frame
-        data = lz4.frame.decompress(chunk.compressed)
-    else:
-        raise ValueError(f"unsupported chunk compression {chunk.compression!r}")
-    if len(data) != chunk.uncompressed_size:
-        raise ValueError(f"decompressed to {len(data)} bytes, expected {chunk.uncompressed_size}")
-    if chunk.uncompressed_crc and zlib.crc32(data) != chunk.uncompressed_crc:
-        raise ValueError("CRC mismatch")
-    return data
-
-
-def open_run(path):
-    """Scan `path` and return a RunFile; RunFileError (one line, naming the file) if unusable."""
+def open_run(path) -> RunFile:
+    """Open `path` as a RunFile; RunFileError (one line, naming the file) if unusable."""
     path = os.fspath(path)
     try:
-        with open(path, "rb") as handle:
-            size = os.fstat(handle.fileno()).st_size
-            if size == 0:
-                raise RunFileError(f"{path}: empty file, not an MCAP run")
-            view = memoryview(mmap.mmap(handle.fileno(), 0, access=mmap.ACCESS_READ))
+        handle = open(path, "rb")
     except FileNotFoundError:
         raise RunFileError(f"{path}: no such file") from None
     except IsADirectoryError:
         raise RunFileError(f"{path}: is a directory, not an MCAP file") from None
     except PermissionError:
         raise RunFileError(f"{path}: permission denied") from None
-    if bytes(view[:len(rec.MAGIC)]) != rec.MAGIC:
+    size = os.fstat(handle.fileno()).st_size
+    if size == 0:
+        handle.close()
+        raise RunFileError(f"{path}: empty file, not an MCAP run")
+    if handle.read(MAGIC_SIZE) != MAGIC:
+        handle.close()
         raise RunFileError(f"{path}: not an MCAP file (it does not start with the MCAP magic)")
-    return _scan(path, view)
-
-
-def _scan(path, view):
-    size = len(view)
-    position = len(rec.MAGIC)
-    profile = library = None
-    run = RunFile(path, "", "", {}, {}, {}, [], {}, None, view)
-    complete = False
-    while position + 9 <= size:
-        opcode, length = rec.RECORD_PREFIX.unpack_from(view, position)
-        start, end = position + 9, position + 9 + length
-        if end > size:
-            break
-        content = view[start:end]
-        try:
-            if opcode == rec.HEADER:
-                profile, library = rec.parse_header(content)
-            elif opcode == rec.SCHEMA:
-                schema = rec.parse_schema(content)
-                run.schemas[schema.id] = schema
-            elif opcode == rec.CHANNEL:
-                channel = rec.parse_channel(content)
-                run.channels[channel.id] = channel
-            elif opcode == rec.CHUNK:
-                run.chunks.append(ChunkRef(position, content))
-            elif opcode == rec.MESSAGE_INDEX and run.chunks:
-                try:
-                    channel_id, pairs = rec.parse_message_index(content)
-                    run.chunks[-1].indexes[channel_id] = pairs
-                except (rec.McapFormatError, struct.error):
-                    # Only the index is lost: the chunk is read by walking its records.
-                    run.chunks[-1].indexes[_BROKEN_INDEX] = memoryview(b"")
-            elif opcode == rec.MESSAGE:
-                (channel_id,) = struct.unpack_from("<H", content, 0)
-                run.top_level.setdefault(channel_id, []).append(position)
-            elif opcode == rec.METADATA:
-                name, entries = rec.parse_metadata(content)
-                run.metadata[name] = entries
-            elif opcode in (rec.DATA_END, rec.FOOTER):
-                complete = True
-                break
-        except (rec.McapFormatError, struct.error, UnicodeDecodeError) as error:
-            raise RunFileError(f"{path}: malformed record at byte {position} ({error})") from None
-        position = end
-    if profile is None:
-        raise RunFileError(f"{path}: truncated before the MCAP header record")
-    run.profile, run.library = profile, library
-    if complete and bytes(view[-len(rec.MAGIC):]) != rec.MAGIC:
-        run.truncated = f"{path}: truncated in its summary (every message is there; seeking readers need recover())"
-    if not complete:
-        run.truncated = (f"{path}: truncated at byte {position} of {size} (no summary); "
-                         f"reading the {len(run.chunks)} complete chunks")
-        if run.chunks:
-            # The cut may have fallen among the last chunk's message indexes: walk that chunk.
-            run.chunks[-1].indexes = {}
-    run._scan_note = run.truncated
+    handle.seek(0)
+    try:
+        run = _from_summary(path, handle, size)
+        if run is None:
+            run = _scan(path, handle, size)
+    except RunFileError:
+        handle.close()
+        raise
     return run
 
 
-def iter_messages(run, topics=None, start_ns=None, end_ns=None):
-    """Yield (channel, log_time_ns, publish_time_ns, data bytes) in log-time order per block
-    (equal log times in file order)."""
-    channels = run.channel_ids(topics)
+def _from_summary(path: str, handle, size: int) -> Optional[RunFile]:
+    """The run from its summary, or None when the file has no usable one."""
+    if handle.seek(-MAGIC_SIZE, io.SEEK_END) < MAGIC_SIZE or handle.read(MAGIC_SIZE) != MAGIC:
+        return None
+    try:
+        handle.seek(0)
+        reader = SeekingReader(handle)
+        summary = reader.get_summary()
+        if summary is None or (summary.statistics is not None and summary.statistics.chunk_count
+                               and not summary.chunk_indexes):
+            return None
+        header = reader.get_header()
+        metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+    except (StopIteration, *_FORMAT_ERRORS):
+        return None
+    chunks = [ChunkRef(i.chunk_start_offset, i.message_start_time, i.message_end_time, dict(i.message_index_offsets))
+              for i in summary.chunk_indexes]
+    if any(c.offset + 9 > size for c in chunks):
+        return None
+    return RunFile(path, header.profile, header.library, dict(summary.schemas), dict(summary.channels), metadata,
+                   chunks, None, True, handle)
+
+
+def _scan(path: str, handle, size: int) -> RunFile:
+    """Read the records from the start with the library's StreamReader, up to the damage."""
+    run = RunFile(path, "", "", {}, {}, {}, [], None, False, handle)
+    handle.seek(0)
+    header = None
+    position = MAGIC_SIZE
+    reason, ended = None, False
+    records = StreamReader(handle, emit_chunks=True, record_size_limit=size).records
+    try:
+        for record in records:
+            start, position = position, handle.tell()
+            if isinstance(record, Header):
+                header = record
+            elif isinstance(record, Schema):
+                run.schemas[record.id] = record
+            elif isinstance(record, Channel):
+                run.channels[record.id] = record
+            elif isinstance(record, Chunk):
+                run.chunks.append(ChunkRef(start, record.message_start_time, record.message_end_time,
+                                           indexes={}, record=record))
+            elif isinstance(record, MessageIndex) and run.chunks:
+                run.chunks[-1].indexes[record.channel_id] = record
+            elif isinstance(record, Metadata):
+                run.metadata[record.name] = dict(record.metadata)
+            elif isinstance(record, (DataEnd, Footer)):
+                ended = True
+                break
+    except (EndOfFile, struct.error):
+        reason = "cut"
+    except _FORMAT_ERRORS as error:
+        reason = str(error) or type(error).__name__
+    if header is None:
+        raise RunFileError(f"{path}: truncated before the MCAP header record")
+    run.profile, run.library = header.profile, header.library
+    cut = f"truncated at byte {position} of {size}" if reason in (None, "cut") \
+        else f"unreadable at byte {position} of {size} ({reason})"
+    if not ended:
+        run.truncated = f"{path}: {cut} (no summary); reading the {len(run.chunks)} complete chunks"
+        if run.chunks:
+            # The cut may have fallen among the last chunk's message indexes: walk that chunk.
+            run.chunks[-1].indexes = None
+    else:
+        run.truncated = f"{path}: truncated in its summary (every message is there; seeking readers need recover)"
+    run._scan_note = run.truncated
+    run.discover_channels()
+    return run
+
+
+def iter_messages(run: RunFile, topics: Optional[Iterable[str]] = None, start_ns: Optional[int] = None,
+                  end_ns: Optional[int] = None) -> Iterator[Tuple[Channel, int, int, bytes]]:
+    """Yield (channel, log_time_ns, publish_time_ns, data) in log-time order, `start_ns <=
+    log time < end_ns`. A complete file is read by the library's `iter_messages`; a
+    scanned one chunk by chunk (log-time order within each chunk)."""
+    topics = None if topics is None else list(topics)
+    if run.complete:
+        run._file.seek(0)
+        reader = SeekingReader(run._file)
+        try:
+            for _, channel, message in reader.iter_messages(topics=topics, starting_at=start_ns,
+                                                            ending_before=end_ns, log_time_order=True):
+                yield channel, message.log_time, message.publish_time, message.data
+            return
+        except _FORMAT_ERRORS as error:
+            raise RunFileError(f"{run.path}: unreadable ({error}); recover it first") from None
     low = -1 if start_ns is None else start_ns
     high = 2**64 if end_ns is None else end_ns
-    for block in run.blocks(channels):
-        merged = np.concatenate(list(block.offsets.values()))
-        data = block.data
-        # Equal log times keep the order they were written in, with or without an index.
-        for index in np.lexsort((merged, log_times(data, merged))):
-            offset = int(merged[index])
-            _, length, channel_id, _, log_time, publish_time = rec.MESSAGE_PREFIX.unpack_from(data, offset)
-            if low <= log_time < high:
-                body = offset + rec.MESSAGE_PREFIX.size
-                yield run.channels[channel_id], log_time, publish_time, bytes(data[body:offset + 9 + length])
+    for messages in run.chunk_messages(run.channel_ids(topics)):
+        for message in sorted(messages, key=lambda m: m.log_time):
+            if low <= message.log_time < high:
+                yield run.channels[message.channel_id], message.log_time, message.publish_time, message.data

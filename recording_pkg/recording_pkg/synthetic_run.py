@@ -15,9 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from recording_pkg import cdr, mcap_layout
-from recording_pkg.message_definitions import parse_schema, schema_text, short_name
+from recording_pkg import mcap_layout, message_types
 from recording_pkg.run_writer import RunWriter
+from recording_pkg.topic_arrays import numeric_spans
 
 STATE_QOS = mcap_layout.qos_profiles_yaml([mcap_layout.qos_profile(depth=0)])
 SHIP_QOS = mcap_layout.qos_profiles_yaml([mcap_layout.qos_profile(depth=0, durability="transient_local")])
@@ -50,13 +50,12 @@ class SyntheticRun:
 
 def message_rows(type_name, template, columns, n):
     """(n, size) uint8 CDR of `template` with each numeric path in `columns` set per row."""
-    table = parse_schema(type_name, schema_text(type_name))
-    data = cdr.encode(template, table, short_name(type_name))
-    _, layout = cdr.layout(data, table, short_name(type_name))
+    data = message_types.serialize(message_types.build(type_name, template))
+    spans = numeric_spans(type_name, data)
     rows = np.repeat(np.frombuffer(data, dtype=np.uint8)[None, :], n, axis=0)
     for path, values in columns.items():
-        span = layout.spans[path]
-        typed = np.asarray(values).astype("<" + cdr.NUMPY_CODES[span.type]).reshape(n, -1)
+        span = spans[path]
+        typed = np.asarray(values).astype(span.dtype.newbyteorder("<")).reshape(n, -1)
         rows[:, span.start:span.end] = typed.view(np.uint8).reshape(n, -1)
     return rows
 
@@ -66,8 +65,7 @@ def _stamp_columns(prefix, ns):
 
 
 def _template(type_name, **fields):
-    table = parse_schema(type_name, schema_text(type_name))
-    message = cdr.default_value(table, short_name(type_name))
+    message = message_types.to_plain(message_types.build(type_name))
     for path, value in fields.items():
         node = message
         *parents, leaf = path.split(".")
@@ -163,7 +161,7 @@ def write_synthetic_run(path, spec=None, overwrite=True, chunk_size=1 << 20):
 def _events(spec):
     """(log ns, topic, CDR) of the sparse messages: setpoint, controller selections, diagnostics."""
     def encode(type_name, message):
-        return cdr.encode(message, parse_schema(type_name, schema_text(type_name)), short_name(type_name))
+        return message_types.serialize(message_types.build(type_name, message))
 
     point = _template("geometry_msgs/msg/PointStamped", **{"header.frame_id": "deck"})
     point["point"] = dict(zip("xyz", spec.setpoint))
@@ -176,12 +174,17 @@ def _events(spec):
         statuses = [{"level": 0, "name": "simulator: real-time factor", "message": "ok", "hardware_id": "",
                      "values": [{"key": "real_time_factor", "value": "1.0"}]}]
         events.append((stamp, "/diagnostics", encode("diagnostic_msgs/msg/DiagnosticArray", {
-            "header": {"stamp": cdr.time_value(stamp), "frame_id": ""}, "status": statuses})))
+            "header": {"stamp": _time(stamp), "frame_id": ""}, "status": statuses})))
     events.append((watchdog_at, "/diagnostics", encode("diagnostic_msgs/msg/DiagnosticArray", {
-        "header": {"stamp": cdr.time_value(watchdog_at), "frame_id": ""},
+        "header": {"stamp": _time(watchdog_at), "frame_id": ""},
         "status": [{"level": 1, "name": "simulator: command watchdog", "message": "command timeout: held last torque",
                     "hardware_id": "", "values": [{"key": "step", "value": "1000"}]}]})))
     return sorted(events, key=lambda e: e[0])
+
+
+def _time(ns):
+    sec, nanosec = divmod(int(ns), 1_000_000_000)
+    return {"sec": sec, "nanosec": nanosec}
 
 
 def _merge(dense, sparse):

@@ -4,14 +4,17 @@
 - From /joint_states and the URDF on /robot_description: every URDF joint's parent ->
   child link transform (Pinocchio forward kinematics), and `deck` -> the URDF's root
   link as identity when the root has another name (the arm is bolted at the `deck`
-  origin, ARCHITECTURE.md "Frames").
-Each TFMessage carries the stamp of the message it comes from. Viewers need far less
-than the control rate, so each source is decimated to `rate_hz` on its header stamps
-(the first message at or after each multiple of 1/rate_hz; 0 keeps every message).
+  origin, see docs/interfaces.md "Frames").
+Each tf2_msgs/TFMessage (from rosbags' typestore: tf2_msgs has no wheel) carries the
+stamp of the message it comes from. Viewers need far less than the control rate, so
+each source is decimated to `rate_hz` on its header stamps (the first message at or
+after each multiple of 1/rate_hz; 0 keeps every message).
 """
-from recording_pkg import cdr, mcap_layout, message_definitions, tf_message
+from recording_pkg import mcap_layout, message_types
 from recording_pkg.urdf_kinematics import UrdfError, UrdfKinematics
+from shipsim_common.stamps import header_stamp_ns
 
+TF_TYPE = "tf2_msgs/msg/TFMessage"
 _IDENTITY = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
 
 
@@ -29,15 +32,24 @@ class _Decimator:
         return True
 
 
-def _table(type_name):
-    return message_definitions.parse_schema(type_name, message_definitions.schema_text(type_name))
+def tf_message_cdr(transforms):
+    """CDR of a TFMessage; `transforms` are (stamp_ns, parent, child, xyz, quaternion_xyzw)."""
+    make = message_types.message
+    return message_types.serialize(make(TF_TYPE, transforms=[
+        make("geometry_msgs/msg/TransformStamped",
+             header=make("std_msgs/msg/Header", stamp=message_types.stamp(stamp_ns), frame_id=parent),
+             child_frame_id=child,
+             transform=make("geometry_msgs/msg/Transform",
+                            translation=make("geometry_msgs/msg/Vector3", **dict(zip("xyz", map(float, xyz)))),
+                            rotation=make("geometry_msgs/msg/Quaternion", **dict(zip("xyzw", map(float, q))))))
+        for stamp_ns, parent, child, xyz, q in transforms]))
 
 
 class TfSynthesizer:
     """Turn raw source messages into TFMessage CDR: `offer(topic, data) -> [(cdr, stamp_ns)]`."""
 
     topic = "/tf"
-    type_name = tf_message.TYPE_NAME
+    type_name = TF_TYPE
     # tf2_ros' dynamic broadcaster QoS: reliable, volatile, keep last 100.
     qos_yaml = mcap_layout.qos_profiles_yaml([mcap_layout.qos_profile(depth=100)])
 
@@ -45,16 +57,11 @@ class TfSynthesizer:
                  description_topic="/robot_description", mount_frame="deck"):
         if rate_hz < 0:
             raise ValueError(f"tf rate {rate_hz} Hz must be >= 0 (0 keeps every message)")
-        tf_message.register()
-        self.definition = message_definitions.schema_text(self.type_name)
-        self.type_hash = message_definitions.type_hash(self.type_name)
+        self.type_hash = message_types.type_hash(self.type_name)
         self.odometry_topic, self.joint_states_topic, self.description_topic = (
             odometry_topic, joint_states_topic, description_topic)
         self.source_topics = frozenset((odometry_topic, joint_states_topic, description_topic))
         self.mount_frame = mount_frame
-        self._odometry = _table("nav_msgs/msg/Odometry")
-        self._joint_state = _table("sensor_msgs/msg/JointState")
-        self._string = _table("std_msgs/msg/String")
         self._odometry_due = _Decimator(rate_hz)
         self._joints_due = _Decimator(rate_hz)
         self.kinematics = None
@@ -62,31 +69,38 @@ class TfSynthesizer:
 
     def offer(self, topic, data):
         """The TFMessages (CDR, stamp ns) that the source message `data` on `topic` gives."""
+        try:
+            return self._offer(topic, data)
+        except (message_types.DecodeError, ValueError) as error:
+            self.problem = f"no {self.topic} from a malformed {topic} message: {error}"
+            return []
+
+    def _offer(self, topic, data):
         if topic == self.description_topic:
-            urdf = cdr.decode(data, self._string, "std_msgs/String")["data"]
+            urdf = message_types.deserialize(data, "std_msgs/msg/String").data
             try:
                 self.kinematics, self.problem = UrdfKinematics(urdf), None
             except UrdfError as error:
                 self.kinematics, self.problem = None, f"no arm transforms on {self.topic}: {error}"
             return []
         if topic == self.odometry_topic:
-            stamp = cdr.leading_time_ns(data)
+            stamp = header_stamp_ns(data)
             if not self._odometry_due.due(stamp):
                 return []
-            odometry = cdr.decode(data, self._odometry, "nav_msgs/Odometry")
-            pose = odometry["pose"]["pose"]
-            translation = [pose["position"][k] for k in "xyz"]
-            rotation = [pose["orientation"][k] for k in "xyzw"]
-            return [(tf_message.encode_tf_message(
-                [(stamp, odometry["header"]["frame_id"], odometry["child_frame_id"], translation, rotation)]), stamp)]
+            odometry = message_types.deserialize(data, "nav_msgs/msg/Odometry")
+            pose = odometry.pose.pose
+            translation = [pose.position.x, pose.position.y, pose.position.z]
+            rotation = [pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w]
+            return [(tf_message_cdr([(stamp, odometry.header.frame_id, odometry.child_frame_id, translation,
+                                      rotation)]), stamp)]
         if topic == self.joint_states_topic and self.kinematics is not None:
-            stamp = cdr.leading_time_ns(data)
+            stamp = header_stamp_ns(data)
             if not self._joints_due.due(stamp):
                 return []
-            state = cdr.decode(data, self._joint_state, "sensor_msgs/JointState")
+            state = message_types.deserialize(data, "sensor_msgs/msg/JointState")
             transforms = [(stamp, parent, child, xyz, quaternion) for parent, child, xyz, quaternion
-                          in self.kinematics.joint_transforms(state["name"], state["position"])]
+                          in self.kinematics.joint_transforms(list(state.name), list(state.position))]
             if self.kinematics.root_link != self.mount_frame:
                 transforms.insert(0, (stamp, self.mount_frame, self.kinematics.root_link, *_IDENTITY))
-            return [(tf_message.encode_tf_message(transforms), stamp)]
+            return [(tf_message_cdr(transforms), stamp)]
         return []

@@ -10,211 +10,341 @@ requested path, rows in log-time order. A path names a field with dots:
 - a number -> (n,); a fixed array or a sequence of numbers -> (n, k);
 - a builtin_interfaces Time or Duration -> (n,) int64 nanoseconds;
 - a message of numbers only (e.g. `pose.position`) -> (n, fields) float64;
-- anything else (strings, sequences of messages) -> an object array of Python values
-  (dicts and lists as `cdr.decode` gives them).
+- anything else (strings, sequences of messages) -> an object array of plain values
+  (dicts, lists and numbers, `message_types.to_plain`).
 Topics absent from the file are absent from the result; a path that the topic's type
 does not have raises KeyError naming topic, path and type.
 
-Speed: messages of a topic that share a size and the same string and sequence lengths
-share one layout (`cdr.layout`), so each field is read for all of them at once with
-numpy fancy indexing; values such as names and frame ids are decoded once per distinct
-value. A truncated file is read up to its last complete chunk (see run_reader).
+Speed: messages come from the library (run_reader.chunk_messages: only the wanted
+channels are parsed). Messages of a topic that share a length and every byte outside
+their numeric fields share one layout, so each numeric field is read for all of them
+at once with numpy. The layout is not hand-written CDR: it is found by asking rosbags'
+serialiser where each numeric field's bytes go (two serialisations with different
+values of the field differ exactly there). Messages that fit no layout (more than
+_MAX_LAYOUTS shapes) are decoded one by one by rosbags.
 """
+from __future__ import annotations
+
 from dataclasses import dataclass
-from typing import Dict, List
+from typing import Any, Dict, List
 
 import numpy as np
+from rosbags.typesys.base import Nodetype
 
-from recording_pkg import cdr
-from recording_pkg.message_definitions import PRIMITIVE_SIZES, parse_schema, short_name
-from recording_pkg.mcap_records import MESSAGE_PREFIX
-from recording_pkg.run_reader import RunFile, gather, open_run
+from recording_pkg import message_types
+from recording_pkg.run_reader import RunFile, open_run
 
-_DATA_AT = MESSAGE_PREFIX.size            # the message data follows the record prefix
-_LENGTH_AT, _PUBLISH_AT, _LOG_AT = 1, 23, 15
+_MAX_LAYOUTS = 32   # per topic and message length
 
 
 @dataclass
-class _Template:
-    layout: cdr.Layout
-    checks: np.ndarray           # offsets (in the data) of the counts to compare
-    expected: np.ndarray         # their values
+class _Leaf:
+    path: str
+    base: str               # primitive type name
+    dtype: np.dtype
+    count: int              # elements (1 for a scalar)
+    is_array: bool
+    start: int = 0
+    end: int = 0
+
+
+@dataclass
+class _Layout:
+    reference: np.ndarray    # the bytes of the message the layout was found on
+    structure: np.ndarray    # positions that must equal `reference` for a message to share it
+    leaves: Dict[str, _Leaf]
+    constant: Dict[str, Any]  # decoded values of paths with no numeric leaf inside
+
+
+def _leaves(type_name: str, value: Any, prefix: str = "") -> List[_Leaf]:
+    """Numeric fields (scalars, fixed arrays, sequences of numbers) of a message object."""
+    found = []
+    for name, (kind, detail) in message_types.STORE.fielddefs[type_name][1]:
+        if name == "structure_needs_at_least_one_member":
+            continue
+        path = f"{prefix}{name}"
+        field = getattr(value, name)
+        if kind == Nodetype.BASE and detail[0] in message_types.NUMPY_TYPES:
+            found.append(_Leaf(path, detail[0], np.dtype(message_types.NUMPY_TYPES[detail[0]]), 1, False))
+        elif kind == Nodetype.NAME:
+            found += _leaves(detail, field, path + ".")
+        elif kind in (Nodetype.ARRAY, Nodetype.SEQUENCE):
+            (inner_kind, inner), _ = detail
+            if inner_kind == Nodetype.BASE and inner[0] in message_types.NUMPY_TYPES and len(field):
+                found.append(_Leaf(path, inner[0], np.dtype(message_types.NUMPY_TYPES[inner[0]]), len(field), True))
+    return found
+
+
+def _get(message, path):
+    for name in path.split("."):
+        message = getattr(message, name)
+    return message
+
+
+def _set(message, path, value):
+    *parents, leaf = path.split(".")
+    for name in parents:
+        message = getattr(message, name)
+    setattr(message, leaf, value)
+
+
+def _sentinel(leaf: _Leaf, fill: int):
+    """A value of the leaf's type whose every byte is `fill` (two fills differ in every byte)."""
+    if leaf.base == "bool":
+        value = np.full(leaf.count, fill == 0x22)
+    else:
+        value = np.frombuffer(bytes([fill]) * (leaf.dtype.itemsize * leaf.count), dtype=leaf.dtype).copy()
+    if leaf.is_array:
+        return value
+    return bool(value[0]) if leaf.base == "bool" else value[0].item()
+
+
+def numeric_spans(type_name: str, data: bytes) -> Dict[str, _Leaf]:
+    """{path: _Leaf with start, end} of every numeric field of the message in `data`."""
+    return _find_layout(message_types.full_name(type_name), data, bool(data[1] & 1)).leaves
+
+
+def _find_layout(type_name: str, data: bytes, little_endian: bool) -> _Layout:
+    message = message_types.deserialize(data, type_name)
+    leaves = {}
+    for leaf in _leaves(type_name, message):
+        original = _get(message, leaf.path)
+        probes = []
+        for fill in (0x11, 0x22):
+            _set(message, leaf.path, _sentinel(leaf, fill))
+            probes.append(np.frombuffer(message_types.STORE.serialize_cdr(message, type_name,
+                                                                            little_endian=little_endian), np.uint8))
+        _set(message, leaf.path, original)
+        differ = np.flatnonzero(probes[0] != probes[1])
+        width = leaf.dtype.itemsize * leaf.count
+        if leaf.base == "bool":
+            width = leaf.count
+        if len(differ) == 0 or differ[-1] - differ[0] + 1 != width:
+            raise ValueError(f"{type_name}.{leaf.path}: serialiser probes gave no {width}-byte span")
+        leaf.start, leaf.end = int(differ[0]), int(differ[-1]) + 1
+        leaves[leaf.path] = leaf
+    reference = np.frombuffer(data, np.uint8)
+    canonical = np.frombuffer(message_types.STORE.serialize_cdr(message, type_name, little_endian=little_endian),
+                              np.uint8)
+    variable = np.zeros(len(reference), bool)
+    for leaf in leaves.values():
+        variable[leaf.start:leaf.end] = True
+    # Bytes the serialiser writes as zero padding but the file holds otherwise are padding
+    # an rmw left uninitialised: not part of the shape.
+    span = min(len(canonical), len(reference))
+    variable[:span] |= canonical[:span] != reference[:span]
+    variable[span:] = True
+    return _Layout(reference, np.flatnonzero(~variable), leaves, {"__message__": message})
 
 
 class _TopicReader:
-    def __init__(self, topic, schema, paths):
-        self.topic = topic
-        self.type_name = short_name(schema.name)
-        self.table = parse_schema(schema.name, schema.data.decode("utf-8"))
-        self.paths = list(paths)
+    def __init__(self, topic: str, type_name: str, paths: List[str]):
+        self.topic, self.type_name, self.paths = topic, type_name, list(paths)
         for path in self.paths:
-            _check_path(self.table, self.type_name, path, topic)
-        self.templates = {}      # data length -> [_Template]
-        self.parts = []          # (order keys, {"log_time", "publish_time", path: values})
+            _check_path(self.type_name, path, topic)
+        self.data: List[bytes] = []
+        self.log_time: List[int] = []
+        self.publish_time: List[int] = []
 
-    def read(self, block_data, offsets, order_base):
-        lengths = gather(block_data, offsets + _LENGTH_AT, 8).view("<u8").ravel().astype(np.int64) - (_DATA_AT - 9)
-        starts = offsets + _DATA_AT
-        order = order_base + np.arange(len(offsets))
-        raw = np.frombuffer(block_data, dtype=np.uint8)
-        if np.all(lengths == lengths[0]):
-            self._read_same_size(raw, starts, order, offsets, int(lengths[0]), block_data)
-            return
+    def add(self, messages) -> None:
+        self.data += [m.data for m in messages]
+        self.log_time += [m.log_time for m in messages]
+        self.publish_time += [m.publish_time for m in messages]
+
+    def result(self) -> Dict[str, np.ndarray]:
+        n = len(self.data)
+        out = {"log_time": np.asarray(self.log_time, dtype=np.uint64).astype(np.int64),
+               "publish_time": np.asarray(self.publish_time, dtype=np.uint64).astype(np.int64)}
+        if n == 0:
+            return {**out, **{path: np.zeros(0) for path in self.paths}}
+        columns = self._columns(n) if self.paths else {}
+        order = np.argsort(out["log_time"], kind="stable")
+        return {name: values[order] for name, values in {**out, **columns}.items()}
+
+    def _columns(self, n: int) -> Dict[str, np.ndarray]:
+        lengths = np.fromiter(map(len, self.data), dtype=np.int64, count=n)
+        starts = np.zeros(n, dtype=np.int64)
+        np.cumsum(lengths[:-1], out=starts[1:])
+        raw = np.frombuffer(b"".join(self.data), dtype=np.uint8)
+        parts: Dict[str, list] = {path: [] for path in self.paths}
+        rows_of_parts: list = []
         for length in np.unique(lengths):
-            chosen = lengths == length
-            self._read_same_size(raw, starts[chosen], order[chosen], offsets[chosen], int(length), block_data)
-
-    def _read_same_size(self, raw, starts, order, offsets, length, block_data):
-        remaining = np.arange(len(starts))
-        templates = self.templates.setdefault(length, [])
-        while len(remaining):
-            matched = None
-            for template in templates:
-                ok = _matches(raw, starts[remaining], template)
-                if ok.any():
-                    matched = (template, ok)
+            remaining = np.flatnonzero(lengths == length)
+            layouts = 0
+            while len(remaining):
+                first = remaining[0]
+                data = self.data[first]
+                layout = None
+                if layouts < _MAX_LAYOUTS:
+                    try:
+                        layout = _find_layout(self.type_name, data, bool(data[1] & 1))
+                    except (ValueError, message_types.DecodeError):
+                        layout = None
+                    layouts += 1
+                if layout is None:
+                    rows = remaining
+                    for path in self.paths:
+                        parts[path].append(self._decoded(rows, path))
+                    rows_of_parts.append(rows)
                     break
-            if matched is None:
-                first = bytes(raw[starts[remaining[0]]:starts[remaining[0]] + length])
-                _, found = cdr.layout(first, self.table, self.type_name)
-                template = _Template(found, np.array([o for o, _ in found.counts], dtype=np.int64),
-                                     np.array([v for _, v in found.counts], dtype=np.uint32))
-                templates.append(template)
-                continue
-            template, ok = matched
-            rows = remaining[ok]
-            remaining = remaining[~ok]
-            values = {"log_time": gather(block_data, offsets[rows] + _LOG_AT, 8).view("<u8").ravel().astype(np.int64),
-                      "publish_time": gather(block_data, offsets[rows] + _PUBLISH_AT, 8).view("<u8").ravel().astype(np.int64)}
-            for path in self.paths:
-                values[path] = self._field(raw, starts[rows], length, template.layout, path)
-            self.parts.append((order[rows], values))
+                cells = raw[starts[remaining, None] + layout.structure[None, :]]
+                same = np.all(cells == layout.reference[layout.structure][None, :], axis=1)
+                same[0] = True
+                rows = remaining[same]
+                remaining = remaining[~same]
+                for path in self.paths:
+                    parts[path].append(self._field(raw, starts[rows], layout, path, rows))
+                rows_of_parts.append(rows)
+        order = np.argsort(np.concatenate(rows_of_parts), kind="stable")
+        return {path: _concatenate(values)[order] for path, values in parts.items()}
 
-    def _field(self, raw, starts, length, layout, path):
-        span = layout.spans.get(path)
-        order = "<" if layout.little_endian else ">"
-        if span is not None and span.type in PRIMITIVE_SIZES:
-            values = _primitives(raw, starts, span, order)
-            return values if span.is_array else values[:, 0]
-        if span is not None and span.type in cdr.TIME_TYPES and not span.is_array:
-            sec = _primitives(raw, starts, layout.spans[path + ".sec"], order)[:, 0].astype(np.int64)
-            nanosec = _primitives(raw, starts, layout.spans[path + ".nanosec"], order)[:, 0].astype(np.int64)
-            return sec * 1_000_000_000 + nanosec
-        if span is not None and span.type not in ("string", "wstring") and not span.is_array:
-            inside = [s for p, s in layout.spans.items() if p.startswith(path + ".")]
-            leaves = [s for s in inside if s.type in PRIMITIVE_SIZES]
-            if all(not s.is_array and s.type not in ("string", "wstring") for s in inside):
-                return np.column_stack([_primitives(raw, starts, s, order)[:, 0].astype(np.float64) for s in leaves])
-        # Decode each distinct value once: its bytes (or the whole message's) are the key.
-        begin, end = (span.start, span.end) if span is not None else (0, length)
-        keys = raw[starts[:, None] + np.arange(begin, end)] if end > begin else np.zeros((len(starts), 1), np.uint8)
-        if np.all(keys == keys[0]):
-            first, inverse = np.zeros(1, dtype=np.int64), np.zeros(len(starts), dtype=np.int64)
-        else:
-            _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-        decoded = np.empty(len(first), dtype=object)
-        for k, row in enumerate(first):
-            message = cdr.decode(bytes(raw[starts[row]:starts[row] + length]), self.table, self.type_name)
-            decoded[k] = _pick(message, path)
-        return decoded[inverse.ravel()]
+    def _field(self, raw, starts, layout: _Layout, path: str, rows) -> np.ndarray:
+        leaves = layout.leaves
+        if path in leaves:
+            return _numbers(raw, starts, leaves[path], layout)
+        inside = [leaf for name, leaf in leaves.items() if name.startswith(path + ".")]
+        type_name = _type_at(self.type_name, path)
+        if type_name in message_types.TIME_TYPES and f"{path}.sec" in leaves:
+            sec = _numbers(raw, starts, leaves[f"{path}.sec"], layout).astype(np.int64)
+            return sec * 1_000_000_000 + _numbers(raw, starts, leaves[f"{path}.nanosec"], layout).astype(np.int64)
+        if type_name is not None and inside and all(not leaf.is_array for leaf in inside) \
+                and len(inside) == _scalar_count(type_name):
+            return np.column_stack([_numbers(raw, starts, leaf, layout).astype(np.float64) for leaf in inside])
+        if not inside and _is_number_array(self.type_name, path):
+            dtype = np.dtype(message_types.NUMPY_TYPES[_base_at(self.type_name, path)])
+            return np.zeros((len(starts), 0), dtype=dtype)   # empty in every message of this layout
+        if not inside:
+            # Nothing in it varies among the messages of this layout: decode it once.
+            value = _pick(layout.constant["__message__"], path)
+            column = np.empty(len(starts), dtype=object)
+            for k in range(len(starts)):
+                column[k] = value
+            return column
+        return self._decoded(rows, path)
 
-    def result(self):
-        if not self.parts:
+    def _decoded(self, rows, path: str) -> np.ndarray:
+        column = np.empty(len(rows), dtype=object)
+        for k, row in enumerate(rows):
+            try:
+                column[k] = _pick(message_types.deserialize(self.data[row], self.type_name), path)
+            except message_types.DecodeError:
+                column[k] = None
+        return column
+
+
+def _numbers(raw, starts, leaf: _Leaf, layout: _Layout) -> np.ndarray:
+    order = "<" if layout.reference[1] & 1 else ">"
+    width = leaf.end - leaf.start
+    cells = raw[starts[:, None] + np.arange(leaf.start, leaf.end)]
+    dtype = np.dtype(np.uint8) if leaf.base == "bool" else leaf.dtype.newbyteorder(order)
+    values = cells.view(dtype).reshape(len(starts), -1) if width else np.zeros((len(starts), 0), dtype)
+    values = values.astype(bool if leaf.base == "bool" else leaf.dtype)
+    return values if leaf.is_array else values[:, 0]
+
+
+def _pick(message, path):
+    return message_types.to_plain(_get(message, path))
+
+
+def _type_at(type_name: str, path: str):
+    """The message type of `path` (None for a primitive or an array)."""
+    current = type_name
+    for name in path.split("."):
+        fields = dict(message_types.STORE.fielddefs[current][1])
+        kind, detail = fields[name]
+        if kind != Nodetype.NAME:
             return None
-        keys = np.concatenate([k for k, _ in self.parts])
-        order = np.argsort(keys, kind="stable")
-        merged = {}
-        for name in ["log_time", "publish_time", *self.paths]:
-            merged[name] = _concatenate([values[name] for _, values in self.parts])[order]
-        return merged
+        current = detail
+    return current
 
 
-def _primitives(raw, starts, span, order):
-    dtype = np.dtype(order + cdr.NUMPY_CODES[span.type])
-    width = span.end - span.start
-    if width == 0:
-        return np.zeros((len(starts), 0), dtype=dtype)
-    rows = raw[starts[:, None] + np.arange(span.start, span.end)]
-    return rows.view(dtype).reshape(len(starts), -1).astype(dtype.newbyteorder("="))
+def _field_def(type_name: str, path: str):
+    *parents, leaf = path.split(".")
+    current = type_name
+    for name in parents:
+        current = dict(message_types.STORE.fielddefs[current][1])[name][1]
+    return dict(message_types.STORE.fielddefs[current][1])[leaf]
 
 
-def _matches(raw, starts, template):
-    if not len(template.checks):
-        return np.ones(len(starts), dtype=bool)
-    counts = raw[starts[:, None, None] + template.checks[None, :, None] + np.arange(4)]
-    order = "<" if template.layout.little_endian else ">"
-    values = counts.reshape(len(starts), -1).view(order + "u4")
-    return np.all(values == template.expected[None, :], axis=1)
+def _is_number_array(type_name: str, path: str) -> bool:
+    kind, detail = _field_def(type_name, path)
+    return kind in (Nodetype.ARRAY, Nodetype.SEQUENCE) and detail[0][0] == Nodetype.BASE \
+        and detail[0][1][0] in message_types.NUMPY_TYPES
+
+
+def _base_at(type_name: str, path: str) -> str:
+    return _field_def(type_name, path)[1][0][1][0]
+
+
+def _scalar_count(type_name: str) -> int:
+    """Numeric scalars in a message type, or -1 when it holds anything else."""
+    count = 0
+    for _, (kind, detail) in message_types.STORE.fielddefs[type_name][1]:
+        if kind == Nodetype.BASE and detail[0] in message_types.NUMPY_TYPES:
+            count += 1
+        elif kind == Nodetype.NAME:
+            inner = _scalar_count(detail)
+            if inner < 0:
+                return -1
+            count += inner
+        else:
+            return -1
+    return count
+
+
+def _check_path(type_name: str, path: str, topic: str) -> None:
+    current = type_name
+    names = path.split(".")
+    for depth, name in enumerate(names):
+        fields = dict(message_types.STORE.fielddefs[current][1]) if current else {}
+        if name not in fields:
+            raise KeyError(f"{topic}: type {type_name} has no field '{path}'")
+        kind, detail = fields[name]
+        if kind in (Nodetype.ARRAY, Nodetype.SEQUENCE) and depth < len(names) - 1:
+            raise KeyError(f"{topic}: '{path}' goes into the array '{name}'; request '{name}' instead")
+        current = detail if kind == Nodetype.NAME else None
 
 
 def _concatenate(parts):
-    if all(isinstance(p, np.ndarray) and p.dtype != object for p in parts) and len({p.shape[1:] for p in parts}) == 1:
+    if all(p.dtype != object for p in parts) and len({p.shape[1:] for p in parts}) == 1:
         return np.concatenate(parts)
     rows = np.empty(sum(len(p) for p in parts), dtype=object)
     position = 0
     for part in parts:
         for row in part:
-            rows[position] = row
+            rows[position] = row.tolist() if isinstance(row, np.ndarray) else row
             position += 1
     return rows
 
 
-def _pick(message, path):
-    value = message
-    for name in path.split("."):
-        value = value[name]
-    return value
-
-
-def _check_path(table, type_name, path, topic):
-    current = type_name
-    names = path.split(".")
-    for depth, name in enumerate(names):
-        fields = {f.name: f for f in table.get(current, [])} if current else {}
-        if name not in fields:
-            raise KeyError(f"{topic}: type {type_name} has no field '{path}'")
-        field = fields[name]
-        if field.array is not None and depth < len(names) - 1:
-            raise KeyError(f"{topic}: '{path}' goes into the array '{name}'; request '{name}' instead")
-        current = field.type if field.nested else None
-
-
-def load_topics(run, request):
+def load_topics(run, request: Dict[str, List[str]]) -> Dict[str, Dict[str, np.ndarray]]:
     """{topic: {"log_time", "publish_time", path: array}} for `request` {topic: [paths]}.
 
     `run` is a path or an open RunFile (see the module docstring for the array shapes).
     """
     if not isinstance(run, RunFile):
         run = open_run(run)
-    run.discover_channels()
     readers: Dict[int, _TopicReader] = {}
     by_topic: Dict[str, List[_TopicReader]] = {}
     for channel in run.channels.values():
-        if channel.topic in request and channel.schema_id in run.schemas:
-            reader = _TopicReader(channel.topic, run.schemas[channel.schema_id], request[channel.topic] or [])
+        schema = run.schemas.get(channel.schema_id)
+        if channel.topic in request and schema is not None:
+            type_name = message_types.register_schema(schema.name, schema.data.decode("utf-8"))
+            reader = _TopicReader(channel.topic, type_name, request[channel.topic] or [])
             readers[channel.id] = reader
             by_topic.setdefault(channel.topic, []).append(reader)
-    base = 0
-    for block in run.blocks(list(readers)):
-        for channel_id, offsets in block.offsets.items():
-            readers[channel_id].read(block.data, offsets, base)
-            base += len(offsets)
+    for messages in run.chunk_messages(list(readers)):
+        groups: Dict[int, list] = {}
+        for message in messages:
+            groups.setdefault(message.channel_id, []).append(message)
+        for channel_id, group in groups.items():
+            readers[channel_id].add(group)
     result = {}
     for topic, topic_readers in by_topic.items():
         parts = [r.result() for r in topic_readers]
-        parts = [p for p in parts if p is not None]
-        if not parts:
-            result[topic] = _empty(topic_readers[0])
-        elif len(parts) == 1:
+        if len(parts) == 1:
             result[topic] = parts[0]
         else:
             order = np.argsort(np.concatenate([p["log_time"] for p in parts]), kind="stable")
             result[topic] = {k: _concatenate([p[k] for p in parts])[order] for k in parts[0]}
     return result
-
-
-def _empty(reader):
-    empty = {"log_time": np.zeros(0, np.int64), "publish_time": np.zeros(0, np.int64)}
-    for path in reader.paths:
-        empty[path] = np.zeros(0)
-    return empty
