@@ -11,7 +11,7 @@ import pytest
 import yaml
 from scipy.spatial.transform import Rotation
 
-from recording_pkg import cdr, mcap_layout, message_definitions
+from recording_pkg import mcap_layout, message_types
 from recording_pkg.analyze_command import main as analyze_main
 from recording_pkg.metrics import METRES_PER_INCH, missing_states_text, roll_pitch_yaw, run_metrics, tip_errors
 from recording_pkg.run_series import RunSeries, Series, load_run_series
@@ -85,16 +85,14 @@ def test_switches_and_watchdog_events(metrics):
 
 def test_without_setpoint_the_first_tip_position_is_held_in_deck(tmp_path):
     path = tmp_path / "run.mcap"
-    table = message_definitions.parse_schema("geometry_msgs/msg/PoseStamped",
-                                             message_definitions.schema_text("geometry_msgs/msg/PoseStamped"))
     z = [0.5, 0.52, 0.47, 0.5]
     with RunWriter(path) as writer:
         writer.add_topic("/arm/tip_pose", "geometry_msgs/msg/PoseStamped", mcap_layout.qos_profiles_yaml([]))
         for k, height in enumerate(z):
-            pose = cdr.default_value(table, "geometry_msgs/PoseStamped")
-            pose["header"]["stamp"] = cdr.time_value(k * 10_000_000)
-            pose["pose"]["position"] = {"x": 1.0, "y": 0.0, "z": height}
-            writer.write("/arm/tip_pose", cdr.encode(pose, table, "geometry_msgs/PoseStamped"), k * 10_000_000)
+            pose = {"header": {"stamp": {"sec": 0, "nanosec": k * 10_000_000}},
+                    "pose": {"position": {"x": 1.0, "y": 0.0, "z": height}}}
+            writer.write("/arm/tip_pose", message_types.serialize(
+                message_types.build("geometry_msgs/msg/PoseStamped", pose)), k * 10_000_000)
     result = run_metrics(load_run_series(path))["tip_error"]
     assert result["setpoint"].startswith("first tip position")
     errors = np.array(z) - z[0]

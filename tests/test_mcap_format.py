@@ -4,6 +4,7 @@ References are independent of this package: the installed .msg files, rclpy's ow
 (de)serialisation, the `mcap` + `mcap-ros2-support` readers and `rosbags` (its reader,
 CDR deserialiser and RIHS01 hasher).
 """
+import json
 import os
 import subprocess
 import sys
@@ -17,9 +18,9 @@ from mcap_ros2.decoder import DecoderFactory
 from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Reader as RosbagsReader
-from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from recording_pkg import cdr, mcap_layout, message_definitions, tf_message
+from recording_pkg import mcap_layout, message_types
 from recording_pkg.recovery import recover
 from recording_pkg.run_reader import RunFileError, iter_messages, open_run
 from recording_pkg.run_writer import RunWriteError, RunWriter
@@ -29,16 +30,16 @@ TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 SHARE = Path(os.environ["AMENT_PREFIX_PATH"].split(os.pathsep)[0]) / "share"
 
 
-def table_of(type_name):
-    return message_definitions.parse_schema(type_name, message_definitions.schema_text(type_name))
-
-
 def encode(type_name, message):
-    return cdr.encode(message, table_of(type_name), message_definitions.short_name(type_name))
+    return message_types.serialize(message_types.build(type_name, message))
+
+
+def time_value(ns):
+    return {"sec": ns // 1_000_000_000, "nanosec": ns % 1_000_000_000}
 
 
 def joint_state(k, names=("shoulder", "elbow")):
-    return {"header": {"stamp": cdr.time_value(k * 1_000_000), "frame_id": "deck"}, "name": list(names),
+    return {"header": {"stamp": time_value(k * 1_000_000), "frame_id": "deck"}, "name": list(names),
             "position": [0.1 * k, -0.2 * k][:len(names)] + [0.0] * (len(names) - 2),
             "velocity": [float(k)] * len(names), "effort": []}
 
@@ -46,15 +47,20 @@ def joint_state(k, names=("shoulder", "elbow")):
 # ---- schemas and hashes ------------------------------------------------------------------
 
 
-def test_schema_text_is_root_msg_then_each_dependency_once_after_80_equals():
-    text = message_definitions.schema_text("nav_msgs/msg/Odometry")
+def _fields(msg_text, type_name):
+    """Field definitions of a .msg text as rosbags parses it (constants, names, types)."""
+    return get_types_from_msg(msg_text, type_name)[type_name]
+
+
+def test_schema_text_holds_each_installed_definition_once_after_80_equals():
+    text = message_types.schema_text("nav_msgs/msg/Odometry")
     blocks = text.split("\n" + "=" * 80 + "\n")
-    assert blocks[0] == (SHARE / "nav_msgs/msg/Odometry.msg").read_text()
+    assert _fields(blocks[0], "nav_msgs/msg/Odometry") == _fields(
+        (SHARE / "nav_msgs/msg/Odometry.msg").read_text(), "nav_msgs/msg/Odometry")
     names = [b.split("\n", 1)[0] for b in blocks[1:]]
     assert all(n.startswith("MSG: ") for n in names)
     dependencies = [n[5:] for n in names]
     assert len(dependencies) == len(set(dependencies))
-    # Every nested type of every block is itself a block (or the root), and vice versa.
     expected = {"std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/PoseWithCovariance", "geometry_msgs/Pose",
                 "geometry_msgs/Point", "geometry_msgs/Quaternion", "geometry_msgs/TwistWithCovariance",
                 "geometry_msgs/Twist", "geometry_msgs/Vector3"}
@@ -62,20 +68,37 @@ def test_schema_text_is_root_msg_then_each_dependency_once_after_80_equals():
     for block in blocks[1:]:
         name, body = block.split("\n", 1)
         package, type_ = name[5:].split("/")
-        assert body == (SHARE / package / "msg" / f"{type_}.msg").read_text()
+        full = f"{package}/msg/{type_}"
+        assert _fields(body, full) == _fields((SHARE / package / "msg" / f"{type_}.msg").read_text(), full)
 
 
-def test_type_hashes_equal_rosbags_independent_rihs01():
+def _rosidl_tf_message_hash():
+    """RIHS01 of tf2_msgs/TFMessage by rosidl's own hasher, from geometry_msgs' installed description."""
+    from rosidl_generator_type_description import calculate_type_hash
+    stamped = json.loads((SHARE / "geometry_msgs/msg/TransformStamped.json").read_text())["type_description_msg"]
+    referenced = [stamped["type_description"], *stamped["referenced_type_descriptions"]]
+    return calculate_type_hash({
+        "type_description": {"type_name": "tf2_msgs/msg/TFMessage", "fields": [{
+            "name": "transforms",
+            "type": {"type_id": 145, "capacity": 0, "string_capacity": 0,   # unbounded sequence of nested
+                     "nested_type_name": "geometry_msgs/msg/TransformStamped"},
+            "default_value": ""}]},
+        "referenced_type_descriptions": sorted(referenced, key=lambda t: t["type_name"])})
+
+
+def test_type_hashes_equal_the_installed_rosidl_hashes():
     for type_name in ("nav_msgs/msg/Odometry", "sensor_msgs/msg/JointState", "diagnostic_msgs/msg/DiagnosticArray"):
-        assert message_definitions.type_hash(type_name) == TYPESTORE.hash_rihs01(type_name)
-    tf_message.register()
-    # The hand-written TFMessage description hashes like the real tf2_msgs one.
-    assert message_definitions.type_hash(tf_message.TYPE_NAME) == TYPESTORE.hash_rihs01("tf2_msgs/msg/TFMessage")
+        package, _, name = type_name.split("/")
+        installed = json.loads((SHARE / package / "msg" / f"{name}.json").read_text())["type_hashes"]
+        assert message_types.type_hash(type_name) == next(h["hash_string"] for h in installed
+                                                          if h["type_name"] == type_name)
+    # tf2_msgs has no wheel: its hash from rosbags equals rosidl's for the same description.
+    assert message_types.type_hash("tf2_msgs/msg/TFMessage") == _rosidl_tf_message_hash()
 
 
 def test_unknown_type_is_a_clear_error():
-    with pytest.raises(message_definitions.DefinitionError, match="no definition of 'nosuch_msgs/msg/Thing'"):
-        message_definitions.schema_text("nosuch_msgs/msg/Thing")
+    with pytest.raises(message_types.DefinitionError, match="no definition of 'nosuch_msgs/msg/Thing'"):
+        message_types.schema_text("nosuch_msgs/msg/Thing")
 
 
 def test_qos_yaml_round_trip_and_rosbags_reads_it():
@@ -94,7 +117,7 @@ def test_qos_yaml_round_trip_and_rosbags_reads_it():
 # ---- CDR -----------------------------------------------------------------------------------
 
 
-def test_cdr_decode_matches_rclpy_and_encode_is_what_rclpy_reads():
+def test_cdr_of_rclpy_decodes_and_built_messages_are_what_rclpy_reads():
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
     from sensor_msgs.msg import JointState
     message = DiagnosticArray()
@@ -102,13 +125,12 @@ def test_cdr_decode_matches_rclpy_and_encode_is_what_rclpy_reads():
     message.status = [DiagnosticStatus(level=b"\x01", name="watchdog", message="late", hardware_id="sim",
                                        values=[KeyValue(key="step", value="3"), KeyValue(key="a", value="")]),
                       DiagnosticStatus(level=b"\x00", name="rtf")]
-    decoded = cdr.decode(serialize_message(message), table_of("diagnostic_msgs/msg/DiagnosticArray"),
-                         "diagnostic_msgs/DiagnosticArray")
+    decoded = message_types.to_plain(message_types.deserialize(serialize_message(message),
+                                                               "diagnostic_msgs/msg/DiagnosticArray"))
     assert decoded["header"] == {"stamp": {"sec": 12, "nanosec": 0}, "frame_id": "base"}
     assert [s["name"] for s in decoded["status"]] == ["watchdog", "rtf"]
     assert decoded["status"][0]["level"] == 1
     assert decoded["status"][0]["values"] == [{"key": "step", "value": "3"}, {"key": "a", "value": ""}]
-    # Our encoder's bytes are what rclpy deserialises, for empty and non-empty sequences.
     for k in (0, 3):
         data = encode("sensor_msgs/msg/JointState", joint_state(k))
         back = deserialize_message(data, JointState)
@@ -190,31 +212,34 @@ def test_run_file_read_by_mcap_ros2_and_rosbags(tmp_path, compression):
 
 def test_a_write_interrupted_by_ctrl_c_leaves_a_consistent_file(tmp_path, monkeypatch):
     # A recorder stopped by Ctrl-C can take the KeyboardInterrupt inside RunWriter.write
-    # (seen at the end of a demo run): the file must not index a message it lacks.
-    import recording_pkg.run_writer as run_writer
+    # (seen at the end of a demo run): the file must not count or index a message it lacks.
+    import mcap.writer
     path = tmp_path / "run.mcap"
     writer = RunWriter(path)
     writer.add_topic("/clock", "rosgraph_msgs/msg/Clock")
-    clock = {"clock": {"sec": 0, "nanosec": 0}}
+    clock = encode("rosgraph_msgs/msg/Clock", {"clock": {"sec": 0, "nanosec": 0}})
     for k in range(10):
-        writer.write("/clock", encode("rosgraph_msgs/msg/Clock", clock), k)
-    prefix = run_writer.rec.MESSAGE_PREFIX
+        writer.write("/clock", clock, k)
+    add_message = mcap.writer.Writer.add_message
 
-    class Interrupted:
-        def pack(self, *fields):
-            raise KeyboardInterrupt
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
 
-    monkeypatch.setattr(run_writer.rec, "MESSAGE_PREFIX", Interrupted())
+    monkeypatch.setattr(mcap.writer.Writer, "add_message", interrupted)
     with pytest.raises(KeyboardInterrupt):
-        writer.write("/clock", encode("rosgraph_msgs/msg/Clock", clock), 10)
-    monkeypatch.setattr(run_writer.rec, "MESSAGE_PREFIX", prefix)
-    writer.write("/clock", encode("rosgraph_msgs/msg/Clock", clock), 11)
+        writer.write("/clock", clock, 10)
+    monkeypatch.setattr(mcap.writer.Writer, "add_message", add_message)
+    writer.write("/clock", clock, 11)
+    assert writer.topics()["/clock"][1] == 11
     writer.close()
     run = open_run(path)
     assert [log_time for _, log_time, _, _ in iter_messages(run)] == list(range(10)) + [11]
     assert run.truncated is None  # no damaged index noted
     with open(path, "rb") as handle:
-        assert [m.log_time for _, _, m in make_reader(handle).iter_messages()] == list(range(10)) + [11]
+        reader = make_reader(handle)
+        assert [m.log_time for _, _, m in reader.iter_messages()] == list(range(10)) + [11]
+        bag = yaml.safe_load({m.name: m.metadata for m in reader.iter_metadata()}["rosbag2"]["serialized_metadata"])
+    assert bag["message_count"] == 11
 
 
 def test_existing_output_refused_without_overwrite(tmp_path):
@@ -347,9 +372,7 @@ def test_load_topics_struct_of_numbers_is_a_column_block(tmp_path):
     path = tmp_path / "run.mcap"
     poses = []
     for k in range(50):
-        pose = cdr.default_value(table_of("geometry_msgs/msg/PoseStamped"), "geometry_msgs/PoseStamped")
-        pose["pose"]["position"] = {"x": k, "y": 2.0 * k, "z": -k}
-        pose["pose"]["orientation"]["w"] = 1.0
+        pose = {"pose": {"position": {"x": float(k), "y": 2.0 * k, "z": float(-k)}, "orientation": {"w": 1.0}}}
         poses.append(("/arm/tip_pose", "geometry_msgs/msg/PoseStamped", pose, k))
     write_run(path, poses)
     position = load_topics(path, {"/arm/tip_pose": ["pose.position"]})["/arm/tip_pose"]["pose.position"]

@@ -1,11 +1,10 @@
-"""message_encoding: clean CDR of rosidl message objects (what the in-process runner writes).
+"""message_types.serialize_rclpy: canonical CDR of rclpy messages (what the in-process runner writes).
 
-The reference is rclpy's own deserializer (the rmw's typesupport, independent of our
-tables): encode_message(m) deserialised by rclpy must equal m field by field, exactly,
+The reference is rclpy's own deserializer (the rmw's typesupport, independent of
+rosbags): serialize_rclpy(m) deserialised by rclpy must equal m field by field, exactly,
 for every type the runner writes and for types that exercise every field kind (byte,
-char, bool, fixed and bounded arrays, nested sequences, empty messages). rclpy's
-serialize_message is also decoded by cdr.decode and compared, padding aside: its
-alignment gaps hold junk, ours zeros, so the bytes are compared with the gaps masked.
+char, bool, fixed and bounded arrays, nested sequences, empty messages). rclpy's own
+serialize_message (junk in its gaps and tail) decodes to the same values.
 """
 import math
 import random
@@ -23,9 +22,7 @@ from std_msgs.msg import (Bool, Byte, ByteMultiArray, Char, Empty, Float32MultiA
                           MultiArrayDimension, String, UInt8MultiArray)
 from visualization_msgs.msg import Marker, MarkerArray, UVCoordinate
 
-from recording_pkg import cdr
-from recording_pkg.message_definitions import parse_schema, schema_text, short_name
-from recording_pkg.message_encoding import encode_message, type_name_of
+from recording_pkg.message_types import STORE, DecodeError, deserialize, serialize_rclpy, to_plain, type_name_of
 
 rng = random.Random(7)
 
@@ -129,49 +126,26 @@ def values(message):
 
 
 @pytest.mark.parametrize("label, message", messages(), ids=[label for label, _ in messages()])
-def test_rclpy_reads_back_exactly_the_message_encoded(label, message):
-    data = encode_message(message)
+def test_rclpy_reads_back_exactly_the_message_serialized(label, message):
+    data = serialize_rclpy(message)
     back = deserialize_message(data, type(message))
     assert values(back) == values(message)
-    assert encode_message(back) == data  # deterministic: equal messages, equal bytes
-
-
-def data_bytes(data, table, key):
-    """1 where `data` holds a value (header, count, primitive, string byte), 0 in alignment gaps."""
-    _, layout = cdr.layout(data, table, key)
-    used = bytearray(len(data))
-    used[:4] = b"\x01" * 4
-    for start, _ in layout.counts:
-        used[start:start + 4] = b"\x01" * 4
-    for span in layout.spans.values():
-        if span.type in cdr.NUMPY_CODES:
-            used[span.start:span.end] = b"\x01" * (span.end - span.start)
-        elif span.type == "string":  # a string's bytes follow its count; the span also holds gaps
-            for start, length in layout.counts:
-                if span.start <= start < span.end:
-                    used[start + 4:start + 4 + length] = b"\x01" * length
-    if not table[key]:
-        used[4] = 1  # the empty message's one uint8
-    return used
+    assert serialize_rclpy(back) == data  # deterministic: equal messages, equal bytes
 
 
 @pytest.mark.parametrize("label, message", messages(), ids=[label for label, _ in messages()])
-def test_bytes_are_rclpys_with_zeroed_padding_and_no_tail(label, message):
-    ours = encode_message(message)
-    theirs = serialize_message(message)
-    key = short_name(type_name_of(message))
-    table = parse_schema(key, schema_text(key))
-    assert len(theirs) >= len(ours) and cdr.decode(theirs, table, key) == cdr.decode(ours, table, key)
-    used = data_bytes(ours, table, key)
-    gaps = [i for i, u in enumerate(used) if not u]
-    assert all(ours[i] == 0 for i in gaps), f"{label}: padding not zero"
-    masked = bytes(0 if not u else b for b, u in zip(theirs, used))
-    assert masked == ours, f"{label}: differs from rclpy's bytes outside the padding"
+def test_rosbags_reads_rclpys_bytes_as_ours_and_ours_have_no_tail(label, message):
+    ours = serialize_rclpy(message)
+    theirs = serialize_message(message)   # junk in its alignment gaps and after the last field
+    name = type_name_of(message)
+    assert len(theirs) >= len(ours)
+    assert to_plain(deserialize(theirs, name)) == to_plain(deserialize(ours, name))
+    # rosbags' strict reader accepts ours: nothing after the last field.
+    STORE.deserialize_cdr(ours, name)
 
 
-def test_wrong_fixed_array_length_is_refused_with_the_field_named():
-    message = NavSatFix()
-    message.position_covariance = np.zeros(9)
-    object.__setattr__(message, "_position_covariance", np.zeros(4))  # past rosidl's own setter check
-    with pytest.raises(cdr.CdrError, match="position_covariance"):
-        encode_message(message)
+def test_bytes_that_are_not_the_type_are_a_decode_error():
+    with pytest.raises(DecodeError, match="not a sensor_msgs/msg/JointState"):
+        deserialize(b"\x00\x01\x00\x00\x05", "sensor_msgs/msg/JointState")
+    with pytest.raises(DecodeError, match="without a CDR encapsulation header"):
+        deserialize(b"\x07", "std_msgs/msg/String")

@@ -14,11 +14,10 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from shipsim_common.qos import CLOCK, SHIP_MOTION, STATE
-from shipsim_common.stamps import ns_to_time
+from shipsim_common.stamps import header_stamp_ns, ns_to_time
 from std_msgs.msg import UInt32
 
-from recording_pkg import cdr, mcap_layout
-from recording_pkg.message_definitions import parse_schema, schema_text
+from recording_pkg import mcap_layout, message_types
 from recording_pkg.replay_settings import window
 from recording_pkg.run_reader import iter_messages, open_run
 from recording_pkg.run_writer import RunWriter
@@ -36,10 +35,9 @@ def counter_cdr(k):
 
 
 def odometry_cdr(stamp_ns):
-    table = parse_schema("nav_msgs/msg/Odometry", schema_text("nav_msgs/msg/Odometry"))
-    message = cdr.default_value(table, "nav_msgs/Odometry")
-    message["header"] = {"stamp": cdr.time_value(stamp_ns), "frame_id": "world"}
-    return cdr.encode(message, table, "nav_msgs/Odometry")
+    sec, nanosec = divmod(stamp_ns, 10**9)
+    return message_types.serialize(message_types.build(
+        "nav_msgs/msg/Odometry", {"header": {"stamp": {"sec": sec, "nanosec": nanosec}, "frame_id": "world"}}))
 
 
 def make_run(path, counters=100, odometry=0, chunk_size=1 << 20):
@@ -132,7 +130,7 @@ def test_transient_local_history_reaches_a_late_subscriber(spawn, listener, tmp_
     joined = time.monotonic()
     listener.listen("/ship/odom", Odometry, SHIP_MOTION)
     assert wait_for(lambda: len(listener.received.get("/ship/odom", [])) > 150, 5), process.output()
-    stamps = [cdr.leading_time_ns(d) for t, d in listener.received["/ship/odom"] if t < joined + 1.0]
+    stamps = [header_stamp_ns(d) for t, d in listener.received["/ship/odom"] if t < joined + 1.0]
     assert stamps[0] == 0                     # published before this subscription existed
     assert stamps == sorted(stamps)
     assert process.stop(signal.SIGINT) == 0
@@ -244,13 +242,13 @@ def test_a_damaged_message_index_replays_every_message(spawn, listener, tmp_path
     data = bytearray(path.read_bytes())
     run = open_run(path)
     first = run.chunks[0]
-    index = next(iter(first.indexes.values()))
-    # The chunk's first message index entry: its offset field, as XORed bytes leave it.
-    at = bytes(data).index(bytes(index[:16]), first.offset + 9 + len(first.content)) + 8
+    # The chunk's first message index entry (after the record prefix, channel id and byte
+    # length): its offset field, as XORed bytes leave it.
+    at = min(first.index_offsets.values()) + 9 + 2 + 4 + 8
     data[at:at + 8] = (0xB7F3_0000_0000_1234).to_bytes(8, "little")
     path.write_bytes(bytes(data))
     listener.listen("/counter", UInt32, STATE)
     process = replay(spawn, path, "--rate", "4")
     assert process.wait(30) == 0, process.output()
+    # The library's iterator walks each chunk's records: the damaged index costs nothing.
     assert wait_for(lambda: listener.values("/counter") == list(range(100)), 5), process.output()
-    assert f"{path}: chunk at byte {first.offset} with a damaged message index" in process.output()

@@ -1,12 +1,16 @@
 """Damaged message indexes: the reader checks them against the chunk's records and walks
 the chunk instead; analyze and load_topics then give what the undamaged file gives."""
+import io
 import json
 import struct
 
 import numpy as np
 import pytest
 
-from recording_pkg import mcap_layout, mcap_records as rec
+from mcap.records import Footer, MessageIndex
+from mcap.stream_reader import StreamReader
+
+from recording_pkg import mcap_layout
 from recording_pkg.analyze_command import main as analyze_main
 from recording_pkg.run_reader import iter_messages, open_run
 from recording_pkg.run_writer import RunWriter
@@ -18,16 +22,16 @@ _PAIRS_AT = 9 + 2 + 4          # record prefix, channel id, byte length of the p
 
 
 def message_indexes(data):
-    """[(record position, channel id, number of entries)] of every message index record."""
-    found, position = [], len(rec.MAGIC)
-    while position + 9 <= len(data):
-        opcode, length = rec.RECORD_PREFIX.unpack_from(data, position)
-        if opcode == rec.FOOTER:
+    """[(record position, channel id, number of entries)] of every message index record,
+    found by the mcap library's record reader."""
+    stream = io.BytesIO(bytes(data))
+    found, position = [], 8
+    for record in StreamReader(stream, emit_chunks=True).records:
+        if isinstance(record, MessageIndex):
+            found.append((position, record.channel_id, len(record.records)))
+        if isinstance(record, Footer):
             break
-        if opcode == rec.MESSAGE_INDEX:
-            channel_id, pairs = struct.unpack_from("<HI", data, position + 9)
-            found.append((position, channel_id, pairs // _PAIR.size))
-        position += 9 + length
+        position = stream.tell()
     return found
 
 
@@ -47,8 +51,16 @@ def counter_run(path, chunks=8, per_chunk=40):
 
 
 def read_all(path):
+    """What the library's iterator gives (it walks every chunk, so a damaged index does not
+    touch it), after checking that the columnar reader (which follows the message indexes)
+    gives the same; the run's note is the columnar reader's."""
     run = open_run(path)
-    return [(c.topic, log, d) for c, log, _, d in iter_messages(run)], run
+    messages = [(c.topic, log, d) for c, log, _, d in iter_messages(run)]
+    columns = load_topics(run, {"/a": ["data"], "/b": ["data"]})
+    for topic in ("/a", "/b"):
+        expected = [(log, int.from_bytes(d[4:8], "little")) for t, log, d in messages if t == topic]
+        assert list(zip(columns[topic]["log_time"], columns[topic]["data"])) == expected
+    return messages, run
 
 
 def set_entry(data, index_position, entry, offset=None, log_time=None):

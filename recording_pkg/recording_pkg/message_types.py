@@ -201,16 +201,24 @@ def _converter(type_name: str) -> Callable[[Any], Any]:
     name = ensure_known(type_name)
     cls = STORE.types[name]
     fields = [(field, _field_converter(kind, detail)) for field, (kind, detail) in STORE.fielddefs[name][1]]
+    if [field for field, _ in fields] == ["structure_needs_at_least_one_member"]:
+        return lambda value: cls(structure_needs_at_least_one_member=0)
 
     def convert(value):
         return cls(**{field: make(getattr(value, field)) for field, make in fields})
     return convert
 
 
+def _signed_octet(value: int) -> int:
+    return value - 256 if value > 127 else value
+
+
 def _field_converter(kind, detail) -> Callable[[Any], Any]:
     if kind == Nodetype.BASE:
         base = detail[0]
-        if base in ("byte", "char"):
+        if base == "byte":   # rosbags packs a byte as int8, rclpy holds it as one unsigned octet
+            return lambda v: _signed_octet(v[0] if isinstance(v, (bytes, bytearray)) else int(v))
+        if base == "char":
             return lambda v: v[0] if isinstance(v, (bytes, bytearray)) else int(v)
         return lambda v: v
     if kind == Nodetype.NAME:

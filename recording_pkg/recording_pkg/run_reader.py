@@ -21,6 +21,7 @@ import struct
 from dataclasses import dataclass, field
 from typing import Dict, Iterable, Iterator, List, Optional, Tuple
 
+import zstandard
 from mcap.data_stream import ReadDataStream
 from mcap.exceptions import EndOfFile, McapError
 from mcap.opcode import Opcode
@@ -34,7 +35,7 @@ _BAD_INDEX = "with a damaged message index ({detail}); read by walking its recor
 _LISTED = 5   # chunk offsets named in a note of damage; the rest are counted
 # What the library raises on bytes that break the format (it has no one error type for it).
 _FORMAT_ERRORS = (McapError, struct.error, ValueError, KeyError, IndexError, UnicodeDecodeError, RuntimeError,
-                  MemoryError, OverflowError, EOFError)
+                  MemoryError, OverflowError, EOFError, zstandard.ZstdError)
 
 
 _U16, _U32, _U64 = struct.Struct("<H"), struct.Struct("<I"), struct.Struct("<Q")
@@ -152,7 +153,7 @@ class RunFile:
             record = self._chunk_record(chunk)
             stream, size = get_chunk_data_stream(record, validate_crc=True)
             data = stream.read(size)
-        except _FORMAT_ERRORS + (Exception,) as error:  # zstd and lz4 raise their own error types
+        except _FORMAT_ERRORS as error:
             self._note(_UNREADABLE, chunk.offset, str(error) or type(error).__name__)
             return None
         if len(data) != record.uncompressed_size:
@@ -376,18 +377,23 @@ def iter_messages(run: RunFile, topics: Optional[Iterable[str]] = None, start_ns
     log time < end_ns`. A complete file is read by the library's `iter_messages`; a
     scanned one chunk by chunk (log-time order within each chunk)."""
     topics = None if topics is None else list(topics)
+    low = -1 if start_ns is None else start_ns
+    high = 2**64 if end_ns is None else end_ns
     if run.complete:
         run._file.seek(0)
         reader = SeekingReader(run._file)
+        last = None
         try:
             for _, channel, message in reader.iter_messages(topics=topics, starting_at=start_ns,
                                                             ending_before=end_ns, log_time_order=True):
                 yield channel, message.log_time, message.publish_time, message.data
+                last = message.log_time
             return
-        except _FORMAT_ERRORS as error:
-            raise RunFileError(f"{run.path}: unreadable ({error}); recover it first") from None
-    low = -1 if start_ns is None else start_ns
-    high = 2**64 if end_ns is None else end_ns
+        except _FORMAT_ERRORS:
+            # A damaged chunk: go on chunk by chunk past what was given (the chunk reader
+            # names the damage in `run.truncated`).
+            if last is not None:
+                low = last + 1
     for messages in run.chunk_messages(run.channel_ids(topics)):
         for message in sorted(messages, key=lambda m: m.log_time):
             if low <= message.log_time < high:

@@ -189,17 +189,21 @@ class RunWriter:
             raise RunWriteError(self.failed)
         if not self._pending:
             self._chunk_opened = time.monotonic()
-        sequence = entry.count & 0xFFFFFFFF
-        entry.count += 1
+        # Counted before the library call (a chunk it closes includes this message) and
+        # taken back if it raises, e.g. a Ctrl-C between bytecodes: nothing counted is lost.
         self._pending += 1
+        try:
+            self._writer.add_message(entry.channel_id, log_time, data, publish_time, entry.count & 0xFFFFFFFF)
+        except RunWriteError:
+            raise RunWriteError(self.failed) from None
+        except BaseException:
+            self._pending -= 1
+            raise
+        entry.count += 1
         if self._start_time is None or log_time < self._start_time:
             self._start_time = log_time
         if log_time > self._end_time:
             self._end_time = log_time
-        try:
-            self._writer.add_message(entry.channel_id, log_time, data, publish_time, sequence)
-        except RunWriteError:
-            raise RunWriteError(self.failed) from None
 
     def add_metadata(self, name: str, entries: dict[str, Any]) -> None:
         """Write an MCAP metadata record {str: str} now (indexed in the summary)."""
