@@ -117,3 +117,17 @@ def wait_for(predicate, timeout, interval=0.05):
 def started_pids():
     """Process-group leaders every `spawn` of this run has started."""
     return list(_started)
+
+
+def streamed_counts(path):
+    """/counter values the library's non-seeking reader gets before the first unreadable byte."""
+    values = []
+    from mcap.reader import NonSeekingReader
+    with open(path, "rb") as handle:
+        try:
+            for _, channel, message in NonSeekingReader(handle).iter_messages(log_time_order=False):
+                if channel.topic == "/counter":
+                    values.append(int.from_bytes(message.data[4:8], "little"))
+        except Exception:   # the cut: whatever the library raises on the open chunk's partial bytes
+            pass
+    return values

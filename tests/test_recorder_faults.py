@@ -8,7 +8,7 @@ import time
 
 import pytest
 import rclpy
-from conftest import python_module, wait_for
+from conftest import python_module, streamed_counts, wait_for
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rosbags.rosbag2 import Reader as RosbagsReader
@@ -198,6 +198,8 @@ def test_sigkill_keeps_every_closed_chunk(spawn, counter_elsewhere, tmp_path):
     # Everything published more than one second before the kill was in a closed chunk
     # (the bound is chunk_period + its check; one second leaves room for a loaded machine).
     assert len(values) >= sum(1 for t in times if t < killed_at - 1.0) > 0
+    # The library's own non-seeking reader gets every closed chunk too.
+    assert streamed_counts(path) == values
     fixed = tmp_path / "recovered.mcap"
     copied = recover(path, fixed)
     with RosbagsReader(fixed) as bag:
