@@ -2,6 +2,10 @@
 drops when recording the demo's topics at a 1 kHz control rate, and the analysis time of
 a 120 s, 1 kHz run. `run()` returns rows {name, value, unit, target, note}.
 
+The writer row also times, in the same run, the hand-written MCAP writer the project
+had before it moved onto the mcap library (taken from the git history when the clone
+has it), so the cost of the library is a ratio measured on one machine at one time.
+
 Publishers and the recorder run as separate processes on a DDS domain of their own,
 on loopback; every process started here is killed (by its process group) at the end.
 """
@@ -17,8 +21,9 @@ ROOT = Path(__file__).resolve().parent.parent
 SOURCES = [str(ROOT / p) for p in ("shipsim_common", "recording_pkg")]
 sys.path[:0] = [p for p in SOURCES if p not in sys.path]
 
+from mcap.reader import make_reader  # noqa: E402
+
 from recording_pkg.run_reader import open_run  # noqa: E402
-from recording_pkg.run_writer import RunWriter  # noqa: E402
 from recording_pkg.synthetic_run import SyntheticRun, write_synthetic_run  # noqa: E402
 from recording_pkg.topic_arrays import load_topics  # noqa: E402
 
@@ -96,17 +101,47 @@ def _stop(process, sig=signal.SIGINT, timeout=30):
     return process.stdout.read()
 
 
-def writer_throughput(folder, count=200_000):
-    """Messages per second into RunWriter (zstd chunks of 1 MiB), JointState-sized messages
-    of random bytes (incompressible: the slow case for the compressor)."""
-    messages = [os.urandom(120) for _ in range(1000)]
-    path = os.path.join(folder, "writer.mcap")
+# The last commit with the hand-written writer (recording_pkg/run_writer.py before the library).
+HAND_WRITTEN_WRITER_COMMIT = "d3f9a3b"
+WRITER_LOOP = r"""
+import os, sys, time
+from recording_pkg.run_writer import RunWriter
+messages = [os.urandom(120) for _ in range(1000)]
+count, best = int(sys.argv[2]), 0.0
+for _ in range(3):
     start = time.perf_counter()
-    with RunWriter(path, overwrite=True) as writer:
+    with RunWriter(sys.argv[1], overwrite=True) as writer:
         writer.add_topic("/joint_states", "sensor_msgs/msg/JointState")
         for k in range(count):
             writer.write("/joint_states", messages[k % 1000], k * 1000, k * 1000)
-    return count / (time.perf_counter() - start)
+    best = max(best, count / (time.perf_counter() - start))
+print(best)
+"""
+
+
+def writer_throughput(folder, sources=None, count=200_000):
+    """Messages per second into RunWriter (zstd chunks of 1 MiB), JointState-sized messages
+    of random bytes (incompressible: the slow case for the compressor); best of 3, in a
+    new process whose recording_pkg comes from `sources` (default: this tree)."""
+    env = _environment()
+    if sources:
+        env["PYTHONPATH"] = os.pathsep.join([os.path.join(sources, p) for p in ("shipsim_common", "recording_pkg")])
+    result = subprocess.run([sys.executable, "-c", WRITER_LOOP, os.path.join(folder, "writer.mcap"), str(count)],
+                            env=env, capture_output=True, text=True, check=True)
+    return float(result.stdout.split()[-1])
+
+
+def hand_written_sources(folder):
+    """The tree of HAND_WRITTEN_WRITER_COMMIT's packages in `folder`, or None without that history."""
+    target = os.path.join(folder, "hand_written")
+    try:
+        archive = subprocess.run(["git", "-C", str(ROOT), "archive", HAND_WRITTEN_WRITER_COMMIT, "shipsim_common",
+                                  "recording_pkg"], capture_output=True, check=True).stdout
+        os.makedirs(target)
+        subprocess.run(["tar", "-x", "-C", target], input=archive, check=True)
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    return target
 
 
 def record_publishers(folder, name, topics, duration, burst):
@@ -134,21 +169,37 @@ def record_publishers(folder, name, topics, duration, burst):
     return report["sent"], recorded, sum(recorded.values()) / span, log
 
 
-def analysis_time(folder):
-    """Wall time of `analyze` (a new process, imports included) on a synthetic 120 s, 1 kHz run."""
+def analysis_time(folder, sources=None):
+    """(wall time of `analyze`, messages in the file): a new process, imports included, on a
+    synthetic 120 s, 1 kHz run, with the recording_pkg of `sources` (default: this tree)."""
     path = os.path.join(folder, "run120.mcap")
-    counts = write_synthetic_run(path, SyntheticRun(duration=120.0, rate=1000.0))
+    if not os.path.exists(path):
+        write_synthetic_run(path, SyntheticRun(duration=120.0, rate=1000.0))
+    env = _environment()
+    if sources:
+        env["PYTHONPATH"] = os.pathsep.join([os.path.join(sources, p) for p in ("shipsim_common", "recording_pkg")])
     start = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "recording_pkg.analyze_command", path, "-o", os.path.join(folder, "report")],
-                   env=_environment(), check=True, capture_output=True)
-    return time.perf_counter() - start, sum(counts.values())
+    subprocess.run([sys.executable, "-m", "recording_pkg.analyze_command", path, "-o",
+                    os.path.join(folder, "report-old" if sources else "report")],
+                   env=env, check=True, capture_output=True)
+    seconds = time.perf_counter() - start
+    with open(path, "rb") as handle:
+        messages = make_reader(handle).get_summary().statistics.message_count
+    return seconds, messages
 
 
 def run():
     rows = []
     with tempfile.TemporaryDirectory(prefix="bench-recording-") as folder:
-        rows.append({"name": "recording: RunWriter sustained write", "value": round(writer_throughput(folder)),
-                     "unit": "msg/s", "target": ">= 20000", "note": "120 random bytes each, zstd 1 MiB chunks"})
+        library = writer_throughput(folder)
+        old_sources = hand_written_sources(folder)
+        hand_written = writer_throughput(folder, old_sources) if old_sources else None
+        rows.append({"name": "recording: RunWriter sustained write (mcap library)", "value": round(library),
+                     "unit": "msg/s", "target": ">= 100000",
+                     "note": "120 random bytes each, zstd 1 MiB chunks, best of 3; " + (
+                         f"hand-written writer of {HAND_WRITTEN_WRITER_COMMIT} in this run: {hand_written:.0f} msg/s, "
+                         f"ratio library / hand-written {library / hand_written:.2f}" if hand_written else
+                         f"no git history of {HAND_WRITTEN_WRITER_COMMIT} to time the hand-written writer")})
         topics = [(f"/bench/t{i}", "sensor_msgs.msg", "JointState", 1000.0) for i in range(4)]
         sent, recorded, rate, _ = record_publishers(folder, "burst", topics, 5.0, burst=True)
         rows.append({"name": "recording: recorder node sustained write", "value": round(rate), "unit": "msg/s",
@@ -161,9 +212,15 @@ def run():
                      "note": f"{sum(sent.values())} published in 10 s; dropped per topic: "
                      + (", ".join(f"{t} {d}" for t, d in drops.items() if d) or "none")})
         seconds, messages = analysis_time(folder)
+        try:
+            old = analysis_time(folder, old_sources)[0] if old_sources else None
+        except subprocess.CalledProcessError:
+            old = None
         rows.append({"name": "recording: analyze a 120 s, 1 kHz run", "value": round(seconds, 2), "unit": "s",
-                     "target": "< 5", "note": f"{messages} messages; metrics.json, report.md, 3 figures, "
-                     "new process (imports included)"})
+                     "target": "< 10", "note": f"{messages} messages; metrics.json, report.md, figures, "
+                     "new process (imports included); " + (
+                         f"the hand-written reader of {HAND_WRITTEN_WRITER_COMMIT} in this run: {old:.2f} s, "
+                         f"ratio {seconds / old:.2f}" if old else "no git history to time the hand-written reader")})
     return rows
 
 

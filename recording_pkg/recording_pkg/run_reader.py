@@ -187,8 +187,8 @@ class RunFile:
             found[channel_id] = record
         return found
 
-    def chunk_messages(self, channel_ids: Optional[Iterable[int]] = None) -> Iterator[List[Message]]:
-        """Per readable chunk, its messages of `channel_ids` (all when None), in file order."""
+    def chunk_messages(self, channel_ids: Optional[Iterable[int]] = None) -> Iterator[Dict[int, List[Message]]]:
+        """Per readable chunk, {channel id: its messages in file order} of `channel_ids` (all when None)."""
         wanted = None if channel_ids is None else set(channel_ids)
         for chunk in self.chunks:
             if wanted is not None and chunk.index_offsets and not wanted & chunk.index_offsets.keys():
@@ -206,7 +206,24 @@ class RunFile:
             if messages:
                 yield messages
 
-    def _walk(self, chunk: ChunkRef, data: bytes, wanted: Optional[set]) -> List[Message]:
+    def walked_messages(self, channel_ids: Optional[Iterable[int]] = None) -> Iterator[List[Message]]:
+        """Per readable chunk, its messages of `channel_ids` in file order, by the library's
+        record walk (no index used)."""
+        wanted = None if channel_ids is None else set(channel_ids)
+        for chunk in self.chunks:
+            data = self._chunk_data(chunk)
+            if data is not None:
+                messages = self._walk_records(chunk, data, wanted)
+                if messages:
+                    yield messages
+
+    def _walk(self, chunk: ChunkRef, data: bytes, wanted: Optional[set]) -> Dict[int, List[Message]]:
+        messages: Dict[int, List[Message]] = {}
+        for message in self._walk_records(chunk, data, wanted):
+            messages.setdefault(message.channel_id, []).append(message)
+        return messages
+
+    def _walk_records(self, chunk: ChunkRef, data: bytes, wanted: Optional[set]) -> List[Message]:
         record = Chunk(compression="", data=data, message_start_time=chunk.start_time,
                        message_end_time=chunk.end_time, uncompressed_crc=0, uncompressed_size=len(data))
         try:
@@ -231,7 +248,7 @@ class RunFile:
         for chunk in self.chunks:
             data = self._chunk_data(chunk)
             if data is not None:
-                self._walk(chunk, data, set())
+                self._walk_records(chunk, data, set())
 
     def _note(self, kind: str, offset: int, detail: str) -> None:
         self._damage.setdefault(kind, {}).setdefault(offset, detail)
@@ -248,27 +265,29 @@ def _damage_phrase(kind: str, chunks: Dict[int, str]) -> str:
 
 
 def _indexed(data: bytes, indexes: Dict[int, MessageIndex]):
-    """Messages at the index entries (the library's Message reader at each offset), or a
-    phrase saying why the index cannot be trusted: every entry must point at a message
-    record of its channel with its log time."""
+    """{channel: messages} at the index entries (the library's Message reader at each
+    offset, in file order), or a phrase saying why the index cannot be trusted: every
+    entry must point at a message record of its channel with its log time."""
     reader = _ByteSource(data)
     size = len(data)
-    messages = []
-    read = Message.read
+    found = {}
+    read, prefix, message_opcode = Message.read, _RECORD_PREFIX.unpack_from, Opcode.MESSAGE
     for channel_id, index in indexes.items():
-        for log_time, offset in index.records:
-            if offset + 9 + 22 > size:
+        messages = []
+        entries = sorted(index.records, key=lambda entry: entry[1])
+        for log_time, offset in entries:
+            if offset + 31 > size:
                 return f"channel {channel_id}: offset {offset} outside the chunk's {size} bytes"
-            opcode, length = _RECORD_PREFIX.unpack_from(data, offset)
-            reader.count = offset + 9
-            if opcode != Opcode.MESSAGE or length < 22 or offset + 9 + length > size:
+            opcode, length = prefix(data, offset)
+            if opcode != message_opcode or length < 22 or offset + 9 + length > size:
                 return f"channel {channel_id}: entry at offset {offset} is not a message record"
+            reader.count = offset + 9
             message = read(reader, length)
             if message.channel_id != channel_id or message.log_time != log_time:
                 return f"channel {channel_id}: entry at offset {offset} is not its message record"
-            messages.append((offset, message))
-    messages.sort(key=lambda pair: pair[0])
-    return [m for _, m in messages]
+            messages.append(message)
+        found[channel_id] = messages
+    return found
 
 
 def open_run(path) -> RunFile:
@@ -394,7 +413,8 @@ def iter_messages(run: RunFile, topics: Optional[Iterable[str]] = None, start_ns
             # names the damage in `run.truncated`).
             if last is not None:
                 low = last + 1
-    for messages in run.chunk_messages(run.channel_ids(topics)):
+    for messages in run.walked_messages(run.channel_ids(topics)):
+        # Log-time order within the chunk; equal log times in file order (a stable sort).
         for message in sorted(messages, key=lambda m: m.log_time):
             if low <= message.log_time < high:
                 yield run.channels[message.channel_id], message.log_time, message.publish_time, message.data

@@ -333,11 +333,8 @@ def load_topics(run, request: Dict[str, List[str]]) -> Dict[str, Dict[str, np.nd
             reader = _TopicReader(channel.topic, type_name, request[channel.topic] or [])
             readers[channel.id] = reader
             by_topic.setdefault(channel.topic, []).append(reader)
-    for messages in run.chunk_messages(list(readers)):
-        groups: Dict[int, list] = {}
-        for message in messages:
-            groups.setdefault(message.channel_id, []).append(message)
-        for channel_id, group in groups.items():
+    for by_channel in run.chunk_messages(list(readers)):
+        for channel_id, group in by_channel.items():
             readers[channel_id].add(group)
     result = {}
     for topic, topic_readers in by_topic.items():
