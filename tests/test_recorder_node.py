@@ -19,6 +19,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from nav_msgs.msg import Odometry
 from rclpy.executors import SingleThreadedExecutor
+from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Reader as RosbagsReader
 from rosbags.typesys import Stores, get_typestore
 from rosgraph_msgs.msg import Clock
@@ -181,6 +182,13 @@ def test_recording_is_complete_and_read_by_mcap_and_rosbags(spawn, graph, tmp_pa
             TYPESTORE.deserialize_cdr(raw, connection.msgtype)
             counts[connection.topic] = counts.get(connection.topic, 0) + 1
     assert counts["/joint_states"] == steps and counts["/tf"] == len(messages["/tf"])
+    # rosbags' high-level reader decodes every message too, as published.
+    with AnyReader([path]) as any_reader:
+        decoded = {}
+        for connection, _, raw in any_reader.messages():
+            decoded.setdefault(connection.topic, []).append(any_reader.deserialize(raw, connection.msgtype))
+    assert {t: len(v) for t, v in decoded.items()} == {t: len(v) for t, v in messages.items()}
+    assert [list(m.position) for m in decoded["/joint_states"]] == [list(p.position) for p in published["/joint_states"]]
 
 
 def test_tf_from_odometry_and_urdf_forward_kinematics(spawn, graph, tmp_path):
