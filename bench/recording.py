@@ -23,9 +23,9 @@ sys.path[:0] = [p for p in SOURCES if p not in sys.path]
 
 from mcap.reader import make_reader  # noqa: E402
 
-from recording_pkg.run_reader import open_run  # noqa: E402
-from recording_pkg.synthetic_run import SyntheticRun, write_synthetic_run  # noqa: E402
-from recording_pkg.topic_arrays import load_topics  # noqa: E402
+from recording_pkg.run_file.reader import open_run  # noqa: E402
+from recording_pkg.run_file.synthetic_run import SyntheticRun, write_synthetic_run  # noqa: E402
+from recording_pkg.run_file.columns import load_topics  # noqa: E402
 
 # A publisher process: `topics` is [(name, module, class, rate_hz)], the QoS reliable with a
 # deep history so that the publisher side never discards; prints what it sent per topic.
@@ -101,11 +101,11 @@ def _stop(process, sig=signal.SIGINT, timeout=30):
     return process.stdout.read()
 
 
-# The last commit with the hand-written writer (recording_pkg/run_writer.py before the library).
+# The last commit with the hand-written writer (recording_pkg/run_writer.py, before the mcap library).
 HAND_WRITTEN_WRITER_COMMIT = "d3f9a3b"
 WRITER_LOOP = r"""
 import os, sys, time
-from recording_pkg.run_writer import RunWriter
+from recording_pkg.run_file.writer import RunWriter
 messages = [os.urandom(120) for _ in range(1000)]
 count, best = int(sys.argv[2]), 0.0
 for _ in range(3):
@@ -149,7 +149,7 @@ def record_publishers(folder, name, topics, duration, burst):
     import json
     env = _environment()
     path = os.path.join(folder, f"{name}.mcap")
-    recorder = _start([sys.executable, "-m", "recording_pkg.recorder_node", "-o", path, "--overwrite", "--no-tf",
+    recorder = _start([sys.executable, "-m", "recording_pkg.recorder.recorder_node", "-o", path, "--overwrite", "--no-tf",
                        "--queue-depth", "20000", "--topics", *[t[0] for t in topics]], env)
     try:
         time.sleep(1.5)
@@ -179,7 +179,7 @@ def analysis_time(folder, sources=None):
     if sources:
         env["PYTHONPATH"] = os.pathsep.join([os.path.join(sources, p) for p in ("shipsim_common", "recording_pkg")])
     start = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "recording_pkg.analyze_command", path, "-o",
+    subprocess.run([sys.executable, "-m", "recording_pkg.analysis.command", path, "-o",
                     os.path.join(folder, "report-old" if sources else "report")],
                    env=env, check=True, capture_output=True)
     seconds = time.perf_counter() - start

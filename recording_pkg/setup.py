@@ -10,10 +10,10 @@ from setuptools import find_packages, setup
 
 PACKAGE = "recording_pkg"
 EXECUTABLES = {
-    "recorder": "recording_pkg.recorder_node:main",
-    "replay": "recording_pkg.replay_node:main",
-    "analyze": "recording_pkg.analyze_command:main",
-    "recover": "recording_pkg.recovery:main",
+    "recorder": "recording_pkg.recorder.recorder_node:main",
+    "replay": "recording_pkg.replay.replay_node:main",
+    "analyze": "recording_pkg.analysis.command:main",
+    "recover": "recording_pkg.run_file.recovery:main",
 }
 
 

@@ -1,6 +1,6 @@
 """Analysis: metrics against closed forms of a synthetic run, the analyze command and its report.
 
-The synthetic run (recording_pkg.synthetic_run) has sinusoidal tip error, ship motion and
+The synthetic run (recording_pkg.run_file.synthetic_run) has sinusoidal tip error, ship motion and
 torques over whole periods, uniformly sampled: the sample mean of sin² is then exactly
 1/2, so RMS values equal amplitude/√2 to rounding (tolerance 1e-9 relative).
 """
@@ -11,14 +11,15 @@ import pytest
 import yaml
 from scipy.spatial.transform import Rotation
 
-from recording_pkg import mcap_layout, message_types
-from recording_pkg.analyze_command import main as analyze_main
-from recording_pkg.metrics import METRES_PER_INCH, missing_states_text, roll_pitch_yaw, run_metrics, tip_errors
-from recording_pkg.run_series import RunSeries, Series, load_run_series
-from recording_pkg.run_writer import RunWriter
-from recording_pkg.synthetic_run import SyntheticRun, write_synthetic_run
-from recording_pkg.tip_reference import controller_piece
-from recording_pkg.topic_arrays import load_topics
+from recording_pkg.run_file import rosbag2_layout
+from recording_pkg.run_file import message_types
+from recording_pkg.analysis.command import main as analyze_main
+from recording_pkg.analysis.metrics import METRES_PER_INCH, missing_states_text, roll_pitch_yaw, run_metrics, tip_errors
+from recording_pkg.analysis.run_series import RunSeries, Series, load_run_series
+from recording_pkg.run_file.writer import RunWriter
+from recording_pkg.run_file.synthetic_run import SyntheticRun, write_synthetic_run
+from recording_pkg.analysis.tip_reference import controller_piece
+from recording_pkg.run_file.columns import load_topics
 
 SPEC = SyntheticRun(duration=30.0, rate=100.0)
 REL = 1e-9
@@ -87,7 +88,7 @@ def test_without_setpoint_the_first_tip_position_is_held_in_deck(tmp_path):
     path = tmp_path / "run.mcap"
     z = [0.5, 0.52, 0.47, 0.5]
     with RunWriter(path) as writer:
-        writer.add_topic("/arm/tip_pose", "geometry_msgs/msg/PoseStamped", mcap_layout.qos_profiles_yaml([]))
+        writer.add_topic("/arm/tip_pose", "geometry_msgs/msg/PoseStamped", rosbag2_layout.qos_profiles_yaml([]))
         for k, height in enumerate(z):
             pose = {"header": {"stamp": {"sec": 0, "nanosec": k * 10_000_000}},
                     "pose": {"position": {"x": 1.0, "y": 0.0, "z": height}}}
@@ -187,7 +188,7 @@ def test_analyze_reads_what_a_truncated_run_holds(synthetic, tmp_path, capsys):
 
 def test_welch_psd_equals_scipy():
     from scipy.signal import welch
-    from recording_pkg.metrics import welch_psd
+    from recording_pkg.analysis.metrics import welch_psd
     rng = np.random.default_rng(5)
     for n, segment in ((4000, 400), (4001, 333), (500, 500)):
         x = rng.normal(size=n) + np.sin(0.2 * np.arange(n))
@@ -197,7 +198,7 @@ def test_welch_psd_equals_scipy():
 
 
 def test_plot_decimation_keeps_the_envelope():
-    from recording_pkg.report import PLOT_BUCKETS, decimated
+    from recording_pkg.analysis.report import PLOT_BUCKETS, decimated
     t = np.linspace(0, 100, 200_001)
     y = np.sin(7 * t) * np.exp(-t / 50) + (t == t[123_457]) * 3.0   # one spike must survive
     td, yd = decimated(t, y)
@@ -303,7 +304,7 @@ def test_setpoint_message_takes_over_and_a_joint_setpoint_without_urdf_is_a_stan
 
 def test_deck_setpoint_from_the_params_file_a_graph_recorder_stores():
     """The node graph's recorder keeps its own parameters and the --params-file it was given."""
-    from recording_pkg.run_metadata import describe_run, scenario_sections
+    from recording_pkg.run_file.run_metadata import describe_run, scenario_sections
     t = np.linspace(0.0, 1.0, 101)
     point = np.array([1.0, 0.2, 0.6])
     tip_deck = point + np.column_stack([0.003 * np.sin(3 * t), np.zeros_like(t), 0.001 * np.cos(3 * t)])
@@ -351,7 +352,7 @@ def test_readme_names_python_functions_that_exist():
     from pathlib import Path
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     named = set(re.findall(r"`(recording_pkg(?:\.\w+)+)\(", readme))
-    assert "recording_pkg.topic_arrays.load_topics" in named
+    assert "recording_pkg.run_file.columns.load_topics" in named
     for dotted in named:
         module, _, name = dotted.rpartition(".")
         assert callable(getattr(importlib.import_module(module), name, None)), f"README names {dotted}"

@@ -9,7 +9,7 @@ import pytest
 from bringup_scripts.demo_command import _experiment_scenario
 from bringup_scripts.experiments import EXPERIMENTS
 from bringup_scripts.scenario import load_scenario
-from recording_pkg.topic_arrays import load_topics
+from recording_pkg.run_file.columns import load_topics
 from conftest import ROOT, python_module, wait_for
 
 # These tests wait on DDS discovery between processes, which a loaded 2-core machine

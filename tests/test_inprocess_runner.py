@@ -13,7 +13,7 @@ from arm_dynamics_pkg import load_arm
 from bringup_scripts.inprocess_runner import main, run_scenario, sea_state_feed
 from bringup_scripts.scenario import load_scenario
 from controllers_pkg.laws import make_law
-from recording_pkg.run_reader import iter_messages, open_run
+from recording_pkg.run_file.reader import iter_messages, open_run
 from shipsim_common.node_main import ConfigurationError
 
 SCENARIO = "sea_state_5_irregular"

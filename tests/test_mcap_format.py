@@ -20,11 +20,12 @@ from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Reader as RosbagsReader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from recording_pkg import mcap_layout, message_types
-from recording_pkg.recovery import recover
-from recording_pkg.run_reader import RunFileError, iter_messages, open_run
-from recording_pkg.run_writer import RunWriteError, RunWriter
-from recording_pkg.topic_arrays import load_topics
+from recording_pkg.run_file import rosbag2_layout
+from recording_pkg.run_file import message_types
+from recording_pkg.run_file.recovery import recover
+from recording_pkg.run_file.reader import RunFileError, iter_messages, open_run
+from recording_pkg.run_file.writer import RunWriteError, RunWriter
+from recording_pkg.run_file.columns import load_topics
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 SHARE = Path(os.environ["AMENT_PREFIX_PATH"].split(os.pathsep)[0]) / "share"
@@ -102,16 +103,16 @@ def test_unknown_type_is_a_clear_error():
 
 
 def test_qos_yaml_round_trip_and_rosbags_reads_it():
-    profile = mcap_layout.qos_profile(depth=0, durability="transient_local", reliability="reliable")
-    text = mcap_layout.qos_profiles_yaml([profile])
-    parsed = mcap_layout.parse_qos_profiles(text)[0]
+    profile = rosbag2_layout.qos_profile(depth=0, durability="transient_local", reliability="reliable")
+    text = rosbag2_layout.qos_profiles_yaml([profile])
+    parsed = rosbag2_layout.parse_qos_profiles(text)[0]
     assert (parsed["durability"], parsed["reliability"], parsed["history"]) == ("transient_local", "reliable", "keep_last")
-    assert parsed["deadline_ns"] == mcap_layout.INFINITE_NS
+    assert parsed["deadline_ns"] == rosbag2_layout.INFINITE_NS
     # rosbag2 before version 9 wrote numbers: 1 = keep_last / reliable / transient_local.
     legacy = yaml.safe_dump([{**profile, "history": 1, "reliability": 1, "durability": 1, "liveliness": 1}])
-    assert mcap_layout.parse_qos_profiles(legacy)[0]["durability"] == "transient_local"
+    assert rosbag2_layout.parse_qos_profiles(legacy)[0]["durability"] == "transient_local"
     with pytest.raises(ValueError, match="malformed"):
-        mcap_layout.parse_qos_profiles("- {history: keep_last}")
+        rosbag2_layout.parse_qos_profiles("- {history: keep_last}")
 
 
 # ---- CDR -----------------------------------------------------------------------------------
@@ -147,8 +148,8 @@ def write_run(path, messages, chunk_size=1 << 20, **kwargs):
     written = {}
     with RunWriter(path, chunk_size=chunk_size, metadata={"shipsim_run": {"seed": "42"}}, **kwargs) as writer:
         for topic, type_name, _, _ in messages:
-            writer.add_topic(topic, type_name, mcap_layout.qos_profiles_yaml(
-                [mcap_layout.qos_profile(depth=0, durability="transient_local")]))
+            writer.add_topic(topic, type_name, rosbag2_layout.qos_profiles_yaml(
+                [rosbag2_layout.qos_profile(depth=0, durability="transient_local")]))
         for topic, type_name, message, log_ns in messages:
             data = encode(type_name, message)
             writer.write(topic, data, log_ns, log_ns + 7)
@@ -264,7 +265,7 @@ def test_failed_write_keeps_the_closed_chunks(tmp_path):
     path = tmp_path / "run.mcap"
     script = f"""
 import resource, sys
-from recording_pkg.run_writer import RunWriter, RunWriteError
+from recording_pkg.run_file.writer import RunWriter, RunWriteError
 resource.setrlimit(resource.RLIMIT_FSIZE, (60000, 60000))
 writer = RunWriter({str(path)!r}, chunk_size=4096, compression="none")
 writer.add_topic("/counter", "std_msgs/msg/UInt32")
@@ -382,7 +383,7 @@ def test_load_topics_struct_of_numbers_is_a_column_block(tmp_path):
 
 def test_tf_synthesis_through_run_writer_without_ros(tmp_path):
     """The in-process path: RunWriter(tf=TfSynthesizer) derives /tf, decimated on the stamps."""
-    from recording_pkg.tf_synthesis import TfSynthesizer
+    from recording_pkg.run_file.tf_synthesis import TfSynthesizer
     urdf = ('<robot name="r"><link name="base"/><link name="arm"/><joint name="slide" type="prismatic">'
             '<parent link="base"/><child link="arm"/><origin xyz="0 0 1"/><axis xyz="1 0 0"/>'
             '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>')

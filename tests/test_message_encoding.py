@@ -22,7 +22,7 @@ from std_msgs.msg import (Bool, Byte, ByteMultiArray, Char, Empty, Float32MultiA
                           MultiArrayDimension, String, UInt8MultiArray)
 from visualization_msgs.msg import Marker, MarkerArray, UVCoordinate
 
-from recording_pkg.message_types import STORE, DecodeError, deserialize, serialize_rclpy, to_plain, type_name_of
+from recording_pkg.run_file.message_types import STORE, DecodeError, deserialize, serialize_rclpy, to_plain, type_name_of
 
 rng = random.Random(7)
 

@@ -15,8 +15,8 @@ from rosbags.rosbag2 import Reader as RosbagsReader
 from shipsim_common.qos import STATE
 from std_msgs.msg import UInt32
 
-from recording_pkg.recovery import recover
-from recording_pkg.run_reader import iter_messages, open_run
+from recording_pkg.run_file.recovery import recover
+from recording_pkg.run_file.reader import iter_messages, open_run
 
 RATE = 200.0
 
@@ -94,7 +94,7 @@ _names = iter(range(1000))
 def recorder_argv(path, *args):
     """argv of a recorder of /counter with a node name of its own (see Counter.wait_subscribed)."""
     name = f"recorder_{next(_names)}"
-    argv = python_module("recording_pkg.recorder_node", "-o", path, "--topics", "/counter", "--no-tf", *args,
+    argv = python_module("recording_pkg.recorder.recorder_node", "-o", path, "--topics", "/counter", "--no-tf", *args,
                          "--ros-args", "-r", f"__node:={name}")
     return argv, name
 
@@ -144,7 +144,7 @@ def test_full_disk_stops_with_one_line_and_keeps_the_chunks(spawn, counter, tmp_
     """RLIMIT_FSIZE makes writes past 40 kB fail as a full disk would (EFBIG instead of ENOSPC)."""
     path = tmp_path / "run.mcap"
     launcher = ("import resource, runpy, sys; resource.setrlimit(resource.RLIMIT_FSIZE, (40000, 40000)); "
-                "sys.argv = sys.argv[1:]; runpy.run_module('recording_pkg.recorder_node', run_name='__main__')")
+                "sys.argv = sys.argv[1:]; runpy.run_module('recording_pkg.recorder.recorder_node', run_name='__main__')")
     argv, name = recorder_argv(path, "--chunk-size", "4096", "--compression", "none")
     recorder = spawn([sys.executable, "-c", launcher, "recorder", *argv[3:]], name="recorder")
     recorder.node_name = name
@@ -172,9 +172,9 @@ def test_bad_settings_are_refused_with_one_line(tmp_path, args, message):
 
 
 def test_missing_output_and_help(tmp_path):
-    result = subprocess.run(python_module("recording_pkg.recorder_node"), capture_output=True, text=True, timeout=60)
+    result = subprocess.run(python_module("recording_pkg.recorder.recorder_node"), capture_output=True, text=True, timeout=60)
     assert result.returncode == 2 and "parameter 'output': required" in result.stderr
-    result = subprocess.run(python_module("recording_pkg.recorder_node", "--help"), capture_output=True, text=True,
+    result = subprocess.run(python_module("recording_pkg.recorder.recorder_node", "--help"), capture_output=True, text=True,
                             timeout=60)
     assert result.returncode == 0 and "--overwrite" in result.stdout and "--ros-args" in result.stdout
 

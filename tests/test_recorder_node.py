@@ -117,7 +117,7 @@ def graph(ros):
 
 
 def start_recorder(spawn, path, *args, ros_args=("-p", "use_sim_time:=true")):
-    return spawn(python_module("recording_pkg.recorder_node", "-o", path, *args, "--ros-args", *ros_args), name="recorder")
+    return spawn(python_module("recording_pkg.recorder.recorder_node", "-o", path, *args, "--ros-args", *ros_args), name="recorder")
 
 
 def record(spawn, graph, path, steps, stop=signal.SIGINT, *args):

@@ -4,8 +4,8 @@ import rclpy
 from rclpy.context import Context
 from shipsim_common.parameter_spec import ParameterError
 
-from recording_pkg.recorder_settings import TopicSelection, recorder_ros_arguments, subscription_qos
-from recording_pkg.replay_settings import (check_combination, due_wall_time, log_position, replay_ros_arguments,
+from recording_pkg.recorder.settings import TopicSelection, recorder_ros_arguments, subscription_qos
+from recording_pkg.replay.settings import (check_combination, due_wall_time, log_position, replay_ros_arguments,
                                            selected_topics, window)
 
 

@@ -20,11 +20,11 @@ from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Reader as RosbagsReader
 
 from bringup_scripts.inprocess_runner import run_scenario
-from recording_pkg.analyze_command import main as analyze_main
-from recording_pkg.recovery import main as recover_main
-from recording_pkg.run_reader import iter_messages, open_run
-from recording_pkg.run_writer import RunWriter
-from recording_pkg.topic_arrays import load_topics
+from recording_pkg.analysis.command import main as analyze_main
+from recording_pkg.run_file.recovery import main as recover_main
+from recording_pkg.run_file.reader import iter_messages, open_run
+from recording_pkg.run_file.writer import RunWriter
+from recording_pkg.run_file.columns import load_topics
 
 LEGACY = Path(__file__).parent / "fixtures" / "legacy_writer_run.mcap"
 # How the fixture was made (with the hand-written writer the library replaced):
@@ -73,7 +73,7 @@ def test_a_legacy_run_replays_recovers_and_analyses(tmp_path):
 
 WRITER = r"""
 import sys, time
-from recording_pkg.run_writer import RunWriter
+from recording_pkg.run_file.writer import RunWriter
 writer = RunWriter(sys.argv[1], chunk_size=1 << 30)
 writer.add_topic("/counter", "std_msgs/msg/UInt32")
 k = 0
@@ -102,7 +102,7 @@ def test_after_sigkill_every_closed_chunk_reads_with_the_library(spawn, tmp_path
     assert not run.complete and "no summary" in run.truncated
     assert [int.from_bytes(d[4:8], "little") for _, _, _, d in iter_messages(run)] == streamed
     fixed = tmp_path / "fixed.mcap"
-    result = subprocess.run(python_module("recording_pkg.recovery", str(path), "-o", str(fixed)),
+    result = subprocess.run(python_module("recording_pkg.run_file.recovery", str(path), "-o", str(fixed)),
                             capture_output=True, text=True, timeout=60)
     assert result.returncode == 0, result.stderr
     assert f"wrote {fixed}: {len(streamed)} messages" in result.stdout and "no summary" in result.stderr

@@ -17,10 +17,11 @@ from shipsim_common.qos import CLOCK, SHIP_MOTION, STATE
 from shipsim_common.stamps import header_stamp_ns, ns_to_time
 from std_msgs.msg import UInt32
 
-from recording_pkg import mcap_layout, message_types
-from recording_pkg.replay_settings import window
-from recording_pkg.run_reader import iter_messages, open_run
-from recording_pkg.run_writer import RunWriter
+from recording_pkg.run_file import rosbag2_layout
+from recording_pkg.run_file import message_types
+from recording_pkg.replay.settings import window
+from recording_pkg.run_file.reader import iter_messages, open_run
+from recording_pkg.run_file.writer import RunWriter
 
 # These tests wait on DDS discovery between processes, which a loaded 2-core machine
 # can delay past any fixed wait; a rerun (same assertions) separates that from a bug.
@@ -41,8 +42,8 @@ def odometry_cdr(stamp_ns):
 
 
 def make_run(path, counters=100, odometry=0, chunk_size=1 << 20):
-    volatile = mcap_layout.qos_profiles_yaml([mcap_layout.qos_profile()])
-    latched = mcap_layout.qos_profiles_yaml([mcap_layout.qos_profile(durability="transient_local")])
+    volatile = rosbag2_layout.qos_profiles_yaml([rosbag2_layout.qos_profile()])
+    latched = rosbag2_layout.qos_profiles_yaml([rosbag2_layout.qos_profile(durability="transient_local")])
     with RunWriter(path, chunk_size=chunk_size, compression="none") as writer:
         writer.add_topic("/counter", "std_msgs/msg/UInt32", volatile)
         writer.add_topic("/clock", "rosgraph_msgs/msg/Clock", volatile)
@@ -97,7 +98,7 @@ def listener(ros):
 
 
 def replay(spawn, path, *args):
-    return spawn(python_module("recording_pkg.replay_node", path, "--delay", DELAY, *args), name="replay")
+    return spawn(python_module("recording_pkg.replay.replay_node", path, "--delay", DELAY, *args), name="replay")
 
 
 def test_republishes_the_recorded_bytes_with_their_timing(spawn, listener, tmp_path):
@@ -182,7 +183,7 @@ def test_unusable_file_is_one_line_naming_it(tmp_path, content, message):
     path = tmp_path / "bad.mcap"
     if content is not None:
         path.write_bytes(content)
-    result = subprocess.run(python_module("recording_pkg.replay_node", path), capture_output=True, text=True,
+    result = subprocess.run(python_module("recording_pkg.replay.replay_node", path), capture_output=True, text=True,
                             timeout=60)
     last = result.stderr.strip().splitlines()[-1]
     assert result.returncode == 2 and last.startswith(f"replay_node.py: {path}: ") and message in last
@@ -195,7 +196,7 @@ def test_unusable_file_is_one_line_naming_it(tmp_path, content, message):
 ])
 def test_bad_settings_are_refused_with_one_line(tmp_path, args, message):
     path = make_run(tmp_path / "run.mcap", counters=3)
-    result = subprocess.run(python_module("recording_pkg.replay_node", path, *args), capture_output=True,
+    result = subprocess.run(python_module("recording_pkg.replay.replay_node", path, *args), capture_output=True,
                             text=True, timeout=60)
     assert result.returncode == 2 and message in result.stderr.strip().splitlines()[-1]
 
@@ -213,7 +214,7 @@ def test_reliable_transient_qos_comes_from_the_file(spawn, listener, tmp_path):
 
 def test_start_offset_past_the_end_is_refused_with_the_file_span(tmp_path):
     path = make_run(tmp_path / "run.mcap")      # 100 messages, log times 0 to 0.99 s
-    result = subprocess.run(python_module("recording_pkg.replay_node", path, "--start-offset", "5"),
+    result = subprocess.run(python_module("recording_pkg.replay.replay_node", path, "--start-offset", "5"),
                             capture_output=True, text=True, timeout=60)
     last = result.stderr.strip().splitlines()[-1]
     assert result.returncode == 2 and last.endswith(
@@ -225,7 +226,7 @@ def test_start_offset_past_the_end_is_refused_with_the_file_span(tmp_path):
 def test_a_failure_while_playing_ends_with_one_line_and_status_1(tmp_path):
     """Whatever stops the worker (here a read error from the disk) reaches the exit status."""
     path = make_run(tmp_path / "run.mcap", counters=3)
-    script = ("import sys, recording_pkg.replay_node as replay\n"
+    script = ("import sys, recording_pkg.replay.replay_node as replay\n"
               "def unreadable(*args, **kwargs):\n"
               "    raise OSError(5, 'Input/output error')\n"
               "replay.iter_messages = unreadable\n"

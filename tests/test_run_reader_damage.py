@@ -10,12 +10,12 @@ import pytest
 from mcap.records import Footer, MessageIndex
 from mcap.stream_reader import StreamReader
 
-from recording_pkg import mcap_layout
-from recording_pkg.analyze_command import main as analyze_main
-from recording_pkg.run_reader import iter_messages, open_run
-from recording_pkg.run_writer import RunWriter
-from recording_pkg.synthetic_run import SyntheticRun, write_synthetic_run
-from recording_pkg.topic_arrays import load_topics
+from recording_pkg.run_file import rosbag2_layout
+from recording_pkg.analysis.command import main as analyze_main
+from recording_pkg.run_file.reader import iter_messages, open_run
+from recording_pkg.run_file.writer import RunWriter
+from recording_pkg.run_file.synthetic_run import SyntheticRun, write_synthetic_run
+from recording_pkg.run_file.columns import load_topics
 
 _PAIR = struct.Struct("<QQ")   # (log time, offset) of one message index entry
 _PAIRS_AT = 9 + 2 + 4          # record prefix, channel id, byte length of the pairs
@@ -37,7 +37,7 @@ def message_indexes(data):
 
 def counter_run(path, chunks=8, per_chunk=40):
     """Two topics, uncompressed chunks of `per_chunk` messages each: (topic, log ns, bytes) written."""
-    profile = mcap_layout.qos_profiles_yaml([mcap_layout.qos_profile()])
+    profile = rosbag2_layout.qos_profiles_yaml([rosbag2_layout.qos_profile()])
     written = []
     with RunWriter(path, chunk_size=per_chunk * 60, compression="none") as writer:
         writer.add_topic("/a", "std_msgs/msg/UInt32", profile)

@@ -173,7 +173,7 @@ def main(argv=None):
             print(f"demo: {experiment.name} failed: {outcome.failure}", file=sys.stderr)
             return 1
         outcomes.append(outcome)
-    from recording_pkg.analyze_command import analyze
+    from recording_pkg.analysis.command import analyze
 
     report = analyze([str(o.recording) for o in outcomes], str(output), [o.name for o in outcomes])
     print("demo: recordings " + ", ".join(str(o.recording) for o in outcomes))

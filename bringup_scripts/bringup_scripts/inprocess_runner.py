@@ -51,12 +51,12 @@ from controllers_pkg.laws import CONTROLLER_NAMES
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import AccelStamped, PoseStamped
 from nav_msgs.msg import Odometry
-from recording_pkg import mcap_layout
-from recording_pkg.message_types import serialize_rclpy, type_name_of
+from recording_pkg.run_file import rosbag2_layout
+from recording_pkg.run_file.message_types import serialize_rclpy, type_name_of
 from recording_pkg.ros_bridge import offered_profile
-from recording_pkg.run_metadata import RECORD_NAME, describe_run
-from recording_pkg.run_writer import RunWriteError, RunWriter
-from recording_pkg.tf_synthesis import TfSynthesizer
+from recording_pkg.run_file.run_metadata import RECORD_NAME, describe_run
+from recording_pkg.run_file.writer import RunWriteError, RunWriter
+from recording_pkg.run_file.tf_synthesis import TfSynthesizer
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from ship_motion_pkg.lookahead import check_lookahead, top_up_end
@@ -376,7 +376,7 @@ class InProcessGraph:
 
 
 def _qos_yaml(profile):
-    return mcap_layout.qos_profiles_yaml([offered_profile(profile)])
+    return rosbag2_layout.qos_profiles_yaml([offered_profile(profile)])
 
 
 class _Recorder:

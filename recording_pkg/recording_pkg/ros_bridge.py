@@ -4,8 +4,8 @@ import importlib
 from rclpy.duration import Duration
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile, ReliabilityPolicy
 
-from recording_pkg import mcap_layout
-from recording_pkg.message_types import full_name
+from recording_pkg.run_file import rosbag2_layout
+from recording_pkg.run_file.message_types import full_name
 
 _POLICIES = {"history": HistoryPolicy, "reliability": ReliabilityPolicy, "durability": DurabilityPolicy,
              "liveliness": LivelinessPolicy}
@@ -22,9 +22,9 @@ def message_class(type_name):
 
 
 def offered_profile(qos):
-    """A discovered publisher's QoSProfile as a `mcap_layout.qos_profile` dict."""
+    """A discovered publisher's QoSProfile as a `rosbag2_layout.qos_profile` dict."""
     values = {name: getattr(qos, name).name.lower() for name in _POLICIES}
-    return mcap_layout.qos_profile(depth=qos.depth, avoid_ros_namespace_conventions=qos.avoid_ros_namespace_conventions,
+    return rosbag2_layout.qos_profile(depth=qos.depth, avoid_ros_namespace_conventions=qos.avoid_ros_namespace_conventions,
                                    **{f"{name}_ns": getattr(qos, name).nanoseconds for name in _DURATIONS}, **values)
 
 
@@ -44,6 +44,6 @@ def qos_from_profile(profile):
     kwargs["depth"] = max(1, int(profile.get("depth", 1)))
     for name in _DURATIONS:
         ns = profile.get(name + "_ns", 0)
-        if 0 < ns < mcap_layout.INFINITE_NS:
+        if 0 < ns < rosbag2_layout.INFINITE_NS:
             kwargs[name] = Duration(nanoseconds=ns)
     return QoSProfile(**kwargs)

@@ -3,14 +3,14 @@
 Tools that seek to the summary (rosbags, ros2 bag, Foxglove) refuse a file without one,
 such as a recording ended by SIGKILL or a full disk; `recover` copies its schemas,
 channels (with their QoS metadata), messages and metadata records, read with the
-library's records (run_reader), into a new file written by the library (run_writer).
+library's records (reader), into a new file written by the library (writer).
 """
 import argparse
 import sys
 
-from recording_pkg import mcap_layout
-from recording_pkg.run_reader import RunFileError, iter_messages, open_run
-from recording_pkg.run_writer import RunWriteError, RunWriter
+from recording_pkg.run_file import rosbag2_layout
+from recording_pkg.run_file.reader import RunFileError, iter_messages, open_run
+from recording_pkg.run_file.writer import RunWriteError, RunWriter
 
 
 def recover(path, output, overwrite=False, notes=None):
@@ -22,7 +22,7 @@ def recover(path, output, overwrite=False, notes=None):
     try:
         run.discover_channels()
         metadata = {name: entries for name, entries in run.metadata.items()
-                    if name != mcap_layout.ROSBAG2_METADATA_NAME}
+                    if name != rosbag2_layout.ROSBAG2_METADATA_NAME}
         with RunWriter(output, overwrite=overwrite, metadata=metadata) as writer:
             for channel in run.channels.values():
                 schema = run.schemas.get(channel.schema_id)

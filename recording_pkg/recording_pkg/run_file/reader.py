@@ -9,7 +9,7 @@ to the first record it cannot read; every complete chunk is then read, and
 a chunk that cannot be read is skipped, a chunk whose message index does not match its
 records is read by the library's record walk (`breakup_chunk`).
 
-`chunk_messages` serves the columnar reader (topic_arrays): per chunk, only the
+`chunk_messages` serves the columnar reader (columns): per chunk, only the
 messages of the wanted channels, located by the chunk's message index and parsed by the
 library's Message record reader.
 """

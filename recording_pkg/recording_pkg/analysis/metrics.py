@@ -26,8 +26,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from shipsim_common.quaternions import quaternion_matrices
 
-from recording_pkg.run_series import Series
-from recording_pkg.tip_reference import FRAMES, reference_note, reference_pieces
+from recording_pkg.analysis.run_series import Series
+from recording_pkg.analysis.tip_reference import FRAMES, reference_note, reference_pieces
 
 METRES_PER_INCH = 0.0254
 SHIP_DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")

@@ -10,10 +10,10 @@ import argparse
 import os
 import sys
 
-from recording_pkg.metrics import missing_states_text, run_metrics
-from recording_pkg.report import write_report
-from recording_pkg.run_reader import RunFileError
-from recording_pkg.run_series import load_run_series
+from recording_pkg.analysis.metrics import missing_states_text, run_metrics
+from recording_pkg.analysis.report import write_report
+from recording_pkg.run_file.reader import RunFileError
+from recording_pkg.analysis.run_series import load_run_series
 
 
 def command_line_parser():

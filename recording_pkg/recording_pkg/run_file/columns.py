@@ -15,7 +15,7 @@ requested path, rows in log-time order. A path names a field with dots:
 Topics absent from the file are absent from the result; a path that the topic's type
 does not have raises KeyError naming topic, path and type.
 
-Speed: messages come from the library (run_reader.chunk_messages: only the wanted
+Speed: messages come from the library (reader.chunk_messages: only the wanted
 channels are parsed). Messages of a topic that share a length and every byte outside
 their numeric fields share one layout, so each numeric field is read for all of them
 at once with numpy. The layout is not hand-written CDR: it is found by asking rosbags'
@@ -31,8 +31,8 @@ from typing import Any, Dict, List
 import numpy as np
 from rosbags.typesys.base import Nodetype
 
-from recording_pkg import message_types
-from recording_pkg.run_reader import RunFile, open_run
+from recording_pkg.run_file import message_types
+from recording_pkg.run_file.reader import RunFile, open_run
 
 _MAX_LAYOUTS = 32   # per topic and message length
 

@@ -4,7 +4,7 @@ Subscriptions are raw (the exact CDR bytes), each with QoS compatible with what 
 publishers offer, which is stored as `offered_qos_profiles`. Topics that appear later
 are picked up by looking at the graph every `graph_poll_period`; a volatile topic loses
 what it publishes before that look, so start the recorder first. SIGINT and SIGTERM
-finalise the file; see run_writer for what a SIGKILL can lose. A write that fails
+finalise the file; see run_file.writer for what a SIGKILL can lose. A write that fails
 (disk full) stops the recorder with status 1 and a one-line error; the chunks written
 stay readable.
 """
@@ -19,12 +19,13 @@ from shipsim_common.ros_parameters import declare_parameters
 
 from shipsim_common.stamps import header_stamp_ns
 
-from recording_pkg import mcap_layout, message_types
-from recording_pkg.recorder_settings import RECORDER_PARAMETERS, TopicSelection, recorder_ros_arguments, subscription_qos
+from recording_pkg.run_file import rosbag2_layout
+from recording_pkg.run_file import message_types
+from recording_pkg.recorder.settings import RECORDER_PARAMETERS, TopicSelection, recorder_ros_arguments, subscription_qos
 from recording_pkg.ros_bridge import message_class, offered_profile, qos_from_profile
-from recording_pkg.run_metadata import RECORD_NAME, describe_run
-from recording_pkg.run_writer import RunWriteError, RunWriter
-from recording_pkg.tf_synthesis import TfSynthesizer
+from recording_pkg.run_file.run_metadata import RECORD_NAME, describe_run
+from recording_pkg.run_file.writer import RunWriteError, RunWriter
+from recording_pkg.run_file.tf_synthesis import TfSynthesizer
 
 CLOCK_TOPIC = "/clock"
 
@@ -94,7 +95,7 @@ class RecorderNode(Node):
         offered = [offered_profile(p.qos_profile) for p in publishers]
         if record:
             announced = publishers[0].topic_type_hash     # version -1: the publisher did not say
-            self.writer.add_topic(topic, type_name, mcap_layout.qos_profiles_yaml(offered),
+            self.writer.add_topic(topic, type_name, rosbag2_layout.qos_profiles_yaml(offered),
                                   str(announced) if announced.version >= 0 else None)
         tick = topic == CLOCK_TOPIC and self.sim_time
         source = self.tf is not None and topic in self.tf.source_topics and not record

@@ -13,8 +13,8 @@ from typing import Dict, Optional
 
 import numpy as np
 
-from recording_pkg.run_reader import open_run
-from recording_pkg.topic_arrays import load_topics
+from recording_pkg.run_file.reader import open_run
+from recording_pkg.run_file.columns import load_topics
 
 TIP_DECK, TIP_WORLD, SETPOINT, ODOMETRY = "/arm/tip_pose", "/arm/tip_pose_world", "/arm/setpoint", "/ship/odom"
 JOINT_STATES, ACTIVE_CONTROLLER, DIAGNOSTICS = "/joint_states", "/arm/active_controller", "/diagnostics"

@@ -1,7 +1,7 @@
 """RunWriter: one run into one MCAP file through `mcap.writer.Writer`, laid out like rosbag2.
 
 The library builds the records, chunks, message indexes and summary; this module adds
-what rosbag2's MCAP storage puts on top (mcap_layout) and crash safety: the library
+what rosbag2's MCAP storage puts on top (rosbag2_layout) and crash safety: the library
 writes to a file object that hands each write straight to the operating system, so a
 chunk is on disk as soon as the library closes it (after SIGKILL every closed chunk
 reads with the library's non-seeking reader; at most `chunk_size` bytes of messages, or
@@ -18,7 +18,8 @@ from typing import Any
 
 from mcap.writer import LIBRARY_IDENTIFIER, CompressionType, Writer
 
-from recording_pkg import mcap_layout, message_types
+from recording_pkg.run_file import rosbag2_layout
+from recording_pkg.run_file import message_types
 
 LIBRARY = f"shipsim recording_pkg RunWriter ({LIBRARY_IDENTIFIER})"
 COMPRESSIONS = ("zstd", "lz4", "none")
@@ -103,7 +104,7 @@ class RunWriter:
         self._start_time: int | None = None
         self._end_time = 0
         self._tf = tf
-        self._guard(self._writer.start, mcap_layout.PROFILE, LIBRARY)
+        self._guard(self._writer.start, rosbag2_layout.PROFILE, LIBRARY)
         for name, entries in (metadata or {}).items():
             self.add_metadata(name, entries)
 
@@ -141,7 +142,7 @@ class RunWriter:
                   definition: str | None = None) -> int:
         """Register a topic (again with the same type is a no-op) and return its channel id.
 
-        `qos_yaml` is the offered_qos_profiles YAML (mcap_layout.qos_profiles_yaml);
+        `qos_yaml` is the offered_qos_profiles YAML (rosbag2_layout.qos_profiles_yaml);
         `type_hash` defaults to the type's RIHS01 hash, `definition` to its schema text.
         """
         type_name = message_types.full_name(type_name)
@@ -153,10 +154,10 @@ class RunWriter:
         if type_name not in self._schemas:
             text = message_types.schema_text(type_name) if definition is None else definition
             self._schemas[type_name] = self._guard(self._writer.register_schema, type_name,
-                                                   mcap_layout.SCHEMA_ENCODING, text.encode("utf-8"))
+                                                   rosbag2_layout.SCHEMA_ENCODING, text.encode("utf-8"))
         digest = message_types.type_hash(type_name) if type_hash is None else type_hash
-        channel_id = self._guard(self._writer.register_channel, name, mcap_layout.MESSAGE_ENCODING,
-                                 self._schemas[type_name], mcap_layout.channel_metadata(qos_yaml, digest))
+        channel_id = self._guard(self._writer.register_channel, name, rosbag2_layout.MESSAGE_ENCODING,
+                                 self._schemas[type_name], rosbag2_layout.channel_metadata(qos_yaml, digest))
         self._topics[name] = _Topic(name, type_name, qos_yaml or "", digest, channel_id)
         return channel_id
 
@@ -244,11 +245,11 @@ class RunWriter:
             if not self._file.failure:
                 self.close_chunk()
                 topics = [(t.name, t.type_name, t.qos_yaml, t.type_hash, t.count) for t in self._topics.values()]
-                self.add_metadata(mcap_layout.ROSBAG2_METADATA_NAME, {
-                    "serialized_metadata": mcap_layout.rosbag2_metadata(
+                self.add_metadata(rosbag2_layout.ROSBAG2_METADATA_NAME, {
+                    "serialized_metadata": rosbag2_layout.rosbag2_metadata(
                         os.path.basename(self.path), topics, self._start_time or 0, self._end_time,
                         self.compression or "none"),
-                    "ROS_DISTRO": mcap_layout.ROS_DISTRO})
+                    "ROS_DISTRO": rosbag2_layout.ROS_DISTRO})
                 self._guard(self._writer.finish)
         finally:
             os.close(self._file.fd)

@@ -1,7 +1,7 @@
 """What rosbag2's MCAP storage puts around the messages, so its tools read our files.
 
 - header profile `ros2`; schemas named `pkg/msg/Type`, encoding `ros2msg` (text from
-  `message_definitions.schema_text`); channel message encoding `cdr`;
+  `message_types.schema_text`); channel message encoding `cdr`;
 - channel metadata `offered_qos_profiles` (YAML list of the publishers' QoS, the
   rosbag2 version 9 spelling: policy names in lower case, durations as sec/nsec) and
   `topic_type_hash` (RIHS01);

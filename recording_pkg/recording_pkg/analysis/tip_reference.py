@@ -31,8 +31,8 @@ from typing import Optional
 
 import numpy as np
 
-from recording_pkg.run_metadata import RECORD_NAME, node_section, scenario_sections
-from recording_pkg.urdf_kinematics import UrdfError, UrdfKinematics
+from recording_pkg.run_file.run_metadata import RECORD_NAME, node_section, scenario_sections
+from recording_pkg.run_file.urdf_kinematics import UrdfError, UrdfKinematics
 
 FRAMES = ("deck", "world")
 # Defaults of the nodes' parameters, for a run whose metadata leaves them out

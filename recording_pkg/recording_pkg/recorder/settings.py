@@ -9,7 +9,7 @@ import re
 from shipsim_common.parameter_spec import ParameterError, ParameterSpec
 
 from recording_pkg.command_line import ros_arguments
-from recording_pkg.run_writer import COMPRESSIONS
+from recording_pkg.run_file.writer import COMPRESSIONS
 
 RECORDER_PARAMETERS = [
     ParameterSpec("output", "", "MCAP file to write (required); its directory is created if missing"),
@@ -90,7 +90,7 @@ def _compile(name, pattern):
 
 
 def subscription_qos(offered, depth):
-    """QoS (a `mcap_layout.qos_profile` dict) that receives from every offered profile.
+    """QoS (a `rosbag2_layout.qos_profile` dict) that receives from every offered profile.
 
     Reliable and transient local only when every publisher offers them (a reliable or
     transient-local subscription does not match a best-effort or volatile publisher);

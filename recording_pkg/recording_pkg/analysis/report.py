@@ -11,7 +11,7 @@ import os
 import numpy as np
 from matplotlib.figure import Figure   # without pyplot: no GUI backend, faster to import
 
-from recording_pkg.metrics import METRES_PER_INCH, missing_states_text, motion_spectrum, ship_motion, tip_errors
+from recording_pkg.analysis.metrics import METRES_PER_INCH, missing_states_text, motion_spectrum, ship_motion, tip_errors
 
 FIGURE_DPI = 110
 PLOT_BUCKETS = 2000   # a line keeps each bucket's min and max: the envelope a figure can show

@@ -15,12 +15,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from recording_pkg import mcap_layout, message_types
-from recording_pkg.run_writer import RunWriter
-from recording_pkg.topic_arrays import numeric_spans
+from recording_pkg.run_file import rosbag2_layout
+from recording_pkg.run_file import message_types
+from recording_pkg.run_file.writer import RunWriter
+from recording_pkg.run_file.columns import numeric_spans
 
-STATE_QOS = mcap_layout.qos_profiles_yaml([mcap_layout.qos_profile(depth=0)])
-SHIP_QOS = mcap_layout.qos_profiles_yaml([mcap_layout.qos_profile(depth=0, durability="transient_local")])
+STATE_QOS = rosbag2_layout.qos_profiles_yaml([rosbag2_layout.qos_profile(depth=0)])
+SHIP_QOS = rosbag2_layout.qos_profiles_yaml([rosbag2_layout.qos_profile(depth=0, durability="transient_local")])
 
 
 @dataclass
@@ -138,8 +139,8 @@ def write_synthetic_run(path, spec=None, overwrite=True, chunk_size=1 << 20):
     for topic, (type_name, qos, *_rest) in streams.items():
         writer.add_topic(topic, type_name, qos)
     writer.add_topic("/arm/setpoint", "geometry_msgs/msg/PointStamped", STATE_QOS)
-    writer.add_topic("/arm/active_controller", "std_msgs/msg/String", mcap_layout.qos_profiles_yaml(
-        [mcap_layout.qos_profile(depth=0, durability="transient_local")]))
+    writer.add_topic("/arm/active_controller", "std_msgs/msg/String", rosbag2_layout.qos_profiles_yaml(
+        [rosbag2_layout.qos_profile(depth=0, durability="transient_local")]))
     writer.add_topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", STATE_QOS)
     events = _events(spec)
     counts = {topic: len(s[3]) for topic, s in streams.items()}

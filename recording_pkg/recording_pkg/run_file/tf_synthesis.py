@@ -10,8 +10,9 @@ stamp of the message it comes from. Viewers need far less than the control rate,
 each source is decimated to `rate_hz` on its header stamps (the first message at or
 after each multiple of 1/rate_hz; 0 keeps every message).
 """
-from recording_pkg import mcap_layout, message_types
-from recording_pkg.urdf_kinematics import UrdfError, UrdfKinematics
+from recording_pkg.run_file import rosbag2_layout
+from recording_pkg.run_file import message_types
+from recording_pkg.run_file.urdf_kinematics import UrdfError, UrdfKinematics
 from shipsim_common.stamps import header_stamp_ns
 
 TF_TYPE = "tf2_msgs/msg/TFMessage"
@@ -51,7 +52,7 @@ class TfSynthesizer:
     topic = "/tf"
     type_name = TF_TYPE
     # tf2_ros' dynamic broadcaster QoS: reliable, volatile, keep last 100.
-    qos_yaml = mcap_layout.qos_profiles_yaml([mcap_layout.qos_profile(depth=100)])
+    qos_yaml = rosbag2_layout.qos_profiles_yaml([rosbag2_layout.qos_profile(depth=100)])
 
     def __init__(self, rate_hz=50.0, odometry_topic="/ship/odom", joint_states_topic="/joint_states",
                  description_topic="/robot_description", mount_frame="deck"):

@@ -21,11 +21,11 @@ from shipsim_common.qos import CLOCK
 from shipsim_common.ros_parameters import declare_parameters
 from shipsim_common.stamps import header_stamp_ns, ns_to_time
 
-from recording_pkg import mcap_layout
-from recording_pkg.replay_settings import (REPLAY_PARAMETERS, check_combination, due_wall_time, log_position,
+from recording_pkg.run_file import rosbag2_layout
+from recording_pkg.replay.settings import (REPLAY_PARAMETERS, check_combination, due_wall_time, log_position,
                                            replay_ros_arguments, selected_topics, window)
 from recording_pkg.ros_bridge import message_class, qos_from_profile
-from recording_pkg.run_reader import RunFileError, iter_messages, open_run
+from recording_pkg.run_file.reader import RunFileError, iter_messages, open_run
 
 CLOCK_TOPIC = "/clock"
 ACK_TIMEOUT_S = 2.0   # per publisher, after the window: long enough on a loaded machine
@@ -71,7 +71,7 @@ class ReplayNode(Node):
             self.get_logger().warning(f"not replaying {channel.topic}: type {type_name} is not installed")
             return
         try:
-            offered = mcap_layout.parse_qos_profiles(channel.metadata.get("offered_qos_profiles", ""))
+            offered = rosbag2_layout.parse_qos_profiles(channel.metadata.get("offered_qos_profiles", ""))
         except ValueError as error:
             self.get_logger().warning(f"{channel.topic}: {error}; replaying it reliable and volatile")
             offered = []
