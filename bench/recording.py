@@ -188,8 +188,32 @@ def analysis_time(folder, sources=None):
     return seconds, messages
 
 
+def deck_cdr_against_rosbags():
+    """Per /ship/odom + /ship/accel pair: ship_motion_pkg.deck_cdr's fixed-layout bytes
+    against rosbags' typestore serialising and reading the same messages (the cost the
+    graph's hot path would pay without it)."""
+    from ship_motion_pkg.deck_cdr import cdr_fields, odom_accel_cdr
+    from ship_motion_pkg.deck_messages import fields_to_messages
+
+    from bench._timing import best_per_call
+    from recording_pkg.run_file.message_types import STORE, deserialize, from_rclpy
+    row = [0.1 * k for k in range(19)]
+    odom, accel = (from_rclpy(m) for m in fields_to_messages(0, row))
+    ours = best_per_call(lambda k: cdr_fields(*odom_accel_cdr(k, row)), 2000)
+
+    def through_rosbags(k):
+        odom.header.stamp.nanosec = accel.header.stamp.nanosec = k
+        data = (STORE.serialize_cdr(odom, "nav_msgs/msg/Odometry"), STORE.serialize_cdr(accel, "geometry_msgs/msg/AccelStamped"))
+        deserialize(data[0], "nav_msgs/msg/Odometry"), deserialize(data[1], "geometry_msgs/msg/AccelStamped")
+
+    theirs = best_per_call(through_rosbags, 2000)
+    return {"name": "recording: deck_cdr pair encode+decode vs rosbags", "value": round(theirs / ours, 1), "unit": "x",
+            "target": "> 1 (keeps deck_cdr)", "note": f"deck_cdr {ours * 1e6:.1f} us, rosbags {theirs * 1e6:.1f} us "
+            "per odom+accel pair written and read back"}
+
+
 def run():
-    rows = []
+    rows = [deck_cdr_against_rosbags()]
     with tempfile.TemporaryDirectory(prefix="bench-recording-") as folder:
         library = writer_throughput(folder)
         old_sources = hand_written_sources(folder)

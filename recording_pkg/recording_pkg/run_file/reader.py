@@ -274,8 +274,8 @@ def _indexed(data: bytes, indexes: Dict[int, MessageIndex]):
     read, prefix, message_opcode = Message.read, _RECORD_PREFIX.unpack_from, Opcode.MESSAGE
     for channel_id, index in indexes.items():
         messages = []
-        entries = sorted(index.records, key=lambda entry: entry[1])
-        for log_time, offset in entries:
+        # Writers append entries as they write the records, so the index is in file order.
+        for log_time, offset in index.records:
             if offset + 31 > size:
                 return f"channel {channel_id}: offset {offset} outside the chunk's {size} bytes"
             opcode, length = prefix(data, offset)
