@@ -105,7 +105,10 @@ def _stop(process, sig=signal.SIGINT, timeout=30):
 HAND_WRITTEN_WRITER_COMMIT = "d3f9a3b"
 WRITER_LOOP = r"""
 import os, sys, time
-from recording_pkg.run_file.writer import RunWriter
+try:
+    from recording_pkg.run_file.writer import RunWriter
+except ImportError:   # the hand-written writer's tree
+    from recording_pkg.run_writer import RunWriter
 messages = [os.urandom(120) for _ in range(1000)]
 count, best = int(sys.argv[2]), 0.0
 for _ in range(3):
@@ -179,7 +182,8 @@ def analysis_time(folder, sources=None):
     if sources:
         env["PYTHONPATH"] = os.pathsep.join([os.path.join(sources, p) for p in ("shipsim_common", "recording_pkg")])
     start = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "recording_pkg.analysis.command", path, "-o",
+    module = "recording_pkg.analyze_command" if sources else "recording_pkg.analysis.command"
+    subprocess.run([sys.executable, "-m", module, path, "-o",
                     os.path.join(folder, "report-old" if sources else "report")],
                    env=env, check=True, capture_output=True)
     seconds = time.perf_counter() - start
