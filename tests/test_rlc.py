@@ -138,7 +138,7 @@ def test_fractional_delay_learns_a_period_that_is_not_a_whole_number_of_samples(
 
 
 def test_retention_turns_the_memory_into_a_one_period_predictor():
-    # With k_r = 1 and retention rho the memory holds w(t) = -rho d(t - T) (learning_laws):
+    # With k_r = 1 and retention rho the memory holds w(t) = -rho d(t - T) (laws.adaptive_rlc):
     # a disturbance that repeats exactly is then cancelled to 1 - rho of the PD's error.
     joint, period = SampledJoint(), 2.0
     pd_only = rms_per_period(joint.run(periodic_disturbance(period), 8 * period), period)[-1]

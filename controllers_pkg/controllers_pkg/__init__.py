@@ -2,7 +2,8 @@
 
 Python API (pure, no rclpy; the nodes and the in-process runner use exactly this):
 - `laws.CONTROLLER_NAMES`, `laws.make_law(name, params, arm) -> ControlLaw` (contract in
-  control_law: set_target, start, update, last_fault); parameter tables in parameters.
+  laws.base: set_target, start, update, last_fault); one module per law in laws/;
+  parameter tables in parameters.
 - `setpoints.SetpointResolver(arm)`: joint / deck / world setpoints to joint targets.
 - `deck_estimation.ImuDeckEstimator`: the deck sample from /ship/imu readings.
 - `pd_design`: gains and loop margins; `pd_design` command (design_command).

@@ -10,7 +10,7 @@ graph and in one process.
   start: before each of its updates the law is started at the measured state, so what
   it answers is what it would command if it became active at that state; whichever
   step a switch takes effect at, the first applied command is a bumpless start (an
-  RLC's memory is empty then, see learning_laws).
+  RLC's memory is empty then, see laws.rlc).
 - Which controller is active: the simulator's confirmed selection
   (/arm/active_controller_state, `on_confirmed`) once one has come (a switch it refuses
   leaves the old controller active), else the requested one (/arm/active_controller,

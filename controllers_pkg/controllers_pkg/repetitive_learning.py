@@ -90,7 +90,7 @@ class RepetitiveMemory:
 
         `retention` ∈ [0, 1] scales what is stored for the next period, w + b e, as a
         whole: 1 is the repetitive controller; ρ < 1 makes it the one-period predictor
-        of a disturbance that repeats only in part (learning_laws, adaptive_rlc)."""
+        of a disturbance that repeats only in part (laws.adaptive_rlc)."""
         errors = self._errors = list(error) + self._errors[:2 * self._joint_count]
         # r[n−1] needs e[n] for its central differences, so the memory lags one sample.
         self._memory.push([retention * (w + sum(map(mul, row, errors)))

@@ -13,7 +13,7 @@ start the integral is cleared.
 import numpy as np
 
 from controllers_pkg.arm_terms import LEVEL_DECK
-from controllers_pkg.control_law import ControlLaw
+from controllers_pkg.laws.base import ControlLaw
 from controllers_pkg.pd_design import design_for_margins
 
 

@@ -1,5 +1,5 @@
 """gravity_hold: the safe fallback as a law of its own (gravity compensation plus damping)."""
-from controllers_pkg.control_law import ControlLaw
+from controllers_pkg.laws.base import ControlLaw
 
 
 class GravityHoldLaw(ControlLaw):

@@ -1,24 +1,31 @@
-"""The controllers by name: `make_law(name, params, arm)` builds one (see control_law for
-the contract every law keeps). `params` uses the controller node's parameter names
+"""The control laws and their registry: `make_law(name, params, arm)` builds one.
+
+base.ControlLaw is the contract every law keeps; one module per law (pd, rlc, adaptive_rlc,
+ship_ff, gravity_hold). `params` uses the controller node's parameter names
 (parameters.LAW_PARAMETERS[name]); missing ones take their defaults, a bad one raises
 ParameterError naming it and its allowed range.
 """
 from arm_dynamics_pkg.parameters import check_hold_damping
 from shipsim_common.parameter_spec import ParameterError, resolve
 
-from controllers_pkg.gravity_hold_law import GravityHoldLaw
-from controllers_pkg.learning_laws import AdaptiveRepetitiveLearningLaw, RepetitiveLearningLaw
+from controllers_pkg.laws.adaptive_rlc import AdaptiveRepetitiveLearningLaw
+from controllers_pkg.laws.base import ControlLaw
+from controllers_pkg.laws.gravity_hold import GravityHoldLaw
+from controllers_pkg.laws.pd import PdLaw
+from controllers_pkg.laws.rlc import RepetitiveLearningLaw
+from controllers_pkg.laws.ship_ff import ShipFeedforwardLaw
 from controllers_pkg.parameters import LAW_PARAMETERS
 from controllers_pkg.pd_design import (DesignError, loop_delay, meets_margins_decoupled, minimum_integral_time,
                                          rate_gains)
-from controllers_pkg.position_hold_law import PositionHoldLaw
 from controllers_pkg.repetitive_learning import shortest_delay
 from controllers_pkg.setpoint_linearisation import DRIFT_ALLOWANCE
-from controllers_pkg.ship_feedforward_law import ShipFeedforwardLaw
+
+__all__ = ["CONTROLLER_NAMES", "AdaptiveRepetitiveLearningLaw", "ControlLaw", "GravityHoldLaw", "PdLaw",
+           "RepetitiveLearningLaw", "ShipFeedforwardLaw", "law_parameters", "make_law", "resolve_law_parameters"]
 
 CONTROLLER_NAMES = ("pd", "rlc", "adaptive_rlc", "ship_ff", "gravity_hold")
 
-_LAWS = {law.name: law for law in (PositionHoldLaw, RepetitiveLearningLaw, AdaptiveRepetitiveLearningLaw,
+_LAWS = {law.name: law for law in (PdLaw, RepetitiveLearningLaw, AdaptiveRepetitiveLearningLaw,
                                    ShipFeedforwardLaw, GravityHoldLaw)}
 
 

@@ -10,11 +10,11 @@ Computed on plain floats, each joint's torque one dot product of its gain row
 """
 from operator import mul, sub
 
-from controllers_pkg.control_law import ControlLaw
+from controllers_pkg.laws.base import ControlLaw
 from controllers_pkg.setpoint_linearisation import SetpointLinearisation
 
 
-class PositionHoldLaw(ControlLaw):
+class PdLaw(ControlLaw):
     name = "pd"
 
     def __init__(self, arm, params):
