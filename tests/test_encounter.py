@@ -10,10 +10,10 @@ import pytest
 from shipsim_common.parameter_spec import resolve
 
 from ship_motion_pkg import deck_motion
-from ship_motion_pkg.encounter import encounter_frequency
+from ship_motion_pkg.waves.encounter import encounter_frequency
 from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
 from ship_motion_pkg.ship_motion import wave_spectrum
-from ship_motion_pkg.wave_components import wave_components
+from ship_motion_pkg.waves.components import wave_components
 
 G = 9.80665
 

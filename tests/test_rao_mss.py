@@ -10,8 +10,8 @@ from conftest import MSS_DATA
 from shipsim_common.node_main import ConfigurationError
 from shipsim_common.parameter_spec import ParameterError
 
-from ship_motion_pkg.rao_mss import load_mss_response
-from ship_motion_pkg.ship_response import load_ship_response
+from ship_motion_pkg.response.mss import load_mss_response
+from ship_motion_pkg.response import load_ship_response
 
 G = 9.80665
 S175 = MSS_DATA / "s175.mat"
@@ -77,7 +77,7 @@ def small_vessel(tmp_path):
 
 
 def test_generated_file_converts_axes_headings_and_phases(small_vessel):
-    """Each MSS value has one contract reading (see the module docstring of rao_mss):
+    """Each MSS value has one contract reading (see the module docstring of response.mss):
     heave down with phase 180° → heave up in phase with ζ; pitch bow-up leading by 90°
     in head seas → bow-down pitch −i k; β = 90° (waves travelling to starboard) →
     μ = 270°, where sway to starboard −i becomes sway to port +i and roll keeps its sign."""

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from conftest import MSS_DATA
 
-from ship_motion_pkg.rao_parametric import ParametricResponse, waterplane_coefficient_estimate
-from ship_motion_pkg.ship_response import load_ship_response
+from ship_motion_pkg.response.parametric import ParametricResponse, waterplane_coefficient_estimate
+from ship_motion_pkg.response import load_ship_response
 from ship_motion_pkg.vessels import VESSELS
 
 G = 9.80665

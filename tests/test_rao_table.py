@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from shipsim_common.node_main import ConfigurationError
 
-from ship_motion_pkg.rao_table import COLUMNS, DOFS, load_table_response
-from ship_motion_pkg.ship_response import load_ship_response
+from ship_motion_pkg.response.table import COLUMNS, DOFS, load_table_response
+from ship_motion_pkg.response import load_ship_response
 
 G = 9.80665
 OMEGA = [0.2, 0.5, 1.0]

@@ -7,8 +7,8 @@ import pytest
 from shipsim_common.node_main import ConfigurationError
 from shipsim_common.parameter_spec import ParameterError, resolve
 
-from ship_motion_pkg.rao_parametric import ParametricResponse
-from ship_motion_pkg.ship_response import DOF_NAMES, RESPONSE_PARAMETERS, load_ship_response
+from ship_motion_pkg.response.parametric import ParametricResponse
+from ship_motion_pkg.response import DOF_NAMES, RESPONSE_PARAMETERS, load_ship_response
 from ship_motion_pkg.vessels import VESSELS
 
 G = 9.80665

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 from scipy import integrate, optimize
 
-from ship_motion_pkg.sea_states import sea_state
-from ship_motion_pkg.spectra import (bretschneider_spectrum, characteristic_periods, jonswap_spectrum,
+from ship_motion_pkg.waves.sea_states import sea_state
+from ship_motion_pkg.waves.spectra import (bretschneider_spectrum, characteristic_periods, jonswap_spectrum,
                                      pierson_moskowitz_spectrum)
 
 G = 9.80665

@@ -29,9 +29,9 @@ import pytest
 from conftest import MSS_DATA
 from scipy.special import exp1
 
-from ship_motion_pkg.sea_states import sea_state
-from ship_motion_pkg.ship_response import ShipResponse, load_ship_response
-from ship_motion_pkg.spectra import bretschneider_spectrum, characteristic_periods
+from ship_motion_pkg.waves.sea_states import sea_state
+from ship_motion_pkg.response import ShipResponse, load_ship_response
+from ship_motion_pkg.waves.spectra import bretschneider_spectrum, characteristic_periods
 from ship_motion_pkg.table2_comparison import (BALES_NORTH_ATLANTIC, FREQUENCIES, MODAL_PERIOD, PRIMARY_RECIPE,
                                                QUANTITIES, TABLE_1_RECIPE, TABLE_2, comparison_markdown,
                                                response_power, significant_motions, table2_comparison,

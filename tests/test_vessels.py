@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from ship_motion_pkg.ship_response import load_ship_response
+from ship_motion_pkg.response import load_ship_response
 from ship_motion_pkg.vessels import (FOOT, GRAVITY, LONG_TON, SEAWATER_DENSITY, VESSELS, preset_table,
                                      roll_period_band)
 

@@ -6,13 +6,13 @@ import pytest
 from shipsim_common.parameter_spec import resolve
 
 from ship_motion_pkg import deck_motion
-from ship_motion_pkg.directions import spreading_directions
+from ship_motion_pkg.waves.directions import spreading_directions
 from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
 from ship_motion_pkg.record_statistics import peak_period, significant_height
-from ship_motion_pkg.sea_states import sea_state
+from ship_motion_pkg.waves.sea_states import sea_state
 from ship_motion_pkg.ship_motion import wave_spectrum
-from ship_motion_pkg.spectra import bretschneider_spectrum, jonswap_spectrum
-from ship_motion_pkg.wave_components import frequency_range, wave_components
+from ship_motion_pkg.waves.spectra import bretschneider_spectrum, jonswap_spectrum
+from ship_motion_pkg.waves.components import frequency_range, wave_components
 
 
 def test_range_holds_at_least_99_5_percent_of_m0():

@@ -8,9 +8,9 @@ import math
 
 from shipsim_common.parameter_spec import ParameterSpec
 
-from ship_motion_pkg.sea_states import SEA_STATE_NUMBERS
-from ship_motion_pkg.ship_response import RESPONSE_PARAMETERS
-from ship_motion_pkg.spectra import PERIOD_KINDS
+from ship_motion_pkg.waves.sea_states import SEA_STATE_NUMBERS
+from ship_motion_pkg.response import RESPONSE_PARAMETERS
+from ship_motion_pkg.waves.spectra import PERIOD_KINDS
 
 MOTION_MODELS = ("irregular", "regular")
 SPECTRA = ("bretschneider", "pierson_moskowitz", "jonswap")

@@ -9,12 +9,12 @@ elevation at the reference point [m] (zero in regular mode).
 """
 import numpy as np
 
-from ship_motion_pkg.encounter import encounter_frequency
+from ship_motion_pkg.waves.encounter import encounter_frequency
 from ship_motion_pkg.harmonic_sum import HarmonicSum
-from ship_motion_pkg.sea_states import sea_state
-from ship_motion_pkg.ship_response import load_ship_response
-from ship_motion_pkg.spectra import bretschneider_spectrum, jonswap_spectrum, pierson_moskowitz_spectrum
-from ship_motion_pkg.wave_components import wave_components
+from ship_motion_pkg.waves.sea_states import sea_state
+from ship_motion_pkg.response import load_ship_response
+from ship_motion_pkg.waves.spectra import bretschneider_spectrum, jonswap_spectrum, pierson_moskowitz_spectrum
+from ship_motion_pkg.waves.components import wave_components
 
 ELEVATION = 6  # channel index of the wave elevation
 

@@ -13,9 +13,9 @@ from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
 from ship_motion_pkg.record_statistics import PEAK_RESOLUTION
 from ship_motion_pkg.sea_statistics import generate_record, sea_statistics
 from ship_motion_pkg.ship_motion import ELEVATION
-from ship_motion_pkg.ship_response import DOF_NAMES
+from ship_motion_pkg.response import DOF_NAMES
 from ship_motion_pkg.table2_comparison import PRIMARY_RECIPE, comparison_markdown, table2_comparison
-from ship_motion_pkg.wave_components import frequency_range
+from ship_motion_pkg.waves.components import frequency_range
 
 PARAMETER_NAMES = {spec.name for spec in SEA_STATE_PARAMETERS}
 

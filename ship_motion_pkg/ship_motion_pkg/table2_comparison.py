@@ -39,7 +39,7 @@ Which sea (decided before comparing, the same for every vessel and entry):
   where a long hull does not average the wave along its length. In sea states 4 and 5
   the beam-sea heave of every preset over 500 ft, and of the S175, is over twice Table
   2's (tested), so Table 2's heave is not the maximum over headings either.
-- Point: the motions at the reference point of `ship_response` (amidships, centreline,
+- Point: the motions at the reference point of `response.base` (amidships, centreline,
   waterline). The paper gives motions at the longitudinal centre of gravity; the
   parametric hulls are fore-aft symmetric, so that is amidships, and the vertical
   motion of a point on the centreline at x = 0 is the heave whatever its height, so
@@ -77,10 +77,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ship_motion_pkg.directions import spreading_directions
-from ship_motion_pkg.sea_states import sea_state
-from ship_motion_pkg.ship_response import load_ship_response
-from ship_motion_pkg.spectra import bretschneider_spectrum
+from ship_motion_pkg.waves.directions import spreading_directions
+from ship_motion_pkg.waves.sea_states import sea_state
+from ship_motion_pkg.response import load_ship_response
+from ship_motion_pkg.waves.spectra import bretschneider_spectrum
 from ship_motion_pkg.vessels import FOOT, GRAVITY, VESSELS
 
 COMPARISON_SPEED = 10.0 * 1852.0 / 3600.0  # 10 kn

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ship_motion_pkg.directions import spreading_directions
+from ship_motion_pkg.waves.directions import spreading_directions
 
 RANGE_TAIL = 0.0025  # energy fraction left out below and above the range (99.5 % kept)
 _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(16)

@@ -1,7 +1,7 @@
 """Tabulated RAOs over wave frequency, relative heading and speed, interpolated on demand.
 
-The file readers (`rao_mss`, `rao_table`) convert their data to the contract axes and
-phase convention of `ship_response` and hand it to `RaoGrid`; this module only decides
+The file readers (`mss`, `table`) convert their data to the contract axes and
+phase convention of `base` and hand it to `RaoGrid`; this module only decides
 how to look values up between and beyond the tabulated points:
 
 - Between points: linear in the real and imaginary parts (no phase unwrapping needed),
@@ -20,7 +20,7 @@ how to look values up between and beyond the tabulated points:
 import numpy as np
 from shipsim_common.parameter_spec import ParameterError
 
-from ship_motion_pkg.ship_response import ShipResponse
+from ship_motion_pkg.response.base import ShipResponse
 
 MIRROR_SIGNS = np.array([1.0, -1.0, 1.0, -1.0, 1.0, -1.0])
 ROTATIONS = np.array([False, False, False, True, True, True])
@@ -42,7 +42,7 @@ def complete_headings(headings, values):
 
 
 class RaoGrid(ShipResponse):
-    """Complex RAOs `values[i_ω, i_μ, i_V, dof]` in the contract axes of `ship_response`."""
+    """Complex RAOs `values[i_ω, i_μ, i_V, dof]` in the contract axes of `base`."""
 
     def __init__(self, omega, headings, speeds, values, source):
         self.omega = np.asarray(omega, dtype=float)

@@ -30,7 +30,7 @@ frequencies for every series, and within each (speed, heading, dof) series the r
 strictly increasing omega. Headings must include 0 and reach 180 or beyond; a table
 with headings on one side only (0–180, or 0 and 180–360) is completed by port/starboard
 symmetry. Interpolation and the handling of frequencies and speeds outside the table
-are those of `rao_grid`.
+are those of `grid`.
 Any violation is refused with one line naming the file and line.
 """
 import csv
@@ -40,7 +40,7 @@ from collections import Counter
 import numpy as np
 from shipsim_common.node_main import ConfigurationError
 
-from ship_motion_pkg.rao_grid import RaoGrid
+from ship_motion_pkg.response.grid import RaoGrid
 
 COLUMNS = ("omega", "heading_deg", "speed", "dof", "amplitude", "phase_deg")
 DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")

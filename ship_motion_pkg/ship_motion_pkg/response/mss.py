@@ -24,7 +24,7 @@ import numpy as np
 import scipy.io
 from shipsim_common.node_main import ConfigurationError
 
-from ship_motion_pkg.rao_grid import RaoGrid
+from ship_motion_pkg.response.grid import RaoGrid
 
 MSS_TO_CONTRACT = np.array([1.0, -1.0, -1.0, 1.0, -1.0, -1.0])
 

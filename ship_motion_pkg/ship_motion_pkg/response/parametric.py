@@ -46,18 +46,23 @@ b); yaw is the least-squares rotation of that sway field along the length. No dy
 and no speed effect: adequate for the small horizontal motions a deck robot sees, not
 for manoeuvring.
 
-Axes and phases are those of `ship_response` (x bow, y port, z up; reference point
+Axes and phases are those of `response.base` (x bow, y port, z up; reference point
 amidships on the waterline): a wave ζ = Re{ζ_a e^{i(ω_e t − k_x x − k_y y)}}.
 """
 import numpy as np
+from shipsim_common.parameter_spec import ParameterError
 
-from ship_motion_pkg.ship_response import ShipResponse
+from ship_motion_pkg.response.base import ShipResponse
+from ship_motion_pkg.vessels import VESSELS
 
 GRAVITY = 9.80665
 WATER_DENSITY = 1025.0
 # Panels on each half of the hull. The sections vary linearly between stations (which
 # gets the waterplane area within 0.02 %); the wave factor is integrated exactly (__init__).
 STATIONS = 48
+# The response parameters that override the vessel preset's hull data (0 = the preset's).
+_HULL_PARAMETERS = {"ship_length": "length", "ship_beam": "beam", "ship_draught": "draught",
+                    "block_coefficient": "block_coefficient", "metacentric_height": "metacentric_height"}
 
 
 def waterplane_coefficient_estimate(block_coefficient):
@@ -152,3 +157,24 @@ class ParametricResponse(ShipResponse):
         sway = -1j * np.sin(mu) * field
         yaw = -np.sin(mu) * tilt
         return np.stack([surge, sway, heave, roll, pitch, yaw], axis=-1).astype(complex)
+
+
+def parametric_response(params):
+    """The ParametricResponse of resolved response parameters: the vessel preset, with
+    every hull dimension given as > 0 overriding the preset's."""
+    vessel = params["vessel"]
+    preset = VESSELS.get(vessel)
+    hull = {}
+    for parameter, field in _HULL_PARAMETERS.items():
+        value = params[parameter]
+        if value == 0.0:
+            if preset is None:
+                raise ParameterError(parameter, "must be > 0 when vessel is 'custom'")
+            value = getattr(preset, field)
+        hull[field] = value
+    try:
+        return ParametricResponse(**hull, roll_damping_ratio=params["roll_damping_ratio"],
+                                  roll_gyration_ratio=params["roll_gyration_ratio"],
+                                  waterplane_coefficient=params["waterplane_coefficient"])
+    except ValueError as error:
+        raise ParameterError("waterplane_coefficient", str(error)) from None
