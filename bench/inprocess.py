@@ -13,11 +13,11 @@ factor does not depend on the length). Everything else (sea state, controller, l
 is shared, so the ratio is the dynamics' share. Where the time goes is shown by a run
 of the same scenario with the sea state computed beforehand (a kept SeaStateFeed).
 """
-import math
 import time
 
 import numpy as np
 from arm_dynamics_pkg.symbolic_lagrange import SymbolicLagrangeArm
+from shipsim_common.rotations import rpy_from_rotation
 
 from bringup_scripts.inprocess_runner import InProcessGraph, sea_state_feed
 from bringup_scripts.scenario import load_scenario
@@ -65,8 +65,7 @@ def _deck_sample(base):
     velocity, rate = base.twist[:3], base.twist[3:]
     deck = _Deck()
     deck.position = base.configuration[:3]
-    deck.orientation_rpy = np.array([math.atan2(rotation[2, 1], rotation[2, 2]), -math.asin(rotation[2, 0]),
-                                     math.atan2(rotation[1, 0], rotation[0, 0])])
+    deck.orientation_rpy = np.array(rpy_from_rotation(rotation))
     deck.linear_velocity = rotation @ velocity
     deck.angular_velocity = rotation @ rate
     deck.linear_acceleration = rotation @ (base.acceleration[:3] + np.cross(rate, velocity))

@@ -1,11 +1,11 @@
 """DeckMotionBuffer: exact stamps, quintic Hermite between neighbours at its stated accuracy."""
 import numpy as np
 import pytest
-from ship_motion_pkg.attitude import angular_acceleration, angular_velocity
+from shipsim_common.rotations import angular_acceleration, angular_velocity
 
 from arm_deck_samples import deck_sample
 from arm_dynamics_pkg.deck_buffer import DeckMotionBuffer
-from arm_dynamics_pkg.euler_rates import rpy_rates
+from shipsim_common.rotations import rpy_rates
 
 OMEGA = 2.0  # rad/s, the highest frequency of the test motion
 AMPLITUDE = np.array([1.5, 0.8, 2.0, 0.1, 0.05, 0.3])  # surge, sway, heave [m], roll, pitch, yaw [rad]

@@ -11,7 +11,7 @@ import pinocchio
 import pytest
 
 from arm_deck_samples import deck_sample, random_deck
-from ship_motion_pkg.attitude import quaternion_from_rpy, rotation_matrix
+from shipsim_common.rotations import quaternion_from_rpy, rotation_matrix
 from arm_dynamics_pkg import load_arm
 from arm_dynamics_pkg.moving_base_dynamics import base_motion
 from arm_dynamics_pkg.urdf_models import packaged_model_urdf

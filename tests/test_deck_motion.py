@@ -7,7 +7,7 @@ import pytest
 from shipsim_common.parameter_spec import ParameterError
 
 from ship_motion_pkg import DeckSample, deck_motion
-from ship_motion_pkg.attitude import rotation_matrix
+from shipsim_common.rotations import rotation_matrix
 from ship_motion_pkg.deck_motion import DeckMotionModel
 
 

@@ -25,11 +25,11 @@ import bisect
 import math
 
 import numpy as np
-from ship_motion_pkg.attitude import angular_acceleration, angular_velocity
+from shipsim_common.rotations import angular_acceleration, angular_velocity
 from ship_motion_pkg.deck_messages import deck_samples
 from ship_motion_pkg.deck_motion import DeckSample
 
-from arm_dynamics_pkg.euler_rates import rpy_rates
+from shipsim_common.rotations import rpy_rates
 from arm_dynamics_pkg.moving_base_dynamics import base_motion, deck_frame_base_motions
 
 

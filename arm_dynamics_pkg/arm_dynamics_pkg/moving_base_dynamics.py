@@ -20,13 +20,12 @@ Deck motion enters as a `BaseMotion`: the Pinocchio free-flyer configuration, it
 body-frame twist and spatial acceleration, computed once per deck sample (the RK4
 stages of consecutive steps share samples).
 """
-import math
 import numpy as np
 import pinocchio
 from arm_dynamics_pkg.compiled_rk4 import compiled_rk4
 from ship_motion_pkg.deck_messages import FIELDS
 from shipsim_common.float_lists import all_finite_floats, floats
-from shipsim_common.quaternions import quaternion_matrices
+from shipsim_common.rotations import quaternion_matrices, rotation_rows, rpy_quaternion
 
 
 class BaseMotion:
@@ -46,25 +45,6 @@ class BaseMotion:
         self.configuration, self.twist, self.acceleration = motion[:7], motion[7:13], motion[13:]
 
 
-def rotation_rows(roll, pitch, yaw):
-    """Rows of R = Rz(yaw) Ry(pitch) Rx(roll), the contract's space-fixed roll, pitch, yaw (Eq. 7)."""
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    return ((cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr),
-            (sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr),
-            (-sp, cp * sr, cp * cr))
-
-
-def deck_quaternion(roll, pitch, yaw):
-    """[x, y, z, w] of the same rotation: q = q_z(yaw) q_y(pitch) q_x(roll)."""
-    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
-    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
-    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
-    return (sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy)
-
-
 def base_motion(deck):
     """The `BaseMotion` of one deck sample (world-frame DeckMotion fields, shape (3,) each)."""
     # Plain floats: numpy's per-call cost dominates 3-vectors (this runs for every deck sample).
@@ -80,7 +60,7 @@ def base_motion(deck):
     ay = r01 * x + r11 * y + r21 * z - (wz * vx - wx * vz)
     az = r02 * x + r12 * y + r22 * z - (wx * vy - wy * vx)
     x, y, z = floats(deck.angular_acceleration)
-    motion = np.array((*floats(deck.position), *deck_quaternion(roll, pitch, yaw), vx, vy, vz, wx, wy, wz,
+    motion = np.array((*floats(deck.position), *rpy_quaternion(roll, pitch, yaw), vx, vy, vz, wx, wy, wz,
                        ax, ay, az, r00 * x + r10 * y + r20 * z, r01 * x + r11 * y + r21 * z, r02 * x + r12 * y + r22 * z))
     return BaseMotion(motion, np.array(rows))
 

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import sympy
 
-from arm_dynamics_pkg.euler_rates import rpy_rates
+from shipsim_common.rotations import rpy_rates
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ it is refused with this source. Noise and bias pass through into the estimate; l
 delays it; the ship_ff residual PD rejects what is left like any torque disturbance.
 """
 import numpy as np
-from ship_motion_pkg.attitude import rotation_matrix, rpy_from_quaternion
+from shipsim_common.rotations import rotation_matrix, rpy_from_quaternion
 from ship_motion_pkg.deck_motion import DeckSample
 
 _ZERO = np.zeros(3)

@@ -24,7 +24,7 @@ paper's Table 1) and the period at the spectral peak.
 from dataclasses import dataclass, field
 
 import numpy as np
-from shipsim_common.quaternions import quaternion_matrices
+from shipsim_common.rotations import quaternion_matrices
 
 from recording_pkg.run_series import Series
 from recording_pkg.tip_reference import FRAMES, reference_note, reference_pieces

@@ -22,7 +22,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu
 from shipsim_common.stamps import ns_to_time, time_to_ns
 
-from ship_motion_pkg.attitude import Attitude, rpy_from_quaternion
+from shipsim_common.rotations import Attitude, rpy_from_quaternion
 from ship_motion_pkg.deck_motion import SAMPLE_FIELDS, DeckMotion, DeckSample
 
 WORLD_FRAME = "world"

@@ -12,7 +12,7 @@ from typing import Optional
 import numpy as np
 from shipsim_common.parameter_spec import resolve
 
-from ship_motion_pkg.attitude import Attitude
+from shipsim_common.rotations import Attitude
 from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
 from ship_motion_pkg.ship_motion import ELEVATION, ship_motion
 

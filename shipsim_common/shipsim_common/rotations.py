@@ -1,5 +1,8 @@
-"""Ship attitude: roll φ, pitch θ, yaw ψ about the space-fixed x, y, z axes of `world`,
-applied in that order, R = Rz(ψ)·Ry(θ)·Rx(φ) (paper §IV, Eq. 7), and its kinematics.
+"""Rotations, in one place: roll–pitch–yaw attitudes, quaternions and their kinematics.
+
+Roll φ, pitch θ, yaw ψ turn about the space-fixed x, y, z axes of `world`, applied in
+that order, R = Rz(ψ)·Ry(θ)·Rx(φ) (paper §IV, Eq. 7). Used by the ship motion, the arm
+dynamics, the controllers and the analysis.
 
 The angular velocity in `world` is the sum of the three rates about the axes they turn
 about at that moment: ω = ψ̇·e_z + θ̇·Rz e_y + φ̇·Rz Ry e_x, i.e. Ṙ Rᵀ = [ω]×. Its time
@@ -11,6 +14,8 @@ component-major, (3, ...), so each component is one contiguous array over the sa
 The functions below are the same over a trailing axis: rpy arrays are (..., 3).
 Everything is elementwise over the samples (no sums across them).
 """
+import math
+
 import numpy as np
 
 
@@ -111,3 +116,71 @@ def rpy_from_quaternion(quaternion):
     pitch = np.arcsin(np.clip(2.0 * (w * y - z * x), -1.0, 1.0))
     yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
     return np.stack([roll, pitch, yaw], axis=-1)
+
+
+# Rotation matrices of unit quaternions, many at once.
+#
+# The simulator turns every deck sample's orientation (Odometry's x, y, z, w) into the
+# deck-to-world rotation, and the analysis every recorded one: one array expression for
+# a whole block of samples costs what a single sample costs in Python floats. The
+# products are elementwise, so a row's bits do not depend on how many rows come with it.
+def quaternion_matrices(quaternions):
+    """(n, 3, 3) rotation matrices of (n, 4) unit quaternions x, y, z, w (not normalised here)."""
+    x, y, z, w = np.asarray(quaternions, dtype=float).T
+    xx, yy, zz = x * x, y * y, z * z
+    xy, xz, yz, wx, wy, wz = x * y, x * z, y * z, w * x, w * y, w * z
+    matrices = np.empty((len(x), 3, 3))
+    matrices[:, 0, 0], matrices[:, 0, 1], matrices[:, 0, 2] = 1.0 - 2.0 * (yy + zz), 2.0 * (xy - wz), 2.0 * (xz + wy)
+    matrices[:, 1, 0], matrices[:, 1, 1], matrices[:, 1, 2] = 2.0 * (xy + wz), 1.0 - 2.0 * (xx + zz), 2.0 * (yz - wx)
+    matrices[:, 2, 0], matrices[:, 2, 1], matrices[:, 2, 2] = 2.0 * (xz - wy), 2.0 * (yz + wx), 1.0 - 2.0 * (xx + yy)
+    return matrices
+
+
+# Roll, pitch, yaw rates from the deck's angular velocity and acceleration in world.
+#
+# omega = E(rpy) rpy' with E's columns Rz Ry e_x, Rz e_y, e_z (R = Rz Ry Rx, Eq. 7), and
+# omega' = E rpy'' + E' rpy'. E is inverted in closed form, regular while |pitch| < 90 deg
+# (a ship never pitches that far). The forward map is Attitude.angular_velocity.
+def rpy_rates(rpy, angular_velocity, angular_acceleration):
+    """(rpy', rpy'') of the attitude `rpy` turning at omega, omega' (world), as tuples."""
+    pitch, yaw = float(rpy[1]), float(rpy[2])
+    cp, sp, cy, sy = math.cos(pitch), math.sin(pitch), math.cos(yaw), math.sin(yaw)
+
+    def solve(wx, wy, wz):
+        roll_rate = (cy * wx + sy * wy) / cp
+        return roll_rate, -sy * wx + cy * wy, wz + sp * roll_rate
+
+    rates = solve(*(float(w) for w in angular_velocity))
+    rd, pd, yd = rates
+    e_dot_rates = ((-sy * cp * yd - cy * sp * pd) * rd - cy * yd * pd,
+                   (cy * cp * yd - sy * sp * pd) * rd - sy * yd * pd,
+                   -cp * pd * rd)
+    accelerations = solve(*(float(w) - e for w, e in zip(angular_acceleration, e_dot_rates)))
+    return rates, accelerations
+
+
+# One attitude in plain floats: numpy's per-call cost dominates 3-vectors, and these run
+# for every deck sample the dynamics takes and every sample a benchmark turns back.
+def rotation_rows(roll, pitch, yaw):
+    """Rows of R = Rz(yaw) Ry(pitch) Rx(roll), the contract's space-fixed roll, pitch, yaw (Eq. 7)."""
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    return ((cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr),
+            (sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr),
+            (-sp, cp * sr, cp * cr))
+
+
+def rpy_quaternion(roll, pitch, yaw):
+    """[x, y, z, w] of the same rotation: q = q_z(yaw) q_y(pitch) q_x(roll)."""
+    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
+    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
+    return (sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy)
+
+
+def rpy_from_rotation(rotation):
+    """(roll, pitch, yaw) of a rotation matrix R = Rz(yaw)·Ry(pitch)·Rx(roll), |pitch| < π/2."""
+    return (math.atan2(rotation[2, 1], rotation[2, 2]), -math.asin(rotation[2, 0]),
+            math.atan2(rotation[1, 0], rotation[0, 0]))
