@@ -33,7 +33,7 @@ from shipsim_common.parameter_spec import resolve
 from arm_dynamics_pkg import load_arm
 from arm_dynamics_pkg.integrators import rk4_step
 from arm_dynamics_pkg.moving_base_dynamics import base_motion
-from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS
+from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS
 from arm_dynamics_pkg.simulation import ArmSimulation
 from arm_dynamics_pkg.symbolic_lagrange import SymbolicLagrangeArm
 from bringup_scripts.scenario import write_scenario_with

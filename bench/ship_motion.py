@@ -12,7 +12,7 @@ import numpy as np
 from ship_motion_pkg.deck_motion import DeckMotionModel
 from ship_motion_pkg.grid_sampling import BLOCK, GridSampler
 from ship_motion_pkg.imu_model import ImuModel
-from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
+from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
 from shipsim_common.parameter_spec import resolve
 from bench._timing import best_per_call
 

@@ -225,7 +225,7 @@ def test_reference_follows_the_active_controller_of_an_inprocess_run(tmp_path):
     from types import SimpleNamespace
 
     from arm_dynamics_pkg.arm import load_arm
-    from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS
+    from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS
     from bringup_scripts.inprocess_runner import run_scenario
     from bringup_scripts.scenario import load_scenario, node_parameters
 

@@ -71,7 +71,7 @@ def test_rotating_deck_is_not_apparent_gravity(arm):
 
 
 def test_base_motion_follows_the_contract_attitude():
-    """The scalar fast conversion against ship_motion_pkg.attitude (vectorised, independent)."""
+    """The scalar fast conversion against shipsim_common.rotations (vectorised, independent)."""
     rng = np.random.default_rng(10)
     for _ in range(20):
         deck = random_deck(rng)

@@ -22,7 +22,7 @@ from arm_dynamics_pkg import load_arm
 from arm_dynamics_pkg.compiled_rk4 import PYTHON_ONLY_VARIABLE, MovingBaseRk4
 from arm_dynamics_pkg.integrators import rk4_step
 from arm_dynamics_pkg.moving_base_dynamics import base_motion
-from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS
+from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS
 from arm_dynamics_pkg.simulation import ArmSimulation
 
 built = pytest.mark.skipif(MovingBaseRk4 is None, reason="the compiled RK4 step is not built here "

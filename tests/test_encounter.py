@@ -11,7 +11,7 @@ from shipsim_common.parameter_spec import resolve
 
 from ship_motion_pkg import deck_motion
 from ship_motion_pkg.waves.encounter import encounter_frequency
-from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
+from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
 from ship_motion_pkg.ship_motion import wave_spectrum
 from ship_motion_pkg.waves.components import wave_components
 

@@ -7,7 +7,7 @@ from shipsim_common.parameter_spec import resolve
 
 from ship_motion_pkg.deck_motion import DeckMotionModel
 from ship_motion_pkg.imu_model import ImuModel
-from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
+from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
 
 G = 9.80665
 ROLL, ROLL_PERIOD = 0.3, 9.0

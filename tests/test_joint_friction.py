@@ -7,7 +7,7 @@ from shipsim_common.parameter_spec import resolve
 
 from arm_deck_samples import deck_sample
 from arm_dynamics_pkg import load_arm
-from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS
+from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS
 from arm_dynamics_pkg.simulation import ArmSimulation
 
 INERTIA = 424.0   # kg m^2 about the vertical axis: the rotor's only inertia that moves

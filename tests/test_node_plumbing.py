@@ -138,9 +138,9 @@ def test_help_is_asked_for_only_before_ros_args():
 def test_every_parameter_node_prints_its_parameters_for_help_without_starting(capsys):
     import importlib
 
-    from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS
+    from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS
     from controllers_pkg.controller_core import controller_parameters
-    from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
+    from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
     nodes = [("ship_motion_pkg.sea_state_node", SEA_STATE_PARAMETERS),
              ("arm_dynamics_pkg.simulator_node", SIMULATOR_PARAMETERS)]
     nodes += [(f"controllers_pkg.{law}_node", controller_parameters(law))

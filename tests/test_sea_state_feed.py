@@ -12,7 +12,7 @@ from ship_motion_pkg.deck_messages import messages_to_sample
 from ship_motion_pkg.deck_motion import DeckMotionModel
 from ship_motion_pkg.grid_sampling import BLOCK, GridSample, GridSampler
 from ship_motion_pkg.imu_model import ImuModel
-from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
+from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
 from shipsim_common.parameter_spec import resolve
 
 PARAMS = resolve(SEA_STATE_PARAMETERS, {"mount_offset": [1.5, -2.0, 3.0], "imu_accel_noise": 0.05,

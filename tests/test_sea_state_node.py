@@ -18,7 +18,7 @@ from ship_motion_pkg import deck_motion
 from ship_motion_pkg.deck_messages import messages_to_sample
 from ship_motion_pkg.deck_motion import SAMPLE_FIELDS, DeckMotionModel
 from ship_motion_pkg.imu_model import ImuModel
-from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
+from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
 
 PARAMS = {"sea_state": 6, "direction_count": 3, "component_count": 50, "mount_offset": [5.0, 1.0, 2.0],
           "ship_speed": 4.0, "wave_heading": 2.6, "seed": 3, "publish_rate": 100.0, "lookahead": 0.5,

@@ -14,7 +14,7 @@ from ship_motion_pkg.deck_motion import DeckMotionModel
 from ship_motion_pkg.grid_sampling import BLOCK, GridSampler
 from ship_motion_pkg.imu_model import ImuModel
 from ship_motion_pkg.lookahead import check_lookahead, top_up_end
-from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
+from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
 
 DEPTH = qos.SHIP_MOTION.depth
 

@@ -8,7 +8,7 @@ from arm_deck_samples import deck_sample
 from arm_dynamics_pkg import load_arm
 from arm_dynamics_pkg.integrators import rk4_step
 from arm_dynamics_pkg.moving_base_dynamics import base_motion
-from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS
+from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS, resolve_simulator_parameters
 from arm_dynamics_pkg.simulation import WATCHDOG, ArmSimulation, SimulationStopped
 
 DT_NS = 10_000_000
@@ -242,3 +242,13 @@ def test_first_valid_answer_to_a_stamp_is_final():
     assert simulation.offer_command("pd", 0, [], [2.0, 2.0, 2.0]) is None
     assert np.array_equal(simulation.step().effort, [1.0, 1.0, 1.0])
     assert simulation.offer_command("pd", DT_NS, [], ["a", "b", "c"]).startswith("non-numeric effort")
+
+
+def test_resolve_simulator_parameters_checks_the_parameters_together():
+    assert resolve_simulator_parameters({"dt": 0.005})["dt"] == 0.005
+    with pytest.raises(ConfigurationError, match="parameter 'dt'"):
+        resolve_simulator_parameters({"dt": 0.001000001})
+    with pytest.raises(ParameterError, match="active_controller"):
+        resolve_simulator_parameters({"controllers": "pd", "active_controller": "rlc"})
+    with pytest.raises(ParameterError, match="hold_damping"):
+        resolve_simulator_parameters({"watchdog_policy": "hold", "hold_damping": 200.0})

@@ -13,7 +13,7 @@ from shipsim_common.node_main import ConfigurationError
 from shipsim_common.parameter_spec import resolve
 
 from arm_dynamics_pkg import load_arm
-from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS
+from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS
 
 SHOULDER_LIMIT = '<limit lower="-2.5" upper="2.0" effort="300" velocity="1.5"/>'
 SLIDE_LIMIT = '<limit lower="-0.2" upper="0.4" effort="800" velocity="0.25"/>'

@@ -7,7 +7,7 @@ from shipsim_common.parameter_spec import resolve
 
 from ship_motion_pkg import deck_motion
 from ship_motion_pkg.waves.directions import spreading_directions
-from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
+from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
 from ship_motion_pkg.record_statistics import peak_period, significant_height
 from ship_motion_pkg.waves.sea_states import sea_state
 from ship_motion_pkg.ship_motion import wave_spectrum

@@ -9,9 +9,9 @@ import numpy as np
 
 from arm_dynamics_pkg.joint_friction import JointFriction
 from arm_dynamics_pkg.moving_base_dynamics import MovingBaseDynamics, base_motion
-from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS, joint_values
+from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS, joint_values
 from arm_dynamics_pkg.urdf_models import arm_urdf
-from shipsim_common.node_main import ConfigurationError
+from shipsim_common.errors import ConfigurationError
 from shipsim_common.parameter_spec import ParameterError, resolve
 
 

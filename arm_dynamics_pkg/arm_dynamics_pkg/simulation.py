@@ -19,15 +19,14 @@ from operator import gt, le
 from typing import NamedTuple
 
 import numpy as np
-from shipsim_common.node_main import ConfigurationError
-from shipsim_common.parameter_spec import ParameterError
+from shipsim_common.errors import ConfigurationError
 from shipsim_common.stamps import seconds_to_ns
 from shipsim_common.threshold_search import least_passing
 
 from arm_dynamics_pkg.command_arbiter import CommandArbiter
 from arm_dynamics_pkg.deck_buffer import DeckMotionBuffer
 from arm_dynamics_pkg.integrators import DECAY_STABILITY_LIMIT, INTEGRATORS, STAGES
-from arm_dynamics_pkg.parameters import check_hold_damping, controller_names, joint_values
+from arm_dynamics_pkg.simulator_parameters import check_simulator_parameters, controller_names, joint_values
 
 WATCHDOG = "watchdog"
 WRENCH_FRAMES = ("world", "deck")
@@ -83,15 +82,13 @@ def _check_friction_stiffness(arm, q, dt, integrator):
 class ArmSimulation:
     """The arm's state and the lockstep bookkeeping around `Arm` (see module doc).
 
-    `params`: resolved simulator parameters (arm_dynamics_pkg.parameters).
+    `params`: resolved simulator parameters (arm_dynamics_pkg.simulator_parameters).
     """
 
     def __init__(self, arm, params):
+        check_simulator_parameters(params)
         self.arm = arm
         self.dt_ns = seconds_to_ns(params["dt"])
-        if self.dt_ns % 2:
-            raise ConfigurationError(f"parameter 'dt': {params['dt']!r} s is not a whole number of 2 ns "
-                                     "(RK4's half step must fall on the integer-ns grid)")
         self.dt = self.dt_ns * 1e-9
         self._speed_limits = arm.velocity_limits.tolist()
         self._effort_limits = arm.effort_limits.tolist()
@@ -102,16 +99,11 @@ class ArmSimulation:
         self._stage_offsets = tuple(int(round(f * self.dt_ns)) for f in STAGES[self.integrator])
         self.deck = DeckMotionBuffer()
         self._bases = {}
-        controllers = controller_names(params["controllers"])
-        if params["active_controller"] not in controllers:
-            raise ParameterError("active_controller", f"{params['active_controller']!r} is not one of the "
-                                 f"controllers: {', '.join(controllers)}")
-        self.commands = CommandArbiter(arm.joint_names, controllers, params["active_controller"],
+        self.commands = CommandArbiter(arm.joint_names, controller_names(params["controllers"]),
+                                       params["active_controller"],
                                        seconds_to_ns(params["command_timeout"]))
         self.watchdog_policy = params["watchdog_policy"]
         self.hold_damping = params["hold_damping"]
-        if self.watchdog_policy == "hold":
-            check_hold_damping(self.hold_damping, self.dt)
         self.initial_positions = self._initial("initial_positions", params)
         self.initial_velocities = self._initial("initial_velocities", params)
         outside = [n for n, q, lo, hi in zip(arm.joint_names, self.initial_positions, arm.lower_limits,

@@ -38,7 +38,7 @@ from visualization_msgs.msg import MarkerArray
 
 from arm_dynamics_pkg.arm import load_arm
 from arm_dynamics_pkg.moving_base_dynamics import ship_motion_problem
-from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS
+from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS
 from arm_dynamics_pkg.simulation import ArmSimulation, SimulationStopped
 from arm_dynamics_pkg.simulator_messages import (clock_message, diagnostics_message, joint_state_message,
                                                  marker_array, tip_pose_messages)

@@ -9,7 +9,7 @@ import xml.etree.ElementTree as ElementTree
 from importlib import resources
 from pathlib import Path
 
-from shipsim_common.node_main import ConfigurationError
+from shipsim_common.errors import ConfigurationError
 
 PAYLOAD_LINK = "payload"
 MOVABLE_JOINT_TYPES = ("revolute", "prismatic")

@@ -42,7 +42,7 @@ from typing import List, NamedTuple, Optional
 import numpy as np
 from arm_dynamics_pkg.arm import load_arm
 from arm_dynamics_pkg.moving_base_dynamics import points_in_world
-from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS, controller_names
+from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS, controller_names
 from arm_dynamics_pkg.simulation import ArmSimulation, SimulationStopped
 from arm_dynamics_pkg.simulator_messages import clock_message, joint_state_message, tip_pose_messages
 from controllers_pkg.controller_core import ControllerCore, controller_parameters
@@ -60,9 +60,9 @@ from recording_pkg.tf_synthesis import TfSynthesizer
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from ship_motion_pkg.lookahead import check_lookahead, top_up_end
-from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
+from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
 from shipsim_common import qos
-from shipsim_common.node_main import ConfigurationError
+from shipsim_common.errors import ConfigurationError
 from shipsim_common.parameter_spec import ParameterError, resolve
 from shipsim_common.ros_parameters import near_miss_warnings
 from shipsim_common.stamps import NS_PER_S, ns_to_time, seconds_to_ns

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import yaml
 
-from shipsim_common.node_main import ConfigurationError
+from shipsim_common.errors import ConfigurationError
 
 SHARED = "/**"
 

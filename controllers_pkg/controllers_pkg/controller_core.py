@@ -47,19 +47,19 @@ clean state after a problem.
 """
 import numpy as np
 from arm_dynamics_pkg.arm import load_arm
-from arm_dynamics_pkg.parameters import ARM_PARAMETERS
+from arm_dynamics_pkg.simulator_parameters import ARM_PARAMETERS
 from diagnostic_msgs.msg import DiagnosticStatus
 from sensor_msgs.msg import JointState
 from ship_motion_pkg.deck_cdr import cdr_fields, stamp_of
 from ship_motion_pkg.deck_messages import deck_samples
-from shipsim_common.node_main import ConfigurationError
+from shipsim_common.errors import ConfigurationError
 from shipsim_common.stamps import NS_PER_S, time_to_ns
 
 from controllers_pkg.controller_messages import joint_setpoint, joint_state_values, point_setpoint, torque_message
 from controllers_pkg.deck_estimation import ImuDeckEstimator
 from controllers_pkg.deck_sample_buffer import DeckSampleBuffer, MessagePairs
 from controllers_pkg.laws import law_parameters, make_law
-from controllers_pkg.parameters import NODE_PARAMETERS
+from controllers_pkg.controller_parameters import NODE_PARAMETERS
 from controllers_pkg.setpoints import Setpoint, SetpointRefused, SetpointResolver
 
 

@@ -9,12 +9,12 @@ import sys
 
 import numpy as np
 from arm_dynamics_pkg.arm import load_arm
-from arm_dynamics_pkg.parameters import ARM_PARAMETERS
-from shipsim_common.node_main import ConfigurationError
+from arm_dynamics_pkg.simulator_parameters import ARM_PARAMETERS
+from shipsim_common.errors import ConfigurationError
 from shipsim_common.parameter_spec import ParameterError
 
 from controllers_pkg.laws import resolve_law_parameters
-from controllers_pkg.parameters import PD_DESIGN, SAMPLING
+from controllers_pkg.controller_parameters import PD_DESIGN, SAMPLING
 from controllers_pkg.pd_design import DesignError
 from controllers_pkg.setpoint_linearisation import DRIFT_ALLOWANCE, REDESIGN_DISTANCE, SetpointLinearisation
 from controllers_pkg.setpoints import Setpoint, SetpointRefused, SetpointResolver

@@ -13,7 +13,7 @@ import numpy as np
 from shipsim_common.parameter_spec import resolve
 
 from shipsim_common.rotations import Attitude
-from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
+from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
 from ship_motion_pkg.ship_motion import ELEVATION, ship_motion
 
 

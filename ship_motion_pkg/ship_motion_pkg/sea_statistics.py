@@ -17,7 +17,7 @@ from shipsim_common.parameter_spec import resolve
 from ship_motion_pkg.waves.directions import spreading_directions
 from ship_motion_pkg.waves.encounter import encounter_frequency
 from ship_motion_pkg.harmonic_sum import HarmonicSum
-from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
+from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
 from ship_motion_pkg.record_statistics import (highest_third_height, peak_period, significant_amplitude,
                                                significant_height, zero_crossing_period)
 from ship_motion_pkg.ship_motion import irregular_motion, sea_components, wave_spectrum

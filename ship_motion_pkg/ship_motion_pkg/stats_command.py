@@ -6,10 +6,10 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from shipsim_common.node_main import ConfigurationError
+from shipsim_common.errors import ConfigurationError
 from shipsim_common.parameter_spec import ParameterError
 
-from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
+from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
 from ship_motion_pkg.record_statistics import PEAK_RESOLUTION
 from ship_motion_pkg.sea_statistics import generate_record, sea_statistics
 from ship_motion_pkg.ship_motion import ELEVATION

@@ -11,9 +11,9 @@ import sys
 import rclpy
 from rclpy.executors import ExternalShutdownException
 
+from shipsim_common.errors import ConfigurationError
 
-class ConfigurationError(Exception):
-    """A start-up problem the user can fix; the message says what and how."""
+__all__ = ["ConfigurationError", "EventsLoop", "NodeExit", "run_node"]
 
 
 class NodeExit(Exception):

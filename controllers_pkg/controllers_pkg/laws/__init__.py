@@ -2,10 +2,10 @@
 
 base.ControlLaw is the contract every law keeps; one module per law (pd, rlc, adaptive_rlc,
 ship_ff, gravity_hold). `params` uses the controller node's parameter names
-(parameters.LAW_PARAMETERS[name]); missing ones take their defaults, a bad one raises
+(controller_parameters.LAW_PARAMETERS[name]); missing ones take their defaults, a bad one raises
 ParameterError naming it and its allowed range.
 """
-from arm_dynamics_pkg.parameters import check_hold_damping
+from arm_dynamics_pkg.simulator_parameters import check_hold_damping
 from shipsim_common.parameter_spec import ParameterError, resolve
 
 from controllers_pkg.laws.adaptive_rlc import AdaptiveRepetitiveLearningLaw
@@ -14,7 +14,7 @@ from controllers_pkg.laws.gravity_hold import GravityHoldLaw
 from controllers_pkg.laws.pd import PdLaw
 from controllers_pkg.laws.rlc import RepetitiveLearningLaw
 from controllers_pkg.laws.ship_ff import ShipFeedforwardLaw
-from controllers_pkg.parameters import LAW_PARAMETERS
+from controllers_pkg.controller_parameters import LAW_PARAMETERS
 from controllers_pkg.pd_design import (DesignError, loop_delay, meets_margins_decoupled, minimum_integral_time,
                                          rate_gains)
 from controllers_pkg.repetitive_learning import shortest_delay

@@ -6,7 +6,7 @@ mss), table (a CSV table, table); mss and table interpolate with grid.RaoGrid.
 """
 from pathlib import Path
 
-from shipsim_common.node_main import ConfigurationError
+from shipsim_common.errors import ConfigurationError
 from shipsim_common.parameter_spec import ParameterError, ParameterSpec, resolve
 
 from ship_motion_pkg.response.base import DOF_NAMES, ShipResponse

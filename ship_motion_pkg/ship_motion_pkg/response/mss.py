@@ -22,7 +22,7 @@ limits, where the answer is known) and converted here:
 """
 import numpy as np
 import scipy.io
-from shipsim_common.node_main import ConfigurationError
+from shipsim_common.errors import ConfigurationError
 
 from ship_motion_pkg.response.grid import RaoGrid
 

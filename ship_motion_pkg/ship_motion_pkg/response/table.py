@@ -38,7 +38,7 @@ import math
 from collections import Counter
 
 import numpy as np
-from shipsim_common.node_main import ConfigurationError
+from shipsim_common.errors import ConfigurationError
 
 from ship_motion_pkg.response.grid import RaoGrid
 

@@ -1,4 +1,5 @@
-"""The simulator's parameters: one table read by the node and by `load_arm(params)`.
+"""The simulator's parameters: one table read by the node and by `load_arm(params)`, and
+`resolve_simulator_parameters`, the checks between them (as `resolve_law_parameters`).
 
 `ARM_PARAMETERS` describe the mechanism (URDF, payload, gravity, friction); the rest
 describe the simulation (step, integrator, initial state, timing, controllers).
@@ -6,7 +7,9 @@ Joint-indexed settings are named, `"shoulder=-0.6, elbow=0.4"`, so a typo in a j
 name is refused instead of shifting every value by one joint.
 """
 from arm_dynamics_pkg.integrators import INTEGRATORS
-from shipsim_common.parameter_spec import ParameterError, ParameterSpec
+from shipsim_common.errors import ConfigurationError
+from shipsim_common.parameter_spec import ParameterError, ParameterSpec, resolve
+from shipsim_common.stamps import seconds_to_ns
 
 MODELS = ("strength_amplifier_3dof", "planar_1dof", "urdf")
 MODES = ("lockstep", "real_time")
@@ -120,3 +123,25 @@ def check_hold_damping(damping, dt):
     if damping * dt >= 1.0:
         raise ParameterError("hold_damping", f"{damping:g} 1/s is too high for dt = {dt:g} s: a damping held over "
                                              f"each step needs hold_damping < 1/dt = {1 / dt:g} 1/s")
+
+
+def resolve_simulator_parameters(params):
+    """`params` validated for the simulator, including the checks between parameters."""
+    values = resolve(SIMULATOR_PARAMETERS, params)
+    check_simulator_parameters(values)
+    return values
+
+
+def check_simulator_parameters(values):
+    """The checks between resolved simulator parameters (the node resolves each parameter
+    as it declares it, then runs these): ConfigurationError or ParameterError, one line."""
+    dt_ns = seconds_to_ns(values["dt"])
+    if dt_ns % 2:
+        raise ConfigurationError(f"parameter 'dt': {values['dt']!r} s is not a whole number of 2 ns "
+                                 "(RK4's half step must fall on the integer-ns grid)")
+    controllers = controller_names(values["controllers"])
+    if values["active_controller"] not in controllers:
+        raise ParameterError("active_controller", f"{values['active_controller']!r} is not one of the "
+                             f"controllers: {', '.join(controllers)}")
+    if values["watchdog_policy"] == "hold":
+        check_hold_damping(values["hold_damping"], dt_ns * 1e-9)
