@@ -1,10 +1,10 @@
-"""DeckMotionBuffer: exact stamps, quintic Hermite between neighbours at its stated accuracy."""
+"""DeckTrajectory: exact stamps, quintic Hermite between neighbours at its stated accuracy."""
 import numpy as np
 import pytest
 from shipsim_common.rotations import angular_acceleration, angular_velocity
 
 from arm_deck_samples import deck_sample
-from arm_dynamics_pkg.deck_buffer import DeckMotionBuffer
+from arm_dynamics_pkg.deck_trajectory import DeckTrajectory
 from shipsim_common.rotations import rpy_rates
 
 OMEGA = 2.0  # rad/s, the highest frequency of the test motion
@@ -25,14 +25,14 @@ def analytic(t):
 
 
 def _filled(h_ns, count):
-    buffer = DeckMotionBuffer()
+    buffer = DeckTrajectory()
     for k in range(count):
         buffer.add(k * h_ns, analytic(k * h_ns * 1e-9)[0])
     return buffer
 
 
 def test_exact_stamp_returns_the_sample_itself_and_keeps_the_first():
-    buffer = DeckMotionBuffer()
+    buffer = DeckTrajectory()
     first, second = analytic(0.02)[0], analytic(0.5)[0]
     assert buffer.add(20_000_000, first) and not buffer.add(20_000_000, second)
     assert buffer.sample(20_000_000) is first
@@ -59,7 +59,7 @@ def test_interpolation_within_the_stated_hermite_bound():
 
 
 def test_yaw_across_plus_minus_pi():
-    buffer = DeckMotionBuffer()
+    buffer = DeckTrajectory()
     rate = 0.5
     for k, yaw in enumerate([np.pi - 0.02, -np.pi + 0.03]):
         buffer.add(k * 100_000_000, deck_sample(orientation_rpy=[0, 0, yaw], angular_velocity=[0, 0, rate]))
@@ -87,7 +87,7 @@ def test_covers_lookup_error_and_discard():
 
 
 def test_discard_before_the_first_stamp_keeps_everything():
-    buffer = DeckMotionBuffer()
+    buffer = DeckTrajectory()
     for stamp, x in ((10, 0.0), (20, 1.0), (30, 2.0)):
         buffer.add(stamp, deck_sample(position=(x, 0, 0)))
     buffer.discard_before(5)

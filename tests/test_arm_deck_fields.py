@@ -12,7 +12,7 @@ import pytest
 
 from arm_deck_samples import deck_sample, random_deck
 from arm_dynamics_pkg import load_arm
-from arm_dynamics_pkg.deck_buffer import DeckMotionBuffer
+from arm_dynamics_pkg.deck_trajectory import DeckTrajectory
 from arm_dynamics_pkg.moving_base_dynamics import BaseMotion, base_motion, deck_frame_base_motions, ship_motion_problem
 from ship_motion_pkg.deck_messages import motion_to_fields
 
@@ -64,7 +64,7 @@ def test_a_block_converts_each_row_to_the_bits_it_has_alone():
 
 def test_the_buffer_converts_what_it_holds_ahead_with_the_stamp_asked_for():
     rows = [_numbers(sample) for sample in _samples()]
-    buffer = DeckMotionBuffer()
+    buffer = DeckTrajectory()
     for i, row in enumerate(rows[:-1]):
         buffer.add_message_fields(i, row)
     first = buffer.base(3)
@@ -81,7 +81,7 @@ def test_joint_accelerations_and_tip_pose_are_those_of_the_deck_sample():
     rng = np.random.default_rng(5)
     for sample in _samples():
         q, v, tau = rng.uniform(-1.0, 1.0, 3), rng.normal(size=3), rng.normal(size=3) * 3000.0
-        buffer = DeckMotionBuffer()
+        buffer = DeckTrajectory()
         buffer.add_message_fields(0, _numbers(sample))
         base = buffer.base(0)
         reference = arm.forward_dynamics(q, v, tau, sample)  # the public API, from the DeckSample

@@ -5,13 +5,14 @@ from builtin_interfaces.msg import Time
 from sensor_msgs.msg import JointState
 
 from controllers_pkg.controller_messages import joint_state_values, torque_message
-from controllers_pkg.deck_sample_buffer import DeckSampleBuffer, MessagePairs
+from controllers_pkg.deck_history import DeckSampleHistory
+from ship_motion_pkg.deck_pairs import OdomAccelPairs
 
 JOINTS = ["slew", "shoulder", "elbow"]
 
 
 def test_the_buffer_answers_with_the_sample_at_or_before_a_stamp_never_a_later_one():
-    buffer = DeckSampleBuffer()
+    buffer = DeckSampleHistory()
     for stamp in (30, 10, 20, 40):  # out of order: a late message
         buffer.add(stamp, f"sample {stamp}")
     assert buffer.at_or_before(5) is None
@@ -23,7 +24,7 @@ def test_the_buffer_answers_with_the_sample_at_or_before_a_stamp_never_a_later_o
 
 
 def test_odom_and_accel_are_paired_by_stamp_in_either_order():
-    pairs = MessagePairs(keep=2)
+    pairs = OdomAccelPairs(keep=2)
     assert pairs.add("odom", 1, "o1") is None
     assert pairs.add("accel", 2, "a2") is None
     assert pairs.add("accel", 1, "a1") == ("o1", "a1")

@@ -24,7 +24,7 @@ def lockstep_steps(dt, publish_rate, lookahead, steps):
 
     sea_state publishes 0 .. lookahead before any clock. The simulator at t publishes
     /clock t once it has the sample at t + dt or samples on both sides of it
-    (DeckMotionBuffer.covers); sea_state tops up on that /clock (top_up_end); the
+    (DeckTrajectory.covers); sea_state tops up on that /clock (top_up_end); the
     controller answers and the simulator steps to t + dt."""
     dt_ns, period_ns, lookahead_ns = seconds_to_ns(dt), int(round(NS_PER_S / publish_rate)), seconds_to_ns(lookahead)
     published_to = lookahead_ns // period_ns * period_ns

@@ -252,3 +252,17 @@ def test_resolve_simulator_parameters_checks_the_parameters_together():
         resolve_simulator_parameters({"controllers": "pd", "active_controller": "rlc"})
     with pytest.raises(ParameterError, match="hold_damping"):
         resolve_simulator_parameters({"watchdog_policy": "hold", "hold_damping": 200.0})
+
+
+def test_a_lockstep_switch_is_made_at_the_first_state_the_new_controller_answered():
+    simulation = _simulation(active_controller="pd")
+    names = simulation.arm.joint_names
+    assert simulation.request_switch("rlc") is None and simulation.pending_switch == "rlc"
+    simulation.offer_command("pd", 0, names, [0.0] * len(names))
+    assert not simulation.answered()  # the controller switched to has not answered yet
+    simulation.offer_command("rlc", 0, names, [0.0] * len(names))
+    assert simulation.answered()
+    accepted, _ = simulation.take_pending_switch()
+    assert accepted and simulation.commands.active == "rlc" and simulation.take_pending_switch() is None
+    accepted, _ = simulation.request_switch("unknown")  # decided at once: refused
+    assert not accepted and simulation.commands.active == "rlc"

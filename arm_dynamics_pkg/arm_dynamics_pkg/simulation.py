@@ -19,16 +19,23 @@ from operator import gt, le
 from typing import NamedTuple
 
 import numpy as np
+from ship_motion_pkg.deck_cdr import cdr_fields, stamp_of
+from ship_motion_pkg.deck_pairs import OdomAccelPairs
 from shipsim_common.errors import ConfigurationError
 from shipsim_common.stamps import seconds_to_ns
 from shipsim_common.threshold_search import least_passing
 
 from arm_dynamics_pkg.command_arbiter import CommandArbiter
-from arm_dynamics_pkg.deck_buffer import DeckMotionBuffer
+from arm_dynamics_pkg.deck_trajectory import DeckTrajectory
 from arm_dynamics_pkg.integrators import DECAY_STABILITY_LIMIT, INTEGRATORS, STAGES
+from arm_dynamics_pkg.moving_base_dynamics import ship_motion_problem
 from arm_dynamics_pkg.simulator_parameters import check_simulator_parameters, controller_names, joint_values
 
 WATCHDOG = "watchdog"
+# Ship-motion halves held waiting for their partner (deck_pairs): sea_state runs at most
+# `lookahead` ahead, far fewer samples than this; the bound only stops a lost stream's
+# partner from growing without end.
+PENDING_HALVES = 10000
 WRENCH_FRAMES = ("world", "deck")
 
 
@@ -97,7 +104,7 @@ class ArmSimulation:
         self._integrate = INTEGRATORS[self.integrator]
         self._rk4 = self.integrator == "rk4"  # the one the compiled step implements
         self._stage_offsets = tuple(int(round(f * self.dt_ns)) for f in STAGES[self.integrator])
-        self.deck = DeckMotionBuffer()
+        self.deck = DeckTrajectory()
         self._bases = {}
         self.commands = CommandArbiter(arm.joint_names, controller_names(params["controllers"]),
                                        params["active_controller"],
@@ -132,6 +139,10 @@ class ArmSimulation:
         self.limit_stops = 0
         self.rejected_wrenches = 0
         self.last_wrench_rejection = ""
+        self._ship_pairs = OdomAccelPairs(keep=PENDING_HALVES)
+        self.rejected_ship_motion = 0
+        self.last_ship_motion_rejection = ""
+        self.pending_switch = None  # lockstep: the controller a requested switch goes to
         self.events = []  # transitions worth a log line, drained by the caller
         self._resets = 0
         self._tip_poses = (None, None)  # ((t_ns, resets), tip_poses()) of the latest state asked
@@ -166,6 +177,73 @@ class ArmSimulation:
     def offer_command(self, controller, stamp_ns, names, efforts):
         """A controller's torque command; None when accepted, else the rejection reason."""
         return self.commands.offer(controller, stamp_ns, names, efforts, self.t_ns)
+
+    def offer_ship_motion(self, kind, data):
+        """A serialized /ship/odom (`kind` 'odom') or /ship/accel ('accel') message.
+
+        Paired by stamp with its other half (deck_pairs); a complete pair goes into the
+        deck trajectory. Returns (taken, reason): taken when a deck sample was added,
+        reason the rejection (also counted in `rejected_ship_motion`, the last kept in
+        `last_ship_motion_rejection`) or None. A half stamped behind the clock is ignored
+        (a late joiner's re-delivery: no step needs it).
+        """
+        try:
+            t_ns = stamp_of(data)
+        except ValueError as error:
+            return False, self._reject_ship_motion(str(error))
+        if t_ns < self.t_ns:
+            return False, None
+        pair = self._ship_pairs.add(kind, t_ns, data)
+        if pair is None:
+            return False, None
+        try:
+            stamp, numbers = cdr_fields(*pair)
+        except ValueError as error:
+            return False, self._reject_ship_motion(str(error))
+        problem = ship_motion_problem(numbers)
+        if problem is not None:
+            return False, self._reject_ship_motion(f"ship motion at {stamp} ns refused: {problem}")
+        self.deck.add_message_fields(stamp, numbers)
+        return True, None
+
+    def _reject_ship_motion(self, reason):
+        self.rejected_ship_motion += 1
+        self.last_ship_motion_rejection = f"ship motion rejected: {reason}"
+        return self.last_ship_motion_rejection
+
+    def rejections(self):
+        """[(kind of input, how many were rejected, the last reason)] of every input the
+        simulator refuses: commands, ship motion, tip wrenches."""
+        return [("command(s)", sum(self.commands.rejected.values()), self.commands.last_rejection),
+                ("ship motion message(s)", self.rejected_ship_motion, self.last_ship_motion_rejection),
+                ("tip wrench(es)", self.rejected_wrenches, self.last_wrench_rejection)]
+
+    # Switches in lockstep ----------------------------------------------------------------
+    def request_switch(self, name):
+        """A lockstep request on /arm/active_controller: (accepted, text), or None when pending.
+
+        A switch to another known controller is made at the first state it has answered
+        (`take_pending_switch` before that state's step), since an inactive controller
+        may lag a lockstep running faster than real time; any other request (the active
+        controller, an unknown one) is decided at once by the arbiter.
+        """
+        if name != self.commands.active and name in self.commands.controllers:
+            self.pending_switch = name
+            return None
+        return self.commands.select(name, self.t_ns)
+
+    def answered(self):
+        """The active controller, and the one a pending switch goes to, have answered the present state."""
+        return self.commands.answered(self.t_ns) and (self.pending_switch is None or
+                                                      self.commands.answered(self.t_ns, self.pending_switch))
+
+    def take_pending_switch(self):
+        """Make the pending switch at the present state: (accepted, text), or None when none
+        is pending (refused, with the reason, when the new controller has not answered)."""
+        if self.pending_switch is None:
+            return None
+        name, self.pending_switch = self.pending_switch, None
+        return self.commands.select(name, self.t_ns)
 
     def offer_tip_wrench(self, stamp_ns, frame, force, moment):
         """An external tip force and moment (frame 'world' or 'deck'), applied from the next step on.

@@ -27,7 +27,6 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock as ClockMessage
 from sensor_msgs.msg import JointState
-from ship_motion_pkg.deck_cdr import cdr_fields, stamp_of
 from shipsim_common import qos
 from shipsim_common.node_main import EventsLoop, NodeExit, run_node
 from shipsim_common.ros_parameters import declare_parameters
@@ -37,14 +36,12 @@ from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from arm_dynamics_pkg.arm import load_arm
-from arm_dynamics_pkg.moving_base_dynamics import ship_motion_problem
 from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS
 from arm_dynamics_pkg.simulation import ArmSimulation, SimulationStopped
 from arm_dynamics_pkg.simulator_messages import (clock_message, diagnostics_message, joint_state_message,
                                                  marker_array, tip_pose_messages)
 
 STOP_STATUS = 1
-PENDING_LIMIT = 10000
 FLUSH_SECONDS = 0.5  # wall time for the last messages to reach subscribers before exiting
 ACK_WAIT_SECONDS = 5.0  # then at most this long per publisher until its reliable readers acknowledged all
 
@@ -76,12 +73,9 @@ class SimulatorNode(Node):
         self._stale_since_ns = None  # the step whose ship-motion stall was logged
         self._single_steps = 0
         self._reset_pending = False
-        self._pending_switch = None  # lockstep: the controller a requested switch goes to
         self._stopping = False
         self.pending_exit = None  # the NodeExit EventsLoop raises once the flush time is over
-        self._pending_odom, self._pending_accel = {}, {}
-        self.rejected_ship_motion = 0
-        self._last_problem = self._last_ship_problem = ""
+        self._last_problem = ""
         self._rejections_logged = {}  # input kind -> count already logged
         self._rejections_reported = 0
         self._rejection_log_wall = -math.inf
@@ -100,8 +94,10 @@ class SimulatorNode(Node):
         self.active_pub.publish(String(data=self.sim.commands.active))
 
         # Serialized (deck_cdr): rclpy's conversion of an Odometry to Python costs more than a step.
-        self.create_subscription(Odometry, "/ship/odom", self._on_odom, qos.SHIP_MOTION, raw=True)
-        self.create_subscription(AccelStamped, "/ship/accel", self._on_accel, qos.SHIP_MOTION, raw=True)
+        self.create_subscription(Odometry, "/ship/odom", lambda data: self._on_ship_motion("odom", data),
+                                 qos.SHIP_MOTION, raw=True)
+        self.create_subscription(AccelStamped, "/ship/accel", lambda data: self._on_ship_motion("accel", data),
+                                 qos.SHIP_MOTION, raw=True)
         for name in self.sim.commands.controllers:
             self.create_subscription(JointState, f"/controllers/{name}/joint_torque",
                                      lambda message, name=name: self._on_command(name, message), qos.STATE)
@@ -125,43 +121,13 @@ class SimulatorNode(Node):
 
     # --- inputs -------------------------------------------------------------------------
 
-    def _on_odom(self, data):
-        self._pair(data, self._pending_odom, self._pending_accel, True)
-
-    def _on_accel(self, data):
-        self._pair(data, self._pending_accel, self._pending_odom, False)
-
-    def _pair(self, data, mine, other, is_odom):
-        try:
-            t_ns = stamp_of(data)
-        except ValueError as error:
-            self._count_ship_problem(str(error))
-            return
-        if t_ns < self.sim.t_ns:
-            return  # behind the clock: no step needs it (late joiner re-delivery)
-        if len(mine) > PENDING_LIMIT:  # halves that never found a partner
-            for stale in [t for t in mine if t < self.sim.t_ns]:
-                del mine[stale]
-        partner = other.pop(t_ns, None)
-        if partner is None:
-            mine[t_ns] = data
-            return
-        try:
-            stamp, numbers = cdr_fields(*((data, partner) if is_odom else (partner, data)))
-        except ValueError as error:
-            self._count_ship_problem(str(error))
-            return
-        problem = ship_motion_problem(numbers)
-        if problem is not None:
-            self._count_ship_problem(f"ship motion at {stamp} ns refused: {problem}")
-            return
-        self.sim.deck.add_message_fields(stamp, numbers)
-        self._advance()
-
-    def _count_ship_problem(self, reason):
-        self.rejected_ship_motion += 1
-        self._last_ship_problem = self._last_problem = f"ship motion rejected: {reason}"
-        self._log_rejections()
+    def _on_ship_motion(self, kind, data):
+        taken, reason = self.sim.offer_ship_motion(kind, data)
+        if reason is not None:
+            self._last_problem = reason
+            self._log_rejections()
+        if taken:
+            self._advance()
 
     def _on_command(self, controller, message):
         self._heard_a_command = True
@@ -174,29 +140,19 @@ class SimulatorNode(Node):
 
     def _on_select(self, message):
         name = message.data.strip()
-        commands = self.sim.commands
-        if self.lockstep and name != commands.active and name in commands.controllers:
-            # Made at the first state the new controller has answered (an inactive one may
-            # lag a lockstep running faster than real time), as the in-process runner does.
-            self._pending_switch = name
-        else:
-            self._switch(name)
+        # Lockstep: the core's rule (ArmSimulation.request_switch), which the in-process runner follows too.
+        decision = self.sim.request_switch(name) if self.lockstep else self.sim.commands.select(name, self.sim.t_ns)
+        if decision is not None:
+            self._announce_switch(*decision)
         self._advance()
 
-    def _switch(self, name):
-        accepted, text = self.sim.commands.select(name, self.sim.t_ns)
+    def _announce_switch(self, accepted, text):
         if accepted:
             self.get_logger().info(text)
             self.active_pub.publish(String(data=self.sim.commands.active))
         else:
             self.get_logger().warning(text)
         self._publish_diagnostics(DiagnosticStatus.OK if accepted else DiagnosticStatus.WARN, text)
-
-    def _answered(self, t_ns):
-        """The active controller, and the one a pending switch goes to, have answered the state at t_ns."""
-        commands = self.sim.commands
-        return commands.answered(t_ns) and (self._pending_switch is None or
-                                            commands.answered(t_ns, self._pending_switch))
 
     def _on_wrench(self, message):
         wrench = message.wrench
@@ -261,11 +217,11 @@ class SimulatorNode(Node):
                     self._note_waiting()
                     return
                 self._publish_state()
-            if not self._may_step() or not (timed_out or self._answered(self.sim.t_ns)):
+            if not self._may_step() or not (timed_out or self.sim.answered()):
                 return
-            if self._pending_switch is not None:
-                name, self._pending_switch = self._pending_switch, None
-                self._switch(name)  # refused, with the reason, when it has not answered in time
+            decision = self.sim.take_pending_switch()  # refused, with the reason, when not answered in time
+            if decision is not None:
+                self._announce_switch(*decision)
                 timed_out = timed_out and not self.sim.commands.answered(self.sim.t_ns)
             self._step(timed_out)
             timed_out = False
@@ -417,11 +373,7 @@ class SimulatorNode(Node):
         now = time.monotonic()
         if not flush and now - self._rejection_log_wall < self.params["diagnostics_period"]:
             return
-        sim = self.sim
-        for kind, count, last in (
-                ("command(s)", sum(sim.commands.rejected.values()), sim.commands.last_rejection),
-                ("ship motion message(s)", self.rejected_ship_motion, self._last_ship_problem),
-                ("tip wrench(es)", sim.rejected_wrenches, sim.last_wrench_rejection)):
+        for kind, count, last in self.sim.rejections():
             logged = self._rejections_logged.get(kind, 0)
             if count > logged:
                 self.get_logger().warning(f"{count - logged} {kind} rejected; last: {last}")
@@ -439,7 +391,7 @@ class SimulatorNode(Node):
             **{f"rejected_commands.{reason}": count for reason, count in sorted(sim.commands.rejected.items())},
             "last_rejection": sim.commands.last_rejection, "saturated_steps": sim.saturated_steps,
             "limit_stops": sim.limit_stops, "rejected_tip_wrenches": sim.rejected_wrenches,
-            "rejected_ship_motion": self.rejected_ship_motion,
+            "rejected_ship_motion": sim.rejected_ship_motion,
             "ship_motion_newest": "none" if sim.deck.newest_ns is None else f"{sim.deck.newest_ns * 1e-9:.6f}",
         }
         self.diagnostics_pub.publish(diagnostics_message(sim.t_ns, level, summary, values, self.params["model"]))

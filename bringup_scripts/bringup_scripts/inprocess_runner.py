@@ -1,6 +1,6 @@
 """`run_inprocess`: sea state, simulator, controllers and the recorder's file in one process.
 
-The node graph without DDS (issue 4, point 6), for batch runs and tests: the same
+The node graph without DDS, for batch runs and tests: the same
 scenario YAML, read per node as each node reads it (`/**` keys it knows plus its own
 section), and the same cores in the lockstep order of docs/design.md:
 
@@ -13,7 +13,7 @@ section), and the same cores in the lockstep order of docs/design.md:
 - simulator: ArmSimulation of the `simulator` section. At each t_k it is given the deck
   motion sea_state would have published by /clock t_k (its top-up rule, look-ahead
   included; at least up to the step's last RK4 stage), every running controller
-  answers its /joint_states, switches due at t_k are made (the arbiter decides, as on
+  answers its /joint_states, switches due at t_k are made (the simulator core's lockstep rule, as on
   /arm/active_controller), then it steps with the active controller's command.
 
 Messages carry float64s losslessly, so the cores are handed the numbers the messages
@@ -353,10 +353,13 @@ class InProcessGraph:
             self._switch(self._pending.pop(0)[1], now, recorder)
 
     def _switch(self, name, now, recorder):
-        """A request on /arm/active_controller: the simulator's arbiter decides, as in the node."""
-        commands = self.simulation.commands
+        """A request on /arm/active_controller, by the simulator core's lockstep rule (the
+        node's): every controller has answered this state, so a pending switch is made now."""
+        sim = self.simulation
+        commands = sim.commands
         before = commands.active
-        accepted, text = commands.select(name, now)
+        decision = sim.request_switch(name)
+        accepted, text = decision if decision is not None else sim.take_pending_switch()
         self.events.append(RunEvent(now / NS_PER_S, "simulator", "info" if accepted else "warning", text))
         if not accepted:
             return

@@ -52,12 +52,13 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from sensor_msgs.msg import JointState
 from ship_motion_pkg.deck_cdr import cdr_fields, stamp_of
 from ship_motion_pkg.deck_messages import deck_samples
+from ship_motion_pkg.deck_pairs import OdomAccelPairs
 from shipsim_common.errors import ConfigurationError
 from shipsim_common.stamps import NS_PER_S, time_to_ns
 
 from controllers_pkg.controller_messages import joint_setpoint, joint_state_values, point_setpoint, torque_message
 from controllers_pkg.deck_estimation import ImuDeckEstimator
-from controllers_pkg.deck_sample_buffer import DeckSampleBuffer, MessagePairs
+from controllers_pkg.deck_history import DeckSampleHistory
 from controllers_pkg.laws import law_parameters, make_law
 from controllers_pkg.controller_parameters import NODE_PARAMETERS
 from controllers_pkg.setpoints import Setpoint, SetpointRefused, SetpointResolver
@@ -151,11 +152,11 @@ class ControllerCore:
         self.listens_to_deck_motion = listens
 
     def _forget_deck_motion(self):
-        self.ships = DeckSampleBuffer()
+        self.ships = DeckSampleHistory()
         if self.ship_source == "imu":
             self.imu = ImuDeckEstimator(self.arm.gravity, self._imu_rate_cutoff)
         else:
-            self.pairs = MessagePairs()
+            self.pairs = OdomAccelPairs()
 
     def add_odom(self, data):
         """Serialized /ship/odom bytes (a raw subscription: converting an Odometry to Python

@@ -1,15 +1,16 @@
-"""Deck samples by stamp, so a state is answered with the deck motion of its own time.
+"""The controller's recent deck samples by stamp, so a state is answered with the deck
+motion of its own time.
 
 In lockstep sea_state publishes ship motion ahead of /clock: the newest sample received
 is in the future of the state being answered. The controller therefore uses the sample
 stamped exactly at the state's stamp, or else the newest one before it, never a later
-one. /ship/odom and /ship/accel arrive separately and are paired by stamp here.
+one (/ship/odom and /ship/accel, which arrive separately, are paired first: deck_pairs).
 Samples older than the newest one used are dropped (states come in stamp order).
 """
 import bisect
 
 
-class DeckSampleBuffer:
+class DeckSampleHistory:
     """Stamp [int ns] → DeckSample; `at_or_before(stamp)`."""
 
     def __init__(self):
@@ -35,23 +36,3 @@ class DeckSampleBuffer:
             del self._samples[old]
         del self._stamps[:index]
         return self._stamps[0], self._samples[self._stamps[0]]
-
-
-class MessagePairs:
-    """Two message streams paired by stamp: `add(kind, stamp, message)` returns the pair when complete."""
-
-    def __init__(self, kinds=("odom", "accel"), keep=1000):
-        self._kinds = kinds
-        self._pending = {kind: {} for kind in kinds}
-        self._keep = keep
-
-    def add(self, kind, stamp_ns, message):
-        other = self._kinds[1 - self._kinds.index(kind)]
-        match = self._pending[other].pop(stamp_ns, None)
-        if match is None:
-            pending = self._pending[kind]
-            pending[stamp_ns] = message
-            if len(pending) > self._keep:  # the other stream has lost these; do not grow without bound
-                del pending[min(pending)]
-            return None
-        return (message, match) if kind == self._kinds[0] else (match, message)

@@ -1,4 +1,4 @@
-"""Deck motion samples by integer-nanosecond stamp, for the stages of the integrators.
+"""The deck's trajectory ahead of the clock: samples by integer-ns stamp, for the integrator stages.
 
 Ship motion is exogenous and may arrive ahead of the clock; the simulator (and the
 in-process runner, through the same class) buffers it. A stage takes the sample stamped
@@ -86,7 +86,7 @@ class _Held:
         return self._sample
 
 
-class DeckMotionBuffer:
+class DeckTrajectory:
     """Deck samples keyed by stamp (int ns); exact lookup, else interpolation between neighbours.
 
     Stamps are kept sorted; discarded ones are skipped by an offset and compacted in bulk,
