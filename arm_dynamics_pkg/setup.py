@@ -9,6 +9,7 @@ optional extension: built where Pinocchio's and Eigen's headers and pybind11 are
 (the venv's cmeel prefix of the `pin` and `cmeel-eigen` wheels, or an ament/CMake prefix
 such as /opt/ros/jazzy), skipped with a warning otherwise; the Python path then runs.
 """
+
 import os
 import shutil
 import sysconfig
@@ -30,7 +31,9 @@ def launchers():
         module, function = target.split(":")
         path = os.path.join(folder, exe)
         with open(path, "w") as f:
-            f.write(f"#!/usr/bin/env python3\nimport sys\nfrom {module} import {function}\nsys.exit({function}())\n")
+            f.write(
+                f"#!/usr/bin/env python3\nimport sys\nfrom {module} import {function}\nsys.exit({function}())\n"
+            )
         os.chmod(path, 0o755)
         paths.append(path)
     return paths
@@ -65,23 +68,37 @@ def compiled_rk4_extension():
         return None
     prefixes = _prefixes()
     pinocchio = _found([os.path.join(p, "include") for p in prefixes], "pinocchio/multibody.hpp")
-    eigen = _found([os.path.join(p, "include", sub) for p in prefixes for sub in ("eigen3", "")], "Eigen/Core")
+    eigen = _found(
+        [os.path.join(p, "include", sub) for p in prefixes for sub in ("eigen3", "")], "Eigen/Core"
+    )
     if pinocchio is None or eigen is None:
-        print("arm_dynamics_pkg: Pinocchio 4 or Eigen headers not found; building without the compiled RK4 step")
+        print(
+            "arm_dynamics_pkg: Pinocchio 4 or Eigen headers not found; building without the compiled RK4 step"
+        )
         return None
     library = os.path.join(os.path.dirname(pinocchio), "lib")
     return Extension(
-        f"{PACKAGE}._moving_base_rk4", [os.path.join("src", "moving_base_rk4.cpp")],
-        include_dirs=[pinocchio, eigen, pybind11.get_include()], library_dirs=[library],
-        runtime_library_dirs=[library], libraries=["pinocchio_default", "boost_serialization"],
+        f"{PACKAGE}._moving_base_rk4",
+        [os.path.join("src", "moving_base_rk4.cpp")],
+        include_dirs=[pinocchio, eigen, pybind11.get_include()],
+        library_dirs=[library],
+        runtime_library_dirs=[library],
+        libraries=["pinocchio_default", "boost_serialization"],
         # The definitions Pinocchio's CMake targets export (lib/cmake/pinocchio/pinocchioTargets.cmake):
         # its Boost.MPL variant sizes, and the explicit instantiations in libpinocchio_default.
-        define_macros=[("BOOST_MPL_LIMIT_LIST_SIZE", "30"), ("BOOST_MPL_LIMIT_VECTOR_SIZE", "30"),
-                       ("BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", None), ("BOOST_FUSION_INVOKE_MAX_ARITY", "12"),
-                       ("PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION", None)],
+        define_macros=[
+            ("BOOST_MPL_LIMIT_LIST_SIZE", "30"),
+            ("BOOST_MPL_LIMIT_VECTOR_SIZE", "30"),
+            ("BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", None),
+            ("BOOST_FUSION_INVOKE_MAX_ARITY", "12"),
+            ("PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION", None),
+        ],
         # No fused multiply-add: the same roundings as the Python path's arithmetic.
         extra_compile_args=["-std=c++17", "-O2", "-g0", "-ffp-contract=off", "-Wno-deprecated-declarations"],
-        depends=[os.path.join("src", "moving_base_rk4.cpp")], optional=True, language="c++")
+        depends=[os.path.join("src", "moving_base_rk4.cpp")],
+        optional=True,
+        language="c++",
+    )
 
 
 class BuildExtensions(build_ext):
@@ -93,10 +110,18 @@ class BuildExtensions(build_ext):
         target = self.get_ext_fullpath(ext.name)
         here = os.path.dirname(os.path.abspath(__file__))
         inplace = os.path.join(here, *ext.name.split(".")) + sysconfig.get_config_var("EXT_SUFFIX")
-        inputs = ext.sources + [os.path.join(here, "setup.py")] + [
-            os.path.join(folder, f"lib{name}.so") for folder in ext.library_dirs for name in ext.libraries]
-        if not self.inplace and os.path.exists(inplace) and all(
-                os.path.getmtime(inplace) >= os.path.getmtime(path) for path in inputs if os.path.exists(path)):
+        inputs = (
+            ext.sources
+            + [os.path.join(here, "setup.py")]
+            + [os.path.join(folder, f"lib{name}.so") for folder in ext.library_dirs for name in ext.libraries]
+        )
+        if (
+            not self.inplace
+            and os.path.exists(inplace)
+            and all(
+                os.path.getmtime(inplace) >= os.path.getmtime(path) for path in inputs if os.path.exists(path)
+            )
+        ):
             os.makedirs(os.path.dirname(target), exist_ok=True)
             shutil.copy2(inplace, target)
             return
@@ -114,7 +139,9 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
         ("lib/" + PACKAGE, launchers()),
-    ] + share_files("models") + share_files("scenarios"),
+    ]
+    + share_files("models")
+    + share_files("scenarios"),
     ext_modules=[] if EXTENSION is None else [EXTENSION],
     cmdclass={"build_ext": BuildExtensions},
     install_requires=["setuptools"],

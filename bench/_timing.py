@@ -1,4 +1,5 @@
 """The per-call timing every benchmark module uses (not a benchmark itself: run.py skips it)."""
+
 import os
 import time
 from contextlib import contextmanager

@@ -15,6 +15,7 @@ working tree (`python -m`, the scenario sea_state_5_irregular), on a private ROS
 the real-time factor is the simulator's sim time over wall time between its first and
 last /diagnostics report of the run (start-up and discovery are not counted).
 """
+
 import os
 import random
 import signal
@@ -81,6 +82,7 @@ def _pd(simulation):
 
     def law(q, v):
         return hold + STIFFNESS * (start - q) - DAMPING * v
+
     return law
 
 
@@ -120,8 +122,17 @@ def _symbolic_scenario(symbolic, seconds, dt, reference):
 
 
 ROOT = Path(__file__).resolve().parents[1]
-SOURCE_ROOTS = [str(ROOT / p) for p in ("shipsim_common", "ship_motion_pkg", "arm_dynamics_pkg", "controllers_pkg",
-                                        "recording_pkg", "bringup_scripts")]
+SOURCE_ROOTS = [
+    str(ROOT / p)
+    for p in (
+        "shipsim_common",
+        "ship_motion_pkg",
+        "arm_dynamics_pkg",
+        "controllers_pkg",
+        "recording_pkg",
+        "bringup_scripts",
+    )
+]
 SCENARIO_FILE = ROOT / "bringup_scripts" / "bringup_scripts" / "scenarios" / "sea_state_5_irregular.yaml"
 GRAPH_TIMEOUT = 240.0  # wall s before a stuck graph run is abandoned
 
@@ -129,18 +140,33 @@ GRAPH_TIMEOUT = 240.0  # wall s before a stuck graph run is abandoned
 def _graph_scenario(dt, publish_rate, seconds, folder):
     """The scenario file of a row: the packaged one with its values in their own sections
     (write_scenario_with: `-p publish_rate:=2000` would leave sea_state at 200 Hz)."""
-    return write_scenario_with(SCENARIO_FILE, {"/**": {"dt": dt}, "sea_state": {"publish_rate": publish_rate},
-                                               "simulator": {"duration": seconds}},
-                               Path(folder) / f"graph_dt_{dt:g}.yaml")
+    return write_scenario_with(
+        SCENARIO_FILE,
+        {"/**": {"dt": dt}, "sea_state": {"publish_rate": publish_rate}, "simulator": {"duration": seconds}},
+        Path(folder) / f"graph_dt_{dt:g}.yaml",
+    )
 
 
 def _graph_command(scenario_file):
     """The three nodes' argv on `scenario_file`."""
+
     def node(module, name):
-        return name, [sys.executable, "-m", module, "--ros-args", "-r", f"__node:={name}", "--params-file",
-                      str(scenario_file)]
-    return [node("ship_motion_pkg.sea_state_node", "sea_state"), node("controllers_pkg.pd_node", "pd"),
-            node("arm_dynamics_pkg.simulator_node", "simulator")]
+        return name, [
+            sys.executable,
+            "-m",
+            module,
+            "--ros-args",
+            "-r",
+            f"__node:={name}",
+            "--params-file",
+            str(scenario_file),
+        ]
+
+    return [
+        node("ship_motion_pkg.sea_state_node", "sea_state"),
+        node("controllers_pkg.pd_node", "pd"),
+        node("arm_dynamics_pkg.simulator_node", "simulator"),
+    ]
 
 
 def _graph_lockstep(dt, publish_rate, seconds):
@@ -148,10 +174,16 @@ def _graph_lockstep(dt, publish_rate, seconds):
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.executors import SingleThreadedExecutor
+
     domain = str(random.randint(150, 230))
-    env = {**os.environ, "ROS_DOMAIN_ID": domain, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
-           "PYTHONPATH": os.pathsep.join(SOURCE_ROOTS + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep)
-                                                         if p])}
+    env = {
+        **os.environ,
+        "ROS_DOMAIN_ID": domain,
+        "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
+        "PYTHONPATH": os.pathsep.join(
+            SOURCE_ROOTS + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+        ),
+    }
     folder = tempfile.TemporaryDirectory()
     commands = _graph_command(_graph_scenario(dt, publish_rate, seconds, folder.name))
     context = rclpy.Context()
@@ -163,12 +195,15 @@ def _graph_lockstep(dt, publish_rate, seconds):
         for status in message.status:
             if status.name == "simulator":
                 reports.append((time.monotonic(), float({kv.key: kv.value for kv in status.values}["t"])))
+
     probe.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 10)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(probe)
     logs = [tempfile.TemporaryFile() for _ in commands]  # a pipe could fill and block a node
-    processes = [subprocess.Popen(argv, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
-                 for (_, argv), log in zip(commands, logs)]
+    processes = [
+        subprocess.Popen(argv, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+        for (_, argv), log in zip(commands, logs)
+    ]
     started = time.monotonic()
     try:
         while processes[-1].poll() is None and time.monotonic() - started < GRAPH_TIMEOUT:
@@ -194,7 +229,9 @@ def _graph_lockstep(dt, publish_rate, seconds):
         raise RuntimeError(f"simulator exited {processes[-1].returncode}: {simulator_log[-300:]}")
     running = [(wall, t) for wall, t in reports if 0.0 < t < seconds]
     if len(running) < 2:
-        raise RuntimeError(f"only {len(running)} simulator reports while running; run longer than {seconds} s")
+        raise RuntimeError(
+            f"only {len(running)} simulator reports while running; run longer than {seconds} s"
+        )
     (wall0, t0), (wall1, t1) = running[0], running[-1]
     folder.cleanup()
     context_note = f"dt {dt:g} s, sea_state publish_rate {publish_rate:g} Hz (RK4 stages on its grid)"
@@ -232,25 +269,60 @@ def run():
     graph_100hz, context_100hz = _graph_row(0.01, 200.0, 60.0)
     graph_1khz, context_1khz = _graph_row(0.001, 2000.0, 20.0)
     return [
-        {"name": "arm forward_dynamics (deck sample)", "value": forward_s * 1e6, "unit": "us", "target": "",
-         "note": "Arm.forward_dynamics: deck conversion + Eq. 21 (RNEA free-flyer + ABA solve)"},
-        {"name": "arm joint_accelerations (RK4 stage)", "value": hot_s * 1e6, "unit": "us", "target": "",
-         "note": "the integrators' hot path, deck already converted"},
-        {"name": "symbolic Lagrange forward dynamics", "value": symbolic_s * 1e6, "unit": "us", "target": "",
-         "note": f"paper's method (sympy, lambdify+cse, numpy solve); derivation {derivation_s:.1f} s"},
-        {"name": "simulator core stepping, dt 10 ms", "value": rtf_100hz, "unit": "x real", "target": "",
-         "note": f"ArmSimulation alone ({simulation.stepping_note()}; the issue's targets are the in-process runner's rows): "
-                 f"120 s, RK4, a local PD, SS5 6-DOF deck samples made beforehand; Python path {python_100hz:.0f} x "
-                 f"(max |q - q_python| {python_gap:.1e} rad); symbolic baseline {baseline_100hz:.1f} x "
-                 f"(ratio {rtf_100hz / baseline_100hz:.0f}); max |q - q_sym| {worst:.1e} rad, arm moved {moved:.2f} rad"},
-        {"name": "simulator core stepping, dt 1 ms", "value": rtf_1khz, "unit": "x real", "target": "",
-         "note": f"120 s; symbolic baseline {baseline_1khz:.1f} x over 6 s (ratio {rtf_1khz / baseline_1khz:.0f})"},
-        {"name": "node graph lockstep, dt 10 ms", "value": graph_100hz, "unit": "x real", "target": ">= 10 x",
-         "note": f"3 processes (sea_state, pd, simulator), sea_state_5_irregular, {context_100hz}; "
-                 "no recorder, so the simulator builds no tip poses or markers (no subscriber)"},
-        {"name": "node graph lockstep, dt 1 ms", "value": graph_1khz, "unit": "x real", "target": ">= 1 x",
-         "note": f"3 processes (sea_state, pd, simulator), sea_state_5_irregular, {context_1khz}; "
-                 "no recorder, so the simulator builds no tip poses or markers (no subscriber)"},
+        {
+            "name": "arm forward_dynamics (deck sample)",
+            "value": forward_s * 1e6,
+            "unit": "us",
+            "target": "",
+            "note": "Arm.forward_dynamics: deck conversion + Eq. 21 (RNEA free-flyer + ABA solve)",
+        },
+        {
+            "name": "arm joint_accelerations (RK4 stage)",
+            "value": hot_s * 1e6,
+            "unit": "us",
+            "target": "",
+            "note": "the integrators' hot path, deck already converted",
+        },
+        {
+            "name": "symbolic Lagrange forward dynamics",
+            "value": symbolic_s * 1e6,
+            "unit": "us",
+            "target": "",
+            "note": f"paper's method (sympy, lambdify+cse, numpy solve); derivation {derivation_s:.1f} s",
+        },
+        {
+            "name": "simulator core stepping, dt 10 ms",
+            "value": rtf_100hz,
+            "unit": "x real",
+            "target": "",
+            "note": f"ArmSimulation alone ({simulation.stepping_note()}; the issue's targets are the in-process runner's rows): "
+            f"120 s, RK4, a local PD, SS5 6-DOF deck samples made beforehand; Python path {python_100hz:.0f} x "
+            f"(max |q - q_python| {python_gap:.1e} rad); symbolic baseline {baseline_100hz:.1f} x "
+            f"(ratio {rtf_100hz / baseline_100hz:.0f}); max |q - q_sym| {worst:.1e} rad, arm moved {moved:.2f} rad",
+        },
+        {
+            "name": "simulator core stepping, dt 1 ms",
+            "value": rtf_1khz,
+            "unit": "x real",
+            "target": "",
+            "note": f"120 s; symbolic baseline {baseline_1khz:.1f} x over 6 s (ratio {rtf_1khz / baseline_1khz:.0f})",
+        },
+        {
+            "name": "node graph lockstep, dt 10 ms",
+            "value": graph_100hz,
+            "unit": "x real",
+            "target": ">= 10 x",
+            "note": f"3 processes (sea_state, pd, simulator), sea_state_5_irregular, {context_100hz}; "
+            "no recorder, so the simulator builds no tip poses or markers (no subscriber)",
+        },
+        {
+            "name": "node graph lockstep, dt 1 ms",
+            "value": graph_1khz,
+            "unit": "x real",
+            "target": ">= 1 x",
+            "note": f"3 processes (sea_state, pd, simulator), sea_state_5_irregular, {context_1khz}; "
+            "no recorder, so the simulator builds no tip poses or markers (no subscriber)",
+        },
     ]
 
 

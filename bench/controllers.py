@@ -8,6 +8,7 @@ ControllerCore.answer_state (what the in-process runner calls; a deck sample giv
 state as the runner does, dropped by the controllers that do not use it) for each law,
 target <= 5 us for pd, and ControllerCore.answer (the node's: /joint_states message in,
 command message out) for pd."""
+
 from array import array
 
 import numpy as np
@@ -48,21 +49,39 @@ def run():
         law.set_target(q[0])
         for k in range(WARM_UP):
             law.update(k * DT, q[k], v[k], ships[k])
-        cost = best_per_call(lambda k: law.update(k * DT, q[k], v[k], ships[k]), MEASURED, first=WARM_UP, repeats=REPEATS)
-        rows.append({"name": f"{name} update", "value": cost * 1e6, "unit": "us", "target": "<= 100 us",
-                     "note": "ControlLaw.update, 3-DOF arm, 500 lb payload, sea state 5 deck sample"})
+        cost = best_per_call(
+            lambda k: law.update(k * DT, q[k], v[k], ships[k]), MEASURED, first=WARM_UP, repeats=REPEATS
+        )
+        rows.append(
+            {
+                "name": f"{name} update",
+                "value": cost * 1e6,
+                "unit": "us",
+                "target": "<= 100 us",
+                "note": "ControlLaw.update, 3-DOF arm, 500 lb payload, sea state 5 deck sample",
+            }
+        )
     rows += _core_rows(q, v, ships)
     resolver = SetpointResolver(arm)
     resolver.request(Setpoint("world", arm.tip_position(q[0], ships[0])), q[0], ships[0])
     cost = best_per_call(lambda k: resolver.joint_target(ships[k]), MEASURED, first=1, repeats=REPEATS)
-    rows.append({"name": "world setpoint re-solve", "value": cost * 1e6, "unit": "us", "target": "",
-                 "note": "per-step IK of a world-frame tip target on the moving deck (added to the law's update)"})
+    rows.append(
+        {
+            "name": "world setpoint re-solve",
+            "value": cost * 1e6,
+            "unit": "us",
+            "target": "",
+            "note": "per-step IK of a world-frame tip target on the moving deck (added to the law's update)",
+        }
+    )
     return rows
 
 
 def _core(name, target):
-    values = resolve(controller_parameters(name), {"payload_mass": 226.8, "setpoint_frame": "joint",
-                                                   "setpoint": target.tolist()})
+    values = resolve(
+        controller_parameters(name),
+        {"payload_mass": 226.8, "setpoint_frame": "joint", "setpoint": target.tolist()},
+    )
     core = ControllerCore(name, values)
     core.on_confirmed(name)
     return core
@@ -82,22 +101,37 @@ def _core_rows(q, v, ships):
         for k in range(WARM_UP):
             answer_state(k)
         cost = best_per_call(answer_state, MEASURED, first=WARM_UP, repeats=REPEATS)
-        rows.append({"name": f"{name} answer_state", "value": cost * 1e6, "unit": "us",
-                     "target": "<= 5 us" if name == "pd" else "",
-                     "note": "ControllerCore.answer_state + add_deck_sample per state (in process), joint setpoint, "
-                             "active, 3-DOF arm, 500 lb payload, sea state 5"})
+        rows.append(
+            {
+                "name": f"{name} answer_state",
+                "value": cost * 1e6,
+                "unit": "us",
+                "target": "<= 5 us" if name == "pd" else "",
+                "note": "ControllerCore.answer_state + add_deck_sample per state (in process), joint setpoint, "
+                "active, 3-DOF arm, 500 lb payload, sea state 5",
+            }
+        )
     core = _core("pd", q[0])
     states = []
     for k, (position, velocity) in enumerate(zip(q, v)):  # as rclpy gives float64[]: array.array
-        state = JointState(name=list(core.joint_names), position=array("d", position), velocity=array("d", velocity))
+        state = JointState(
+            name=list(core.joint_names), position=array("d", position), velocity=array("d", velocity)
+        )
         state.header.stamp = ns_to_time(k * period_ns)
         states.append(state)
     for k in range(WARM_UP):
         core.answer(states[k])
     cost = best_per_call(lambda k: core.answer(states[k]), MEASURED, first=WARM_UP, repeats=REPEATS)
-    rows.append({"name": "pd answer", "value": cost * 1e6, "unit": "us", "target": "",
-                 "note": "ControllerCore.answer: /joint_states message in, command message out (the node's path "
-                         "without DDS), pd, joint setpoint"})
+    rows.append(
+        {
+            "name": "pd answer",
+            "value": cost * 1e6,
+            "unit": "us",
+            "target": "",
+            "note": "ControllerCore.answer: /joint_states message in, command message out (the node's path "
+            "without DDS), pd, joint setpoint",
+        }
+    )
     return rows
 
 

@@ -13,6 +13,7 @@ factor does not depend on the length). Everything else (sea state, controller, l
 is shared, so the ratio is the dynamics' share. Where the time goes is shown by a run
 of the same scenario with the sea state computed beforehand (a kept SeaStateFeed).
 """
+
 import time
 
 import numpy as np
@@ -25,8 +26,8 @@ from bench._timing import python_dynamics
 
 SCENARIO = "sea_state_5_irregular"
 PAPER_SECONDS = 120.0
-FINE_SECONDS = 10.0     # at dt = 1 ms (10 000 steps)
-PEER_SECONDS = 20.0     # symbolic model at dt = 10 ms
+FINE_SECONDS = 10.0  # at dt = 1 ms (10 000 steps)
+PEER_SECONDS = 20.0  # symbolic model at dt = 10 ms
 PEER_FINE_SECONDS = 1.0  # symbolic model at dt = 1 ms
 
 
@@ -55,8 +56,14 @@ class SymbolicDynamics:
 
 
 class _Deck:
-    __slots__ = ("position", "orientation_rpy", "linear_velocity", "angular_velocity", "linear_acceleration",
-                 "angular_acceleration")
+    __slots__ = (
+        "position",
+        "orientation_rpy",
+        "linear_velocity",
+        "angular_velocity",
+        "linear_acceleration",
+        "angular_acceleration",
+    )
 
 
 def _deck_sample(base):
@@ -95,7 +102,7 @@ def run():
     kept = sea_state_feed(coarse, keep=True)
     _timed(lambda: InProcessGraph(coarse, sea=kept), PAPER_SECONDS, repeats=1)  # computes and keeps it
     rtf_kept, _ = _timed(lambda: InProcessGraph(coarse, sea=kept), PAPER_SECONDS)  # reuses it
-    del kept
+    kept = None  # frees the kept samples before the next rows
     with python_dynamics():
         rtf_python, python = _timed(lambda: InProcessGraph(coarse), PAPER_SECONDS)
     python_gap = float(np.max(np.abs(python.q - paper.q)))
@@ -109,11 +116,15 @@ def run():
     started = time.perf_counter()
     composed = InProcessGraph(coarse)
     simulator, stepping = composed.simulator_parameters, composed.simulation.stepping_note()
-    symbolic = SymbolicLagrangeArm(payload_mass=simulator["payload_mass"], payload_inertia=simulator["payload_inertia"],
-                                   gravity=simulator["gravity"])
+    symbolic = SymbolicLagrangeArm(
+        payload_mass=simulator["payload_mass"],
+        payload_inertia=simulator["payload_inertia"],
+        gravity=simulator["gravity"],
+    )
     derivation = time.perf_counter() - started
     peers = []
     for scenario, seconds, reference in ((coarse, PEER_SECONDS, paper), (fine, PEER_FINE_SECONDS, fine_run)):
+
         def peer_graph(scenario=scenario):
             graph = InProcessGraph(scenario)
             arm = graph.simulation.arm  # this graph's own Arm: the swap touches nothing else
@@ -121,30 +132,55 @@ def run():
             return graph
 
         peer_rtf, peer = _timed(peer_graph, seconds, repeats=1)
-        peers.append((peer_rtf, float(np.max(np.abs(peer.q - reference.q[:len(peer.q)])))))
+        peers.append((peer_rtf, float(np.max(np.abs(peer.q - reference.q[: len(peer.q)])))))
     (peer_coarse, gap_coarse), (peer_fine, gap_fine) = peers
     moved = float(np.max(np.abs(paper.q - paper.q[0])))
     return [
-        {"name": "in-process paper scenario, dt 10 ms", "value": rtf, "unit": "x real", "target": ">= 200 x",
-         "note": f"run_scenario {SCENARIO}, {PAPER_SECONDS:g} s, RK4 ({stepping}), PD, end to end; with the "
-                 f"sea state computed beforehand {rtf_kept:.0f} x; with the Python dynamics path {rtf_python:.0f} x "
-                 f"(max |q - q_python| {python_gap:.1e} rad); symbolic Lagrange peer {peer_coarse:.2f} x over {PEER_SECONDS:g} s "
-                 f"(ours / peer {rtf / peer_coarse:.0f}), max |q - q_peer| {gap_coarse:.1e} rad, arm moved "
-                 f"{moved:.3f} rad"},
-        {"name": "in-process paper scenario, dt 1 ms", "value": rtf_fine, "unit": "x real", "target": ">= 20 x",
-         "note": f"{FINE_SECONDS:g} s at publish_rate 2 kHz (RK4 stages on the grid); {rtf_sparse:.1f} x on the "
-                 f"scenario's 200 Hz samples (stages interpolated); symbolic peer {peer_fine:.2f} x over "
-                 f"{PEER_FINE_SECONDS:g} s (ours / peer {rtf_fine / peer_fine:.0f}), max |q - q_peer| "
-                 f"{gap_fine:.1e} rad"},
-        {"name": "in-process sea state, per sample", "value": sea_cost * 1e6, "unit": "us", "target": "",
-         "note": "GridSampler (sea_state's message numbers) + their conversion to deck samples, from the two "
-                 "120 s runs; two samples per RK4 step when publish_rate = 2 / dt"},
-        {"name": "in-process symbolic Lagrange peer, dt 10 ms", "value": peer_coarse, "unit": "x real",
-         "target": "", "note": f"the paper's method in the simulator's place, derivation {derivation:.1f} s"},
-        {"name": "in-process ours / symbolic peer, dt 10 ms", "value": rtf / peer_coarse, "unit": "ratio",
-         "target": "", "note": "same sea state, controller and loop; the dynamics differ, and their integration (ours: "
-                 f"{stepping}; the peer: the Python RK4 around its accelerations); with our Python path "
-                 f"{rtf_python / peer_coarse:.0f}"},
+        {
+            "name": "in-process paper scenario, dt 10 ms",
+            "value": rtf,
+            "unit": "x real",
+            "target": ">= 200 x",
+            "note": f"run_scenario {SCENARIO}, {PAPER_SECONDS:g} s, RK4 ({stepping}), PD, end to end; with the "
+            f"sea state computed beforehand {rtf_kept:.0f} x; with the Python dynamics path {rtf_python:.0f} x "
+            f"(max |q - q_python| {python_gap:.1e} rad); symbolic Lagrange peer {peer_coarse:.2f} x over {PEER_SECONDS:g} s "
+            f"(ours / peer {rtf / peer_coarse:.0f}), max |q - q_peer| {gap_coarse:.1e} rad, arm moved "
+            f"{moved:.3f} rad",
+        },
+        {
+            "name": "in-process paper scenario, dt 1 ms",
+            "value": rtf_fine,
+            "unit": "x real",
+            "target": ">= 20 x",
+            "note": f"{FINE_SECONDS:g} s at publish_rate 2 kHz (RK4 stages on the grid); {rtf_sparse:.1f} x on the "
+            f"scenario's 200 Hz samples (stages interpolated); symbolic peer {peer_fine:.2f} x over "
+            f"{PEER_FINE_SECONDS:g} s (ours / peer {rtf_fine / peer_fine:.0f}), max |q - q_peer| "
+            f"{gap_fine:.1e} rad",
+        },
+        {
+            "name": "in-process sea state, per sample",
+            "value": sea_cost * 1e6,
+            "unit": "us",
+            "target": "",
+            "note": "GridSampler (sea_state's message numbers) + their conversion to deck samples, from the two "
+            "120 s runs; two samples per RK4 step when publish_rate = 2 / dt",
+        },
+        {
+            "name": "in-process symbolic Lagrange peer, dt 10 ms",
+            "value": peer_coarse,
+            "unit": "x real",
+            "target": "",
+            "note": f"the paper's method in the simulator's place, derivation {derivation:.1f} s",
+        },
+        {
+            "name": "in-process ours / symbolic peer, dt 10 ms",
+            "value": rtf / peer_coarse,
+            "unit": "ratio",
+            "target": "",
+            "note": "same sea state, controller and loop; the dynamics differ, and their integration (ours: "
+            f"{stepping}; the peer: the Python RK4 around its accelerations); with our Python path "
+            f"{rtf_python / peer_coarse:.0f}",
+        },
     ]
 
 

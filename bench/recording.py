@@ -5,6 +5,7 @@ a 120 s, 1 kHz run. `run()` returns rows {name, value, unit, target, note}.
 Publishers and the recorder run as separate processes on a DDS domain of their own,
 on loopback; every process started here is killed (by its process group) at the end.
 """
+
 import os
 import signal
 import subprocess
@@ -73,16 +74,19 @@ DEMO_TOPICS = [
 
 def _environment():
     env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join(SOURCES + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
-    env["ROS_DOMAIN_ID"] = str(201 + os.getpid() % 29)   # clear of the test domains (1-200)
+    env["PYTHONPATH"] = os.pathsep.join(
+        SOURCES + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p]
+    )
+    env["ROS_DOMAIN_ID"] = str(201 + os.getpid() % 29)  # clear of the test domains (1-200)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env.setdefault("AMENT_PREFIX_PATH", sys.prefix)
     return env
 
 
 def _start(argv, env):
-    return subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            start_new_session=True)
+    return subprocess.Popen(
+        argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True
+    )
 
 
 def _stop(process, sig=signal.SIGINT, timeout=30):
@@ -112,14 +116,38 @@ def writer_throughput(folder, count=200_000):
 def record_publishers(folder, name, topics, duration, burst):
     """Publish `topics` from another process while the recorder records; (sent, recorded, rate)."""
     import json
+
     env = _environment()
     path = os.path.join(folder, f"{name}.mcap")
-    recorder = _start([sys.executable, "-m", "recording_pkg.recorder_node", "-o", path, "--overwrite", "--no-tf",
-                       "--queue-depth", "20000", "--topics", *[t[0] for t in topics]], env)
+    recorder = _start(
+        [
+            sys.executable,
+            "-m",
+            "recording_pkg.recorder_node",
+            "-o",
+            path,
+            "--overwrite",
+            "--no-tf",
+            "--queue-depth",
+            "20000",
+            "--topics",
+            *[t[0] for t in topics],
+        ],
+        env,
+    )
     try:
         time.sleep(1.5)
-        publisher = _start([sys.executable, "-c", PUBLISHER, json.dumps(topics), str(duration),
-                            "burst" if burst else "paced"], env)
+        publisher = _start(
+            [
+                sys.executable,
+                "-c",
+                PUBLISHER,
+                json.dumps(topics),
+                str(duration),
+                "burst" if burst else "paced",
+            ],
+            env,
+        )
         output, _ = publisher.communicate(timeout=duration + 60)
         report = json.loads(output.strip().splitlines()[-1])
     finally:
@@ -139,31 +167,62 @@ def analysis_time(folder):
     path = os.path.join(folder, "run120.mcap")
     counts = write_synthetic_run(path, SyntheticRun(duration=120.0, rate=1000.0))
     start = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "recording_pkg.analyze_command", path, "-o", os.path.join(folder, "report")],
-                   env=_environment(), check=True, capture_output=True)
+    subprocess.run(
+        [sys.executable, "-m", "recording_pkg.analyze_command", path, "-o", os.path.join(folder, "report")],
+        env=_environment(),
+        check=True,
+        capture_output=True,
+    )
     return time.perf_counter() - start, sum(counts.values())
 
 
 def run():
     rows = []
     with tempfile.TemporaryDirectory(prefix="bench-recording-") as folder:
-        rows.append({"name": "recording: RunWriter sustained write", "value": round(writer_throughput(folder)),
-                     "unit": "msg/s", "target": ">= 20000", "note": "120 random bytes each, zstd 1 MiB chunks"})
+        rows.append(
+            {
+                "name": "recording: RunWriter sustained write",
+                "value": round(writer_throughput(folder)),
+                "unit": "msg/s",
+                "target": ">= 20000",
+                "note": "120 random bytes each, zstd 1 MiB chunks",
+            }
+        )
         topics = [(f"/bench/t{i}", "sensor_msgs.msg", "JointState", 1000.0) for i in range(4)]
         sent, recorded, rate, _ = record_publishers(folder, "burst", topics, 5.0, burst=True)
-        rows.append({"name": "recording: recorder node sustained write", "value": round(rate), "unit": "msg/s",
-                     "target": ">= 20000", "note": f"4 topics published as fast as one Python process can; "
-                     f"{sum(sent.values())} sent, {sum(recorded.values())} recorded; 2 cores shared with the publisher"})
+        rows.append(
+            {
+                "name": "recording: recorder node sustained write",
+                "value": round(rate),
+                "unit": "msg/s",
+                "target": ">= 20000",
+                "note": f"4 topics published as fast as one Python process can; "
+                f"{sum(sent.values())} sent, {sum(recorded.values())} recorded; 2 cores shared with the publisher",
+            }
+        )
         sent, recorded, _, _ = record_publishers(folder, "demo", DEMO_TOPICS, 10.0, burst=False)
         drops = {t: sent[t] - recorded.get(t, 0) for t in sent}
-        rows.append({"name": "recording: drops, demo topics at 1 kHz control rate", "value": sum(drops.values()),
-                     "unit": "messages", "target": "0",
-                     "note": f"{sum(sent.values())} published in 10 s; dropped per topic: "
-                     + (", ".join(f"{t} {d}" for t, d in drops.items() if d) or "none")})
+        rows.append(
+            {
+                "name": "recording: drops, demo topics at 1 kHz control rate",
+                "value": sum(drops.values()),
+                "unit": "messages",
+                "target": "0",
+                "note": f"{sum(sent.values())} published in 10 s; dropped per topic: "
+                + (", ".join(f"{t} {d}" for t, d in drops.items() if d) or "none"),
+            }
+        )
         seconds, messages = analysis_time(folder)
-        rows.append({"name": "recording: analyze a 120 s, 1 kHz run", "value": round(seconds, 2), "unit": "s",
-                     "target": "< 5", "note": f"{messages} messages; metrics.json, report.md, 3 figures, "
-                     "new process (imports included)"})
+        rows.append(
+            {
+                "name": "recording: analyze a 120 s, 1 kHz run",
+                "value": round(seconds, 2),
+                "unit": "s",
+                "target": "< 5",
+                "note": f"{messages} messages; metrics.json, report.md, 3 figures, "
+                "new process (imports included)",
+            }
+        )
     return rows
 
 

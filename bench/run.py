@@ -4,6 +4,7 @@ A module contributes `run() -> list[dict]` with rows {name, value, unit, target,
 `target` is a short text such as '>= 200 x' or '<= 20 us'. Figures measured in one run
 on a shared machine are noisy: compare ratios within the run, not across runs.
 """
+
 import argparse
 import importlib
 import json
@@ -17,7 +18,9 @@ import bench
 
 
 def benchmark_modules(only=None):
-    names = sorted(m.name for m in pkgutil.iter_modules(bench.__path__) if m.name != "run" and not m.name.startswith("_"))
+    names = sorted(
+        m.name for m in pkgutil.iter_modules(bench.__path__) if m.name != "run" and not m.name.startswith("_")
+    )
     return [n for n in names if only is None or n in only]
 
 
@@ -40,11 +43,21 @@ def main(argv=None):
     width = max([len(r["name"]) for r in rows] + [10])
     print(f"{'benchmark':{width}}  {'value':>12} {'unit':10} {'target':14} note")
     for r in rows:
-        print(f"{r['name']:{width}}  {r['value']:12.4g} {r['unit']:10} {r.get('target', ''):14} {r.get('note', '')}")
+        print(
+            f"{r['name']:{width}}  {r['value']:12.4g} {r['unit']:10} {r.get('target', ''):14} {r.get('note', '')}"
+        )
     Path(args.output).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.output).write_text(json.dumps({
-        "machine": {"python": platform.python_version(), "platform": platform.platform()},
-        "command": "make bench", "rows": rows, "failures": failures}, indent=2))
+    Path(args.output).write_text(
+        json.dumps(
+            {
+                "machine": {"python": platform.python_version(), "platform": platform.platform()},
+                "command": "make bench",
+                "rows": rows,
+                "failures": failures,
+            },
+            indent=2,
+        )
+    )
     for failure in failures:
         print(f"bench: FAILED {failure}", file=sys.stderr)
     print(f"bench: wrote {args.output}")

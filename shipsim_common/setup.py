@@ -1,4 +1,5 @@
 """ament_python package shipsim_common: the library the nodes of the other packages share."""
+
 from setuptools import find_packages, setup
 
 PACKAGE = "shipsim_common"

@@ -6,6 +6,7 @@
   nodes, so tests exercise the sources; the installed launchers are tested separately.
 - `spawn` starts a process in its own process group and kills the group at teardown.
 """
+
 import os
 import signal
 import subprocess
@@ -16,14 +17,23 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-PACKAGES = ["shipsim_common", "ship_motion_pkg", "arm_dynamics_pkg", "controllers_pkg", "recording_pkg", "bringup_scripts"]
+PACKAGES = [
+    "shipsim_common",
+    "ship_motion_pkg",
+    "arm_dynamics_pkg",
+    "controllers_pkg",
+    "recording_pkg",
+    "bringup_scripts",
+]
 SOURCE_ROOTS = [str(ROOT / p) for p in PACKAGES]
 MSS_DATA = ROOT.parent / "shared" / "data" / "mss"
 
 sys.path[:0] = SOURCE_ROOTS
 os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-os.environ["PYTHONPATH"] = os.pathsep.join(SOURCE_ROOTS + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p])
+os.environ["PYTHONPATH"] = os.pathsep.join(
+    SOURCE_ROOTS + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+)
 os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
 os.environ["PYTHONUNBUFFERED"] = "1"
 # Every process this run starts inherits the token, so a test can find leftovers.
@@ -66,8 +76,14 @@ def spawn(tmp_path):
     def start(argv, name="proc", env=None, cwd=None):
         log_path = tmp_path / f"{name}-{len(mine)}.log"
         log = open(log_path, "wb")
-        popen = subprocess.Popen([str(a) for a in argv], stdout=log, stderr=subprocess.STDOUT, cwd=cwd,
-                                 env={**os.environ, **(env or {})}, start_new_session=True)
+        popen = subprocess.Popen(
+            [str(a) for a in argv],
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            cwd=cwd,
+            env={**os.environ, **(env or {})},
+            start_new_session=True,
+        )
         proc = Spawned(popen, log_path)
         mine.append(proc)
         _started.append(popen.pid)
@@ -88,6 +104,7 @@ def ros_node():
     """(node, executor) in a context of this test's own: a probe for the nodes it starts."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
+
     context = rclpy.Context()
     rclpy.init(context=context)
     node = rclpy.create_node("test_probe", context=context)

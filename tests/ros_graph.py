@@ -1,4 +1,5 @@
 """A throwaway rclpy node in the test process for looking at the graph of spawned nodes."""
+
 import time
 
 import rclpy

@@ -1,4 +1,5 @@
 """DeckTrajectory: exact stamps, quintic Hermite between neighbours at its stated accuracy."""
+
 import numpy as np
 import pytest
 from shipsim_common.rotations import angular_acceleration, angular_velocity
@@ -17,11 +18,16 @@ def analytic(t):
     w = np.array([OMEGA] * 5 + [OMEGA / 2])
     x = AMPLITUDE * np.sin(w * t + PHASE)
     xd = AMPLITUDE * w * np.cos(w * t + PHASE)
-    xdd = -AMPLITUDE * w ** 2 * np.sin(w * t + PHASE)
+    xdd = -AMPLITUDE * w**2 * np.sin(w * t + PHASE)
     rpy, rates, accs = x[3:], xd[3:], xdd[3:]
-    return deck_sample(position=x[:3], orientation_rpy=rpy, linear_velocity=xd[:3],
-                       angular_velocity=angular_velocity(rpy, rates), linear_acceleration=xdd[:3],
-                       angular_acceleration=angular_acceleration(rpy, rates, accs)), rates
+    return deck_sample(
+        position=x[:3],
+        orientation_rpy=rpy,
+        linear_velocity=xd[:3],
+        angular_velocity=angular_velocity(rpy, rates),
+        linear_acceleration=xdd[:3],
+        angular_acceleration=angular_acceleration(rpy, rates, accs),
+    ), rates
 
 
 def _filled(h_ns, count):
@@ -46,11 +52,19 @@ def test_interpolation_within_the_stated_hermite_bound():
     for t in np.arange(0.013, 2.8, 0.0371):
         got = buffer.sample(int(round(t * 1e9)))
         want, _ = analytic(round(t * 1e9) * 1e-9)
-        worst_value = max(worst_value, np.max(np.abs(got.position - want.position) / AMPLITUDE[:3]),
-                          np.max(np.abs(got.orientation_rpy - want.orientation_rpy) / AMPLITUDE[3:]))
-        worst_rate = max(worst_rate, np.max(np.abs(got.linear_velocity - want.linear_velocity) / (AMPLITUDE[:3] * OMEGA)),
-                         np.max(np.abs(got.angular_velocity - want.angular_velocity)) / (AMPLITUDE[3:].max() * OMEGA))
-        accel_error = np.max(np.abs(got.linear_acceleration - want.linear_acceleration) / (AMPLITUDE[:3] * OMEGA ** 2))
+        worst_value = max(
+            worst_value,
+            np.max(np.abs(got.position - want.position) / AMPLITUDE[:3]),
+            np.max(np.abs(got.orientation_rpy - want.orientation_rpy) / AMPLITUDE[3:]),
+        )
+        worst_rate = max(
+            worst_rate,
+            np.max(np.abs(got.linear_velocity - want.linear_velocity) / (AMPLITUDE[:3] * OMEGA)),
+            np.max(np.abs(got.angular_velocity - want.angular_velocity)) / (AMPLITUDE[3:].max() * OMEGA),
+        )
+        accel_error = np.max(
+            np.abs(got.linear_acceleration - want.linear_acceleration) / (AMPLITUDE[:3] * OMEGA**2)
+        )
         assert accel_error < (OMEGA * h) ** 4 / 100  # two orders of h below the value
     print(f"value {worst_value:.2e} (bound {value_bound:.2e}), rate {worst_rate:.2e}")
     assert worst_value <= value_bound
@@ -71,7 +85,9 @@ def test_rpy_rates_invert_the_attitude_kinematics():
     rng = np.random.default_rng(5)
     for _ in range(20):
         rpy, rates, accs = rng.uniform(-0.6, 0.6, 3), rng.normal(size=3), rng.normal(size=3)
-        got_rates, got_accs = rpy_rates(rpy, angular_velocity(rpy, rates), angular_acceleration(rpy, rates, accs))
+        got_rates, got_accs = rpy_rates(
+            rpy, angular_velocity(rpy, rates), angular_acceleration(rpy, rates, accs)
+        )
         assert np.allclose(got_rates, rates, atol=1e-13) and np.allclose(got_accs, accs, atol=1e-12)
 
 

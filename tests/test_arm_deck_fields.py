@@ -7,18 +7,30 @@ the quaternion, one via the angles), so they agree to rounding, ~1e-15 of the va
 1e-12 leaves margin and still catches any sign, frame or order slip (of the size of the
 values themselves).
 """
+
 import numpy as np
 import pytest
 
 from arm_deck_samples import deck_sample, random_deck
 from arm_dynamics_pkg import load_arm
 from arm_dynamics_pkg.deck_trajectory import DeckTrajectory
-from arm_dynamics_pkg.moving_base_dynamics import BaseMotion, base_motion, deck_frame_base_motions, ship_motion_problem
+from arm_dynamics_pkg.moving_base_dynamics import (
+    BaseMotion,
+    base_motion,
+    deck_frame_base_motions,
+    ship_motion_problem,
+)
 from ship_motion_pkg.deck_messages import motion_to_fields
 
 TOLERANCE = 1e-12
-ATTITUDES = [(0.0, 0.0, np.pi - 1e-9), (0.0, 0.0, -np.pi + 1e-9), (0.3, np.pi / 2 - 1e-6, 1.0),
-             (-1.2, -np.pi / 2 + 1e-6, -2.5), (np.pi - 1e-9, 0.4, 0.2), (0.1, -0.2, 3.0)]
+ATTITUDES = [
+    (0.0, 0.0, np.pi - 1e-9),
+    (0.0, 0.0, -np.pi + 1e-9),
+    (0.3, np.pi / 2 - 1e-6, 1.0),
+    (-1.2, -np.pi / 2 + 1e-6, -2.5),
+    (np.pi - 1e-9, 0.4, 0.2),
+    (0.1, -0.2, 3.0),
+]
 
 
 def _samples():
@@ -26,15 +38,35 @@ def _samples():
     samples = [random_deck(rng) for _ in range(40)]
     for rpy in ATTITUDES:
         sample = random_deck(rng)
-        samples.append(deck_sample(sample.position, rpy, sample.linear_velocity, sample.angular_velocity,
-                                   sample.linear_acceleration, sample.angular_acceleration))
+        samples.append(
+            deck_sample(
+                sample.position,
+                rpy,
+                sample.linear_velocity,
+                sample.angular_velocity,
+                sample.linear_acceleration,
+                sample.angular_acceleration,
+            )
+        )
     return samples
 
 
 def _numbers(sample):
-    one = type("One", (), {name: np.asarray(getattr(sample, name)).reshape(1, 3) for name in (
-        "position", "orientation_rpy", "linear_velocity", "angular_velocity", "linear_acceleration",
-        "angular_acceleration")})
+    one = type(
+        "One",
+        (),
+        {
+            name: np.asarray(getattr(sample, name)).reshape(1, 3)
+            for name in (
+                "position",
+                "orientation_rpy",
+                "linear_velocity",
+                "angular_velocity",
+                "linear_acceleration",
+                "angular_acceleration",
+            )
+        },
+    )
     return motion_to_fields(one)[0].tolist()
 
 
@@ -45,7 +77,9 @@ def test_message_numbers_give_the_base_motion_of_the_angles_path():
         np.testing.assert_allclose(fields.rotation, angles.rotation, rtol=0, atol=TOLERANCE)
         # q and -q are one rotation; the messages carry quaternion_from_rpy's sign
         sign = np.sign(fields.configuration[6] * angles.configuration[6]) or 1.0
-        np.testing.assert_allclose(fields.configuration[3:] * sign, angles.configuration[3:], rtol=0, atol=TOLERANCE)
+        np.testing.assert_allclose(
+            fields.configuration[3:] * sign, angles.configuration[3:], rtol=0, atol=TOLERANCE
+        )
         np.testing.assert_allclose(fields.configuration[:3], angles.configuration[:3], rtol=0, atol=TOLERANCE)
         scale = 1.0 + np.abs(angles.twist).max() + np.abs(angles.acceleration).max()
         np.testing.assert_allclose(fields.twist, angles.twist, rtol=0, atol=TOLERANCE * scale)
@@ -85,8 +119,12 @@ def test_joint_accelerations_and_tip_pose_are_those_of_the_deck_sample():
         buffer.add_message_fields(0, _numbers(sample))
         base = buffer.base(0)
         reference = arm.forward_dynamics(q, v, tau, sample)  # the public API, from the DeckSample
-        np.testing.assert_allclose(arm.dynamics.joint_accelerations(q, v, tau, base), reference, rtol=0,
-                                   atol=TOLERANCE * (1.0 + np.abs(reference).max()))
+        np.testing.assert_allclose(
+            arm.dynamics.joint_accelerations(q, v, tau, base),
+            reference,
+            rtol=0,
+            atol=TOLERANCE * (1.0 + np.abs(reference).max()),
+        )
         # The tip: fixed-base FK composed with the deck pose (the simulator's tip_poses)
         # against the floating-base model's own placement on the DeckSample.
         relative, relative_rotation = arm.dynamics.tip_in_deck(q)
@@ -98,7 +136,9 @@ def test_joint_accelerations_and_tip_pose_are_those_of_the_deck_sample():
         # that goes back through roll, pitch, yaw, which 1e-6 rad from gimbal lock are
         # conditioned eps / 1e-6 ~ 1e-10 (the reason the simulator no longer takes that path).
         for name in ("position", "linear_velocity", "angular_velocity", "linear_acceleration"):
-            np.testing.assert_allclose(getattr(buffer.sample(0), name), getattr(sample, name), rtol=0, atol=1e-9)
+            np.testing.assert_allclose(
+                getattr(buffer.sample(0), name), getattr(sample, name), rtol=0, atol=1e-9
+            )
 
 
 def test_ship_motion_problems_are_named_and_good_numbers_pass():

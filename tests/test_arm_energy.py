@@ -5,6 +5,7 @@ Drift is measured relative to the peak kinetic energy of the run, the energy act
 exchanged (total energy's size depends on the arbitrary zero of potential energy):
 |E(t) - E(0)| <= 1e-6 * max T. RK4's local error at omega dt ~ 3e-3 is ~1e-13 per step.
 """
+
 import time
 
 import numpy as np
@@ -47,8 +48,10 @@ def _run(step, dt, seconds, sample_every):
 def test_rk4_energy_drift_over_60_s_at_1_ms():
     started = time.perf_counter()
     drift, peak = _run(rk4_step, 1e-3, 60.0, 100)
-    print(f"RK4 60 s at 1 ms: relative drift {drift:.2e} of peak kinetic energy {peak:.0f} J, "
-          f"{time.perf_counter() - started:.1f} s")
+    print(
+        f"RK4 60 s at 1 ms: relative drift {drift:.2e} of peak kinetic energy {peak:.0f} J, "
+        f"{time.perf_counter() - started:.1f} s"
+    )
     assert peak > 1000.0  # the arm swings: energy is really exchanged
     assert drift <= 1e-6
 

@@ -8,6 +8,7 @@ different algorithm (symbolic Eq. 18 vs recursive Newton-Euler). Tolerance 1e-9
 relative to the largest component: both are exact up to rounding (observed ~1e-15).
 The derivation takes ~10 s; it is done once for the module.
 """
+
 import numpy as np
 import pytest
 
@@ -21,8 +22,10 @@ PAYLOAD_INERTIA = (2.1, 92.5, 40.0)
 
 @pytest.fixture(scope="module")
 def models():
-    return (load_arm({"payload_mass": 226.8, "payload_inertia": list(PAYLOAD_INERTIA)}),
-            SymbolicLagrangeArm(payload_mass=226.8, payload_inertia=PAYLOAD_INERTIA))
+    return (
+        load_arm({"payload_mass": 226.8, "payload_inertia": list(PAYLOAD_INERTIA)}),
+        SymbolicLagrangeArm(payload_mass=226.8, payload_inertia=PAYLOAD_INERTIA),
+    )
 
 
 def test_joint_accelerations_agree_over_random_states(models):
@@ -46,7 +49,9 @@ def test_partitioned_terms_agree(models):
         q, v = rng.uniform(-1.5, 1.5, 3), rng.normal(size=3)
         mass, bias = symbolic.terms(q, v, deck)
         assert np.max(np.abs(arm.mass_matrix(q) - mass)) <= 1e-9 * np.max(np.abs(mass))
-        assert np.max(np.abs(arm.dynamics.bias(q, v, base_motion(deck)) - bias)) <= 1e-9 * np.max(np.abs(bias))
+        assert np.max(np.abs(arm.dynamics.bias(q, v, base_motion(deck)) - bias)) <= 1e-9 * np.max(
+            np.abs(bias)
+        )
 
 
 def test_deck_rotation_terms_are_exercised(models):
@@ -55,7 +60,13 @@ def test_deck_rotation_terms_are_exercised(models):
     rng = np.random.default_rng(3)
     deck = random_deck(rng)
     q, v = rng.uniform(-1.5, 1.5, 3), rng.normal(size=3)
-    still = deck_sample(position=deck.position, orientation_rpy=deck.orientation_rpy,
-                        linear_velocity=deck.linear_velocity, linear_acceleration=deck.linear_acceleration)
-    difference = arm.forward_dynamics(q, v, np.zeros(3), deck) - arm.forward_dynamics(q, v, np.zeros(3), still)
+    still = deck_sample(
+        position=deck.position,
+        orientation_rpy=deck.orientation_rpy,
+        linear_velocity=deck.linear_velocity,
+        linear_acceleration=deck.linear_acceleration,
+    )
+    difference = arm.forward_dynamics(q, v, np.zeros(3), deck) - arm.forward_dynamics(
+        q, v, np.zeros(3), still
+    )
     assert np.max(np.abs(difference)) > 0.1

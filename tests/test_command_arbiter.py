@@ -1,4 +1,5 @@
 """CommandArbiter: the command it keeps is its own, whatever the caller does with its buffer."""
+
 import numpy as np
 import pytest
 

@@ -10,6 +10,7 @@ Under `make test` where a C++ compiler and Python's headers are found
 (SHIPSIM_EXPECT_COMPILED_RK4=1) the extension must have been built; elsewhere these
 tests skip when it is not.
 """
+
 import os
 
 import numpy as np
@@ -25,8 +26,11 @@ from arm_dynamics_pkg.moving_base_dynamics import base_motion
 from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS
 from arm_dynamics_pkg.simulation import ArmSimulation
 
-built = pytest.mark.skipif(MovingBaseRk4 is None, reason="the compiled RK4 step is not built here "
-                           "(arm_dynamics_pkg/setup.py found no Pinocchio 4 headers, or the build failed)")
+built = pytest.mark.skipif(
+    MovingBaseRk4 is None,
+    reason="the compiled RK4 step is not built here "
+    "(arm_dynamics_pkg/setup.py found no Pinocchio 4 headers, or the build failed)",
+)
 
 
 @pytest.fixture(autouse=True)
@@ -36,16 +40,21 @@ def _either_path_on_request(monkeypatch):
 
 def test_the_compiled_step_is_built_where_it_is_expected():
     if os.environ.get("SHIPSIM_EXPECT_COMPILED_RK4") and MovingBaseRk4 is None:
-        pytest.fail(f"the compiled RK4 step was not built ({compiled_module.NOT_BUILT}): see the output of "
-                    "'cd arm_dynamics_pkg && python setup.py build_ext --inplace'")
+        pytest.fail(
+            f"the compiled RK4 step was not built ({compiled_module.NOT_BUILT}): see the output of "
+            "'cd arm_dynamics_pkg && python setup.py build_ext --inplace'"
+        )
 
 
 def _python_step(dynamics, q, v, tau, dt, bases):
     return rk4_step(lambda q, v, base: dynamics.joint_accelerations(q, v, tau, base), q, v, dt, bases)
 
 
-ARMS = [({}, 3), ({"payload_mass": 50.0, "gravity": 9.7}, 3),
-        ({"model": "planar_1dof", "payload_mass": 10.0, "payload_inertia": [0.0, 1.0, 0.0]}, 1)]
+ARMS = [
+    ({}, 3),
+    ({"payload_mass": 50.0, "gravity": 9.7}, 3),
+    ({"model": "planar_1dof", "payload_mass": 10.0, "payload_inertia": [0.0, 1.0, 0.0]}, 1),
+]
 
 
 @built
@@ -64,8 +73,10 @@ def test_a_step_is_the_python_paths_over_random_states_and_deck_motions(params, 
             got = compiled.step(q, v, tau, dt, *(base.motion for base in bases))
             for x, y in zip(got, expected):
                 np.testing.assert_array_equal(x, y)
-            np.testing.assert_array_equal(compiled.joint_accelerations(q, v, tau, bases[0].motion),
-                                          dynamics.joint_accelerations(q, v, tau, bases[0]))
+            np.testing.assert_array_equal(
+                compiled.joint_accelerations(q, v, tau, bases[0].motion),
+                dynamics.joint_accelerations(q, v, tau, bases[0]),
+            )
 
 
 @built
@@ -79,8 +90,10 @@ def test_wrong_sizes_are_refused_with_what_was_expected():
 
 
 def _trajectory(steps):
-    params = resolve(SIMULATOR_PARAMETERS, {"initial_positions": "shoulder=-0.5, elbow=0.3",
-                                            "initial_velocities": "slew=0.3"})
+    params = resolve(
+        SIMULATOR_PARAMETERS,
+        {"initial_positions": "shoulder=-0.5, elbow=0.3", "initial_velocities": "slew=0.3"},
+    )
     simulation = ArmSimulation(load_arm(params), params)
     deck = random_deck(np.random.default_rng(8))  # held: a tilted, turning, accelerating deck
     for k in range(2 * steps + 1):
@@ -89,8 +102,11 @@ def _trajectory(steps):
     states = []
     for _ in range(steps):
         # gravity held in the deck's attitude, a soft spring to the start: the arm sways
-        tau = (simulation.arm.dynamics.gravity_torque(simulation.q, simulation.current_base())
-               - 20000.0 * (simulation.q - start) - 8000.0 * simulation.v)
+        tau = (
+            simulation.arm.dynamics.gravity_torque(simulation.q, simulation.current_base())
+            - 20000.0 * (simulation.q - start)
+            - 8000.0 * simulation.v
+        )
         simulation.offer_command(simulation.commands.active, simulation.t_ns, [], tau)
         simulation.step()
         states.append(np.concatenate([simulation.q, simulation.v]))
@@ -127,8 +143,10 @@ def test_a_missing_or_failing_extension_falls_back_to_the_python_path_and_says_w
     monkeypatch.setattr(compiled_module, "MovingBaseRk4", None)
     monkeypatch.setattr(compiled_module, "NOT_BUILT", "No module named 'arm_dynamics_pkg._moving_base_rk4'")
     simulation = _simulation(initial_velocities="slew=0.2")
-    assert simulation.stepping_note() == ("Python RK4 step (the compiled one is not available: No module named "
-                                          "'arm_dynamics_pkg._moving_base_rk4')")
+    assert simulation.stepping_note() == (
+        "Python RK4 step (the compiled one is not available: No module named "
+        "'arm_dynamics_pkg._moving_base_rk4')"
+    )
 
     class Unloadable:
         def __init__(self, floating, fixed):

@@ -1,5 +1,6 @@
 """ControllerCore: the numbers entry points (the in-process runner's) answer exactly as
 the message entry points (the controller node's) do for messages carrying those numbers."""
+
 import re
 
 import numpy as np
@@ -41,8 +42,12 @@ def _joint_state(stamp_ns, q, v, names):
 def test_answer_state_is_answer_without_the_messages():
     by_message, by_numbers = _core("ship_ff"), _core("ship_ff")
     for k, (stamp, q, v) in enumerate(_states(20)):
-        ship = deck_sample(position=[0.1 * k, 0.0, 0.2], orientation_rpy=[0.05, -0.02 * k, 0.3],
-                           angular_velocity=[0.01, 0.02, -0.03], linear_acceleration=[0.0, 0.3, -0.1 * k])
+        ship = deck_sample(
+            position=[0.1 * k, 0.0, 0.2],
+            orientation_rpy=[0.05, -0.02 * k, 0.3],
+            angular_velocity=[0.01, 0.02, -0.03],
+            linear_acceleration=[0.0, 0.3, -0.1 * k],
+        )
         odom, accel = sample_to_messages(stamp, ship)
         by_message.add_odom(serialize_message(odom))  # what the node's raw subscription gets
         by_message.add_accel(serialize_message(accel))
@@ -67,7 +72,13 @@ def test_imu_readings_by_number_are_the_imu_messages():
 def test_deck_motion_is_taken_only_while_the_controller_can_use_it():
     joint = {"setpoint_frame": "joint", "setpoint": [0.0, 0.3, 0.2]}
     listening = {name: _core(name, **joint).listens_to_deck_motion for name in CONTROLLER_NAMES}
-    assert listening == {"pd": False, "rlc": False, "adaptive_rlc": True, "ship_ff": True, "gravity_hold": True}
+    assert listening == {
+        "pd": False,
+        "rlc": False,
+        "adaptive_rlc": True,
+        "ship_ff": True,
+        "gravity_hold": True,
+    }
     assert not _core("ship_ff", feedforward=False, **joint).listens_to_deck_motion  # level-deck gravity only
     assert _core("pd", setpoint_frame="world", setpoint=[2.0, 0.0, 2.5]).listens_to_deck_motion
 
@@ -95,8 +106,10 @@ def test_deck_motion_is_taken_only_while_the_controller_can_use_it():
 
 def test_a_world_start_setpoint_of_the_wrong_form_is_refused_at_start():
     for numbers, shown in (([1.0], "got [1.0]"), ([1.0, 2.0, 3.0, 4.0], "got [1.0, 2.0, 3.0, 4.0]")):
-        with pytest.raises(ConfigurationError, match=re.escape(f"parameter 'setpoint': a world setpoint needs 3 "
-                                                               f"finite numbers, {shown}")):
+        with pytest.raises(
+            ConfigurationError,
+            match=re.escape(f"parameter 'setpoint': a world setpoint needs 3 finite numbers, {shown}"),
+        ):
             _core("pd", setpoint_frame="world", setpoint=numbers)
 
 
@@ -104,12 +117,18 @@ def test_a_world_start_setpoint_out_of_reach_is_refused_at_the_first_deck_pose()
     # No reach bound at start (the mount's place is the sea state's): refused, reported,
     # and nothing is held but the measured position.
     reports = []
-    core = ControllerCore("pd", resolve(controller_parameters("pd"), {"setpoint_frame": "world",
-                                                                      "setpoint": [500.0, 0.0, 0.0]}),
-                          report=lambda level, text, stamp: reports.append((level, text)))
+    core = ControllerCore(
+        "pd",
+        resolve(controller_parameters("pd"), {"setpoint_frame": "world", "setpoint": [500.0, 0.0, 0.0]}),
+        report=lambda level, text, stamp: reports.append((level, text)),
+    )
     core.on_confirmed("pd")
     core.add_deck_sample(0, deck_sample())
     core.answer_state(0, np.array([0.0, 0.3, 0.2]), np.zeros(3))
     assert core.resolver.setpoint is None
-    assert any(level == DiagnosticStatus.WARN and "world [500.0, 0.0, 0.0] refused" in text and "out of reach" in text
-               for level, text in reports)
+    assert any(
+        level == DiagnosticStatus.WARN
+        and "world [500.0, 0.0, 0.0] refused" in text
+        and "out of reach" in text
+        for level, text in reports
+    )

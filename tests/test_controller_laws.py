@@ -1,5 +1,6 @@
 """The control-law contract every controller keeps (issue 5: points 1 and 3, bad input):
 make_law and its parameters, NaN -> safe command, idempotent re-sends, bumpless start."""
+
 import numpy as np
 import pytest
 
@@ -33,20 +34,23 @@ def test_the_names_are_the_contract_and_unknown_names_are_refused(arm):
         make_law("lqr", {}, arm)
 
 
-@pytest.mark.parametrize("name, params, parameter, words", [
-    ("rlc", {"learning_gain": 1.5}, "learning_gain", "(0, 1]"),
-    ("pd", {"crossover_frequency": 50.0}, "crossover_frequency", "34.9 rad/s"),
-    ("rlc", {"q_filter_cutoff": 80.0}, "q_filter_cutoff", "Nyquist"),
-    ("rlc", {"delay_period": 0.05}, "delay_period", "q filter's support"),
-    ("adaptive_rlc", {"period_min": 9.0, "period_max": 8.0}, "period_max", "below period_min"),
-    ("adaptive_rlc", {"delay_period": 25.0}, "delay_period", "outside [2, 20]"),
-    ("pd", {"dt": 0.0}, "dt", "[0.0001, 0.1]"),
-    ("gravity_hold", {"crossover_frequency": 5.0}, "crossover_frequency", "unknown"),
-    ("gravity_hold", {"hold_damping": 100.0}, "hold_damping", "hold_damping < 1/dt = 100 1/s"),
-    ("gravity_hold", {"hold_damping": 250.0, "dt": 0.01}, "hold_damping", "1/dt = 100 1/s"),
-    ("pd", {"hold_damping": 1000.0}, "hold_damping", "1/dt = 100 1/s"),
-    ("ship_ff", {"hold_damping": 20.0, "dt": 0.05}, "hold_damping", "1/dt = 20 1/s"),
-])
+@pytest.mark.parametrize(
+    "name, params, parameter, words",
+    [
+        ("rlc", {"learning_gain": 1.5}, "learning_gain", "(0, 1]"),
+        ("pd", {"crossover_frequency": 50.0}, "crossover_frequency", "34.9 rad/s"),
+        ("rlc", {"q_filter_cutoff": 80.0}, "q_filter_cutoff", "Nyquist"),
+        ("rlc", {"delay_period": 0.05}, "delay_period", "q filter's support"),
+        ("adaptive_rlc", {"period_min": 9.0, "period_max": 8.0}, "period_max", "below period_min"),
+        ("adaptive_rlc", {"delay_period": 25.0}, "delay_period", "outside [2, 20]"),
+        ("pd", {"dt": 0.0}, "dt", "[0.0001, 0.1]"),
+        ("gravity_hold", {"crossover_frequency": 5.0}, "crossover_frequency", "unknown"),
+        ("gravity_hold", {"hold_damping": 100.0}, "hold_damping", "hold_damping < 1/dt = 100 1/s"),
+        ("gravity_hold", {"hold_damping": 250.0, "dt": 0.01}, "hold_damping", "1/dt = 100 1/s"),
+        ("pd", {"hold_damping": 1000.0}, "hold_damping", "1/dt = 100 1/s"),
+        ("ship_ff", {"hold_damping": 20.0, "dt": 0.05}, "hold_damping", "1/dt = 20 1/s"),
+    ],
+)
 def test_bad_parameters_are_refused_naming_the_parameter_and_its_range(arm, name, params, parameter, words):
     with pytest.raises(ParameterError) as refused:
         make_law(name, params, arm)
@@ -66,10 +70,15 @@ def _held_damping_speeds(arm, rate, dt, steps=6, substeps=20):
         tau = hold.command(q, v)
         h = dt / substeps
         for _ in range(substeps):
+
             def f(x):
                 return np.concatenate([x[3:], arm.forward_dynamics(x[:3], x[3:], tau, LEVEL_DECK)])
+
             x = np.concatenate([q, v])
-            k1 = f(x); k2 = f(x + h / 2 * k1); k3 = f(x + h / 2 * k2); k4 = f(x + h * k3)
+            k1 = f(x)
+            k2 = f(x + h / 2 * k1)
+            k3 = f(x + h / 2 * k2)
+            k4 = f(x + h * k3)
             x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
             q, v = x[:3], x[3:]
         speeds.append(v[0])
@@ -139,8 +148,10 @@ def run(law, deck, steps, start=0, repeat_each=1):
 
 @pytest.mark.parametrize("name", CONTROLLER_NAMES)
 def test_a_resent_state_gets_the_same_command_without_advancing_the_law(arm, deck, name):
-    once, twice = make_law(name, {"delay_period": 2.0} if "rlc" in name else {}, arm), \
-        make_law(name, {"delay_period": 2.0} if "rlc" in name else {}, arm)
+    once, twice = (
+        make_law(name, {"delay_period": 2.0} if "rlc" in name else {}, arm),
+        make_law(name, {"delay_period": 2.0} if "rlc" in name else {}, arm),
+    )
     for law in (once, twice):
         law.set_target(Q)
     assert np.array_equal(run(once, deck, 400), run(twice, deck, 400, repeat_each=3))
@@ -158,7 +169,9 @@ def test_start_is_bumpless_and_forgets_integral_and_memory(arm, deck, name):
     fresh.start(6.0, q, V)
     if name == "adaptive_rlc":  # the period estimate is the sea's, kept across a switch
         fresh.estimator, fresh.delay, fresh.retention = law.estimator, law.delay, law.retention
-    assert np.allclose(law.update(6.0, q, V, deck[600]), fresh.update(6.0, q, V, deck[600]), rtol=1e-12, atol=1e-9)
+    assert np.allclose(
+        law.update(6.0, q, V, deck[600]), fresh.update(6.0, q, V, deck[600]), rtol=1e-12, atol=1e-9
+    )
 
 
 def test_without_a_setpoint_the_law_holds_the_position_measured_at_start(arm):
@@ -167,7 +180,9 @@ def test_without_a_setpoint_the_law_holds_the_position_measured_at_start(arm):
     law.start(0.0, q, np.zeros(3))
     assert np.allclose(law.target, q)
     # At its own target and at rest the PD gives exactly the gravity torque there.
-    assert np.allclose(law.update(0.0, q, np.zeros(3), None), arm.bias(q, np.zeros(3), LEVEL_DECK), rtol=1e-12)
+    assert np.allclose(
+        law.update(0.0, q, np.zeros(3), None), arm.bias(q, np.zeros(3), LEVEL_DECK), rtol=1e-12
+    )
     law.start(1.0, Q, np.zeros(3))
     assert np.allclose(law.target, Q)  # each start re-takes it while no setpoint was given
     law.set_target(q)

@@ -1,5 +1,6 @@
 """The controller node's pure plumbing: the stamp-keyed deck buffer, odom/accel pairing,
 /joint_states in the arm's joint order, the command message."""
+
 import pytest
 from builtin_interfaces.msg import Time
 from sensor_msgs.msg import JointState
@@ -35,10 +36,14 @@ def test_odom_and_accel_are_paired_by_stamp_in_either_order():
 
 
 def test_joint_states_are_taken_in_the_arm_order_and_refused_when_they_do_not_fit():
-    message = JointState(name=["elbow", "slew", "shoulder"], position=[3.0, 1.0, 2.0], velocity=[0.3, 0.1, 0.2])
+    message = JointState(
+        name=["elbow", "slew", "shoulder"], position=[3.0, 1.0, 2.0], velocity=[0.3, 0.1, 0.2]
+    )
     assert joint_state_values(message, JOINTS) == ([1.0, 2.0, 3.0], [0.1, 0.2, 0.3])
     with pytest.raises(ValueError, match="not the arm's joints"):
-        joint_state_values(JointState(name=["slew", "wrist", "elbow"], position=[0.0] * 3, velocity=[0.0] * 3), JOINTS)
+        joint_state_values(
+            JointState(name=["slew", "wrist", "elbow"], position=[0.0] * 3, velocity=[0.0] * 3), JOINTS
+        )
     with pytest.raises(ValueError, match="2 velocities for 3 joints"):
         joint_state_values(JointState(name=JOINTS, position=[0.0] * 3, velocity=[0.0] * 2), JOINTS)
 
@@ -46,4 +51,8 @@ def test_joint_states_are_taken_in_the_arm_order_and_refused_when_they_do_not_fi
 def test_the_command_carries_the_answered_stamp_names_and_efforts():
     stamp = Time(sec=12, nanosec=340000000)
     message = torque_message(stamp, JOINTS, [1.5, -2.0, 3.25])
-    assert message.header.stamp == stamp and list(message.name) == JOINTS and list(message.effort) == [1.5, -2.0, 3.25]
+    assert (
+        message.header.stamp == stamp
+        and list(message.name) == JOINTS
+        and list(message.effort) == [1.5, -2.0, 3.25]
+    )

@@ -1,6 +1,7 @@
 """Controller nodes (issue 5, points 1–3, bad input): one command per state with its stamp,
 the active flag, the stamp-keyed deck buffer, NaN and setpoint refusals on /diagnostics,
 parameter refusals at start."""
+
 import time
 
 import numpy as np
@@ -28,8 +29,11 @@ from shipsim_common.stamps import ns_to_time, seconds_to_ns, time_to_ns
 
 JOINTS = ["slew", "shoulder", "elbow"]
 TARGET = [0.0, 0.3, 0.2]
-REGULAR = {"motion_model": "regular", "regular_amplitudes": [0.3, 0.2, 1.0, 0.05, 0.05, 0.01],
-           "regular_periods": [6.0] * 6}
+REGULAR = {
+    "motion_model": "regular",
+    "regular_amplitudes": [0.3, 0.2, 1.0, 0.05, 0.05, 0.01],
+    "regular_periods": [6.0] * 6,
+}
 
 
 class Probe:
@@ -64,15 +68,26 @@ class Probe:
 
     def connected(self, timeout=30.0):
         """True once the controller subscribes to our states and publishes its command."""
-        return self.spin_until(lambda: self.state_pub.get_subscription_count() > 0
-                               and self.node.count_publishers(self.command_topic) > 0, timeout)
+        return self.spin_until(
+            lambda: (
+                self.state_pub.get_subscription_count() > 0
+                and self.node.count_publishers(self.command_topic) > 0
+            ),
+            timeout,
+        )
 
     def state(self, t, q, v=(0.0, 0.0, 0.0)):
         """Publish /joint_states at t [s]; return the command answering it."""
         stamp = ns_to_time(seconds_to_ns(t))
         before = len(self.commands)
-        self.state_pub.publish(JointState(header=Header(stamp=stamp), name=JOINTS,
-                                          position=[float(x) for x in q], velocity=[float(x) for x in v]))
+        self.state_pub.publish(
+            JointState(
+                header=Header(stamp=stamp),
+                name=JOINTS,
+                position=[float(x) for x in q],
+                velocity=[float(x) for x in v],
+            )
+        )
         assert self.spin_until(lambda: len(self.commands) > before, 10.0), "no command for the state"
         answer = self.commands[-1]
         assert time_to_ns(answer.header.stamp) == seconds_to_ns(t) and list(answer.name) == JOINTS
@@ -80,8 +95,10 @@ class Probe:
 
     def diagnostic(self, words, timeout=5.0):
         """The first /diagnostics status whose message contains `words`, or None."""
+
         def find():
             return next((s for m in self.diagnostics for s in m.status if words in s.message), None)
+
         self.spin_until(lambda: find() is not None, timeout)
         return find()
 
@@ -100,23 +117,56 @@ def probe():
 
 
 def test_bad_parameters_refuse_start_with_the_name_and_range(spawn):
-    node = spawn(python_module("controllers_pkg.rlc_node", "--ros-args", "-p", "learning_gain:=3.0"), name="rlc")
+    node = spawn(
+        python_module("controllers_pkg.rlc_node", "--ros-args", "-p", "learning_gain:=3.0"), name="rlc"
+    )
     assert node.wait(timeout=60) == 2
     lines = node.output().strip().splitlines()
     assert lines[-1].startswith("rlc_node.py: parameter 'learning_gain'") and "(0, 1]" in lines[-1]
-    node = spawn(python_module("controllers_pkg.pd_node", "--ros-args", "-p", "setpoint_frame:=deck",
-                               "-p", "setpoint:=[6.0, 0.0, 0.0]"), name="pd")
+    node = spawn(
+        python_module(
+            "controllers_pkg.pd_node",
+            "--ros-args",
+            "-p",
+            "setpoint_frame:=deck",
+            "-p",
+            "setpoint:=[6.0, 0.0, 0.0]",
+        ),
+        name="pd",
+    )
     assert node.wait(timeout=60) == 2
     assert "parameter 'setpoint'" in node.output() and "out of reach" in node.output()
-    node = spawn(python_module("controllers_pkg.ship_ff_node", "--ros-args", "-p", "ship_source:=imu",
-                               "-p", "setpoint_frame:=world", "-p", "setpoint:=[1.0, 0.0, 2.0]"), name="ship_ff")
+    node = spawn(
+        python_module(
+            "controllers_pkg.ship_ff_node",
+            "--ros-args",
+            "-p",
+            "ship_source:=imu",
+            "-p",
+            "setpoint_frame:=world",
+            "-p",
+            "setpoint:=[1.0, 0.0, 2.0]",
+        ),
+        name="ship_ff",
+    )
     assert node.wait(timeout=60) == 2
     assert "parameter 'setpoint_frame'" in node.output() and "use odom_accel" in node.output()
 
 
 def test_pd_node_answers_every_state_and_integrates_only_while_active(spawn, probe):
-    node = spawn(python_module("controllers_pkg.pd_node", "--ros-args", "-p", "integral_time:=1.0",
-                               "-p", "setpoint_frame:=joint", "-p", f"setpoint:={TARGET}"), name="pd")
+    node = spawn(
+        python_module(
+            "controllers_pkg.pd_node",
+            "--ros-args",
+            "-p",
+            "integral_time:=1.0",
+            "-p",
+            "setpoint_frame:=joint",
+            "-p",
+            f"setpoint:={TARGET}",
+        ),
+        name="pd",
+    )
     p = probe("pd")
     assert p.connected(), node.output()
     assert wait_for(lambda: "waiting for /joint_states" in node.output(), 10)
@@ -145,22 +195,37 @@ def test_pd_node_answers_every_state_and_integrates_only_while_active(spawn, pro
     nan_command = p.state(0.21, [np.nan, 0.3, 0.2])
     assert np.all(np.isfinite(nan_command))
     status = p.diagnostic("safe command")
-    assert status is not None and status.level == status.ERROR and "non-finite joint position" in status.message
+    assert (
+        status is not None and status.level == status.ERROR and "non-finite joint position" in status.message
+    )
 
     far = PointStamped()
     far.header.frame_id = "deck"
     far.point.x = 6.0
     p.point_pub.publish(far)
     status = p.diagnostic("refused")
-    assert status is not None and "out of reach" in status.message and "keeping the previous target" in status.message
+    assert (
+        status is not None
+        and "out of reach" in status.message
+        and "keeping the previous target" in status.message
+    )
     assert np.allclose(p.state(0.22, q), expected, rtol=1e-12)  # still the old target
 
 
 def _ship_ff_on_a_regular_sea(spawn, probe):
     """A ship_ff node holding TARGET, its probe, and publish(k): the regular sea's deck
     sample at k * 10 ms on /ship/odom + /ship/accel, returning the DeckSample it carries."""
-    node = spawn(python_module("controllers_pkg.ship_ff_node", "--ros-args", "-p", "setpoint_frame:=joint",
-                               "-p", f"setpoint:={TARGET}"), name="ship_ff")
+    node = spawn(
+        python_module(
+            "controllers_pkg.ship_ff_node",
+            "--ros-args",
+            "-p",
+            "setpoint_frame:=joint",
+            "-p",
+            f"setpoint:={TARGET}",
+        ),
+        name="ship_ff",
+    )
     p = probe("ship_ff")
     assert p.connected(), node.output()
     model = DeckMotionModel.from_parameters(REGULAR)
@@ -170,12 +235,15 @@ def _ship_ff_on_a_regular_sea(spawn, probe):
         p.odom_pub.publish(odom)
         p.accel_pub.publish(accel)
         return messages_to_sample(odom, accel)[1]
+
     return p, publish
 
 
 def test_ship_ff_node_answers_with_the_deck_sample_of_the_state_not_the_newest(spawn, probe):
     p, publish = _ship_ff_on_a_regular_sea(spawn, probe)
-    sent = {seconds_to_ns(0.01 * k): publish(k) for k in range(101)}  # 0 … 1 s: the sea runs ahead of the states
+    sent = {
+        seconds_to_ns(0.01 * k): publish(k) for k in range(101)
+    }  # 0 … 1 s: the sea runs ahead of the states
     time.sleep(1.0)
     p.spin_until(lambda: False, 0.5)
 
@@ -199,8 +267,14 @@ def test_a_state_waits_for_its_own_deck_sample(spawn, probe):
     p.spin_until(lambda: False, 0.5)
     q, v = np.array(TARGET) + 0.01, np.array([0.1, 0.0, -0.1])
     before = len(p.commands)
-    p.state_pub.publish(JointState(header=Header(stamp=ns_to_time(seconds_to_ns(0.06))), name=JOINTS,
-                                   position=q.tolist(), velocity=v.tolist()))
+    p.state_pub.publish(
+        JointState(
+            header=Header(stamp=ns_to_time(seconds_to_ns(0.06))),
+            name=JOINTS,
+            position=q.tolist(),
+            velocity=v.tolist(),
+        )
+    )
     assert not p.spin_until(lambda: len(p.commands) > before, 0.1)  # waits for the sample at 0.06 s
     samples.update({k: publish(k) for k in range(5, 9)})
     assert p.spin_until(lambda: len(p.commands) > before, 5.0)
@@ -217,14 +291,26 @@ def test_a_state_waits_for_its_own_deck_sample(spawn, probe):
 
 
 def test_ship_ff_node_estimates_the_deck_from_the_imu(spawn, probe):
-    node = spawn(python_module("controllers_pkg.ship_ff_node", "--ros-args", "-p", "ship_source:=imu",
-                               "-p", "setpoint_frame:=joint", "-p", f"setpoint:={TARGET}"), name="ship_ff")
+    node = spawn(
+        python_module(
+            "controllers_pkg.ship_ff_node",
+            "--ros-args",
+            "-p",
+            "ship_source:=imu",
+            "-p",
+            "setpoint_frame:=joint",
+            "-p",
+            f"setpoint:={TARGET}",
+        ),
+        name="ship_ff",
+    )
     p = probe("ship_ff")
     imu_pub = p.node.create_publisher(Imu, "/ship/imu", qos.SHIP_MOTION)
     assert p.connected() and p.spin_until(lambda: imu_pub.get_subscription_count() > 0, 20), node.output()
     times = np.arange(201) / 200.0
     readings = ImuModel(9.80665, accel_noise=0.02, gyro_noise=0.002, latency=0.02, seed=3).read(
-        DeckMotionModel.from_parameters(REGULAR), times)
+        DeckMotionModel.from_parameters(REGULAR), times
+    )
     estimator = ImuDeckEstimator(9.80665, 3.0)  # the node's default imu_rate_cutoff
     estimates = {}
     for t, o, w, f in zip(times, readings.orientation, readings.angular_velocity, readings.specific_force):
@@ -242,8 +328,17 @@ def test_ship_ff_node_estimates_the_deck_from_the_imu(spawn, probe):
 
 
 def test_pd_node_takes_the_deck_motion_only_while_a_world_setpoint_needs_it(spawn, probe):
-    node = spawn(python_module("controllers_pkg.pd_node", "--ros-args", "-p", "setpoint_frame:=joint",
-                               "-p", f"setpoint:={TARGET}"), name="pd")
+    node = spawn(
+        python_module(
+            "controllers_pkg.pd_node",
+            "--ros-args",
+            "-p",
+            "setpoint_frame:=joint",
+            "-p",
+            f"setpoint:={TARGET}",
+        ),
+        name="pd",
+    )
     p = probe("pd")
     assert p.connected(), node.output()
     model = DeckMotionModel.from_parameters(REGULAR)
@@ -257,15 +352,20 @@ def test_pd_node_takes_the_deck_motion_only_while_a_world_setpoint_needs_it(spaw
     assert p.odom_pub.get_subscription_count() == 0 and p.accel_pub.get_subscription_count() == 0
 
     # The same inputs through a core in this process: what the node must answer.
-    core = ControllerCore("pd", resolve(controller_parameters("pd"), {"setpoint_frame": "joint", "setpoint": TARGET}))
+    core = ControllerCore(
+        "pd", resolve(controller_parameters("pd"), {"setpoint_frame": "joint", "setpoint": TARGET})
+    )
     q = np.array(TARGET) + 0.01
     assert np.array_equal(p.state(0.0, q), core.answer_state(0, q, np.zeros(3)))
     world = PointStamped()
     world.header.frame_id = "world"
-    world.point.x, world.point.y, world.point.z = core.arm.tip_position(np.array(TARGET) + 0.05, model.sample_at(0.5)[0])
+    world.point.x, world.point.y, world.point.z = core.arm.tip_position(
+        np.array(TARGET) + 0.05, model.sample_at(0.5)[0]
+    )
     p.point_pub.publish(world)
-    assert p.spin_until(lambda: p.odom_pub.get_subscription_count() > 0 and p.accel_pub.get_subscription_count() > 0,
-                        20), node.output()
+    assert p.spin_until(
+        lambda: p.odom_pub.get_subscription_count() > 0 and p.accel_pub.get_subscription_count() > 0, 20
+    ), node.output()
     assert wait_for(lambda: "listening to the deck motion" in node.output(), 10), node.output()
     time.sleep(1.0)  # the kept history reaches the node
     core.offer_point_setpoint(world)

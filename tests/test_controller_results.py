@@ -9,6 +9,7 @@ arm started at HOLD and the controller given the deck-frame setpoint of the tip 
 Errors are the tip's displacement in the deck frame from its target, horizontal
 (deck x-y) and vertical (deck z), in inches as the paper reports them.
 """
+
 import numpy as np
 import pytest
 
@@ -21,8 +22,13 @@ INCH = 0.0254
 DT = 0.01  # the scenarios' step
 HOLD = np.array([0.0, 0.3, 0.2])  # boom 17 deg aft of vertical, forearm 11 deg up: tip 2.7 m out
 # An MRU-class motion sensor: per-sample noise at the scenarios' 200 Hz, constant biases, 20 ms latency.
-IMU = {"imu_accel_noise": 0.02, "imu_gyro_noise": 0.002, "imu_accel_bias": [0.02, -0.01, 0.03],
-       "imu_gyro_bias": [0.001, -0.0005, 0.0008], "imu_latency": 0.02}
+IMU = {
+    "imu_accel_noise": 0.02,
+    "imu_gyro_noise": 0.002,
+    "imu_accel_bias": [0.02, -0.01, 0.03],
+    "imu_gyro_bias": [0.001, -0.0005, 0.0008],
+    "imu_latency": 0.02,
+}
 
 
 def tip_errors(scenario, controller, duration, settle, imu=False, params=None, sea=None):
@@ -31,7 +37,9 @@ def tip_errors(scenario, controller, duration, settle, imu=False, params=None, s
     arm = load_arm({"payload_mass": 226.8})
     target_point = deck_tip_position(arm, HOLD)
     parameters = load_scenario(scenario)
-    parameters["simulator"]["initial_positions"] = ", ".join(f"{n}={q}" for n, q in zip(arm.joint_names, HOLD))
+    parameters["simulator"]["initial_positions"] = ", ".join(
+        f"{n}={q}" for n, q in zip(arm.joint_names, HOLD)
+    )
     parameters[controller] = {"setpoint_frame": "deck", "setpoint": target_point.tolist(), **(params or {})}
     if imu:  # the law sees the deck only through the IMU
         parameters["sea_state"].update(IMU)
@@ -47,7 +55,7 @@ def tip_errors(scenario, controller, duration, settle, imu=False, params=None, s
 def summary(errors):
     """(rms horizontal, rms vertical, max horizontal, max vertical) in inches."""
     horizontal, vertical = errors
-    rms = lambda e: np.sqrt(np.mean(e ** 2)) / INCH
+    rms = lambda e: np.sqrt(np.mean(e**2)) / INCH
     return np.array([rms(horizontal), rms(vertical), horizontal.max() / INCH, vertical.max() / INCH])
 
 
@@ -60,7 +68,9 @@ def table(title, rows):
 def test_regular_waves_pd_exceeds_an_inch_and_rlc_cuts_it_tenfold():
     # 60 s = 10 wave periods; the last 2 are scored (RLC learns at 1 - k_r = 0.5 per period).
     sea = sea_state_feed("sea_state_5_regular", keep=True)
-    rows = {name: summary(tip_errors("sea_state_5_regular", name, 60.0, 48.0, sea=sea)) for name in ("pd", "rlc")}
+    rows = {
+        name: summary(tip_errors("sea_state_5_regular", name, 60.0, 48.0, sea=sea)) for name in ("pd", "rlc")
+    }
     table("sea state 5, regular waves (T = 6 s), last 12 s of 60 s", rows)
     assert rows["pd"][2] > 1.0 and rows["pd"][3] > 1.0  # the paper: horizontal and vertical error > 1 inch
     assert np.all(rows["pd"] / rows["rlc"] >= 10.0)  # the paper: "by over an order of magnitude"
@@ -71,10 +81,14 @@ def irregular():
     # 200 s: the adaptive estimate needs period_max (20 s) of lags, then some periods of averages;
     # 60 … 200 s (about 20 wave periods) are scored.
     sea = sea_state_feed("sea_state_5_irregular", keep=True)
-    runs = {name: summary(tip_errors("sea_state_5_irregular", name, 200.0, 60.0, sea=sea))
-            for name in ("pd", "rlc", "adaptive_rlc", "ship_ff")}
+    runs = {
+        name: summary(tip_errors("sea_state_5_irregular", name, 200.0, 60.0, sea=sea))
+        for name in ("pd", "rlc", "adaptive_rlc", "ship_ff")
+    }
     del sea
-    runs["ship_ff + IMU, 20 ms"] = summary(tip_errors("sea_state_5_irregular", "ship_ff", 200.0, 60.0, imu=True))
+    runs["ship_ff + IMU, 20 ms"] = summary(
+        tip_errors("sea_state_5_irregular", "ship_ff", 200.0, 60.0, imu=True)
+    )
     table("sea state 5, irregular Bretschneider waves, 60-200 s", runs)
     print("PD / controller:", {name: np.round(runs["pd"] / row, 2).tolist() for name, row in runs.items()})
     return runs

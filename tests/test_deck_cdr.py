@@ -1,4 +1,5 @@
 """deck_cdr: /ship/odom + /ship/accel as bytes, checked against rclpy's own (de)serialisation."""
+
 import random
 
 import pytest
@@ -8,7 +9,12 @@ from sensor_msgs.msg import Imu
 from rclpy.serialization import deserialize_message, serialize_message
 
 from ship_motion_pkg.deck_cdr import cdr_fields, imu_cdr, odom_accel_cdr, stamp_of, wave_elevation_cdr
-from ship_motion_pkg.deck_messages import fields_to_messages, imu_message, messages_to_fields, wave_elevation_message
+from ship_motion_pkg.deck_messages import (
+    fields_to_messages,
+    imu_message,
+    messages_to_fields,
+    wave_elevation_message,
+)
 
 STAMP_NS = 12_345_678_901
 
@@ -25,8 +31,9 @@ def test_rclpy_reads_our_bytes_as_the_messages_of_the_same_numbers():
         expected_odom, expected_accel = fields_to_messages(STAMP_NS, row)
         assert deserialize_message(odom, Odometry) == expected_odom
         assert deserialize_message(accel, AccelStamped) == expected_accel
-        assert messages_to_fields(deserialize_message(odom, Odometry), deserialize_message(accel, AccelStamped)) == \
-            (STAMP_NS, row)
+        assert messages_to_fields(
+            deserialize_message(odom, Odometry), deserialize_message(accel, AccelStamped)
+        ) == (STAMP_NS, row)
 
 
 def test_rclpy_reads_our_imu_and_wave_elevation_bytes_as_the_messages_we_build():
@@ -34,8 +41,9 @@ def test_rclpy_reads_our_imu_and_wave_elevation_bytes_as_the_messages_we_build()
         row = _row(seed)
         reading = (row[0:4], row[4:7], row[7:10])
         assert deserialize_message(imu_cdr(STAMP_NS, *reading), Imu) == imu_message(STAMP_NS, *reading)
-        assert deserialize_message(wave_elevation_cdr(STAMP_NS, row[11]), PointStamped) == \
-            wave_elevation_message(STAMP_NS, row[11])
+        assert deserialize_message(
+            wave_elevation_cdr(STAMP_NS, row[11]), PointStamped
+        ) == wave_elevation_message(STAMP_NS, row[11])
 
 
 def test_we_read_rclpys_bytes_as_the_numbers_it_was_given_bit_for_bit():
@@ -68,6 +76,6 @@ def test_malformed_bytes_are_refused_with_a_reason(damage):
     elif damage == "big-endian":
         odom = b"\x00\x00" + odom[2:]
     else:  # a string length running past the end
-        odom = odom[:12] + (10 ** 6).to_bytes(4, "little") + odom[16:]
+        odom = odom[:12] + (10**6).to_bytes(4, "little") + odom[16:]
     with pytest.raises(ValueError, match="/ship/odom"):
         cdr_fields(odom, accel)

@@ -1,4 +1,5 @@
 """Deck motion: exact derivatives, ω from roll/pitch/yaw, lever arm, regular mode, seeds."""
+
 import dataclasses
 import math
 
@@ -21,8 +22,15 @@ class LargeMotionResponse:
         return gains[None, :] * (1.0 + 0.1j * omega[:, None])
 
 
-SHORT_CRESTED = {"sea_state": 6, "direction_count": 6, "component_count": 40, "seed": 7,
-                 "mount_offset": [12.0, -3.0, 5.0], "ship_speed": 5.0, "wave_heading": 2.5}
+SHORT_CRESTED = {
+    "sea_state": 6,
+    "direction_count": 6,
+    "component_count": 40,
+    "seed": 7,
+    "mount_offset": [12.0, -3.0, 5.0],
+    "ship_speed": 5.0,
+    "wave_heading": 2.5,
+}
 
 
 def large_motion(t, **extra):
@@ -50,11 +58,15 @@ def test_rates_and_accelerations_are_derivatives_of_the_records():
     motion = large_motion(stencil(times, H))
     middle = slice(1, None, 3)
     assert np.max(np.abs(motion.orientation_rpy)) > 0.2  # the test needs large angles
-    np.testing.assert_allclose(central_difference(motion.position, H), motion.linear_velocity[middle], atol=TOLERANCE)
-    np.testing.assert_allclose(central_difference(motion.linear_velocity, H), motion.linear_acceleration[middle],
-                               atol=TOLERANCE)
-    np.testing.assert_allclose(central_difference(motion.angular_velocity, H), motion.angular_acceleration[middle],
-                               atol=TOLERANCE)
+    np.testing.assert_allclose(
+        central_difference(motion.position, H), motion.linear_velocity[middle], atol=TOLERANCE
+    )
+    np.testing.assert_allclose(
+        central_difference(motion.linear_velocity, H), motion.linear_acceleration[middle], atol=TOLERANCE
+    )
+    np.testing.assert_allclose(
+        central_difference(motion.angular_velocity, H), motion.angular_acceleration[middle], atol=TOLERANCE
+    )
 
 
 def test_angular_velocity_is_the_skew_part_of_rdot_rt():
@@ -73,18 +85,26 @@ def test_angular_velocity_is_the_skew_part_of_rdot_rt():
 
 def test_lever_arm_of_pure_pitch_gives_the_rigid_body_heave_and_surge():
     amplitude, period, offset = 0.1, 7.0, np.array([30.0, 0.0, 4.0])
-    params = {"motion_model": "regular", "regular_amplitudes": [0, 0, 0, 0, amplitude, 0],
-              "regular_periods": [1, 1, 1, 1, period, 1], "mount_offset": list(offset)}
+    params = {
+        "motion_model": "regular",
+        "regular_amplitudes": [0, 0, 0, 0, amplitude, 0],
+        "regular_periods": [1, 1, 1, 1, period, 1],
+        "mount_offset": list(offset),
+    }
     t = np.linspace(0.0, 20.0, 401)
     motion = deck_motion(params, t)
     w = 2.0 * math.pi / period
-    theta, dtheta, ddtheta = amplitude * np.sin(w * t), amplitude * w * np.cos(w * t), -amplitude * w * w * np.sin(w * t)
+    theta, dtheta, ddtheta = (
+        amplitude * np.sin(w * t),
+        amplitude * w * np.cos(w * t),
+        -amplitude * w * w * np.sin(w * t),
+    )
     length, height = offset[0], offset[2]
     # Bow-down pitch about y: the point (L, 0, h) goes to (L cos θ + h sin θ, 0, −L sin θ + h cos θ).
     x = length * np.cos(theta) + height * np.sin(theta)
     z = -length * np.sin(theta) + height * np.cos(theta)
     dx, dz = dtheta * z, -dtheta * x
-    ddx, ddz = ddtheta * z - dtheta ** 2 * x, -ddtheta * x - dtheta ** 2 * z
+    ddx, ddz = ddtheta * z - dtheta**2 * x, -ddtheta * x - dtheta**2 * z
     zero = np.zeros_like(t)
     np.testing.assert_allclose(motion.position, np.stack([x, zero, z], 1), atol=1e-12)
     np.testing.assert_allclose(motion.linear_velocity, np.stack([dx, zero, dz], 1), atol=1e-12)
@@ -97,8 +117,15 @@ def test_regular_mode_is_one_sinusoid_per_dof():
     periods = [9.0, 8.0, 6.0, 11.0, 5.0, 13.0]
     phases = [0.0, 0.3, -1.0, 2.0, 0.5, -0.2]
     t = np.linspace(0.0, 30.0, 301)
-    motion = deck_motion({"motion_model": "regular", "regular_amplitudes": amplitudes,
-                          "regular_periods": periods, "regular_phases": phases}, t)
+    motion = deck_motion(
+        {
+            "motion_model": "regular",
+            "regular_amplitudes": amplitudes,
+            "regular_periods": periods,
+            "regular_phases": phases,
+        },
+        t,
+    )
     expected = np.array(amplitudes) * np.sin(2 * np.pi * t[:, None] / np.array(periods) + np.array(phases))
     np.testing.assert_allclose(np.hstack([motion.position, motion.orientation_rpy]), expected, atol=1e-12)
     np.testing.assert_array_equal(motion.wave_elevation, np.zeros_like(t))
@@ -108,11 +135,19 @@ def test_same_seed_same_sea_bit_for_bit_other_seed_different():
     t = np.linspace(0.0, 100.0, 1001)
     first, again = deck_motion({"seed": 3}, t), deck_motion({"seed": 3}, t)
     other = deck_motion({"seed": 4}, t)
-    for name in ("position", "orientation_rpy", "linear_velocity", "angular_velocity", "linear_acceleration",
-                 "angular_acceleration"):
+    for name in (
+        "position",
+        "orientation_rpy",
+        "linear_velocity",
+        "angular_velocity",
+        "linear_acceleration",
+        "angular_acceleration",
+    ):
         np.testing.assert_array_equal(getattr(first, name), getattr(again, name))
     # Different seeds: independent phases, so the heave records differ by their own size.
-    assert np.max(np.abs(first.position[:, 2] - other.position[:, 2])) > 0.5 * np.max(np.abs(first.position[:, 2]))
+    assert np.max(np.abs(first.position[:, 2] - other.position[:, 2])) > 0.5 * np.max(
+        np.abs(first.position[:, 2])
+    )
 
 
 def test_sample_and_single_time_evaluation_agree_with_the_record():
@@ -123,8 +158,14 @@ def test_sample_and_single_time_evaluation_agree_with_the_record():
         sample = motion.sample(i)
         assert isinstance(sample, DeckSample)
         one, elevation = model.sample_at(time)
-        for name in ("position", "orientation_rpy", "linear_velocity", "angular_velocity", "linear_acceleration",
-                     "angular_acceleration"):
+        for name in (
+            "position",
+            "orientation_rpy",
+            "linear_velocity",
+            "angular_velocity",
+            "linear_acceleration",
+            "angular_acceleration",
+        ):
             assert getattr(sample, name).shape == (3,)
             np.testing.assert_allclose(getattr(one, name), getattr(sample, name), rtol=1e-12, atol=1e-14)
         assert elevation == pytest.approx(motion.wave_elevation[i], abs=1e-12)
@@ -142,26 +183,55 @@ def test_grid_evaluation_is_the_same_motion_as_evaluation_at_those_times():
         grid = model.evaluate_grid(start, 0.005, 300)
         direct = model.evaluate(start + 0.005 * np.arange(300))
         np.testing.assert_allclose(grid.t, direct.t, rtol=0, atol=1e-9)
-        for name in ("position", "orientation_rpy", "linear_velocity", "angular_velocity", "linear_acceleration",
-                     "angular_acceleration", "wave_elevation"):
+        for name in (
+            "position",
+            "orientation_rpy",
+            "linear_velocity",
+            "angular_velocity",
+            "linear_acceleration",
+            "angular_acceleration",
+            "wave_elevation",
+        ):
             scale = np.max(np.abs(getattr(direct, name)))
-            np.testing.assert_allclose(getattr(grid, name), getattr(direct, name), rtol=0, atol=1e-11 * scale,
-                                       err_msg=f"{name} from t0 = {start} s")
+            np.testing.assert_allclose(
+                getattr(grid, name),
+                getattr(direct, name),
+                rtol=0,
+                atol=1e-11 * scale,
+                err_msg=f"{name} from t0 = {start} s",
+            )
 
 
 def test_contract_shapes():
     t = np.linspace(0.0, 1.0, 11)
     motion = deck_motion({}, t)
-    for name in ("position", "orientation_rpy", "linear_velocity", "angular_velocity", "linear_acceleration",
-                 "angular_acceleration"):
+    for name in (
+        "position",
+        "orientation_rpy",
+        "linear_velocity",
+        "angular_velocity",
+        "linear_acceleration",
+        "angular_acceleration",
+    ):
         assert getattr(motion, name).shape == (11, 3)
     np.testing.assert_array_equal(motion.t, t)
 
 
-@pytest.mark.parametrize("name, value", [
-    ("significant_wave_height", -1.0), ("significant_wave_height", 0.0), ("wave_period", 0.0),
-    ("sea_state", 10), ("component_count", 0), ("wave_heading", float("nan")), ("ship_speed", -2.0),
-    ("ship_speed", float("nan")), ("vessel", "rowing_boat"), ("no_such_parameter", 1.0)])
+@pytest.mark.parametrize(
+    "name, value",
+    [
+        ("significant_wave_height", -1.0),
+        ("significant_wave_height", 0.0),
+        ("wave_period", 0.0),
+        ("sea_state", 10),
+        ("component_count", 0),
+        ("wave_heading", float("nan")),
+        ("ship_speed", -2.0),
+        ("ship_speed", float("nan")),
+        ("vessel", "rowing_boat"),
+        ("no_such_parameter", 1.0),
+    ],
+)
 def test_bad_parameters_are_refused_naming_the_parameter(name, value):
     with pytest.raises(ParameterError) as error:
         deck_motion({"sea_state": -1, name: value}, np.zeros(1))
@@ -180,15 +250,35 @@ def test_rotation_is_rz_ry_rx_of_elementary_rotations_at_any_angle():
     # product of elementary rotations built from np.cos / np.sin (≤ 7e-16 over 1e5 random
     # attitudes), also near ±π and ±π/2; a wrong sign or formula is off by O(1).
     rng = np.random.default_rng(8)
-    rpy = np.vstack([rng.uniform(-np.pi, np.pi, (200, 3)), [[np.pi / 2, -np.pi / 2, 3.1], [-3.14, 1.57, -1.5708]]])
+    rpy = np.vstack(
+        [rng.uniform(-np.pi, np.pi, (200, 3)), [[np.pi / 2, -np.pi / 2, 3.1], [-3.14, 1.57, -1.5708]]]
+    )
     c, s = np.cos(rpy), np.sin(rpy)
     one, zero = np.ones(len(rpy)), np.zeros(len(rpy))
-    rx = np.stack([np.stack([one, zero, zero], -1), np.stack([zero, c[:, 0], -s[:, 0]], -1),
-                   np.stack([zero, s[:, 0], c[:, 0]], -1)], -2)
-    ry = np.stack([np.stack([c[:, 1], zero, s[:, 1]], -1), np.stack([zero, one, zero], -1),
-                   np.stack([-s[:, 1], zero, c[:, 1]], -1)], -2)
-    rz = np.stack([np.stack([c[:, 2], -s[:, 2], zero], -1), np.stack([s[:, 2], c[:, 2], zero], -1),
-                   np.stack([zero, zero, one], -1)], -2)
+    rx = np.stack(
+        [
+            np.stack([one, zero, zero], -1),
+            np.stack([zero, c[:, 0], -s[:, 0]], -1),
+            np.stack([zero, s[:, 0], c[:, 0]], -1),
+        ],
+        -2,
+    )
+    ry = np.stack(
+        [
+            np.stack([c[:, 1], zero, s[:, 1]], -1),
+            np.stack([zero, one, zero], -1),
+            np.stack([-s[:, 1], zero, c[:, 1]], -1),
+        ],
+        -2,
+    )
+    rz = np.stack(
+        [
+            np.stack([c[:, 2], -s[:, 2], zero], -1),
+            np.stack([s[:, 2], c[:, 2], zero], -1),
+            np.stack([zero, zero, one], -1),
+        ],
+        -2,
+    )
     np.testing.assert_allclose(rotation_matrix(rpy), rz @ ry @ rx, rtol=0, atol=2e-15)
 
 
@@ -196,8 +286,10 @@ def test_a_motion_carries_the_attitude_of_its_own_orientation():
     # The model hands its Attitude on (the IMU and the messages use its trigonometry); one
     # carried over from other angles (dataclasses.replace) is recomputed, not kept.
     motion = large_motion(np.linspace(0.0, 10.0, 21))
-    np.testing.assert_array_equal(rotation_matrix(motion.orientation_rpy),
-                                  np.moveaxis(motion.attitude.matrix, (0, 1), (-2, -1)))
+    np.testing.assert_array_equal(
+        rotation_matrix(motion.orientation_rpy), np.moveaxis(motion.attitude.matrix, (0, 1), (-2, -1))
+    )
     turned = dataclasses.replace(motion, orientation_rpy=motion.orientation_rpy[::-1].copy())
-    np.testing.assert_array_equal(np.moveaxis(turned.attitude.matrix, (0, 1), (-2, -1)),
-                                  rotation_matrix(motion.orientation_rpy[::-1]))
+    np.testing.assert_array_equal(
+        np.moveaxis(turned.attitude.matrix, (0, 1), (-2, -1)), rotation_matrix(motion.orientation_rpy[::-1])
+    )

@@ -11,6 +11,7 @@ velocity terms (the Coriolis terms of the pitching deck cancel for a link pivoti
 the deck origin), so random joint and deck velocities must leave it unchanged.
 Tolerance 1e-9 relative (to |th1''| + g/L1): both sides are exact closed forms.
 """
+
 import numpy as np
 
 from arm_deck_samples import deck_sample
@@ -19,10 +20,16 @@ from arm_dynamics_pkg import load_arm
 L1 = 1.0  # models/planar_1dof.urdf
 
 
-def eq19_joint_acceleration(theta1, tau, mass, inertia, g, surge_acc, heave_acc, pitch_paper, pitch_paper_acc):
+def eq19_joint_acceleration(
+    theta1, tau, mass, inertia, g, surge_acc, heave_acc, pitch_paper, pitch_paper_acc
+):
     phi = pitch_paper + theta1
-    return (tau - mass * L1 * np.cos(phi) * heave_acc + mass * L1 * np.sin(phi) * surge_acc
-            - mass * g * L1 * np.cos(phi)) / (mass * L1 ** 2 + inertia) - pitch_paper_acc
+    return (
+        tau
+        - mass * L1 * np.cos(phi) * heave_acc
+        + mass * L1 * np.sin(phi) * surge_acc
+        - mass * g * L1 * np.cos(phi)
+    ) / (mass * L1**2 + inertia) - pitch_paper_acc
 
 
 def test_eq19_over_random_states_and_all_three_base_motions():
@@ -36,11 +43,18 @@ def test_eq19_over_random_states_and_all_three_base_motions():
             surge, heave, pitch = rng.normal(size=3) * [5, 3, 0.3]
             surge_v, heave_v, pitch_v = rng.normal(size=3) * [2, 2, 0.5]
             surge_a, heave_a, pitch_a = rng.normal(size=3) * [2, 4, 0.5]
-            deck = deck_sample(position=[surge, 0, heave], orientation_rpy=[0, -pitch, 0],
-                               linear_velocity=[surge_v, 0, heave_v], angular_velocity=[0, -pitch_v, 0],
-                               linear_acceleration=[surge_a, 0, heave_a], angular_acceleration=[0, -pitch_a, 0])
+            deck = deck_sample(
+                position=[surge, 0, heave],
+                orientation_rpy=[0, -pitch, 0],
+                linear_velocity=[surge_v, 0, heave_v],
+                angular_velocity=[0, -pitch_v, 0],
+                linear_acceleration=[surge_a, 0, heave_a],
+                angular_acceleration=[0, -pitch_a, 0],
+            )
             actual = arm.forward_dynamics([theta1], [rate], [tau], deck)[0]
-            expected = eq19_joint_acceleration(theta1, tau, mass, inertia, arm.gravity, surge_a, heave_a, pitch, pitch_a)
+            expected = eq19_joint_acceleration(
+                theta1, tau, mass, inertia, arm.gravity, surge_a, heave_a, pitch, pitch_a
+            )
             assert abs(actual - expected) <= 1e-9 * (abs(expected) + arm.gravity / L1), (actual, expected)
             checked += 1
     assert checked == 200
@@ -51,11 +65,14 @@ def test_eq19_each_base_motion_alone_matters():
     arm = load_arm({"model": "planar_1dof", "payload_mass": 10.0, "payload_inertia": [0.0, 1.0, 0.0]})
     theta1 = 0.4
     rest = arm.forward_dynamics([theta1], [0.0], [0.0], deck_sample())[0]
-    for field, value, paper in (("linear_acceleration", [1.0, 0, 0], dict(surge_acc=1.0)),
-                                ("linear_acceleration", [0, 0, 1.0], dict(heave_acc=1.0)),
-                                ("angular_acceleration", [0, -1.0, 0], dict(pitch_paper_acc=1.0))):
+    for field, value, paper in (
+        ("linear_acceleration", [1.0, 0, 0], dict(surge_acc=1.0)),
+        ("linear_acceleration", [0, 0, 1.0], dict(heave_acc=1.0)),
+        ("angular_acceleration", [0, -1.0, 0], dict(pitch_paper_acc=1.0)),
+    ):
         moved = arm.forward_dynamics([theta1], [0.0], [0.0], deck_sample(**{field: value}))[0]
         still = dict(surge_acc=0.0, heave_acc=0.0, pitch_paper=0.0, pitch_paper_acc=0.0)
-        change = eq19_joint_acceleration(theta1, 0.0, 10.0, 1.0, arm.gravity, **{**still, **paper}) - \
-            eq19_joint_acceleration(theta1, 0.0, 10.0, 1.0, arm.gravity, **still)
+        change = eq19_joint_acceleration(
+            theta1, 0.0, 10.0, 1.0, arm.gravity, **{**still, **paper}
+        ) - eq19_joint_acceleration(theta1, 0.0, 10.0, 1.0, arm.gravity, **still)
         assert abs(change) > 0.1 and abs((moved - rest) - change) < 1e-12

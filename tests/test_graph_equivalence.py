@@ -7,6 +7,7 @@ taken in the test process. Both sides share every core and convert the same mess
 with the same functions, so the difference is expected to be exactly zero; 1e-9 rad is
 the issue's bound.
 """
+
 import pytest
 import time
 
@@ -42,8 +43,10 @@ def graph_joint_states(spawn, duration):
     states = {}
 
     def keep(message):  # a re-sent state repeats its stamp and its numbers
-        states.setdefault(time_to_ns(message.header.stamp),
-                          (list(message.position), list(message.velocity), list(message.effort)))
+        states.setdefault(
+            time_to_ns(message.header.stamp),
+            (list(message.position), list(message.velocity), list(message.effort)),
+        )
 
     subscription = node.create_subscription(JointState, "/joint_states", keep, qos.STATE)
     selection = node.create_publisher(String, "/arm/active_controller", qos.LATCHED)
@@ -62,18 +65,36 @@ def graph_joint_states(spawn, duration):
     # this probe hears the simulator, since the simulator waits for ship motion and
     # sea_state starts last; pd, if later, is given that state again (every
     # resend_period, and the watchdog is far off), so no state goes unheard.
-    pd = spawn(python_module("controllers_pkg.pd_node", "--ros-args", "--params-file", params), name="pd",
-               env={"RCUTILS_LOGGING_BUFFERED_STREAM": "0"})
+    pd = spawn(
+        python_module("controllers_pkg.pd_node", "--ros-args", "--params-file", params),
+        name="pd",
+        env={"RCUTILS_LOGGING_BUFFERED_STREAM": "0"},
+    )
     simulator = sea_state = None
     try:
         spin_until(lambda: "pd: active" in pd.output(), 30.0, pd.output())
-        simulator = spawn(python_module("arm_dynamics_pkg.simulator_node", "--ros-args", "--params-file", params,
-                                        "-p", f"duration:={duration}", "-p", "command_timeout:=60.0"),
-                          name="simulator")
-        spin_until(lambda: subscription.get_publisher_count() > 0 or simulator.popen.poll() is not None, 30.0,
-                   "the simulator's /joint_states never reached the probe")
-        sea_state = spawn(python_module("ship_motion_pkg.sea_state_node", "--ros-args", "--params-file", params),
-                          name="sea_state")
+        simulator = spawn(
+            python_module(
+                "arm_dynamics_pkg.simulator_node",
+                "--ros-args",
+                "--params-file",
+                params,
+                "-p",
+                f"duration:={duration}",
+                "-p",
+                "command_timeout:=60.0",
+            ),
+            name="simulator",
+        )
+        spin_until(
+            lambda: subscription.get_publisher_count() > 0 or simulator.popen.poll() is not None,
+            30.0,
+            "the simulator's /joint_states never reached the probe",
+        )
+        sea_state = spawn(
+            python_module("ship_motion_pkg.sea_state_node", "--ros-args", "--params-file", params),
+            name="sea_state",
+        )
         spin_until(lambda: simulator.popen.poll() is not None, 40.0, simulator.output()[-3000:])
         deadline = time.monotonic() + 0.3  # what is still on the way
         while time.monotonic() < deadline:
@@ -98,8 +119,10 @@ def test_lockstep_graph_and_in_process_give_the_same_joint_trajectory(spawn):
     effort = np.array([graph[s][2] for s in stamps])
     position_error = float(np.max(np.abs(position - result.q)))
     velocity_error = float(np.max(np.abs(velocity - result.v)))
-    print(f"\nmax |q_graph - q_inprocess| = {position_error:.3g} rad, max |v| difference {velocity_error:.3g} rad/s "
-          f"over {len(stamps)} states; the arm moved {np.max(np.abs(result.q - result.q[0])):.3g} rad")
+    print(
+        f"\nmax |q_graph - q_inprocess| = {position_error:.3g} rad, max |v| difference {velocity_error:.3g} rad/s "
+        f"over {len(stamps)} states; the arm moved {np.max(np.abs(result.q - result.q[0])):.3g} rad"
+    )
     assert position_error <= TOLERANCE
     assert velocity_error <= TOLERANCE  # same bound per second of the step: the state is (q, v)
     # /joint_states effort at t_k is what was applied over the step that ended there.

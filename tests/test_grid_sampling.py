@@ -1,4 +1,5 @@
 """GridSampler: a grid sample's bits do not depend on how the samples are requested."""
+
 import numpy as np
 from geometry_msgs.msg import AccelStamped, PointStamped
 from nav_msgs.msg import Odometry
@@ -12,8 +13,9 @@ from ship_motion_pkg.imu_model import ImuModel
 from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
 from shipsim_common.parameter_spec import resolve
 
-PARAMS = resolve(SEA_STATE_PARAMETERS, {"mount_offset": [1.5, -2.0, 3.0], "imu_accel_noise": 0.05,
-                                        "imu_gyro_noise": 0.001})
+PARAMS = resolve(
+    SEA_STATE_PARAMETERS, {"mount_offset": [1.5, -2.0, 3.0], "imu_accel_noise": 0.05, "imu_gyro_noise": 0.001}
+)
 PERIOD_NS = 5_000_000
 
 
@@ -23,9 +25,18 @@ def _sampler():
 
 def _messages(sample):
     """The GridSample with its serialized messages read back by rclpy."""
-    return GridSample(sample.stamp_ns, *(deserialize_message(data, kind) for data, kind in (
-        (sample.odom, Odometry), (sample.accel, AccelStamped), (sample.imu, Imu),
-        (sample.wave_elevation, PointStamped))))
+    return GridSample(
+        sample.stamp_ns,
+        *(
+            deserialize_message(data, kind)
+            for data, kind in (
+                (sample.odom, Odometry),
+                (sample.accel, AccelStamped),
+                (sample.imu, Imu),
+                (sample.wave_elevation, PointStamped),
+            )
+        ),
+    )
 
 
 def _bits(samples):
@@ -33,8 +44,15 @@ def _bits(samples):
     for s in map(_messages, samples):
         t_ns, deck = messages_to_sample(s.odom, s.accel)
         imu = s.imu
-        out.append((t_ns, np.concatenate([getattr(deck, f) for f in vars(deck)]).tobytes(),
-                    imu.linear_acceleration.x, imu.angular_velocity.z, s.wave_elevation.point.z))
+        out.append(
+            (
+                t_ns,
+                np.concatenate([getattr(deck, f) for f in vars(deck)]).tobytes(),
+                imu.linear_acceleration.x,
+                imu.angular_velocity.z,
+                s.wave_elevation.point.z,
+            )
+        )
     return out
 
 
@@ -79,7 +97,9 @@ def test_imu_rows_are_the_imu_models_own_readings_with_and_without_latency():
         model, imu = DeckMotionModel.from_parameters(params), ImuModel.from_parameters(params)
         block = GridSampler(model, imu, PERIOD_NS).blocks(0, BLOCK - 1)[0][0]
         reference = ImuModel.from_parameters(params).read(model, np.array(block.stamps_ns) / 1e9)
-        expected = np.concatenate([reference.orientation, reference.angular_velocity, reference.specific_force], axis=1)
+        expected = np.concatenate(
+            [reference.orientation, reference.angular_velocity, reference.specific_force], axis=1
+        )
         # The block evaluates the motion on its grid (HarmonicSum.evaluate_grid), a few ulp
         # from evaluate at the same times; a wrong latency or motion is off by far more.
         assert np.allclose(block.imu, expected, rtol=1e-12, atol=1e-12), f"latency {latency} s"
@@ -97,4 +117,3 @@ def test_messages_carry_the_block_numbers_losslessly():
         w = s.imu.angular_velocity
         assert [w.x, w.y, w.z] == block.imu_reading(i)[1]
         assert s.wave_elevation.point.z == block.wave_elevation[i]
-

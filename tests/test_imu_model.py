@@ -1,4 +1,5 @@
 """IMU: specific force reads +g up at rest, in deck axes; bias, noise, latency, seeds."""
+
 import math
 
 import numpy as np
@@ -14,8 +15,9 @@ ROLL, ROLL_PERIOD = 0.3, 9.0
 
 
 def regular(amplitudes, periods=(6.0,) * 6):
-    return DeckMotionModel.from_parameters({"motion_model": "regular", "regular_amplitudes": list(amplitudes),
-                                            "regular_periods": list(periods)})
+    return DeckMotionModel.from_parameters(
+        {"motion_model": "regular", "regular_amplitudes": list(amplitudes), "regular_periods": list(periods)}
+    )
 
 
 def test_at_rest_it_reads_plus_g_up_and_no_rotation():
@@ -32,10 +34,12 @@ def test_pure_roll_tilts_gravity_into_the_deck_y_axis():
     readings = ImuModel(G).read(regular([0, 0, 0, ROLL, 0, 0], [1, 1, 1, ROLL_PERIOD, 1, 1]), t)
     w = 2 * math.pi / ROLL_PERIOD
     phi = ROLL * np.sin(w * t)
-    np.testing.assert_allclose(readings.specific_force, np.stack([0 * t, G * np.sin(phi), G * np.cos(phi)], 1),
-                               atol=1e-12)
-    np.testing.assert_allclose(readings.angular_velocity, np.stack([ROLL * w * np.cos(w * t), 0 * t, 0 * t], 1),
-                               atol=1e-14)
+    np.testing.assert_allclose(
+        readings.specific_force, np.stack([0 * t, G * np.sin(phi), G * np.cos(phi)], 1), atol=1e-12
+    )
+    np.testing.assert_allclose(
+        readings.angular_velocity, np.stack([ROLL * w * np.cos(w * t), 0 * t, 0 * t], 1), atol=1e-14
+    )
 
 
 def test_heave_acceleration_adds_to_gravity():
@@ -49,8 +53,15 @@ def test_bias_noise_and_latency():
     model = regular([0.1, 0.0, 1.0, 0.05, 0.02, 0.0])
     t = np.linspace(0.0, 200.0, 20001)
     ideal = ImuModel(G).read(model, t - 0.25)
-    noisy = ImuModel(G, accel_noise=0.05, gyro_noise=0.002, accel_bias=(0.1, -0.2, 0.3),
-                     gyro_bias=(0.01, 0.0, -0.01), latency=0.25, seed=9).read(model, t)
+    noisy = ImuModel(
+        G,
+        accel_noise=0.05,
+        gyro_noise=0.002,
+        accel_bias=(0.1, -0.2, 0.3),
+        gyro_bias=(0.01, 0.0, -0.01),
+        latency=0.25,
+        seed=9,
+    ).read(model, t)
     np.testing.assert_array_equal(noisy.t, t)
     force_error = noisy.specific_force - ideal.specific_force
     rate_error = noisy.angular_velocity - ideal.angular_velocity
@@ -76,7 +87,9 @@ def test_noise_is_seeded_and_independent_of_batching():
 
 
 def test_from_parameters_uses_the_imu_parameters():
-    params = resolve(SEA_STATE_PARAMETERS, {"imu_accel_bias": [0.0, 0.0, 1.5], "gravity": 9.0, "imu_latency": 0.5})
+    params = resolve(
+        SEA_STATE_PARAMETERS, {"imu_accel_bias": [0.0, 0.0, 1.5], "gravity": 9.0, "imu_latency": 0.5}
+    )
     imu = ImuModel.from_parameters(params)
     reading = imu.read(regular([0.0] * 6), [0.0])
     assert reading.specific_force[0] == pytest.approx([0.0, 0.0, 10.5], abs=1e-15)

@@ -2,6 +2,7 @@
 
 The graph equivalence itself is tests/test_graph_equivalence.py.
 """
+
 import copy
 
 import numpy as np
@@ -32,6 +33,7 @@ def changed(scenario, section, **values):
 
 # --- bad input -----------------------------------------------------------------------------
 
+
 def test_unknown_scenario_names_the_packaged_ones():
     with pytest.raises(ConfigurationError, match="neither a YAML file nor one of: .*sea_state_5_irregular"):
         run_scenario("sea_state_9", 1.0)
@@ -45,7 +47,9 @@ def test_bad_parameter_is_refused_naming_section_parameter_and_range(scenario):
     with pytest.raises(ConfigurationError, match="section 'sea_state': parameter 'publish_rat': unknown"):
         run_scenario(changed(scenario, "sea_state", publish_rat=100.0), 1.0)
     # as the sea_state node refuses it (ship_motion_pkg.lookahead)
-    with pytest.raises(ConfigurationError, match=r"section 'sea_state': parameter 'lookahead': 0 s is shorter"):
+    with pytest.raises(
+        ConfigurationError, match=r"section 'sea_state': parameter 'lookahead': 0 s is shorter"
+    ):
         run_scenario(changed(scenario, "sea_state", lookahead=0.0), 1.0)
 
 
@@ -79,10 +83,12 @@ def test_command_line_errors_are_one_line_with_status_2(capsys, tmp_path):
     assert main(["sea_state_9", "--duration", "1"]) == 2
     error = capsys.readouterr().err.strip()
     assert error.startswith("run_inprocess: scenario 'sea_state_9'") and "\n" not in error
-    for argv, words in ((["calm", "--duration", "-1"], "not a positive number"),
-                        (["calm", "--duration", "1", "--switch", "rlc"], "is not TIME:NAME"),
-                        (["calm", "--duration", "1", "--controller", "lqr"], "invalid choice: 'lqr'"),
-                        (["calm", "--duration", "1", "--controller", "pd", "--switch", "1:rlc"], "not allowed with")):
+    for argv, words in (
+        (["calm", "--duration", "-1"], "not a positive number"),
+        (["calm", "--duration", "1", "--switch", "rlc"], "is not TIME:NAME"),
+        (["calm", "--duration", "1", "--controller", "lqr"], "invalid choice: 'lqr'"),
+        (["calm", "--duration", "1", "--controller", "pd", "--switch", "1:rlc"], "not allowed with"),
+    ):
         with pytest.raises(SystemExit) as stop:
             main(argv)
         assert stop.value.code == 2 and words in capsys.readouterr().err, argv
@@ -106,10 +112,13 @@ def test_help_names_every_option(capsys):
 
 # --- runs ------------------------------------------------------------------------------------
 
+
 def recorded(path):
     """[(topic, log time, publish time, bytes)] of a run file, in file order."""
-    return [(channel.topic, log_time, publish_time, data)
-            for channel, log_time, publish_time, data in iter_messages(open_run(path))]
+    return [
+        (channel.topic, log_time, publish_time, data)
+        for channel, log_time, publish_time, data in iter_messages(open_run(path))
+    ]
 
 
 def test_two_runs_are_bit_identical_and_so_are_their_files(scenario, tmp_path):
@@ -124,22 +133,34 @@ def test_two_runs_are_bit_identical_and_so_are_their_files(scenario, tmp_path):
 
 def test_run_file_has_the_recorders_topics_and_the_result_numbers(scenario, tmp_path, capsys):
     path = tmp_path / "run.mcap"
-    assert main([SCENARIO, "--duration", "0.5", "--switch", "0:pd", "--switch", "0.25:rlc", "--output", str(path)]) == 0
+    assert (
+        main(
+            [SCENARIO, "--duration", "0.5", "--switch", "0:pd", "--switch", "0.25:rlc", "--output", str(path)]
+        )
+        == 0
+    )
     assert "0.5 s simulated" in capsys.readouterr().out
     result = run_scenario(scenario, 0.5, schedule=[(0.0, "pd"), (0.25, "rlc")])
     messages = {}
     with open(path, "rb") as f:  # mcap_ros2: an independent reader of the file and its schemas
-        for schema, channel, message, decoded in make_reader(f, decoder_factories=[DecoderFactory()]) \
-                .iter_decoded_messages():
+        for schema, channel, message, decoded in make_reader(
+            f, decoder_factories=[DecoderFactory()]
+        ).iter_decoded_messages():
             messages.setdefault(channel.topic, []).append((schema.name, message.log_time, decoded))
     types = {topic: entries[0][0] for topic, entries in messages.items()}
     assert types == {
-        "/robot_description": "std_msgs/msg/String", "/arm/active_controller_state": "std_msgs/msg/String",
-        "/clock": "rosgraph_msgs/msg/Clock", "/joint_states": "sensor_msgs/msg/JointState",
-        "/arm/tip_pose": "geometry_msgs/msg/PoseStamped", "/arm/tip_pose_world": "geometry_msgs/msg/PoseStamped",
-        "/ship/odom": "nav_msgs/msg/Odometry", "/ship/accel": "geometry_msgs/msg/AccelStamped",
+        "/robot_description": "std_msgs/msg/String",
+        "/arm/active_controller_state": "std_msgs/msg/String",
+        "/clock": "rosgraph_msgs/msg/Clock",
+        "/joint_states": "sensor_msgs/msg/JointState",
+        "/arm/tip_pose": "geometry_msgs/msg/PoseStamped",
+        "/arm/tip_pose_world": "geometry_msgs/msg/PoseStamped",
+        "/ship/odom": "nav_msgs/msg/Odometry",
+        "/ship/accel": "geometry_msgs/msg/AccelStamped",
         "/controllers/pd/joint_torque": "sensor_msgs/msg/JointState",
-        "/controllers/rlc/joint_torque": "sensor_msgs/msg/JointState", "/tf": "tf2_msgs/msg/TFMessage"}
+        "/controllers/rlc/joint_torque": "sensor_msgs/msg/JointState",
+        "/tf": "tf2_msgs/msg/TFMessage",
+    }
     states = messages["/joint_states"]
     # Logged at the clock before their own (the simulator publishes /joint_states just
     # before /clock), stamped with their own time.
@@ -153,9 +174,13 @@ def test_run_file_has_the_recorders_topics_and_the_result_numbers(scenario, tmp_
     # The recorder's tip poses are the simulator's, state by state; the result's are
     # computed for all states at the end: the same kinematics to rounding.
     for topic, points in (("/arm/tip_pose_world", result.tip_world), ("/arm/tip_pose", result.tip_deck)):
-        tips = np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z] for _, _, m in messages[topic]])
+        tips = np.array(
+            [[m.pose.position.x, m.pose.position.y, m.pose.position.z] for _, _, m in messages[topic]]
+        )
         assert np.allclose(tips, points, rtol=0, atol=1e-12)
-    odom = [(log, m.header.stamp.sec * 10**9 + m.header.stamp.nanosec) for _, log, m in messages["/ship/odom"]]
+    odom = [
+        (log, m.header.stamp.sec * 10**9 + m.header.stamp.nanosec) for _, log, m in messages["/ship/odom"]
+    ]
     # sea_state's 200 Hz grid as it publishes it: ahead of /clock (logged no later than
     # stamped), past the last state by at most its look-ahead.
     lookahead_ns = round(scenario["sea_state"]["lookahead"] * 1e9)
@@ -182,7 +207,7 @@ def test_switch_takes_effect_at_its_state_and_starts_the_new_controller_there(sc
     assert np.array_equal(result.effort[k], np.clip(command, -arm.effort_limits, arm.effort_limits))
     # Before the switch the running rlc changes nothing: the trajectory is pd's alone.
     alone = run_scenario(scenario, switch, controllers=["pd"])
-    assert np.array_equal(alone.q, result.q[:k + 1])
+    assert np.array_equal(alone.q, result.q[: k + 1])
 
 
 def test_a_kept_sea_state_feed_serves_several_runs_with_the_same_bits(scenario):
@@ -207,7 +232,9 @@ def test_ship_motion_arrives_as_sea_state_publishes_it(scenario, tmp_path):
     sample are left. dt 3 ms on 200 Hz samples with a 0.4985 s look-ahead: off the grid."""
     params = changed(changed(scenario, "/**", dt=0.003), "sea_state", lookahead=0.4985)
     run_scenario(params, 1.2, record=tmp_path / "run.mcap")
-    logged = {publish: log for topic, log, publish, _ in recorded(tmp_path / "run.mcap") if topic == "/ship/odom"}
+    logged = {
+        publish: log for topic, log, publish, _ in recorded(tmp_path / "run.mcap") if topic == "/ship/odom"
+    }
     period, lookahead = 5_000_000, 498_500_000
     expected, published_to = {}, -period
     for now in range(0, 1_200_000_001, 3_000_000):  # every state's /clock

@@ -1,5 +1,6 @@
 """Joint friction in the simulator step: a Coulomb-braked rotor against its closed form,
 and the refusal of friction too stiff for the step to settle."""
+
 import numpy as np
 import pytest
 from shipsim_common.node_main import ConfigurationError
@@ -10,9 +11,9 @@ from arm_dynamics_pkg import load_arm
 from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS
 from arm_dynamics_pkg.simulation import ArmSimulation
 
-INERTIA = 424.0   # kg m^2 about the vertical axis: the rotor's only inertia that moves
-COULOMB = 300.0   # N m
-SPEED = 0.05      # rad/s at the start
+INERTIA = 424.0  # kg m^2 about the vertical axis: the rotor's only inertia that moves
+COULOMB = 300.0  # N m
+SPEED = 0.05  # rad/s at the start
 
 # A slew-only arm: a disc turning about the deck vertical, so neither gravity nor the
 # deck's motion (kept still here) acts on its one joint.
@@ -39,9 +40,18 @@ def rotor_file(tmp_path):
 
 
 def _rotor(rotor_file, **overrides):
-    params = resolve(SIMULATOR_PARAMETERS, {
-        "model": "urdf", "urdf_path": rotor_file, "payload_mass": 0.0, "controllers": "pd",
-        "coulomb_friction": f"slew={COULOMB}", "initial_velocities": f"slew={SPEED}", **overrides})
+    params = resolve(
+        SIMULATOR_PARAMETERS,
+        {
+            "model": "urdf",
+            "urdf_path": rotor_file,
+            "payload_mass": 0.0,
+            "controllers": "pd",
+            "coulomb_friction": f"slew={COULOMB}",
+            "initial_velocities": f"slew={SPEED}",
+            **overrides,
+        },
+    )
     return ArmSimulation(load_arm(params), params)
 
 
@@ -59,7 +69,7 @@ def test_coulomb_braked_rotor_stops_at_the_closed_form_distance(rotor_file):
     _coast(simulation, 1.0)
     # Constant braking torque f_c: stops after v0 I / f_c = 0.07 s, at v0^2 I / (2 f_c).
     # The tanh smoothing (v_c = 1e-3 rad/s) adds about v_c^2 I / f_c ~ 1e-6 rad: 0.1 % of it.
-    stop = SPEED ** 2 * INERTIA / (2 * COULOMB)
+    stop = SPEED**2 * INERTIA / (2 * COULOMB)
     assert simulation.q[0] == pytest.approx(stop, rel=1e-3)
     assert abs(simulation.v[0]) < 1e-9
 
@@ -84,8 +94,12 @@ def test_the_coupled_arms_friction_is_checked_as_a_whole():
     # only friction stops it): the joints' inertia coupling makes the damping's fastest
     # mode faster than any joint's own (diagonal) rate; 100 N m passed a per-joint check
     # and crept on for ever at the default coulomb_velocity.
-    params = {"gravity": 0.0, "coulomb_friction": "slew=100, shoulder=100, elbow=100", "controllers": "pd",
-              "initial_velocities": "slew=0.02, shoulder=-0.02, elbow=0.03"}
+    params = {
+        "gravity": 0.0,
+        "coulomb_friction": "slew=100, shoulder=100, elbow=100",
+        "controllers": "pd",
+        "initial_velocities": "slew=0.02, shoulder=-0.02, elbow=0.03",
+    }
     with pytest.raises(ConfigurationError, match="joint friction is too stiff") as refused:
         ArmSimulation(load_arm(resolve(SIMULATOR_PARAMETERS, params)), resolve(SIMULATOR_PARAMETERS, params))
     advised = float(str(refused.value).split("at least ")[1].split()[0])

@@ -1,4 +1,5 @@
 """shipsim_common.ros_parameters and node_main on a real rclpy node (in this process)."""
+
 import rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -8,8 +9,10 @@ from shipsim_common.node_main import ConfigurationError, EventsLoop, NodeExit, r
 from shipsim_common.parameter_spec import ParameterError, ParameterSpec
 from shipsim_common.ros_parameters import declare_parameters
 
-SPECS = [ParameterSpec("gain", 1.0, "a gain", minimum=0.0, maximum=10.0),
-         ParameterSpec("mode", "a", "a mode", choices=("a", "b"))]
+SPECS = [
+    ParameterSpec("gain", 1.0, "a gain", minimum=0.0, maximum=10.0),
+    ParameterSpec("mode", "a", "a mode", choices=("a", "b")),
+]
 
 
 def _with_node(overrides, on_change=None):
@@ -131,6 +134,7 @@ def test_unreadable_params_file_is_one_line_and_status_2(capfd, tmp_path):
 
 def test_help_is_asked_for_only_before_ros_args():
     from shipsim_common.node_help import help_requested
+
     assert help_requested(["exe", "--help"]) and help_requested(["exe", "-h", "--ros-args", "-p", "x:=1"])
     assert not help_requested(["exe"]) and not help_requested(["exe", "--ros-args", "-r", "--help:=x"])
 
@@ -141,10 +145,15 @@ def test_every_parameter_node_prints_its_parameters_for_help_without_starting(ca
     from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS
     from controllers_pkg.controller_core import controller_parameters
     from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
-    nodes = [("ship_motion_pkg.sea_state_node", SEA_STATE_PARAMETERS),
-             ("arm_dynamics_pkg.simulator_node", SIMULATOR_PARAMETERS)]
-    nodes += [(f"controllers_pkg.{law}_node", controller_parameters(law))
-              for law in ("pd", "rlc", "adaptive_rlc", "ship_ff", "gravity_hold")]
+
+    nodes = [
+        ("ship_motion_pkg.sea_state_node", SEA_STATE_PARAMETERS),
+        ("arm_dynamics_pkg.simulator_node", SIMULATOR_PARAMETERS),
+    ]
+    nodes += [
+        (f"controllers_pkg.{law}_node", controller_parameters(law))
+        for law in ("pd", "rlc", "adaptive_rlc", "ship_ff", "gravity_hold")
+    ]
     for module, specs in nodes:
         assert importlib.import_module(module).main([module, "--help"]) == 0
         text = capsys.readouterr().out
@@ -156,6 +165,7 @@ def test_every_parameter_node_prints_its_parameters_for_help_without_starting(ca
 
 def test_a_near_miss_of_a_parameter_name_is_found_and_shared_keys_are_not():
     from shipsim_common.ros_parameters import _overrides, likely_misspelt
+
     node, values = _with_node({"gainn": 2.0, "dt": 0.01, "payload_mass": 5.0})
     try:
         given = _overrides(node)
@@ -174,27 +184,50 @@ def test_declaring_logs_the_near_miss_with_the_name_meant(capfd):
 
 def test_params_file_paths_are_those_inside_ros_args_sections():
     from shipsim_common.params_files import params_file_paths
-    argv = ["exe", "--params-file", "user.yaml", "--ros-args", "-p", "a:=1", "--params-file", "one.yaml",
-            "--", "--params-file", "after_end.yaml", "--ros-args", "--params-file", "two.yaml", "--params-file"]
+
+    argv = [
+        "exe",
+        "--params-file",
+        "user.yaml",
+        "--ros-args",
+        "-p",
+        "a:=1",
+        "--params-file",
+        "one.yaml",
+        "--",
+        "--params-file",
+        "after_end.yaml",
+        "--ros-args",
+        "--params-file",
+        "two.yaml",
+        "--params-file",
+    ]
     assert params_file_paths(argv) == ["one.yaml", "two.yaml"]
 
 
-SCENARIO = {"/**": {"ros__parameters": {"dt": 0.01, "gainn": 1.0}},
-            "plumbing_test": {"ros__parameters": {"gain": 2.0, "wrench": {"x": 1.0}}},
-            "/plumbing_test": {"ros__parameters": {"mode": "b"}},
-            "/**/plumbing_test": {"ros__parameters": {"shared": 1}},
-            "/ns": {"renamed": {"ros__parameters": {"depth": 3}}},
-            "renamed": {"ros__parameters": {"period": 1.0}}}
+SCENARIO = {
+    "/**": {"ros__parameters": {"dt": 0.01, "gainn": 1.0}},
+    "plumbing_test": {"ros__parameters": {"gain": 2.0, "wrench": {"x": 1.0}}},
+    "/plumbing_test": {"ros__parameters": {"mode": "b"}},
+    "/**/plumbing_test": {"ros__parameters": {"shared": 1}},
+    "/ns": {"renamed": {"ros__parameters": {"depth": 3}}},
+    "renamed": {"ros__parameters": {"period": 1.0}},
+}
 
 
 def test_own_section_by_plain_and_fully_qualified_name_wildcards_ignored():
     from shipsim_common.params_files import own_section_parameters
+
     assert sorted(own_section_parameters(SCENARIO, "/plumbing_test")) == [
-        ("/plumbing_test", "mode"), ("plumbing_test", "gain"), ("plumbing_test", "wrench.x")]
+        ("/plumbing_test", "mode"),
+        ("plumbing_test", "gain"),
+        ("plumbing_test", "wrench.x"),
+    ]
 
 
 def test_own_section_follows_the_remapped_name_and_namespace():
     from shipsim_common.params_files import own_section_parameters
+
     assert own_section_parameters(SCENARIO, "/renamed") == [("renamed", "period")]
     assert own_section_parameters(SCENARIO, "/ns/renamed") == [("/ns/renamed", "depth")]
     assert own_section_parameters(SCENARIO, "/other") == []
@@ -211,54 +244,79 @@ class _Declares(Node):
 
 def _params_file(tmp_path, document):
     import yaml
+
     path = tmp_path / "params.yaml"
     path.write_text(yaml.safe_dump(document))
     return path
 
 
 def test_unknown_key_of_own_section_after_remapping_refuses_start(capfd, tmp_path):
-    path = _params_file(tmp_path, {"renamed": {"ros__parameters": {"gainn": 2.0, "use_sim_time": False}},
-                                   "plumbing_test": {"ros__parameters": {"not_this_node": 1}}})
+    path = _params_file(
+        tmp_path,
+        {
+            "renamed": {"ros__parameters": {"gainn": 2.0, "use_sim_time": False}},
+            "plumbing_test": {"ros__parameters": {"not_this_node": 1}},
+        },
+    )
     args = ["prog", "--ros-args", "-r", "__node:=renamed", "--params-file", str(path)]
     assert run_node(_Declares, args=args) == 2
     ours = [line for line in capfd.readouterr().err.splitlines() if line.startswith("prog:")]
-    assert ours == [f"prog: parameter 'gainn' in section 'renamed' of {path}: not one of this node's; "
-                    "did you mean 'gain'?"]
+    assert ours == [
+        f"prog: parameter 'gainn' in section 'renamed' of {path}: not one of this node's; "
+        "did you mean 'gain'?"
+    ]
     assert not rclpy.ok()
 
 
 def test_shared_keys_use_sim_time_and_another_nodes_section_are_accepted(capfd, tmp_path):
-    path = _params_file(tmp_path, {"/**": {"ros__parameters": {"dt": 0.01}},
-                                   "plumbing_test": {"ros__parameters": {"gain": 2.0, "use_sim_time": False}},
-                                   "simulator": {"ros__parameters": {"marker_period": 0.1}}})
+    path = _params_file(
+        tmp_path,
+        {
+            "/**": {"ros__parameters": {"dt": 0.01}},
+            "plumbing_test": {"ros__parameters": {"gain": 2.0, "use_sim_time": False}},
+            "simulator": {"ros__parameters": {"marker_period": 0.1}},
+        },
+    )
     assert run_node(_Declares, args=["prog", "--ros-args", "--params-file", str(path)]) == 5
     assert "prog: declared" in capfd.readouterr().err
 
 
 def test_a_node_refuses_an_unknown_key_in_its_own_section_with_one_line(spawn, tmp_path):
-    path = _params_file(tmp_path, {"/**": {"ros__parameters": {"marker_period": 0.1}},
-                                   "gravity_hold": {"ros__parameters": {"hold_dampingg": 2.0}}})
-    node = spawn(python_module("controllers_pkg.gravity_hold_node", "--ros-args", "--params-file", path),
-                 name="gravity_hold")
+    path = _params_file(
+        tmp_path,
+        {
+            "/**": {"ros__parameters": {"marker_period": 0.1}},
+            "gravity_hold": {"ros__parameters": {"hold_dampingg": 2.0}},
+        },
+    )
+    node = spawn(
+        python_module("controllers_pkg.gravity_hold_node", "--ros-args", "--params-file", path),
+        name="gravity_hold",
+    )
     assert node.wait(timeout=60) == 2
     assert node.output().strip().splitlines() == [
         f"gravity_hold_node.py: parameter 'hold_dampingg' in section 'gravity_hold' of {path}: "
-        "not one of this node's; did you mean 'hold_damping'?"]
+        "not one of this node's; did you mean 'hold_damping'?"
+    ]
 
 
 def test_simulator_help_gives_its_services_and_exit_statuses(capsys):
     from arm_dynamics_pkg import simulator_node
+
     assert simulator_node.main(["simulator", "--help"]) == 0
     text = capsys.readouterr().out
     assert text.startswith("usage: simulator [-h]")
     assert all(f"~/{service}" in text for service in ("pause", "resume", "step", "reset")), text
     assert "/joint_states" in text and "Lockstep" in text
-    assert "exit status: 0 normal stop" in text and "1 the run stopped" in text and "2 refused at start" in text
+    assert (
+        "exit status: 0 normal stop" in text and "1 the run stopped" in text and "2 refused at start" in text
+    )
     assert not rclpy.ok()
 
 
 def test_controller_help_gives_the_shared_topics_after_its_law():
     from controllers_pkg.pd_node import PdNode
     from shipsim_common.node_help import node_description
+
     text = node_description(PdNode)
     assert text.startswith("Node `pd`:") and "/controllers/<name>/joint_torque" in text

@@ -1,4 +1,5 @@
 """shipsim_common.parameter_spec: coercion, ranges, refusals with the parameter's name."""
+
 import math
 
 import pytest
@@ -20,17 +21,20 @@ def test_defaults_and_integer_for_float_accepted():
     assert values["n_components"] == 200 and values["spectrum"] == "bretschneider"
 
 
-@pytest.mark.parametrize("name, value, words", [
-    ("significant_height", 0.0, "(0, 30]"),
-    ("significant_height", -1.0, "(0, 30]"),
-    ("significant_height", math.nan, "outside"),
-    ("significant_height", "high", "is not a number"),
-    ("n_components", 0, "[1, 100000]"),
-    ("n_components", 2.5, "integer"),
-    ("spectrum", "pm", "one of 'bretschneider', 'jonswap'"),
-    ("mount_offset", [1.0, 2.0], "needs 3"),
-    ("loop", 1, "bool"),
-])
+@pytest.mark.parametrize(
+    "name, value, words",
+    [
+        ("significant_height", 0.0, "(0, 30]"),
+        ("significant_height", -1.0, "(0, 30]"),
+        ("significant_height", math.nan, "outside"),
+        ("significant_height", "high", "is not a number"),
+        ("n_components", 0, "[1, 100000]"),
+        ("n_components", 2.5, "integer"),
+        ("spectrum", "pm", "one of 'bretschneider', 'jonswap'"),
+        ("mount_offset", [1.0, 2.0], "needs 3"),
+        ("loop", 1, "bool"),
+    ],
+)
 def test_bad_values_name_the_parameter_and_range(name, value, words):
     with pytest.raises(ParameterError) as error:
         resolve(SPECS, {name: value})

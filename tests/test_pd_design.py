@@ -1,5 +1,6 @@
 """PD design (issue 5, point 1 `pd`): gains from the linearised arm, margins with the
 sample-and-hold delay, the design command."""
+
 import re
 import subprocess
 import sys
@@ -12,8 +13,14 @@ from scipy.optimize import brentq
 from arm_dynamics_pkg import load_arm
 from controllers_pkg.arm_terms import gravity_stiffness, gravity_torque
 from controllers_pkg.laws import make_law, resolve_law_parameters
-from controllers_pkg.pd_design import (DesignError, controller_response, design_for_margins, design_pd, joint_margins,
-                                       loop_delay)
+from controllers_pkg.pd_design import (
+    DesignError,
+    controller_response,
+    design_for_margins,
+    design_pd,
+    joint_margins,
+    loop_delay,
+)
 from controllers_pkg.setpoint_linearisation import DRIFT_ALLOWANCE, REDESIGN_DISTANCE, SetpointLinearisation
 from shipsim_common.parameter_spec import ParameterError
 
@@ -26,11 +33,15 @@ def sampled_closed_loop_radius(mass, stiffness, kp, kd, dt):
     delay), u = -Kp q - Kd v. An independent model of the delays the design approximates."""
     n = len(mass)
     inverse = np.linalg.inv(mass)
-    continuous = np.block([[np.zeros((n, n)), np.eye(n), np.zeros((n, n))],
-                           [-inverse @ stiffness, np.zeros((n, n)), inverse],
-                           [np.zeros((n, 3 * n))]])
+    continuous = np.block(
+        [
+            [np.zeros((n, n)), np.eye(n), np.zeros((n, n))],
+            [-inverse @ stiffness, np.zeros((n, n)), inverse],
+            [np.zeros((n, 3 * n))],
+        ]
+    )
     step = expm(continuous * dt)  # [q, v, u] over one hold interval, u constant
-    a, b = step[:2 * n, :2 * n], step[:2 * n, 2 * n:]
+    a, b = step[: 2 * n, : 2 * n], step[: 2 * n, 2 * n :]
     closed = np.block([[a, b], [-np.hstack([kp, kd]), np.zeros((n, n))]])
     return max(abs(np.linalg.eigvals(closed)))
 
@@ -43,7 +54,7 @@ def test_siso_margins_match_the_closed_form_of_a_delayed_pd_on_a_double_integrat
     # L(jw) = (a + j d w) e^{-j w tau} / (-w^2): |L(10)| = 1 by construction, phase crossover where atan(dw/a) = w tau.
     assert np.hypot(a, d * 10.0) / 100.0 == pytest.approx(1.0, rel=1e-12)
     w180 = brentq(lambda w: np.arctan2(d * w, a) - w * tau, 20.0, np.pi / tau)
-    gain_margin = -20 * np.log10(np.hypot(a, d * w180) / w180 ** 2)
+    gain_margin = -20 * np.log10(np.hypot(a, d * w180) / w180**2)
     # The grid has 800 points over 4.5 decades (1.3 % apart), interpolated: 0.05 deg / 0.05 dB is ample.
     assert margin.phase_margin == pytest.approx(60.0, abs=0.05)
     assert margin.crossover_frequency == pytest.approx(10.0, rel=1e-3)
@@ -58,7 +69,9 @@ def test_gain_margin_predicts_instability_of_the_exact_sampled_loop():
     [margin] = joint_margins(gains, mass, stiffness, DT)
     factor = 10 ** (margin.gain_margin / 20)
     for scale, stable in ((1.0, True), (0.75 * factor, True), (1.25 * factor, False)):
-        radius = sampled_closed_loop_radius(mass, stiffness, scale * gains.stiffness, scale * gains.damping, DT)
+        radius = sampled_closed_loop_radius(
+            mass, stiffness, scale * gains.stiffness, scale * gains.damping, DT
+        )
         assert (radius < 1.0) == stable, scale
 
 
@@ -69,7 +82,9 @@ def test_gravity_terms_of_the_planar_arm_match_eq_19():
     for q in (-0.7, 0.0, 0.4, 1.2):
         assert gravity_torque(arm, np.array([q]))[0] == pytest.approx(m * g * np.cos(q), rel=1e-9)
         # Central difference, step 1e-6 rad: truncation ~1e-12 relative, round-off ~1e-10 * G / K_g.
-        assert gravity_stiffness(arm, np.array([q]))[0, 0] == pytest.approx(-m * g * np.sin(q), abs=1e-5 * m * g)
+        assert gravity_stiffness(arm, np.array([q]))[0, 0] == pytest.approx(
+            -m * g * np.sin(q), abs=1e-5 * m * g
+        )
         assert arm.mass_matrix(np.array([q]))[0, 0] == pytest.approx(m + inertia, rel=1e-12)
 
 
@@ -85,8 +100,12 @@ def test_three_dof_design_meets_the_margins_on_every_joint_and_is_stable_when_sa
     worst = min(m.gain_margin for m in margins)
     factor = 10 ** (worst / 20)
     assert sampled_closed_loop_radius(mass, stiffness, gains.stiffness, gains.damping, DT) < 1.0
-    assert sampled_closed_loop_radius(mass, stiffness, 1.3 * factor * gains.stiffness,
-                                      1.3 * factor * gains.damping, DT) > 1.0
+    assert (
+        sampled_closed_loop_radius(
+            mass, stiffness, 1.3 * factor * gains.stiffness, 1.3 * factor * gains.damping, DT
+        )
+        > 1.0
+    )
 
 
 @pytest.mark.parametrize("target", [(0.0, 0.3, 0.2), (1.0, -0.8, 1.0), (0.0, 0.7, -1.2)])
@@ -106,7 +125,9 @@ def test_the_laws_gains_keep_the_margins_while_the_target_stays_within_the_redes
 def test_integral_action_keeps_the_margins():
     arm = load_arm({})
     q = np.array([0.0, 0.3, 0.2])
-    gains, margins = design_for_margins(arm.mass_matrix(q), gravity_stiffness(arm, q), DT, 10.0, 60.0, 10.0, 2.0)
+    gains, margins = design_for_margins(
+        arm.mass_matrix(q), gravity_stiffness(arm, q), DT, 10.0, 60.0, 10.0, 2.0
+    )
     assert all(m.phase_margin >= 60.0 and m.gain_margin >= 10.0 for m in margins)
 
 
@@ -141,26 +162,39 @@ def test_an_integral_time_too_short_for_the_margins_is_named_with_its_minimum():
     # The minimum itself: ship_ff is designed on the decoupled loop and takes it; 1 % less
     # misses the margins there (the search resolves 0.1 %, rounded up to 3 digits: < 0.3 %).
     law = make_law("ship_ff", {"integral_time": shortest}, arm)
-    assert min(m.gain_margin for m in law.margins) >= 10.0 and min(m.phase_margin for m in law.margins) >= 60.0
+    assert (
+        min(m.gain_margin for m in law.margins) >= 10.0 and min(m.phase_margin for m in law.margins) >= 60.0
+    )
     # (the minimum of the setpoint-linearised laws' aim, the phase margin + DRIFT_ALLOWANCE)
     with pytest.raises(DesignError):
-        design_for_margins(np.eye(1), np.zeros((1, 1)), DT, 10.0, 60.0 + DRIFT_ALLOWANCE, 10.0, 0.99 * shortest)
+        design_for_margins(
+            np.eye(1), np.zeros((1, 1)), DT, 10.0, 60.0 + DRIFT_ALLOWANCE, 10.0, 0.99 * shortest
+        )
     # No integral time helps when the delay alone leaves no lead: crossover is named.
     with pytest.raises(ParameterError) as refused:
         make_law("pd", {"integral_time": 0.05, "crossover_frequency": 60.0}, arm)
-    assert refused.value.name == "crossover_frequency" and "crossover_frequency < 34.9 rad/s" in str(refused.value)
+    assert refused.value.name == "crossover_frequency" and "crossover_frequency < 34.9 rad/s" in str(
+        refused.value
+    )
 
 
 def _design_command(*args):
-    return subprocess.run([sys.executable, "-m", "controllers_pkg.design_command", *args],
-                          capture_output=True, text=True, timeout=60)
+    return subprocess.run(
+        [sys.executable, "-m", "controllers_pkg.design_command", *args],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
 
 
 def test_design_command_prints_margins_per_joint_and_refuses_bad_input():
     done = _design_command("--joint-target", "0", "0.3", "0.2")
     assert done.returncode == 0, done.stderr
-    rows = {line.split()[0]: line.split() for line in done.stdout.splitlines() if line.split()[:1] in
-            (["slew"], ["shoulder"], ["elbow"])}
+    rows = {
+        line.split()[0]: line.split()
+        for line in done.stdout.splitlines()
+        if line.split()[:1] in (["slew"], ["shoulder"], ["elbow"])
+    }
     assert set(rows) == {"slew", "shoulder", "elbow"}
     for row in rows.values():
         assert float(row[4]) >= 60.0 and float(row[5]) >= 10.0  # phase margin, gain margin columns

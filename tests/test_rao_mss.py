@@ -1,6 +1,7 @@
 """MSS vessel files: axis, heading and phase conversion to the contract, interpolation,
 out-of-table frequencies and speeds, and refusals — on a file the test writes with known
 contents, and on the S175 and supply files of MSS when they are present."""
+
 import math
 
 import numpy as np
@@ -16,8 +17,9 @@ from ship_motion_pkg.response import load_ship_response
 G = 9.80665
 S175 = MSS_DATA / "s175.mat"
 SUPPLY = MSS_DATA / "supply.mat"
-needs_mss = pytest.mark.skipif(not (S175.is_file() and SUPPLY.is_file()),
-                               reason=f"MSS vessel files not found in {MSS_DATA}")
+needs_mss = pytest.mark.skipif(
+    not (S175.is_file() and SUPPLY.is_file()), reason=f"MSS vessel files not found in {MSS_DATA}"
+)
 
 # A small vessel in MSS form: 3 frequencies, β = 0/90/180/270°, speeds 0 and 4 m/s,
 # and a third, padding speed slice (as MSS files have) filled with junk.
@@ -33,21 +35,21 @@ def mss_axes_values():
     shape = (FREQS.size, BETA_DEG.size, SPEEDS.size + PADDING)
     amp = [np.zeros(shape) for _ in range(6)]
     phase = [np.zeros(shape) for _ in range(6)]
-    k = FREQS ** 2 / G
+    k = FREQS**2 / G
     for dof in range(6):
         amp[dof][:, :, -1] = 99.0  # padding: must be ignored
     speed_factor = 1.0 + SPEEDS / 4.0
-    amp[0][:, 2, :2] = 1.0 * speed_factor           # surge, β=180 (head): +i in both axes
+    amp[0][:, 2, :2] = 1.0 * speed_factor  # surge, β=180 (head): +i in both axes
     phase[0][:, 2, :2] = math.pi / 2
-    amp[1][:, 1, :2] = 1.0                          # sway to starboard at β=90 (waves travel to stbd)
+    amp[1][:, 1, :2] = 1.0  # sway to starboard at β=90 (waves travel to stbd)
     phase[1][:, 1, :2] = -math.pi / 2
-    amp[2][:, :, :2] = 1.0                          # heave down = −ζ: z-down heave of a ship riding the wave
+    amp[2][:, :, :2] = 1.0  # heave down = −ζ: z-down heave of a ship riding the wave
     phase[2][:, :, :2] = math.pi
-    amp[3][:, 1, :2] = k[:, None]                   # roll stbd-down for waves travelling to starboard
+    amp[3][:, 1, :2] = k[:, None]  # roll stbd-down for waves travelling to starboard
     phase[3][:, 1, :2] = math.pi / 2
-    amp[4][:, 2, :2] = k[:, None]                   # pitch bow-up leads in head seas
+    amp[4][:, 2, :2] = k[:, None]  # pitch bow-up leads in head seas
     phase[4][:, 2, :2] = math.pi / 2
-    amp[5][:, 3, :2] = 0.01                         # yaw (bow to stbd), arbitrary
+    amp[5][:, 3, :2] = 0.01  # yaw (bow to stbd), arbitrary
     phase[5][:, 3, :2] = 0.3
     return amp, phase
 
@@ -59,12 +61,19 @@ def cells(arrays):
     return cell
 
 
-def write_vessel(path, amp=None, phase=None, w=FREQS, headings=np.radians(BETA_DEG), velocities=SPEEDS,
-                 drop=None):
+def write_vessel(
+    path, amp=None, phase=None, w=FREQS, headings=np.radians(BETA_DEG), velocities=SPEEDS, drop=None
+):
     default_amp, default_phase = mss_axes_values()
-    vessel = {"headings": headings, "velocities": velocities,
-              "motionRAO": {"w": w, "amp": cells(default_amp if amp is None else amp),
-                            "phase": cells(default_phase if phase is None else phase)}}
+    vessel = {
+        "headings": headings,
+        "velocities": velocities,
+        "motionRAO": {
+            "w": w,
+            "amp": cells(default_amp if amp is None else amp),
+            "phase": cells(default_phase if phase is None else phase),
+        },
+    }
     if drop:
         vessel.pop(drop)
     scipy.io.savemat(str(path), {"vessel": vessel})
@@ -81,7 +90,7 @@ def test_generated_file_converts_axes_headings_and_phases(small_vessel):
     heave down with phase 180° → heave up in phase with ζ; pitch bow-up leading by 90°
     in head seas → bow-down pitch −i k; β = 90° (waves travelling to starboard) →
     μ = 270°, where sway to starboard −i becomes sway to port +i and roll keeps its sign."""
-    k = FREQS ** 2 / G
+    k = FREQS**2 / G
     head = small_vessel.transfer(FREQS, math.pi, 0.0)
     np.testing.assert_allclose(head[:, 2], 1.0, atol=1e-12)
     np.testing.assert_allclose(head[:, 4], -1j * k, atol=1e-12)
@@ -114,7 +123,7 @@ def test_generated_file_interpolates_linearly_and_ignores_padding(small_vessel):
     surge = small_vessel.transfer(FREQS, math.pi, 2.0)[:, 0]  # amp 1 at 0 m/s, 2 at 4 m/s
     np.testing.assert_allclose(surge, 1.5j, atol=1e-12)
     # Halfway between μ = 180° (heave 1, pitch −ik) and μ = 270° (pitch 0).
-    k = FREQS ** 2 / G
+    k = FREQS**2 / G
     oblique = small_vessel.transfer(FREQS, math.radians(225), 0.0)
     np.testing.assert_allclose(oblique[:, 4], -0.5j * k, atol=1e-12)
     # Halfway between tabulated frequencies 0.2 and 0.4 (pitch −ik is linear in between).
@@ -131,8 +140,12 @@ def test_one_sided_file_is_completed_by_port_starboard_symmetry(tmp_path):
     """MSS β = 0, 90, 180° only (waves travelling to starboard): the waves travelling to
     port (μ = 90°) get H_j(−μ) = s_j H_j(μ), sway and roll (and yaw) changing sign."""
     amp, phase = mss_axes_values()
-    three = write_vessel(tmp_path / "half.mat", amp=[a[:, :3] for a in amp], phase=[p[:, :3] for p in phase],
-                         headings=np.radians(BETA_DEG[:3]))
+    three = write_vessel(
+        tmp_path / "half.mat",
+        amp=[a[:, :3] for a in amp],
+        phase=[p[:, :3] for p in phase],
+        headings=np.radians(BETA_DEG[:3]),
+    )
     response = load_mss_response(three)
     starboard = response.transfer(FREQS, math.radians(270), 0.0)
     port = response.transfer(FREQS, math.radians(90), 0.0)
@@ -146,7 +159,7 @@ def test_frequencies_outside_the_table(small_vessel):
     low = small_vessel.transfer(np.array([0.1, 0.2]), math.pi, 0.0)
     assert low[0, 2] == pytest.approx(low[1, 2])
     assert low[0, 4] == pytest.approx(low[1, 4] / 4.0)
-    assert low[0, 4] == pytest.approx(-1j * 0.1 ** 2 / G)  # still exactly the wave slope
+    assert low[0, 4] == pytest.approx(-1j * 0.1**2 / G)  # still exactly the wave slope
     high = small_vessel.transfer(np.array([0.81, 5.0]), math.pi, 0.0)
     assert np.all(high == 0)
 
@@ -164,20 +177,30 @@ def write_bytes(path, data):
     return path
 
 
-@pytest.mark.parametrize("make, expected", [
-    (lambda p: write_bytes(p, b"this is not a mat file\n"), "not a readable .mat file"),
-    (lambda p: write_bytes(p, b""), "not a readable .mat file"),
-    (lambda p: (scipy.io.savemat(str(p), {"boat": np.zeros(3)}), p)[1], "no variable 'vessel'"),
-    (lambda p: write_vessel(p, drop="motionRAO"), "no field 'motionRAO'"),
-    (lambda p: write_vessel(p, drop="headings"), "no field 'headings'"),
-    (lambda p: write_vessel(p, w=np.array([0.2, 0.8, 0.4])), "motionRAO.w is not strictly increasing"),
-    (lambda p: write_vessel(p, w=np.array([0.2, np.nan, 0.8])), "motionRAO.w is empty or not finite"),
-    (lambda p: write_vessel(p, amp=[a[:2] for a in mss_axes_values()[0]]), "shape (2, 4, 3)"),
-    (lambda p: write_vessel(p, amp=[np.where(np.arange(3)[:, None, None] == 1, np.nan, a)
-                                    for a in mss_axes_values()[0]]), "NaN or inf"),
-    (lambda p: write_vessel(p, amp=mss_axes_values()[0][:5]), "motionRAO.amp holds 5 arrays"),
-    (lambda p: write_vessel(p, headings=np.radians([0.0, 90.0, 180.0, 360.0])), "headings repeat modulo 360"),
-])
+@pytest.mark.parametrize(
+    "make, expected",
+    [
+        (lambda p: write_bytes(p, b"this is not a mat file\n"), "not a readable .mat file"),
+        (lambda p: write_bytes(p, b""), "not a readable .mat file"),
+        (lambda p: (scipy.io.savemat(str(p), {"boat": np.zeros(3)}), p)[1], "no variable 'vessel'"),
+        (lambda p: write_vessel(p, drop="motionRAO"), "no field 'motionRAO'"),
+        (lambda p: write_vessel(p, drop="headings"), "no field 'headings'"),
+        (lambda p: write_vessel(p, w=np.array([0.2, 0.8, 0.4])), "motionRAO.w is not strictly increasing"),
+        (lambda p: write_vessel(p, w=np.array([0.2, np.nan, 0.8])), "motionRAO.w is empty or not finite"),
+        (lambda p: write_vessel(p, amp=[a[:2] for a in mss_axes_values()[0]]), "shape (2, 4, 3)"),
+        (
+            lambda p: write_vessel(
+                p, amp=[np.where(np.arange(3)[:, None, None] == 1, np.nan, a) for a in mss_axes_values()[0]]
+            ),
+            "NaN or inf",
+        ),
+        (lambda p: write_vessel(p, amp=mss_axes_values()[0][:5]), "motionRAO.amp holds 5 arrays"),
+        (
+            lambda p: write_vessel(p, headings=np.radians([0.0, 90.0, 180.0, 360.0])),
+            "headings repeat modulo 360",
+        ),
+    ],
+)
 def test_malformed_files_are_refused_in_one_line_naming_the_file(tmp_path, make, expected):
     path = make(tmp_path / "bad.mat")
     with pytest.raises(ConfigurationError) as error:
@@ -196,7 +219,7 @@ def test_s175_long_head_waves_heave_one_pitch_wave_slope(speed):
     omega = np.array([0.1047, 0.2094])
     h = response.transfer(omega, math.pi, speed)
     assert np.all(np.abs(np.abs(h[:, 2]) - 1.0) < [0.01, 0.02])
-    np.testing.assert_allclose(np.abs(h[:, 4]) / (omega ** 2 / G), 1.0, atol=0.05)
+    np.testing.assert_allclose(np.abs(h[:, 4]) / (omega**2 / G), 1.0, atol=0.05)
 
 
 @needs_mss
@@ -209,7 +232,7 @@ def test_s175_signs_after_conversion_follow_the_wave_field(heading_deg):
     response = load_ship_response({"rao_source": "mss", "rao_file": str(S175)})
     mu = math.radians(heading_deg)
     omega = 0.1047
-    k = omega ** 2 / G
+    k = omega**2 / G
     h = response.transfer(np.array([omega]), mu, 0.0)[0]
     t = np.linspace(0.0, 2 * math.pi / omega, 50)
     motion = np.real(h[:, None] * np.exp(1j * omega * t))
@@ -236,8 +259,11 @@ def test_s175_tabulated_points_are_the_file_values_converted():
         speed = raw.velocities[i_v]
         h = response.transfer(np.array([omega]), -beta, speed)[0]
         for dof in range(6):
-            expected = signs[dof] * raw.motionRAO.amp[dof][i_w, i_b, i_v] * np.exp(
-                1j * raw.motionRAO.phase[dof][i_w, i_b, i_v])
+            expected = (
+                signs[dof]
+                * raw.motionRAO.amp[dof][i_w, i_b, i_v]
+                * np.exp(1j * raw.motionRAO.phase[dof][i_w, i_b, i_v])
+            )
             assert h[dof] == pytest.approx(expected, abs=1e-9)
 
 

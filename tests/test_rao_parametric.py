@@ -1,5 +1,6 @@
 """The parametric (closed-form) RAOs: long- and short-wave limits, the roll resonance,
 behaviour through ω_e = 0, and agreement with an independent strip-theory RAO set."""
+
 import math
 
 import numpy as np
@@ -48,7 +49,7 @@ def test_heave_and_pitch_fall_from_long_to_short_head_waves():
     response = load_ship_response({"vessel": "cruiser_destroyer"})
     omega = np.array([0.1, 0.4, 0.6, 1.0, 2.0])
     h = np.abs(response.transfer(omega, math.pi, 0.0))
-    k = omega ** 2 / G
+    k = omega**2 / G
     assert np.all(np.diff(h[:, 2]) < 0)
     assert np.all(np.diff(h[:, 4] / k) < 0)
     assert h[-1, 2] < 1e-3 and h[-1, 4] < 1e-3 * k[-1]
@@ -70,8 +71,8 @@ def test_roll_peaks_at_the_natural_roll_period_with_a_height_set_by_damping(vess
     omega = np.linspace(0.5 * natural, 1.5 * natural, 20001)
     roll = np.abs(response.transfer(omega, math.pi / 2, 0.0)[:, 3])
     peak = roll.argmax()
-    assert 0.998 <= omega[peak] / natural <= 1.0 / math.sqrt(1.0 - 2.0 * damping ** 2) + 1e-4
-    bound = natural ** 2 / G / (2.0 * damping * math.sqrt(1.0 - damping ** 2))
+    assert 0.998 <= omega[peak] / natural <= 1.0 / math.sqrt(1.0 - 2.0 * damping**2) + 1e-4
+    bound = natural**2 / G / (2.0 * damping * math.sqrt(1.0 - damping**2))
     assert 0.95 * bound <= roll[peak] <= bound
     assert 2 * math.pi / natural == pytest.approx(v.roll_period, rel=1e-12)
 
@@ -103,11 +104,11 @@ def test_a_box_hull_has_the_closed_form_heave_and_pitch_of_jensen_mansour_olsen(
     box = ParametricResponse(length, beam, draught, 0.999, 2.0, waterplane_coefficient=0.999)
     omega = np.linspace(0.15, math.sqrt(2 * math.pi * G / length), 12)
     h = box.transfer(omega, math.pi, speed)
-    k = omega ** 2 / G
+    k = omega**2 / G
     alpha = 1.0 + omega * speed / G  # head seas: ω_e = ω + kV
-    a = 2.0 * np.sin(0.5 * k * beam * alpha ** 2) * np.exp(-k * draught * alpha ** 2)
-    f = np.hypot(1.0 - k * draught, a ** 2 / (k * beam * alpha ** 3))
-    eta = 1.0 / np.hypot(1.0 - 2.0 * k * draught * alpha ** 2, a ** 2 / (k * beam * alpha ** 2))
+    a = 2.0 * np.sin(0.5 * k * beam * alpha**2) * np.exp(-k * draught * alpha**2)
+    f = np.hypot(1.0 - k * draught, a**2 / (k * beam * alpha**3))
+    eta = 1.0 / np.hypot(1.0 - 2.0 * k * draught * alpha**2, a**2 / (k * beam * alpha**2))
     q = k * length / 2.0
     common = np.exp(-k * draught) * f * eta
     np.testing.assert_allclose(np.abs(h[:, 2]), common * np.abs(np.sin(q) / q), atol=0.02)
@@ -132,11 +133,18 @@ def test_head_sea_heave_and_pitch_agree_with_strip_theory_for_the_s175():
     (ω ≤ 0.59 rad/s): heave within 0.05 and pitch within 0.1·k — the accuracy a
     sectional closed form can claim; shorter waves are outside it (see the module doc)."""
     mss = load_ship_response({"rao_source": "mss", "rao_file": str(S175)})
-    parametric = load_ship_response({"vessel": "custom", "ship_length": 175.0, "ship_beam": 25.4,
-                                     "ship_draught": 9.5, "block_coefficient": 0.569,
-                                     "metacentric_height": 0.996})
+    parametric = load_ship_response(
+        {
+            "vessel": "custom",
+            "ship_length": 175.0,
+            "ship_beam": 25.4,
+            "ship_draught": 9.5,
+            "block_coefficient": 0.569,
+            "metacentric_height": 0.996,
+        }
+    )
     omega = np.linspace(0.2, math.sqrt(2 * math.pi * G / 175.0), 12)
-    k = omega ** 2 / G
+    k = omega**2 / G
     a = mss.transfer(omega, math.pi, 0.0)
     b = parametric.transfer(omega, math.pi, 0.0)
     np.testing.assert_allclose(np.abs(b[:, 2]), np.abs(a[:, 2]), atol=0.05)

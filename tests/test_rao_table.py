@@ -1,5 +1,6 @@
 """The CSV RAO table: round trip of known values, interpolation, port/starboard
 completion, and one-line refusals naming the file and line for malformed tables."""
+
 import math
 import os
 
@@ -33,7 +34,9 @@ def table_text(headings, rows=None, header=",".join(COLUMNS)):
             for dof in DOFS:
                 for omega in OMEGA:
                     h = known_rao(omega, heading, speed, dof)
-                    lines.append(f"{omega},{heading},{speed},{dof},{float(abs(h))!r},{float(np.degrees(np.angle(h)))!r}")
+                    lines.append(
+                        f"{omega},{heading},{speed},{dof},{float(abs(h))!r},{float(np.degrees(np.angle(h)))!r}"
+                    )
     return "\n".join(lines if rows is None else rows(lines)) + "\n"
 
 
@@ -45,8 +48,9 @@ def write(tmp_path, text, name="rao.csv"):
 
 def test_full_circle_table_round_trips_at_the_grid_points(tmp_path):
     headings = [0, 90, 180, 270]
-    response = load_ship_response({"rao_source": "table",
-                                   "rao_file": str(write(tmp_path, table_text(headings)))})
+    response = load_ship_response(
+        {"rao_source": "table", "rao_file": str(write(tmp_path, table_text(headings)))}
+    )
     for speed in SPEEDS:
         for heading in headings:
             h = response.transfer(np.array(OMEGA), math.radians(heading), speed)
@@ -78,10 +82,12 @@ def test_comments_and_blank_lines_are_skipped(tmp_path):
 
 def replace_line(number, new):
     """Rows transform: line `number` of the file (1-based, after the comment line) → new."""
+
     def rows(lines):
         lines = list(lines)
         lines[number - 1] = new
         return lines
+
     return rows
 
 
@@ -89,30 +95,66 @@ BAD_TABLES = [
     ("empty", lambda: "", "empty, needs the header"),
     ("comments only", lambda: "# nothing\n\n", "empty, needs the header"),
     ("header only", lambda: "omega,heading_deg,speed,dof,amplitude,phase_deg\n", "no data rows"),
-    ("wrong columns", lambda: table_text([0, 180], header="freq,heading,speed,dof,amp,phase"),
-     "line 2: header is"),
-    ("missing column", lambda: table_text([0, 180], rows=replace_line(3, "0.2,0,0.0,surge,1.0")),
-     "line 3: 5 columns, needs 6"),
-    ("not a number", lambda: table_text([0, 180], rows=replace_line(4, "0.2,0,0.0,sway,big,0")),
-     "line 4: amplitude 'big' is not a number"),
-    ("NaN", lambda: table_text([0, 180], rows=replace_line(5, "0.2,0,0.0,heave,nan,0")),
-     "line 5: amplitude is nan"),
-    ("unknown dof", lambda: table_text([0, 180], rows=replace_line(6, "0.2,0,0.0,bob,1,0")),
-     "line 6: dof 'bob'"),
-    ("negative amplitude", lambda: table_text([0, 180], rows=replace_line(3, "0.2,0,0.0,surge,-1,0")),
-     "line 3: amplitude -1 outside"),
-    ("heading out of range", lambda: table_text([0, 180], rows=replace_line(3, "0.2,400,0.0,surge,1,0")),
-     "line 3: heading_deg 400 outside"),
-    ("zero frequency", lambda: table_text([0, 180], rows=replace_line(3, "0,0,0.0,surge,1,0")),
-     "line 3: omega 0 outside"),
-    ("non-monotonic frequency", lambda: table_text([0, 180], rows=replace_line(4, "0.1,0,0.0,surge,1,0")),
-     "line 4: omega 0.1 does not increase (previous 0.2)"),
-    ("duplicate row", lambda: table_text([0, 180], rows=replace_line(4, "0.2,0,0.0,surge,1,0")),
-     "line 4: omega 0.2 does not increase"),
-    ("missing dof", lambda: table_text([0, 180], rows=lambda lines: [l for l in lines if ",yaw," not in l]),
-     "no rows for speed 0, heading 0, yaw"),
-    ("frequencies differ", lambda: table_text([0, 180], rows=replace_line(5, "0.6,0,0.0,surge,1,0")),
-     "line 5: the frequencies for speed 0, heading 0, surge differ from those of the other series (0.2, 0.5, 1)"),
+    (
+        "wrong columns",
+        lambda: table_text([0, 180], header="freq,heading,speed,dof,amp,phase"),
+        "line 2: header is",
+    ),
+    (
+        "missing column",
+        lambda: table_text([0, 180], rows=replace_line(3, "0.2,0,0.0,surge,1.0")),
+        "line 3: 5 columns, needs 6",
+    ),
+    (
+        "not a number",
+        lambda: table_text([0, 180], rows=replace_line(4, "0.2,0,0.0,sway,big,0")),
+        "line 4: amplitude 'big' is not a number",
+    ),
+    (
+        "NaN",
+        lambda: table_text([0, 180], rows=replace_line(5, "0.2,0,0.0,heave,nan,0")),
+        "line 5: amplitude is nan",
+    ),
+    (
+        "unknown dof",
+        lambda: table_text([0, 180], rows=replace_line(6, "0.2,0,0.0,bob,1,0")),
+        "line 6: dof 'bob'",
+    ),
+    (
+        "negative amplitude",
+        lambda: table_text([0, 180], rows=replace_line(3, "0.2,0,0.0,surge,-1,0")),
+        "line 3: amplitude -1 outside",
+    ),
+    (
+        "heading out of range",
+        lambda: table_text([0, 180], rows=replace_line(3, "0.2,400,0.0,surge,1,0")),
+        "line 3: heading_deg 400 outside",
+    ),
+    (
+        "zero frequency",
+        lambda: table_text([0, 180], rows=replace_line(3, "0,0,0.0,surge,1,0")),
+        "line 3: omega 0 outside",
+    ),
+    (
+        "non-monotonic frequency",
+        lambda: table_text([0, 180], rows=replace_line(4, "0.1,0,0.0,surge,1,0")),
+        "line 4: omega 0.1 does not increase (previous 0.2)",
+    ),
+    (
+        "duplicate row",
+        lambda: table_text([0, 180], rows=replace_line(4, "0.2,0,0.0,surge,1,0")),
+        "line 4: omega 0.2 does not increase",
+    ),
+    (
+        "missing dof",
+        lambda: table_text([0, 180], rows=lambda lines: [line for line in lines if ",yaw," not in line]),
+        "no rows for speed 0, heading 0, yaw",
+    ),
+    (
+        "frequencies differ",
+        lambda: table_text([0, 180], rows=replace_line(5, "0.6,0,0.0,surge,1,0")),
+        "line 5: the frequencies for speed 0, heading 0, surge differ from those of the other series (0.2, 0.5, 1)",
+    ),
     ("no 180", lambda: table_text([0, 90]), "headings 0..90 deg must include 0 and reach 180"),
     ("no 0", lambda: table_text([90, 180]), "must include 0"),
 ]

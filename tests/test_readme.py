@@ -1,4 +1,5 @@
 """README shows what the code computes, not a copy that has drifted."""
+
 from conftest import ROOT
 from ship_motion_pkg.table2_comparison import comparison_markdown, table2_comparison
 
@@ -17,6 +18,7 @@ def test_readme_names_every_node_with_a_venv_command():
 
 def test_readme_has_no_template_placeholders_left():
     import re
+
     readme = (ROOT / "README.md").read_text()
     left = re.findall(r"\{[a-z][a-z0-9_]*\}", readme)
     assert not left, f"README still has placeholders: {left}"

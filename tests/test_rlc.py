@@ -1,5 +1,6 @@
 """Repetitive learning memory (issue 5, point 1 `rlc`; paper Fig. 5, Srinivasan & Shaw 1991):
 q filter, learning filter, regeneration spectrum, learning rate, fractional delay."""
+
 import numpy as np
 import pytest
 from scipy.linalg import expm
@@ -25,7 +26,7 @@ def test_q_filter_is_zero_phase_unit_dc_and_meets_its_cutoff():
     response = q_response(weights, omega, DT)
     assert np.max(np.abs(response.imag)) < 1e-12 and np.max(np.abs(response)) <= 1.0 + 1e-12
     # Truncation at 3 sigma moves the -3 dB point by well under 1 %.
-    assert abs(q_response(weights, [2 * np.pi * 5.0], DT)[0]) == pytest.approx(2 ** -0.5, rel=0.01)
+    assert abs(q_response(weights, [2 * np.pi * 5.0], DT)[0]) == pytest.approx(2**-0.5, rel=0.01)
 
 
 def test_delay_line_reads_contiguous_windows_and_zeros_before_any_sample():
@@ -53,9 +54,10 @@ def regeneration_spectrum(gains, mass, k_r, weights, omega, dt):
     z = np.exp(1j * omega * dt)
     s = 1j * omega
     delay = np.exp(-s * gains.delay)
-    b = k_r * (mass * (z - 2 + 1 / z) / dt ** 2 + gains.damping[0, 0] * (z - 1 / z) / (2 * dt)
-               + gains.stiffness[0, 0])
-    h = delay / (mass * s ** 2 + (gains.stiffness[0, 0] + gains.damping[0, 0] * s) * delay)
+    b = k_r * (
+        mass * (z - 2 + 1 / z) / dt**2 + gains.damping[0, 0] * (z - 1 / z) / (2 * dt) + gains.stiffness[0, 0]
+    )
+    h = delay / (mass * s**2 + (gains.stiffness[0, 0] + gains.damping[0, 0] * s) * delay)
     return np.abs(q_response(weights, omega, dt) * (1 - b * h))
 
 
@@ -105,7 +107,7 @@ def periodic_disturbance(period):
 
 def rms_per_period(errors, period, dt=DT):
     n = int(round(period / dt))
-    return np.array([np.sqrt(np.mean(errors[i:i + n] ** 2)) for i in range(0, len(errors) - n + 1, n)])
+    return np.array([np.sqrt(np.mean(errors[i : i + n] ** 2)) for i in range(0, len(errors) - n + 1, n)])
 
 
 def test_memory_learns_a_periodic_disturbance_at_the_rate_one_minus_k_r():
@@ -130,7 +132,9 @@ def test_fractional_delay_learns_a_period_that_is_not_a_whole_number_of_samples(
     residual = {}
     for delay in (period, 4.0, 4.01):
         memory = RepetitiveMemory(1, DT, 4.1, 5.0, 0.5)
-        residual[delay] = rms_per_period(joint.run(disturbance, 15 * period, memory, delay), period)[-1] / pd_only
+        residual[delay] = (
+            rms_per_period(joint.run(disturbance, 15 * period, memory, delay), period)[-1] / pd_only
+        )
     assert residual[period] < 0.01  # measured 0.34 %: the q filter's loss at the harmonics
     # Rounding the delay to a whole sample leaves a phase error of w * dt / 2 at the fundamental
     # (0.8 % of it; measured 1.9 % residual with the harmonics).
@@ -151,6 +155,8 @@ def test_retention_turns_the_memory_into_a_one_period_predictor():
             def step(self, error, delay, memory=memory, rho=rho):
                 return memory.step(error, delay, retention=rho)
 
-        residual = rms_per_period(joint.run(periodic_disturbance(period), 8 * period, Retaining(), period), period)
+        residual = rms_per_period(
+            joint.run(periodic_disturbance(period), 8 * period, Retaining(), period), period
+        )
         # 3 % for the q filter's loss at the harmonics and the discretised b.
         assert residual[-1] / pd_only == pytest.approx(1 - rho, abs=0.03)

@@ -1,4 +1,5 @@
 """adaptive_rlc's on-line period and periodicity (issue 5, point 1 `adaptive_rlc`)."""
+
 import numpy as np
 import pytest
 
@@ -15,8 +16,9 @@ def test_regular_waves_give_their_exact_period_and_periodicity_one():
     period = 7.3
     w = 2 * np.pi / period
     # Three channels in different phases plus a harmonic, and an offset (an accelerometer bias).
-    signal = lambda t: np.array([np.sin(w * t), 0.5 * np.cos(w * t + 0.3) + 0.2 * np.sin(2 * w * t),
-                                 0.1 + np.sin(w * t + 2)])
+    signal = lambda t: np.array(
+        [np.sin(w * t), 0.5 * np.cos(w * t + 0.3) + 0.2 * np.sin(2 * w * t), 0.1 + np.sin(w * t + 2)]
+    )
     estimator = DisturbancePeriodEstimator(3, DT, 6.0, 2.0, 20.0, 60.0)
     out = feed(estimator, signal, np.arange(0, 60, DT))
     assert out[int(5 / DT), 0] == 6.0  # before a lag's worth of averages: the initial period
@@ -30,7 +32,9 @@ def test_the_fundamental_is_found_not_a_multiple():
     # Regular waves are periodic at every multiple of their period too; the first is the one to learn.
     w = 2 * np.pi / 5.0
     estimator = DisturbancePeriodEstimator(1, DT, 12.0, 2.0, 20.0, 60.0)
-    out = feed(estimator, lambda t: np.array([np.sin(w * t) + 0.6 * np.sin(2 * w * t + 1)]), np.arange(0, 50, DT))
+    out = feed(
+        estimator, lambda t: np.array([np.sin(w * t) + 0.6 * np.sin(2 * w * t + 1)]), np.arange(0, 50, DT)
+    )
     assert out[-1, 0] == pytest.approx(5.0, abs=2e-3)
 
 
@@ -52,7 +56,7 @@ def test_a_random_narrowband_sea_gives_its_peak_period_and_partial_periodicity()
     # Gaussian spectrum of width s: rho(tau) = exp(-s^2 tau^2 / 2) cos(w0 tau) -> 0.89 at 8 s;
     # a finite record scatters it by ~0.1.
     assert out[-1, 0] == pytest.approx(8.0, abs=0.4)
-    assert out[-1, 1] == pytest.approx(np.exp(-0.06 ** 2 * 8.0 ** 2 / 2), abs=0.1)
+    assert out[-1, 1] == pytest.approx(np.exp(-(0.06**2) * 8.0**2 / 2), abs=0.1)
 
 
 def test_the_estimate_follows_a_drifting_period():

@@ -1,5 +1,6 @@
 """SeaStateFeed: the in-process runner's deck samples are, bit for bit, what the
 simulator and controller nodes get from sea_state's messages (messages_to_sample)."""
+
 import numpy as np
 import pytest
 from geometry_msgs.msg import AccelStamped
@@ -15,10 +16,17 @@ from ship_motion_pkg.imu_model import ImuModel
 from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
 from shipsim_common.parameter_spec import resolve
 
-PARAMS = resolve(SEA_STATE_PARAMETERS, {"mount_offset": [1.5, -2.0, 3.0], "imu_accel_noise": 0.05,
-                                        "publish_rate": 200.0})
-FIELDS = ("position", "orientation_rpy", "linear_velocity", "angular_velocity", "linear_acceleration",
-          "angular_acceleration")
+PARAMS = resolve(
+    SEA_STATE_PARAMETERS, {"mount_offset": [1.5, -2.0, 3.0], "imu_accel_noise": 0.05, "publish_rate": 200.0}
+)
+FIELDS = (
+    "position",
+    "orientation_rpy",
+    "linear_velocity",
+    "angular_velocity",
+    "linear_acceleration",
+    "angular_acceleration",
+)
 LAST = 2 * BLOCK + 5
 
 
@@ -29,9 +37,19 @@ def _bits(deck):
 @pytest.fixture(scope="module")
 def node_messages():
     """What the sea_state node publishes, grid indices 0..LAST."""
-    sampler = GridSampler(DeckMotionModel.from_parameters(PARAMS), ImuModel.from_parameters(PARAMS), 5_000_000)
-    return [GridSample(s.stamp_ns, deserialize_message(s.odom, Odometry), deserialize_message(s.accel, AccelStamped),
-                       deserialize_message(s.imu, Imu), None) for s in sampler.samples(0, LAST)]
+    sampler = GridSampler(
+        DeckMotionModel.from_parameters(PARAMS), ImuModel.from_parameters(PARAMS), 5_000_000
+    )
+    return [
+        GridSample(
+            s.stamp_ns,
+            deserialize_message(s.odom, Odometry),
+            deserialize_message(s.accel, AccelStamped),
+            deserialize_message(s.imu, Imu),
+            None,
+        )
+        for s in sampler.samples(0, LAST)
+    ]
 
 
 def test_feed_samples_are_the_converted_messages_bit_for_bit(node_messages):

@@ -1,5 +1,6 @@
 """The sea_state node: grid stamps, values equal to deck_motion, look-ahead after /clock,
 late joiners, diagnostics, refused parameters at start-up and at run time."""
+
 import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
@@ -20,9 +21,19 @@ from ship_motion_pkg.deck_motion import SAMPLE_FIELDS, DeckMotionModel
 from ship_motion_pkg.imu_model import ImuModel
 from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
 
-PARAMS = {"sea_state": 6, "direction_count": 3, "component_count": 50, "mount_offset": [5.0, 1.0, 2.0],
-          "ship_speed": 4.0, "wave_heading": 2.6, "seed": 3, "publish_rate": 100.0, "lookahead": 0.5,
-          "imu_accel_bias": [0.0, 0.1, 0.0], "imu_latency": 0.02}
+PARAMS = {
+    "sea_state": 6,
+    "direction_count": 3,
+    "component_count": 50,
+    "mount_offset": [5.0, 1.0, 2.0],
+    "ship_speed": 4.0,
+    "wave_heading": 2.6,
+    "seed": 3,
+    "publish_rate": 100.0,
+    "lookahead": 0.5,
+    "imu_accel_bias": [0.0, 0.1, 0.0],
+    "imu_latency": 0.02,
+}
 PERIOD_NS = 10_000_000
 
 
@@ -38,6 +49,7 @@ def collect(node, message_type, topic, qos_profile=qos.SHIP_MOTION):
 
     def store(message):
         received[time_to_ns(message.header.stamp)] = message
+
     node.create_subscription(message_type, topic, store, qos_profile)
     return received
 
@@ -46,6 +58,7 @@ def spin_until(executor, predicate, timeout):
     def step():
         executor.spin_once(timeout_sec=0.02)
         return predicate()
+
     return wait_for(step, timeout, interval=0.0)
 
 
@@ -62,7 +75,9 @@ def test_samples_on_the_grid_equal_deck_motion_and_follow_the_clock(ros_node, sp
 
     # Before any clock: t = 0 .. lookahead, 51 samples.
     expected = [k * PERIOD_NS for k in range(51)]
-    assert spin_until(executor, lambda: all(len(r) >= 51 for r in (odom, accel, imu, wave)), 30.0), proc.output()
+    assert spin_until(executor, lambda: all(len(r) >= 51 for r in (odom, accel, imu, wave)), 30.0), (
+        proc.output()
+    )
     assert sorted(odom) == expected and sorted(accel) == expected and sorted(imu) == expected
 
     # Values: exactly what deck_motion(params, t) gives at the stamps, after the conversion.
@@ -76,7 +91,8 @@ def test_samples_on_the_grid_equal_deck_motion_and_follow_the_clock(ros_node, sp
             np.testing.assert_allclose(getattr(sample, name), getattr(reference, name)[i], rtol=0, atol=1e-12)
         assert wave[stamp].point.z == pytest.approx(reference.wave_elevation[i], abs=1e-12)
     readings = ImuModel.from_parameters(resolve(SEA_STATE_PARAMETERS, PARAMS)).read(
-        DeckMotionModel.from_parameters(PARAMS), t)
+        DeckMotionModel.from_parameters(PARAMS), t
+    )
     for i, stamp in enumerate(expected):
         f = imu[stamp].linear_acceleration
         np.testing.assert_allclose([f.x, f.y, f.z], readings.specific_force[i], atol=1e-12)
@@ -94,11 +110,13 @@ def test_samples_on_the_grid_equal_deck_motion_and_follow_the_clock(ros_node, sp
     assert client.wait_for_service(timeout_sec=10.0)
 
     def set_parameter(name, value):
-        parameter = Parameter(name=name, value=ParameterValue(type=ParameterType.PARAMETER_INTEGER,
-                                                              integer_value=value))
+        parameter = Parameter(
+            name=name, value=ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=value)
+        )
         future = client.call_async(SetParameters.Request(parameters=[parameter]))
         spin_until(executor, future.done, 10.0)
         return future.result().results[0]
+
     refused = set_parameter("component_count", 0)
     assert not refused.successful and "component_count" in refused.reason and "[1, 5000]" in refused.reason
     fixed = set_parameter("component_count", 10)
@@ -112,17 +130,31 @@ def test_samples_on_the_grid_equal_deck_motion_and_follow_the_clock(ros_node, sp
     # A late joiner still gets the look-ahead already published (transient local).
     late = collect(node, Odometry, "/ship/odom")
     assert spin_until(executor, lambda: len(late) >= 111, 10.0)
-    assert spin_until(executor, lambda: any(s.name == "sea_state" for d in diagnostics for s in d.status), 5.0)
+    assert spin_until(
+        executor, lambda: any(s.name == "sea_state" for d in diagnostics for s in d.status), 5.0
+    )
     status = [s for d in diagnostics for s in d.status if s.name == "sea_state"][-1]
     assert dict((v.key, v.value) for v in status.values)["period_ns"] == str(PERIOD_NS)
 
 
-@pytest.mark.parametrize("name, value", [("significant_wave_height", "-1.0"), ("sea_state", "10"),
-                                         ("component_count", "0"), ("wave_heading", ".nan"),
-                                         ("ship_speed", "99.0"), ("vessel", "dinghy")])
+@pytest.mark.parametrize(
+    "name, value",
+    [
+        ("significant_wave_height", "-1.0"),
+        ("sea_state", "10"),
+        ("component_count", "0"),
+        ("wave_heading", ".nan"),
+        ("ship_speed", "99.0"),
+        ("vessel", "dinghy"),
+    ],
+)
 def test_bad_parameters_stop_the_node_with_one_line_naming_them(spawn, name, value):
-    proc = spawn(python_module("ship_motion_pkg.sea_state_node", "--ros-args", "-p", "sea_state:=-1",
-                               "-p", f"{name}:={value}"), name="bad")
+    proc = spawn(
+        python_module(
+            "ship_motion_pkg.sea_state_node", "--ros-args", "-p", "sea_state:=-1", "-p", f"{name}:={value}"
+        ),
+        name="bad",
+    )
     status = proc.wait(timeout=30)
     lines = [line for line in proc.output().splitlines() if line.strip()]
     assert status != 0
@@ -131,8 +163,17 @@ def test_bad_parameters_stop_the_node_with_one_line_naming_them(spawn, name, val
 
 
 def test_unreadable_rao_file_stops_the_node(spawn, tmp_path):
-    proc = spawn(python_module("ship_motion_pkg.sea_state_node", "--ros-args", "-p", "rao_source:=table",
-                               "-p", f"rao_file:={tmp_path / 'missing.csv'}"), name="bad_file")
+    proc = spawn(
+        python_module(
+            "ship_motion_pkg.sea_state_node",
+            "--ros-args",
+            "-p",
+            "rao_source:=table",
+            "-p",
+            f"rao_file:={tmp_path / 'missing.csv'}",
+        ),
+        name="bad_file",
+    )
     assert proc.wait(timeout=30) != 0
     lines = [line for line in proc.output().splitlines() if line.strip()]
     assert len(lines) == 1 and "rao_file" in lines[0], lines

@@ -1,5 +1,6 @@
 """sea_state's timing against /clock: the look-ahead bound (a lockstep model of the
 simulator and the node itself) and a /clock that goes back (a new simulator, a loop)."""
+
 import numpy as np
 import pytest
 from nav_msgs.msg import Odometry
@@ -26,7 +27,11 @@ def lockstep_steps(dt, publish_rate, lookahead, steps):
     /clock t once it has the sample at t + dt or samples on both sides of it
     (DeckTrajectory.covers); sea_state tops up on that /clock (top_up_end); the
     controller answers and the simulator steps to t + dt."""
-    dt_ns, period_ns, lookahead_ns = seconds_to_ns(dt), int(round(NS_PER_S / publish_rate)), seconds_to_ns(lookahead)
+    dt_ns, period_ns, lookahead_ns = (
+        seconds_to_ns(dt),
+        int(round(NS_PER_S / publish_rate)),
+        seconds_to_ns(lookahead),
+    )
     published_to = lookahead_ns // period_ns * period_ns
     t = 0
     for step in range(steps):
@@ -40,8 +45,19 @@ def lockstep_steps(dt, publish_rate, lookahead, steps):
     return steps
 
 
-@pytest.mark.parametrize("dt, publish_rate", [(0.01, 200.0), (0.01, 30.0), (0.003, 1000.0), (0.05, 7.0),
-                                              (0.01, 100.0), (0.01, 1000.0), (0.02, 1000.0), (0.01, 300.0)])
+@pytest.mark.parametrize(
+    "dt, publish_rate",
+    [
+        (0.01, 200.0),
+        (0.01, 30.0),
+        (0.003, 1000.0),
+        (0.05, 7.0),
+        (0.01, 100.0),
+        (0.01, 1000.0),
+        (0.02, 1000.0),
+        (0.01, 300.0),
+    ],
+)
 def test_no_lookahead_allowed_stops_the_lockstep_and_zero_does(dt, publish_rate):
     shortest = max(4 * dt, 2 * dt + 1.0 / publish_rate)
     params = {"dt": dt, "publish_rate": publish_rate}
@@ -61,17 +77,23 @@ def test_the_bound_is_needed_somewhere():
 
 def test_lookahead_bounds_name_the_parameter_and_the_limit():
     params = resolve(SEA_STATE_PARAMETERS, {"publish_rate": 200.0, "dt": 0.01, "lookahead": 0.0399})
-    with pytest.raises(ParameterError, match=r"'lookahead'.*max\(4 dt, 2 dt \+ 1/publish_rate\) = 0.04 s.*>= 0.04 s") as error:
+    with pytest.raises(
+        ParameterError, match=r"'lookahead'.*max\(4 dt, 2 dt \+ 1/publish_rate\) = 0.04 s.*>= 0.04 s"
+    ) as error:
         check_lookahead(params, DEPTH)
     assert "\n" not in str(error.value)
     # The QoS history: (depth - 1) periods ahead plus the sample at the clock fit, one more does not.
     check_lookahead({**params, "lookahead": (DEPTH - 1) / 200.0}, DEPTH)
-    with pytest.raises(ParameterError, match=rf"'lookahead'.*more than the {DEPTH}.*<= {(DEPTH - 1) / 200.0:g} s"):
+    with pytest.raises(
+        ParameterError, match=rf"'lookahead'.*more than the {DEPTH}.*<= {(DEPTH - 1) / 200.0:g} s"
+    ):
         check_lookahead({**params, "lookahead": DEPTH / 200.0}, DEPTH)
 
 
-NOISY = resolve(SEA_STATE_PARAMETERS, {"component_count": 20, "imu_accel_noise": 0.05, "imu_gyro_noise": 0.01,
-                                       "publish_rate": 100.0})
+NOISY = resolve(
+    SEA_STATE_PARAMETERS,
+    {"component_count": 20, "imu_accel_noise": 0.05, "imu_gyro_noise": 0.01, "publish_rate": 100.0},
+)
 
 
 def _sampler():
@@ -90,11 +112,14 @@ def test_a_restarted_sampler_repeats_the_motion_and_the_imu_noise_only_from_the_
     assert not np.any(again_1.imu[:, 4:] == first_pass[1][0].imu[:, 4:])
 
 
-@pytest.mark.parametrize("args, bound", [(["-p", "lookahead:=0.0"], "0.04"),
-                                         (["-p", "dt:=0.05", "-p", "lookahead:=0.1"], "0.2")])
+@pytest.mark.parametrize(
+    "args, bound", [(["-p", "lookahead:=0.0"], "0.04"), (["-p", "dt:=0.05", "-p", "lookahead:=0.1"], "0.2")]
+)
 def test_a_lookahead_too_short_for_the_simulator_stops_the_node_with_one_line(spawn, args, bound):
-    proc = spawn(python_module("ship_motion_pkg.sea_state_node", "--ros-args", "-p", "component_count:=5", *args),
-                 name="short_lookahead")
+    proc = spawn(
+        python_module("ship_motion_pkg.sea_state_node", "--ros-args", "-p", "component_count:=5", *args),
+        name="short_lookahead",
+    )
     assert proc.wait(timeout=30) != 0
     lines = [line for line in proc.output().splitlines() if line.strip()]
     assert len(lines) == 1 and "'lookahead'" in lines[0] and f">= {bound} s" in lines[0], lines
@@ -106,12 +131,27 @@ def test_a_clock_going_back_restarts_the_samples_at_the_new_time(ros_node, spawn
 
     def store(kind):
         return lambda message: received[kind].setdefault(time_to_ns(message.header.stamp), []).append(message)
+
     node.create_subscription(Odometry, "/ship/odom", store(Odometry), qos.SHIP_MOTION)
     node.create_subscription(Imu, "/ship/imu", store(Imu), qos.SHIP_MOTION)
     clock = node.create_publisher(Clock, "/clock", qos.CLOCK)
-    proc = spawn(python_module("ship_motion_pkg.sea_state_node", "--ros-args", "-p", "component_count:=20",
-                               "-p", "publish_rate:=100.0", "-p", "lookahead:=0.5", "-p", "imu_accel_noise:=0.05",
-                               "-p", "imu_gyro_noise:=0.01"), name="sea_state")
+    proc = spawn(
+        python_module(
+            "ship_motion_pkg.sea_state_node",
+            "--ros-args",
+            "-p",
+            "component_count:=20",
+            "-p",
+            "publish_rate:=100.0",
+            "-p",
+            "lookahead:=0.5",
+            "-p",
+            "imu_accel_noise:=0.05",
+            "-p",
+            "imu_gyro_noise:=0.01",
+        ),
+        name="sea_state",
+    )
     period = 10_000_000
 
     def copies(first_ms, last_ms):
@@ -120,7 +160,9 @@ def test_a_clock_going_back_restarts_the_samples_at_the_new_time(ros_node, spawn
     def spin_until(predicate, timeout):
         return wait_for(lambda: executor.spin_once(timeout_sec=0.02) or predicate(), timeout, interval=0.0)
 
-    assert spin_until(lambda: min(copies(0, 500)) >= 1 and clock.get_subscription_count() > 0, 30.0), proc.output()
+    assert spin_until(lambda: min(copies(0, 500)) >= 1 and clock.get_subscription_count() > 0, 30.0), (
+        proc.output()
+    )
     # A run from 0 to 1 s: topped up at 0.3, 0.6 and 0.9 s (0.2 s left) to 0.8, 1.1, 1.4 s, each sample once.
     for k in range(11):
         clock.publish(Clock(clock=ns_to_time(k * 100_000_000)))

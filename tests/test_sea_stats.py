@@ -1,11 +1,17 @@
 """Record statistics against signals with known answers; the sea_stats command."""
+
 import math
 
 import numpy as np
 import pytest
 
-from ship_motion_pkg.record_statistics import (highest_third_height, peak_period, significant_amplitude,
-                                               significant_height, zero_crossing_period)
+from ship_motion_pkg.record_statistics import (
+    highest_third_height,
+    peak_period,
+    significant_amplitude,
+    significant_height,
+    zero_crossing_period,
+)
 from ship_motion_pkg.sea_statistics import generate_record, sea_statistics
 from ship_motion_pkg.stats_command import main
 
@@ -35,8 +41,9 @@ def test_highest_third_of_a_narrow_band_gaussian_sea_is_four_sigma():
 
 
 def test_records_meet_their_targets_for_a_short_crested_sea_at_speed():
-    record = generate_record({"sea_state": 6, "wave_heading": 2.2, "direction_count": 5, "ship_speed": 5.0,
-                              "seed": 2}, 7200.0)
+    record = generate_record(
+        {"sea_state": 6, "wave_heading": 2.2, "direction_count": 5, "ship_speed": 5.0, "seed": 2}, 7200.0
+    )
     rows = {row.name: row for row in sea_statistics(record)}
     # Hs within the issue's 3 %, Tp 5 %; Tz of the record is a few % long because the
     # 0.25 % of energy cut above the range weighs in m2: 8 %.
@@ -52,10 +59,23 @@ def test_records_meet_their_targets_for_a_short_crested_sea_at_speed():
 
 def test_command_prints_the_statistics_and_writes_the_pictures(tmp_path, capsys):
     scenario = tmp_path / "scenario.yaml"
-    scenario.write_text("/**:\n  ros__parameters:\n    gravity: 9.81\n    dt: 0.01\n"
-                        "sea_state:\n  ros__parameters:\n    sea_state: 4\n    component_count: 80\n")
-    status = main(["--params-file", str(scenario), "-p", "wave_heading=1.9", "--duration", "1200",
-                   "--output", str(tmp_path / "pictures"), "--no-table2"])
+    scenario.write_text(
+        "/**:\n  ros__parameters:\n    gravity: 9.81\n    dt: 0.01\n"
+        "sea_state:\n  ros__parameters:\n    sea_state: 4\n    component_count: 80\n"
+    )
+    status = main(
+        [
+            "--params-file",
+            str(scenario),
+            "-p",
+            "wave_heading=1.9",
+            "--duration",
+            "1200",
+            "--output",
+            str(tmp_path / "pictures"),
+            "--no-table2",
+        ]
+    )
     out = capsys.readouterr().out
     assert status == 0
     assert "sea_state 4" in out and "80 components" in out
@@ -73,10 +93,16 @@ def test_command_prints_the_table_2_comparison(capsys):
     assert "| coastal_patrol | 6 |" in out and "| aircraft_carrier | 4 |" in out
 
 
-@pytest.mark.parametrize("args, named", [
-    (["-p", "sea_state=12"], "'sea_state'"), (["-p", "component_count=0"], "'component_count'"),
-    (["-p", "motion_model=regular"], "irregular"), (["-p", "sea_state"], "NAME=VALUE"),
-    (["--duration", "1"], "duration")])
+@pytest.mark.parametrize(
+    "args, named",
+    [
+        (["-p", "sea_state=12"], "'sea_state'"),
+        (["-p", "component_count=0"], "'component_count'"),
+        (["-p", "motion_model=regular"], "irregular"),
+        (["-p", "sea_state"], "NAME=VALUE"),
+        (["--duration", "1"], "duration"),
+    ],
+)
 def test_command_refuses_bad_input_with_one_line(capsys, args, named):
     assert main(args + ["--no-table2"]) == 2
     err = capsys.readouterr().err.strip().splitlines()

@@ -1,5 +1,6 @@
 """Setpoints (issue 5, point 2): joint targets, tip targets in `deck` and `world` by inverse
 kinematics, refusals that keep the previous target, the setpoint messages."""
+
 import numpy as np
 import pytest
 from geometry_msgs.msg import PointStamped
@@ -41,7 +42,10 @@ def test_unreachable_or_out_of_limit_targets_are_refused_and_the_previous_one_ke
     kept = resolver.request(Setpoint("deck", arm.tip_position(Q, LEVEL_DECK)), Q)
     refusals = [
         (Setpoint("deck", [4.0, 0.0, 1.0]), "out of reach within the joint limits: the closest tip is"),
-        (Setpoint("joint", [0.0, 1.2, 0.0]), "joint 'shoulder' target 1.2 rad outside its limits [-1.4, 0.8]"),
+        (
+            Setpoint("joint", [0.0, 1.2, 0.0]),
+            "joint 'shoulder' target 1.2 rad outside its limits [-1.4, 0.8]",
+        ),
         (Setpoint("joint", [0.0, 0.1]), "a joint setpoint needs 3 finite numbers"),
         (Setpoint("deck", [np.nan, 0.0, 1.0]), "a deck setpoint needs 3 finite numbers"),
         (Setpoint("base", [0.0, 0.0, 1.0]), "frame 'base' is not one of joint, deck, world"),

@@ -1,5 +1,6 @@
 """ship_ff (issue 5, point 1): exact feedforward of the deck motion (Eq. 21) and the deck
 sample estimated from the IMU."""
+
 import numpy as np
 import pytest
 
@@ -53,8 +54,10 @@ def test_the_imu_estimate_recovers_the_deck_sample():
     readings = imu.read(model, t)
     truth = model.evaluate(t)
     estimator = ImuDeckEstimator(9.80665, 3.0)
-    estimates = [estimator.update(*values) for values in zip(t, readings.orientation, readings.angular_velocity,
-                                                             readings.specific_force)]
+    estimates = [
+        estimator.update(*values)
+        for values in zip(t, readings.orientation, readings.angular_velocity, readings.specific_force)
+    ]
     for field in ("orientation_rpy", "angular_velocity", "linear_acceleration"):
         estimate = np.array([getattr(e, field) for e in estimates])
         assert np.allclose(estimate, getattr(truth, field), atol=1e-9), field
@@ -62,18 +65,26 @@ def test_the_imu_estimate_recovers_the_deck_sample():
     # 3 Hz against wave frequencies ~0.8 rad/s leaves ~10 % of it (after the 2 s start-up).
     alpha = np.array([e.angular_acceleration for e in estimates])[400:]
     true_alpha = truth.angular_acceleration[400:]
-    error = np.sqrt(np.mean((alpha - true_alpha) ** 2)) / np.sqrt(np.mean(true_alpha ** 2))
+    error = np.sqrt(np.mean((alpha - true_alpha) ** 2)) / np.sqrt(np.mean(true_alpha**2))
     assert error < 0.15
     # Not measured by an IMU, and not needed by the arm's dynamics: zero.
-    assert all(isinstance(e, DeckSample) and not e.position.any() and not e.linear_velocity.any()
-               for e in estimates[:3])
+    assert all(
+        isinstance(e, DeckSample) and not e.position.any() and not e.linear_velocity.any()
+        for e in estimates[:3]
+    )
 
 
 def _rate_derivative_estimates(cutoff_hz, t, rate):
     """dω_x/dt the estimator gives for a level deck rolling at the rates `rate` (rad/s) at times `t`."""
     estimator = ImuDeckEstimator(9.80665, cutoff_hz)
-    return np.array([estimator.update(when, (0.0, 0.0, 0.0, 1.0), (omega, 0.0, 0.0), (0.0, 0.0, 9.80665))
-                     .angular_acceleration[0] for when, omega in zip(t, rate)])
+    return np.array(
+        [
+            estimator.update(
+                when, (0.0, 0.0, 0.0, 1.0), (omega, 0.0, 0.0), (0.0, 0.0, 9.80665)
+            ).angular_acceleration[0]
+            for when, omega in zip(t, rate)
+        ]
+    )
 
 
 @pytest.mark.parametrize("spacing", ["regular", "irregular"])
@@ -82,11 +93,18 @@ def test_the_rate_derivative_is_the_critically_damped_filter_of_the_true_one(cut
     # A 1 Hz roll rate A sin(W t) sampled at 200 Hz (or at random 1-8 ms spacings). The filter
     # w^2 s / (s + w)^2 turns it into A W w^2 / (w^2 + W^2) cos(W t - 2 atan(W / w)).
     amplitude, frequency, cutoff = 0.05, 2 * np.pi * 1.0, 2 * np.pi * cutoff_hz
-    steps = np.full(600, 0.005) if spacing == "regular" else np.random.default_rng(3).uniform(0.001, 0.008, 600)
+    steps = (
+        np.full(600, 0.005) if spacing == "regular" else np.random.default_rng(3).uniform(0.001, 0.008, 600)
+    )
     t = np.concatenate([[0.0], np.cumsum(steps)])
     estimate = _rate_derivative_estimates(cutoff_hz, t, amplitude * np.sin(frequency * t))
-    expected = (amplitude * frequency * cutoff ** 2 / (cutoff ** 2 + frequency ** 2)
-                * np.cos(frequency * t - 2 * np.arctan(frequency / cutoff)))
+    expected = (
+        amplitude
+        * frequency
+        * cutoff**2
+        / (cutoff**2 + frequency**2)
+        * np.cos(frequency * t - 2 * np.arctan(frequency / cutoff))
+    )
     # The estimator is exact for the rate interpolated linearly between readings, which is
     # off the sine by at most A (W h)^2 / 8 (h the longest spacing); through the derivative
     # filter, whose impulse response w^2 (1 - w t) e^{-w t} has L1 norm 2 w / e, that is at

@@ -1,5 +1,6 @@
 """The ship-response interface: parameters, source dispatch, refusals, and the contract's
 sign and phase conventions checked against the wave field itself."""
+
 import math
 
 import numpy as np
@@ -35,8 +36,9 @@ def test_transfer_shape_and_dof_order():
     assert result.shape == (7, 6) and np.iscomplexobj(result)
     assert DOF_NAMES == ("surge", "sway", "heave", "roll", "pitch", "yaw")
     # A scalar heading broadcasts like an array of it.
-    np.testing.assert_array_equal(response.transfer(omega, 1.0, 5.0),
-                                  response.transfer(omega, np.full(7, 1.0), 5.0))
+    np.testing.assert_array_equal(
+        response.transfer(omega, 1.0, 5.0), response.transfer(omega, np.full(7, 1.0), 5.0)
+    )
 
 
 def one_line(error):
@@ -45,18 +47,21 @@ def one_line(error):
     return message
 
 
-@pytest.mark.parametrize("params, name", [
-    ({"vessel": "titanic"}, "vessel"),
-    ({"vessel": "custom"}, "ship_length"),
-    ({"vessel": "custom", "ship_length": 100.0}, "ship_beam"),
-    ({"rao_source": "wamit"}, "rao_source"),
-    ({"rao_source": "mss"}, "rao_file"),
-    ({"rao_source": "table", "rao_file": ""}, "rao_file"),
-    ({"ship_beam": -3.0}, "ship_beam"),
-    ({"roll_damping_ratio": 0.0}, "roll_damping_ratio"),
-    ({"roll_damping_ratio": float("nan")}, "roll_damping_ratio"),
-    ({"vessel": "frigate", "waterplane_coefficient": 0.3}, "waterplane_coefficient"),
-])
+@pytest.mark.parametrize(
+    "params, name",
+    [
+        ({"vessel": "titanic"}, "vessel"),
+        ({"vessel": "custom"}, "ship_length"),
+        ({"vessel": "custom", "ship_length": 100.0}, "ship_beam"),
+        ({"rao_source": "wamit"}, "rao_source"),
+        ({"rao_source": "mss"}, "rao_file"),
+        ({"rao_source": "table", "rao_file": ""}, "rao_file"),
+        ({"ship_beam": -3.0}, "ship_beam"),
+        ({"roll_damping_ratio": 0.0}, "roll_damping_ratio"),
+        ({"roll_damping_ratio": float("nan")}, "roll_damping_ratio"),
+        ({"vessel": "frigate", "waterplane_coefficient": 0.3}, "waterplane_coefficient"),
+    ],
+)
 def test_bad_parameters_are_refused_naming_the_parameter(params, name):
     with pytest.raises(ParameterError) as error:
         load_ship_response(params)
@@ -88,7 +93,7 @@ def test_hull_overrides_change_the_preset():
 def long_wave_motion(response, heading, omega=0.015, speed=0.0):
     """The contract phase convention made concrete: motions and the wave field over a
     period at the reference point, with ζ(x, y, t) = cos(ω_e t − k_x x − k_y y)."""
-    k = omega ** 2 / G
+    k = omega**2 / G
     omega_e = omega - k * speed * math.cos(heading)
     t = np.linspace(0.0, 2 * math.pi / omega_e, 64)
     h = response.transfer(np.array([omega]), heading, speed)[0]
@@ -131,4 +136,4 @@ def test_head_seas_pitch_is_bow_down_a_quarter_period_after_the_crest():
     h = response.transfer(np.array([omega]), math.pi, 0.0)[0]
     quarter = math.pi / 2
     pitch = np.real(h[4] * np.exp(1j * quarter))
-    assert pitch == pytest.approx(omega ** 2 / G, rel=0.01)
+    assert pitch == pytest.approx(omega**2 / G, rel=0.01)

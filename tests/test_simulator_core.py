@@ -1,4 +1,5 @@
 """ArmSimulation and CommandArbiter: the step logic shared by the node and the in-process runner."""
+
 import numpy as np
 import pytest
 from shipsim_common.node_main import ConfigurationError
@@ -34,8 +35,13 @@ def test_step_is_rk4_of_the_arm_with_the_command_held():
     assert simulation.offer_command("pd", 0, [], tau) is None
     record = simulation.step()
     base = base_motion(deck)
-    q, v = rk4_step(lambda q, v, b: simulation.arm.joint_accelerations(q, v, tau, b),
-                    np.array([0.0, -0.5, 0.3]), np.array([0.2, 0, 0]), 0.01, (base, base, base))
+    q, v = rk4_step(
+        lambda q, v, b: simulation.arm.joint_accelerations(q, v, tau, b),
+        np.array([0.0, -0.5, 0.3]),
+        np.array([0.2, 0, 0]),
+        0.01,
+        (base, base, base),
+    )
     assert np.array_equal(simulation.q, q) and np.array_equal(simulation.v, v)
     assert record.t_ns == DT_NS and record.source == "pd" and np.array_equal(record.effort, tau)
 
@@ -49,14 +55,17 @@ def test_not_ready_without_the_end_of_step_sample():
     assert simulation.ready()
 
 
-@pytest.mark.parametrize("names, efforts, reason", [
-    ([], [1.0, float("nan"), 0.0], "non-finite effort"),
-    ([], [1.0, float("inf"), 0.0], "non-finite effort"),
-    (["slew", "shoulder", "wrist"], [1.0, 2.0, 3.0], "unknown joint names: wrist"),
-    ([], [1.0, 2.0], "wrong length"),
-    (["slew", "shoulder"], [1.0, 2.0], "wrong length"),
-    (["slew", "shoulder", "elbow"], [1.0, 2.0], "wrong length"),
-])
+@pytest.mark.parametrize(
+    "names, efforts, reason",
+    [
+        ([], [1.0, float("nan"), 0.0], "non-finite effort"),
+        ([], [1.0, float("inf"), 0.0], "non-finite effort"),
+        (["slew", "shoulder", "wrist"], [1.0, 2.0, 3.0], "unknown joint names: wrist"),
+        ([], [1.0, 2.0], "wrong length"),
+        (["slew", "shoulder"], [1.0, 2.0], "wrong length"),
+        (["slew", "shoulder", "elbow"], [1.0, 2.0], "wrong length"),
+    ],
+)
 def test_bad_command_rejected_counted_previous_stays_until_timeout(names, efforts, reason):
     simulation = _simulation()
     _still_deck(simulation, 10)
@@ -84,7 +93,11 @@ def test_command_stamped_ahead_of_sim_time_is_rejected_and_does_not_lock_out_lat
     _still_deck(simulation, 2)
     wall_stamp = 1_797_000_000_000_000_000
     rejection = simulation.offer_command("pd", wall_stamp, [], [1.0, 2.0, 3.0])
-    assert rejection is not None and rejection.startswith("stamp ahead of sim time") and "use_sim_time" in rejection
+    assert (
+        rejection is not None
+        and rejection.startswith("stamp ahead of sim time")
+        and "use_sim_time" in rejection
+    )
     assert simulation.commands.answered(0) and not simulation.commands.answered(DT_NS)
     assert simulation.commands.rejected["stamp ahead of sim time"] == 1
     assert simulation.step().source == WATCHDOG
@@ -121,13 +134,21 @@ def test_watchdog_on_timeout_then_lifted_when_commands_resume():
     assert simulation.step(timed_out=True).source == WATCHDOG
     simulation.offer_command("pd", DT_NS, [], [4.0, 5.0, 6.0])
     record = simulation.step()
-    assert record.source == "pd" and np.array_equal(record.effort, [4.0, 5.0, 6.0]) and not simulation.watchdog_active
+    assert (
+        record.source == "pd"
+        and np.array_equal(record.effort, [4.0, 5.0, 6.0])
+        and not simulation.watchdog_active
+    )
     assert any("watchdog lifted" in e for e in simulation.events)
 
 
 def test_hold_policy_is_gravity_compensation_plus_damping():
-    simulation = _simulation(watchdog_policy="hold", hold_damping=4.0, initial_positions="shoulder=-0.7, elbow=0.2",
-                             initial_velocities="shoulder=0.1")
+    simulation = _simulation(
+        watchdog_policy="hold",
+        hold_damping=4.0,
+        initial_positions="shoulder=-0.7, elbow=0.2",
+        initial_velocities="shoulder=0.1",
+    )
     tilted = deck_sample(orientation_rpy=[0.1, -0.05, 0.0])
     _still_deck(simulation, 1, tilted)
     q, v = simulation.q.copy(), simulation.v.copy()
@@ -173,7 +194,9 @@ def test_position_limit_is_an_inelastic_stop():
     simulation = _simulation(initial_positions="elbow=1.49", initial_velocities="elbow=1.5")
     _still_deck(simulation, 5)
     for k in range(5):
-        simulation.offer_command("pd", k * DT_NS, [], simulation.arm.bias(simulation.q, np.zeros(3), deck_sample()))
+        simulation.offer_command(
+            "pd", k * DT_NS, [], simulation.arm.bias(simulation.q, np.zeros(3), deck_sample())
+        )
         simulation.step()
     assert simulation.q[2] == 1.5 and simulation.v[2] == 0.0 and simulation.limit_stops >= 1
 
@@ -216,18 +239,35 @@ def test_reset_restores_the_initial_state_and_time_goes_on():
     assert simulation.q[1] == -0.4 and not simulation.v.any() and simulation.t_ns == DT_NS
 
 
-@pytest.mark.parametrize("overrides, error, message", [
-    ({"initial_positions": "wrist=0.1"}, ParameterError, "parameter 'initial_positions': unknown joint 'wrist'"),
-    ({"initial_positions": "elbow=2.0"}, ConfigurationError, "joint 'elbow' starts outside its URDF position limits"),
-    ({"initial_positions": "elbow=0.1, elbow=0.2"}, ParameterError, "joint 'elbow' is given twice"),
-    ({"initial_velocities": "elbow=2.5"}, ConfigurationError,
-     "parameter 'initial_velocities': joint 'elbow' starts at 2.5, above its URDF speed limit 2"),
-    ({"dt": 0.000000003}, ParameterError, "parameter 'dt'"),
-    ({"watchdog_policy": "hold", "hold_damping": 100.0}, ParameterError,
-     "parameter 'hold_damping': 100 1/s is too high for dt = 0.01 s: a damping held over each step needs "
-     "hold_damping < 1/dt = 100"),
-    ({"controllers": " , "}, ParameterError, "parameter 'controllers': needs at least one"),
-])
+@pytest.mark.parametrize(
+    "overrides, error, message",
+    [
+        (
+            {"initial_positions": "wrist=0.1"},
+            ParameterError,
+            "parameter 'initial_positions': unknown joint 'wrist'",
+        ),
+        (
+            {"initial_positions": "elbow=2.0"},
+            ConfigurationError,
+            "joint 'elbow' starts outside its URDF position limits",
+        ),
+        ({"initial_positions": "elbow=0.1, elbow=0.2"}, ParameterError, "joint 'elbow' is given twice"),
+        (
+            {"initial_velocities": "elbow=2.5"},
+            ConfigurationError,
+            "parameter 'initial_velocities': joint 'elbow' starts at 2.5, above its URDF speed limit 2",
+        ),
+        ({"dt": 0.000000003}, ParameterError, "parameter 'dt'"),
+        (
+            {"watchdog_policy": "hold", "hold_damping": 100.0},
+            ParameterError,
+            "parameter 'hold_damping': 100 1/s is too high for dt = 0.01 s: a damping held over each step needs "
+            "hold_damping < 1/dt = 100",
+        ),
+        ({"controllers": " , "}, ParameterError, "parameter 'controllers': needs at least one"),
+    ],
+)
 def test_bad_simulation_parameters_refused(overrides, error, message):
     with pytest.raises(error) as raised:
         _simulation(**overrides)

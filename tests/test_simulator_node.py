@@ -5,6 +5,7 @@ contract's message conversion), answers every /joint_states with a deterministic
 torque per controller, and records /joint_states as raw CDR bytes, /diagnostics and the
 latched controller state.
 """
+
 import math
 import threading
 import time
@@ -40,10 +41,19 @@ HOLD = load_arm({}).bias(START, np.zeros(3), deck_sample())
 def deck_at(t):
     """Heave 0.5 m and pitch 0.05 rad at 0.8 rad/s: exact derivatives."""
     w = 0.8
-    pitch, pitch_rate, pitch_acc = 0.05 * math.sin(w * t), 0.05 * w * math.cos(w * t), -0.05 * w * w * math.sin(w * t)
-    return deck_sample(position=[0, 0, 0.5 * math.sin(w * t)], orientation_rpy=[0, pitch, 0],
-                       linear_velocity=[0, 0, 0.5 * w * math.cos(w * t)], angular_velocity=[0, pitch_rate, 0],
-                       linear_acceleration=[0, 0, -0.5 * w * w * math.sin(w * t)], angular_acceleration=[0, pitch_acc, 0])
+    pitch, pitch_rate, pitch_acc = (
+        0.05 * math.sin(w * t),
+        0.05 * w * math.cos(w * t),
+        -0.05 * w * w * math.sin(w * t),
+    )
+    return deck_sample(
+        position=[0, 0, 0.5 * math.sin(w * t)],
+        orientation_rpy=[0, pitch, 0],
+        linear_velocity=[0, 0, 0.5 * w * math.cos(w * t)],
+        angular_velocity=[0, pitch_rate, 0],
+        linear_acceleration=[0, 0, -0.5 * w * w * math.sin(w * t)],
+        angular_acceleration=[0, pitch_acc, 0],
+    )
 
 
 def pd_law(message):
@@ -60,16 +70,28 @@ class FakeGraph:
         rclpy.init(context=self.context)
         self.node = Node("fake_graph", context=self.context)
         self.laws = dict(controllers)
-        self.raw_joint_states, self.joint_states, self.diagnostics, self.active_state, self.clock = [], [], [], [], []
+        self.raw_joint_states, self.joint_states, self.diagnostics, self.active_state, self.clock = (
+            [],
+            [],
+            [],
+            [],
+            [],
+        )
         odom_pub = self.node.create_publisher(Odometry, "/ship/odom", qos.SHIP_MOTION)
         accel_pub = self.node.create_publisher(AccelStamped, "/ship/accel", qos.SHIP_MOTION)
-        self.torque_pubs = {name: self.node.create_publisher(JointState, f"/controllers/{name}/joint_torque", qos.STATE)
-                            for name in self.laws}
+        self.torque_pubs = {
+            name: self.node.create_publisher(JointState, f"/controllers/{name}/joint_torque", qos.STATE)
+            for name in self.laws
+        }
         self.select_pub = self.node.create_publisher(String, "/arm/active_controller", qos.LATCHED)
         self.node.create_subscription(JointState, "/joint_states", self._on_state, qos.STATE)
-        self.node.create_subscription(JointState, "/joint_states", self.raw_joint_states.append, qos.STATE, raw=True)
+        self.node.create_subscription(
+            JointState, "/joint_states", self.raw_joint_states.append, qos.STATE, raw=True
+        )
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self.diagnostics.append, qos.STATE)
-        self.node.create_subscription(String, "/arm/active_controller_state", self.active_state.append, qos.LATCHED)
+        self.node.create_subscription(
+            String, "/arm/active_controller_state", self.active_state.append, qos.LATCHED
+        )
         self.node.create_subscription(ClockMessage, "/clock", self.clock.append, qos.CLOCK)
         for k in range(int(round(seconds * 2e9 / DT_NS)) + 3):
             t_ns = k * DT_NS // 2
@@ -136,7 +158,9 @@ def test_lockstep_runs_give_bit_identical_joint_states(spawn, graph):
         fake.node.create_subscription(String, "/robot_description", descriptions.append, qos.LATCHED)
         fake.node.create_subscription(PoseStamped, "/arm/tip_pose_world", tips.append, qos.STATE)
         fake.node.create_subscription(MarkerArray, "/arm/markers", markers.append, qos.STATE)
-        proc = simulator(spawn, "duration:=0.5", "controllers:=pd", "initial_positions:=shoulder=-0.1", name=f"sim{run}")
+        proc = simulator(
+            spawn, "duration:=0.5", "controllers:=pd", "initial_positions:=shoulder=-0.1", name=f"sim{run}"
+        )
         assert proc.wait(timeout=60) == 0, proc.output()
         assert wait_for(lambda: descriptions, 5.0) and descriptions[0].data == load_arm({}).urdf
         assert wait_for(lambda: len(fake.joint_states) >= 51, 5.0)
@@ -148,9 +172,13 @@ def test_lockstep_runs_give_bit_identical_joint_states(spawn, graph):
         runs.append(by_stamp)
         state = fake.joint_states[20]
         tip = [t for t in tips if t.header.stamp == state.header.stamp][0]
-        expected = load_arm({}).tip_position(np.array(state.position), deck_at(time_to_ns(state.header.stamp) * 1e-9))
+        expected = load_arm({}).tip_position(
+            np.array(state.position), deck_at(time_to_ns(state.header.stamp) * 1e-9)
+        )
         position = tip.pose.position
-        assert tip.header.frame_id == "world" and np.allclose([position.x, position.y, position.z], expected, atol=1e-9)
+        assert tip.header.frame_id == "world" and np.allclose(
+            [position.x, position.y, position.z], expected, atol=1e-9
+        )
         assert markers and {m.ns for m in markers[-1].markers} == {"deck", "arm", "payload"}
         fake.close()
     assert runs[0] == runs[1]
@@ -166,10 +194,14 @@ def test_bad_commands_rejected_previous_in_force_then_watchdog_then_lifted(spawn
         return list(HOLD + (1.0 if k < 10 else 4.0))
 
     fake = graph({"pd": flaky}, 0.6)
-    proc = simulator(spawn, "duration:=0.6", "controllers:=pd", "command_timeout:=0.2", "initial_positions:=shoulder=-0.2")
+    proc = simulator(
+        spawn, "duration:=0.6", "controllers:=pd", "command_timeout:=0.2", "initial_positions:=shoulder=-0.2"
+    )
     assert proc.wait(timeout=60) == 0, proc.output()
     efforts = {time_to_ns(m.header.stamp) // DT_NS: list(m.effort) for m in fake.joint_states}
-    assert efforts[10] == list(HOLD + 1.0) and efforts[30] == list(HOLD + 1.0)  # step k's effort shows at k + 1
+    assert efforts[10] == list(HOLD + 1.0) and efforts[30] == list(
+        HOLD + 1.0
+    )  # step k's effort shows at k + 1
     assert efforts[35] == [0.0, 0.0, 0.0]  # command age over 0.2 s: zero-torque watchdog
     assert efforts[45] == list(HOLD + 4.0)  # lifted when valid commands resume
     assert wait_for(lambda: fake.diagnostics, 5.0)
@@ -185,8 +217,15 @@ def test_bad_commands_rejected_previous_in_force_then_watchdog_then_lifted(spawn
 
 def test_silent_controller_times_out_to_hold_policy(spawn, graph):
     fake = graph({"pd": lambda m: None if time_to_ns(m.header.stamp) >= 5 * DT_NS else list(HOLD)}, 0.2)
-    proc = simulator(spawn, "duration:=0.2", "controllers:=pd", "command_timeout:=0.3", "resend_period:=0.02",
-                     "watchdog_policy:=hold", "initial_positions:=shoulder=-0.2")
+    proc = simulator(
+        spawn,
+        "duration:=0.2",
+        "controllers:=pd",
+        "command_timeout:=0.3",
+        "resend_period:=0.02",
+        "watchdog_policy:=hold",
+        "initial_positions:=shoulder=-0.2",
+    )
     assert proc.wait(timeout=60) == 0, proc.output()
     assert "watchdog at t = 0.050000 s: timed out waiting for 'pd'; applying hold" in proc.output()
     last = fake.joint_states[-1]
@@ -220,12 +259,16 @@ def test_switch_refuses_unknown_then_takes_a_publishing_controller(spawn, graph)
     proc = simulator(spawn, "duration:=0.3", "controllers:=pd, rlc", "initial_positions:=shoulder=-0.2")
     assert proc.wait(timeout=60) == 0, proc.output()
     log = proc.output()
-    assert "refused switch to 'lqr': not a configured controller" in log and "switched from 'pd' to 'rlc'" in log
+    assert (
+        "refused switch to 'lqr': not a configured controller" in log and "switched from 'pd' to 'rlc'" in log
+    )
     assert any("refused switch to 'lqr'" in d.status[0].message for d in fake.diagnostics)
     assert wait_for(lambda: [s.data for s in fake.active_state][-1:] == ["rlc"], 5.0)
     efforts = {time_to_ns(m.header.stamp) // DT_NS: list(m.effort) for m in fake.joint_states}
     assert efforts[10] == list(HOLD)
-    assert efforts[13] == list(HOLD + 1.0)  # within one step of the request at step 10 (plus the state's lag of one)
+    assert efforts[13] == list(
+        HOLD + 1.0
+    )  # within one step of the request at step 10 (plus the state's lag of one)
 
 
 def test_lockstep_switch_waits_for_the_new_controller_to_answer(spawn, graph):
@@ -247,8 +290,14 @@ def test_lockstep_switch_waits_for_the_new_controller_to_answer(spawn, graph):
         return list(HOLD)
 
     fake = graph({"pd": pd, "rlc": late_rlc}, 0.2)
-    proc = simulator(spawn, "duration:=0.2", "controllers:=pd, rlc", "command_timeout:=3.0", "resend_period:=0.05",
-                     "initial_positions:=shoulder=-0.2")
+    proc = simulator(
+        spawn,
+        "duration:=0.2",
+        "controllers:=pd, rlc",
+        "command_timeout:=3.0",
+        "resend_period:=0.05",
+        "initial_positions:=shoulder=-0.2",
+    )
     assert proc.wait(timeout=60) == 0, proc.output()
     log = proc.output()
     assert "refused" not in log and "switched from 'pd' to 'rlc' at t = 0.0" in log, log
@@ -274,9 +323,15 @@ def test_pause_step_resume(spawn, graph):
 
 
 def test_lockstep_waits_without_watchdog_for_a_controller_started_later(spawn, graph):
-    proc = simulator(spawn, "duration:=0.2", "controllers:=pd", "command_timeout:=3.0", "resend_period:=0.05",
-                     "initial_positions:=shoulder=-0.2")
-    graph({}, 0.2)   # ship motion first, so the simulator is ready to step ...
+    proc = simulator(
+        spawn,
+        "duration:=0.2",
+        "controllers:=pd",
+        "command_timeout:=3.0",
+        "resend_period:=0.05",
+        "initial_positions:=shoulder=-0.2",
+    )
+    graph({}, 0.2)  # ship motion first, so the simulator is ready to step ...
     time.sleep(4.0)  # ... for more than a command timeout before any controller exists; then
     # 3 s from the controller's appearance is ample for its /joint_states subscription to match
     graph({"pd": lambda m: list(HOLD)}, 0.2)
@@ -287,7 +342,9 @@ def test_lockstep_waits_without_watchdog_for_a_controller_started_later(spawn, g
 
 def test_start_paused_publishes_the_initial_state_and_waits_for_resume(spawn, graph):
     fake = graph({"pd": pd_law}, 0.5)
-    proc = simulator(spawn, "start_paused:=true", "duration:=0.5", "controllers:=pd", "initial_positions:=shoulder=-0.2")
+    proc = simulator(
+        spawn, "start_paused:=true", "duration:=0.5", "controllers:=pd", "initial_positions:=shoulder=-0.2"
+    )
     assert wait_for(lambda: fake.joint_states, 30.0), proc.output()
     assert not wait_for(lambda: any(time_to_ns(m.header.stamp) > 0 for m in fake.joint_states), 1.0)
     assert fake.call("resume").success
@@ -297,7 +354,9 @@ def test_start_paused_publishes_the_initial_state_and_waits_for_resume(spawn, gr
 
 def test_rejected_ship_motion_and_wall_stamped_commands_are_logged_and_the_run_goes_on(spawn, graph):
     fake = graph({"pd": pd_law}, 0.3)
-    proc = simulator(spawn, "start_paused:=true", "duration:=0.3", "controllers:=pd", "initial_positions:=shoulder=-0.2")
+    proc = simulator(
+        spawn, "start_paused:=true", "duration:=0.3", "controllers:=pd", "initial_positions:=shoulder=-0.2"
+    )
     assert wait_for(lambda: fake.joint_states, 30.0), proc.output()
     # A driver's odometry in other frames (off the fake's sample grid, so it pairs with itself) ...
     odom, accel = sample_to_messages(1_234_567, deck_at(0.0))
@@ -308,8 +367,14 @@ def test_rejected_ship_motion_and_wall_stamped_commands_are_logged_and_the_run_g
     torque_pub = fake.node.create_publisher(JointState, "/controllers/pd/joint_torque", qos.STATE)
     wall = JointState(name=list(fake.joint_states[0].name), effort=list(HOLD))
     wall.header.stamp.sec = 1_797_000_000
-    assert wait_for(lambda: fake.node.count_subscribers("/ship/odom") and odom_pub.get_subscription_count()
-                    and torque_pub.get_subscription_count(), 10.0)
+    assert wait_for(
+        lambda: (
+            fake.node.count_subscribers("/ship/odom")
+            and odom_pub.get_subscription_count()
+            and torque_pub.get_subscription_count()
+        ),
+        10.0,
+    )
     odom_pub.publish(odom)
     accel_pub.publish(accel)
     torque_pub.publish(wall)
@@ -331,17 +396,30 @@ def test_a_ship_motion_stall_is_logged(spawn):
 
 def test_real_time_mode_runs_paced(spawn, graph):
     fake = graph({"pd": pd_law}, 0.3)
-    proc = simulator(spawn, "mode:=real_time", "real_time_factor:=3.0", "duration:=0.3", "controllers:=pd",
-                     "integrator:=semi_implicit_euler", "initial_positions:=shoulder=-0.2")
+    proc = simulator(
+        spawn,
+        "mode:=real_time",
+        "real_time_factor:=3.0",
+        "duration:=0.3",
+        "controllers:=pd",
+        "integrator:=semi_implicit_euler",
+        "initial_positions:=shoulder=-0.2",
+    )
     assert proc.wait(timeout=60) == 0, proc.output()
     stamps = [time_to_ns(m.header.stamp) for m in fake.joint_states]
     assert stamps[-1] == 30 * DT_NS and stamps == sorted(set(stamps))
 
 
-@pytest.mark.parametrize("params, message", [
-    (["model:=urdf", "urdf_path:=/nonexistent.urdf"], "parameter 'urdf_path': cannot read '/nonexistent.urdf'"),
-    (["initial_positions:=wrist=0.1"], "parameter 'initial_positions': unknown joint 'wrist'"),
-])
+@pytest.mark.parametrize(
+    "params, message",
+    [
+        (
+            ["model:=urdf", "urdf_path:=/nonexistent.urdf"],
+            "parameter 'urdf_path': cannot read '/nonexistent.urdf'",
+        ),
+        (["initial_positions:=wrist=0.1"], "parameter 'initial_positions': unknown joint 'wrist'"),
+    ],
+)
 def test_refuses_to_start_with_one_clear_line(spawn, params, message):
     proc = simulator(spawn, *params)
     assert proc.wait(timeout=30) == 2
@@ -351,8 +429,13 @@ def test_refuses_to_start_with_one_clear_line(spawn, params, message):
 
 def test_the_clock_source_does_not_listen_to_clock_and_builds_tip_poses_for_subscribers(spawn, graph):
     fake = graph({"pd": pd_law}, 0.5)
-    proc = simulator(spawn, "start_paused:=true", "use_sim_time:=true", "controllers:=pd",
-                     "initial_positions:=shoulder=-0.2")
+    proc = simulator(
+        spawn,
+        "start_paused:=true",
+        "use_sim_time:=true",
+        "controllers:=pd",
+        "initial_positions:=shoulder=-0.2",
+    )
     assert wait_for(lambda: fake.joint_states, 30.0), proc.output()
     assert wait_for(lambda: fake.node.count_publishers("/arm/tip_pose") == 1, 10.0)  # discovered
     listeners = [info.node_name for info in fake.node.get_subscriptions_info_by_topic("/clock")]

@@ -22,6 +22,7 @@ for roll, 10 kn): 71 of the 120 entries are within a factor of 2; they are liste
 - the two short presets in sea state 4 (3): heave (coastal patrol, rescue/salvage) and
   pitch (rescue/salvage) too large, 2.2–2.5.
 """
+
 import math
 
 import numpy as np
@@ -32,10 +33,20 @@ from scipy.special import exp1
 from ship_motion_pkg.waves.sea_states import sea_state
 from ship_motion_pkg.response import ShipResponse, load_ship_response
 from ship_motion_pkg.waves.spectra import bretschneider_spectrum, characteristic_periods
-from ship_motion_pkg.table2_comparison import (BALES_NORTH_ATLANTIC, FREQUENCIES, MODAL_PERIOD, PRIMARY_RECIPE,
-                                               QUANTITIES, TABLE_1_RECIPE, TABLE_2, comparison_markdown,
-                                               response_power, significant_motions, table2_comparison,
-                                               table2_row)
+from ship_motion_pkg.table2_comparison import (
+    BALES_NORTH_ATLANTIC,
+    FREQUENCIES,
+    MODAL_PERIOD,
+    PRIMARY_RECIPE,
+    QUANTITIES,
+    TABLE_1_RECIPE,
+    TABLE_2,
+    comparison_markdown,
+    response_power,
+    significant_motions,
+    table2_comparison,
+    table2_row,
+)
 from ship_motion_pkg.vessels import FOOT, GRAVITY, VESSELS
 
 ALL_STATES = (4, 5, 6)
@@ -48,24 +59,44 @@ def entries(vessel, quantities, states=ALL_STATES):
 # Primary recipe: the entries within a factor of 2 of Table 2 (71 of 120).
 WITHIN_FACTOR_2 = (
     entries("aircraft_carrier", ["heave_ft"])
-    | entries("queen_elizabeth_ii", ["heave_ft"]) | entries("queen_elizabeth_ii", ["pitch_deg"], (5, 6))
-    | entries("battleship", ["heave_ft"]) | entries("battleship", ["pitch_deg"], (5, 6))
-    | entries("amphibious_assault", ["heave_ft"]) | entries("amphibious_assault", ["pitch_deg"], (5, 6))
-    | entries("ammunition_ship", ["pitch_deg", "heave_ft"]) | entries("ammunition_ship", ["roll_deg"], (6,))
-    | entries("command_ship", ["pitch_deg", "heave_ft"]) | entries("command_ship", ["roll_deg"], (6,))
+    | entries("queen_elizabeth_ii", ["heave_ft"])
+    | entries("queen_elizabeth_ii", ["pitch_deg"], (5, 6))
+    | entries("battleship", ["heave_ft"])
+    | entries("battleship", ["pitch_deg"], (5, 6))
+    | entries("amphibious_assault", ["heave_ft"])
+    | entries("amphibious_assault", ["pitch_deg"], (5, 6))
+    | entries("ammunition_ship", ["pitch_deg", "heave_ft"])
+    | entries("ammunition_ship", ["roll_deg"], (6,))
+    | entries("command_ship", ["pitch_deg", "heave_ft"])
+    | entries("command_ship", ["roll_deg"], (6,))
     | entries("cruiser_destroyer", ["pitch_deg", "heave_ft", "roll_deg"])
     | entries("frigate", ["pitch_deg", "heave_ft", "roll_deg"])
-    | entries("rescue_salvage", QUANTITIES) - {("rescue_salvage", 4, "pitch_deg"), ("rescue_salvage", 4, "heave_ft")}
-    | entries("coastal_patrol", QUANTITIES) - {("coastal_patrol", 4, "heave_ft")})
-TOO_LARGE = {("rescue_salvage", 4, "pitch_deg"), ("rescue_salvage", 4, "heave_ft"), ("coastal_patrol", 4, "heave_ft")}
+    | entries("rescue_salvage", QUANTITIES)
+    - {("rescue_salvage", 4, "pitch_deg"), ("rescue_salvage", 4, "heave_ft")}
+    | entries("coastal_patrol", QUANTITIES) - {("coastal_patrol", 4, "heave_ft")}
+)
+TOO_LARGE = {
+    ("rescue_salvage", 4, "pitch_deg"),
+    ("rescue_salvage", 4, "heave_ft"),
+    ("coastal_patrol", 4, "heave_ft"),
+}
 
 # Second recipe (Table 1's mean periods, long-crested): 29 of 120, every miss too small.
 WITHIN_FACTOR_2_TABLE_1 = (
-    {("ammunition_ship", 6, "pitch_deg"), ("command_ship", 6, "pitch_deg"), ("frigate", 5, "pitch_deg"),
-     ("cruiser_destroyer", 6, "pitch_deg"), ("cruiser_destroyer", 6, "roll_deg"), ("frigate", 6, "pitch_deg"),
-     ("rescue_salvage", 6, "heave_acceleration_g"), ("rescue_salvage", 6, "roll_deg")}
-    | entries("frigate", ["roll_deg"]) | entries("rescue_salvage", ["pitch_deg", "heave_ft"])
-    | entries("coastal_patrol", QUANTITIES))
+    {
+        ("ammunition_ship", 6, "pitch_deg"),
+        ("command_ship", 6, "pitch_deg"),
+        ("frigate", 5, "pitch_deg"),
+        ("cruiser_destroyer", 6, "pitch_deg"),
+        ("cruiser_destroyer", 6, "roll_deg"),
+        ("frigate", 6, "pitch_deg"),
+        ("rescue_salvage", 6, "heave_acceleration_g"),
+        ("rescue_salvage", 6, "roll_deg"),
+    }
+    | entries("frigate", ["roll_deg"])
+    | entries("rescue_salvage", ["pitch_deg", "heave_ft"])
+    | entries("coastal_patrol", QUANTITIES)
+)
 
 
 @pytest.fixture(scope="module")
@@ -78,9 +109,24 @@ def key(row):
 
 
 def test_table_2_rows_by_length_and_beam_band():
-    assert table2_row(5, 1092, 134) == {"pitch_deg": 1, "heave_ft": 2.1, "heave_acceleration_g": 0.07, "roll_deg": 9}
-    assert table2_row(4, 170, 33) == {"pitch_deg": 2, "heave_ft": 2.2, "heave_acceleration_g": 0.10, "roll_deg": 7}
-    assert table2_row(6, 445, 45) == {"pitch_deg": 3, "heave_ft": 11.7, "heave_acceleration_g": 0.21, "roll_deg": 19}
+    assert table2_row(5, 1092, 134) == {
+        "pitch_deg": 1,
+        "heave_ft": 2.1,
+        "heave_acceleration_g": 0.07,
+        "roll_deg": 9,
+    }
+    assert table2_row(4, 170, 33) == {
+        "pitch_deg": 2,
+        "heave_ft": 2.2,
+        "heave_acceleration_g": 0.10,
+        "roll_deg": 7,
+    }
+    assert table2_row(6, 445, 45) == {
+        "pitch_deg": 3,
+        "heave_ft": 11.7,
+        "heave_acceleration_g": 0.21,
+        "roll_deg": 19,
+    }
     assert [TABLE_2[s]["wave_height_ft"] for s in ALL_STATES] == [6.8, 9.8, 17.0]
 
 
@@ -116,7 +162,7 @@ class ConstantResponse(ShipResponse):
         self.heave, self.rotation = heave, rotation
 
     def transfer(self, omega, relative_heading, speed):
-        omega_e = omega - omega ** 2 * speed * np.cos(relative_heading) / GRAVITY
+        omega_e = omega - omega**2 * speed * np.cos(relative_heading) / GRAVITY
         h = np.zeros((omega.size, 6), dtype=complex)
         h[:, 2] = self.heave(omega, omega_e)
         h[:, 3] = h[:, 4] = self.rotation(omega, omega_e)
@@ -132,13 +178,15 @@ def test_statistics_against_closed_form_moments(direction_count):
     frequency grid loses 0.03 % of m0 above 8 rad/s."""
     height = TABLE_2[4]["wave_height_ft"] * FOOT
     sea = TABLE_1_RECIPE.spectrum(4)
-    unit = significant_motions(response_power(ConstantResponse(lambda w, we: 1.0, lambda w, we: 0.01),
-                                              direction_count), sea)
+    unit = significant_motions(
+        response_power(ConstantResponse(lambda w, we: 1.0, lambda w, we: 0.01), direction_count), sea
+    )
     assert unit["heave_ft"] * FOOT == pytest.approx(height, rel=5e-4)
     assert math.radians(unit["pitch_deg"]) == pytest.approx(0.01 * height / 2, rel=5e-4)
     assert math.radians(unit["roll_deg"]) == pytest.approx(0.01 * height / 2, rel=5e-4)
-    inverse = significant_motions(response_power(ConstantResponse(lambda w, we: 1.0 / we ** 2, lambda w, we: 0.0),
-                                                 direction_count), sea)
+    inverse = significant_motions(
+        response_power(ConstantResponse(lambda w, we: 1.0 / we**2, lambda w, we: 0.0), direction_count), sea
+    )
     assert inverse["heave_acceleration_g"] * GRAVITY == pytest.approx(height / 2, rel=5e-4)
 
 
@@ -149,13 +197,13 @@ def test_acceleration_of_an_undamped_wave_tail_matches_the_exponential_integral(
     upper end would set the answer if the hull's RAO did not fall off (next test).
     rel 1e-4: trapezoid on 1500 log-spaced points, smooth integrand (error ~1e-6)."""
     sea = PRIMARY_RECIPE.spectrum(4)
-    b = 1.25 * sea.peak_frequency ** 4
-    a = b * sea.significant_height ** 2 / 4.0
+    b = 1.25 * sea.peak_frequency**4
+    a = b * sea.significant_height**2 / 4.0
     unit_heave = ConstantResponse(lambda w, we: 1.0, lambda w, we: 0.0)
     for top in (8.0, 16.0):
         grid = np.geomspace(FREQUENCIES[0], top, 1500)
         computed = significant_motions(response_power(unit_heave, 1, speed=0.0, frequencies=grid), sea, grid)
-        m4 = a / 4.0 * (exp1(b / top ** 4) - exp1(b / grid[0] ** 4))
+        m4 = a / 4.0 * (exp1(b / top**4) - exp1(b / grid[0] ** 4))
         assert computed["heave_acceleration_g"] * GRAVITY == pytest.approx(2.0 * math.sqrt(m4), rel=1e-4)
 
 
@@ -178,11 +226,13 @@ def test_spreading_moves_energy_off_the_predominant_heading():
     """A pitch RAO ∝ |cos μ| (zero in beam seas) loses energy under cos² spreading by
     ∫(2/π)cos⁴x dx = 3/4 of its head-sea m0, so 2√m0 falls by √(3/4) (rel 1 %: 15 bins
     of 12° integrate cos⁴ to 0.3 %)."""
+
     class Cosine(ShipResponse):
         def transfer(self, omega, relative_heading, speed):
             h = np.zeros((omega.size, 6), dtype=complex)
             h[:, 4] = 0.01 * abs(math.cos(relative_heading))
             return h
+
     sea = PRIMARY_RECIPE.spectrum(5)
     long, short = (significant_motions(response_power(Cosine(), n), sea)["pitch_deg"] for n in (1, 15))
     assert short / long == pytest.approx(math.sqrt(0.75), rel=0.01)
@@ -279,8 +329,9 @@ def heave_ratios(response, length_ft, beam_ft):
     ratios = {}
     for number in ALL_STATES:
         table = table2_row(number, length_ft, beam_ft)["heave_ft"]
-        ratios[number] = tuple(significant_motions(p, PRIMARY_RECIPE.spectrum(number))["heave_ft"] / table
-                               for p in (head, beam))
+        ratios[number] = tuple(
+            significant_motions(p, PRIMARY_RECIPE.spectrum(number))["heave_ft"] / table for p in (head, beam)
+        )
     return ratios
 
 
@@ -299,8 +350,9 @@ def test_heave_is_larger_in_beam_seas_so_table_2_heave_is_no_maximum_over_headin
 def test_strip_theory_heave_of_the_s175_is_larger_in_beam_seas_too():
     """The same with the S175's strip-theory RAOs (independent of the closed form):
     measured beam/Table 2 = 3.8, 2.5, 1.7 against head/Table 2 = 2.3, 1.7, 1.4."""
-    ratios = heave_ratios(load_ship_response({"rao_source": "mss", "rao_file": str(S175)}),
-                          175.0 / FOOT, 25.4 / FOOT)
+    ratios = heave_ratios(
+        load_ship_response({"rao_source": "mss", "rao_file": str(S175)}), 175.0 / FOOT, 25.4 / FOOT
+    )
     assert all(beam > head for head, beam in ratios.values())
     assert ratios[4][1] > 2.0 and ratios[5][1] > 2.0
 
@@ -311,8 +363,9 @@ def test_strip_theory_rao_of_a_575_ft_ship_cannot_meet_table_2_heave_and_acceler
     RAOs in the primary recipe: its heave reaches Table 2's, but its heave acceleration,
     relative to Table 2's, is under half of its heave's relative value — Table 2's short
     implied acceleration period, not the closed-form model (measured 0.22–0.40)."""
-    power = response_power(load_ship_response({"rao_source": "mss", "rao_file": str(S175)}),
-                           PRIMARY_RECIPE.direction_count)
+    power = response_power(
+        load_ship_response({"rao_source": "mss", "rao_file": str(S175)}), PRIMARY_RECIPE.direction_count
+    )
     for number in ALL_STATES:
         table = table2_row(number, 175.0 / FOOT, 25.4 / FOOT)
         computed = significant_motions(power, PRIMARY_RECIPE.spectrum(number))

@@ -6,6 +6,7 @@ their position limits, so those defaults would silently freeze the arm. urdfdom 
 rejects a missing <limit> or a non-numeric value only with several lines on stderr and
 Pinocchio's "does not contain a valid URDF model".
 """
+
 import numpy as np
 import pytest
 from conftest import python_module
@@ -52,36 +53,69 @@ def _changed(old, new):
     return URDF.replace(old, new)
 
 
-@pytest.mark.parametrize("text, message", [
-    # A movable joint without <limit>.
-    (_changed(SLIDE_LIMIT, ""), "URDF joint 'slide' (prismatic) has no <limit>; the simulator needs its effort, "
-                                "velocity, lower and upper limits"),
-    # Each of the four attributes missing (URDF would default it to 0).
-    (_changed('effort="300" ', ""), "URDF joint 'shoulder' (revolute): <limit> has no 'effort'"),
-    (_changed('velocity="0.25"', ""), "URDF joint 'slide' (prismatic): <limit> has no 'velocity'"),
-    (_changed('lower="-2.5" ', ""), "URDF joint 'shoulder' (revolute): <limit> has no 'lower'"),
-    (_changed('upper="0.4" ', ""), "URDF joint 'slide' (prismatic): <limit> has no 'upper'"),
-    # Effort and velocity: finite and > 0, in the joint type's units.
-    (_changed('effort="300"', 'effort="0"'), "joint 'shoulder' (revolute): <limit effort='0'>; allowed: "
-                                             "a finite number > 0 in N m"),
-    (_changed('velocity="0.25"', 'velocity="-0.25"'), "joint 'slide' (prismatic): <limit velocity='-0.25'>; "
-                                                      "allowed: a finite number > 0 in m/s"),
-    (_changed('effort="800"', 'effort="1e999"'), "joint 'slide' (prismatic): <limit effort='1e999'>; allowed"),
-    # Text urdfdom's number parser refuses, though Python's float() would take some of it.
-    (_changed('effort="300"', 'effort="heavy"'), "joint 'shoulder' (revolute): <limit effort='heavy'>; allowed"),
-    (_changed('velocity="1.5"', 'velocity="inf"'), "joint 'shoulder' (revolute): <limit velocity='inf'>; allowed"),
-    (_changed('velocity="1.5"', 'velocity=" 1.5"'), "joint 'shoulder' (revolute): <limit velocity=' 1.5'>; allowed"),
-    (_changed('effort="800"', 'effort="8_00"'), "joint 'slide' (prismatic): <limit effort='8_00'>; allowed"),
-    # Position limits: finite, lower < upper.
-    (_changed('lower="-2.5"', 'lower="nan"'), "joint 'shoulder' (revolute): <limit lower='nan'>; allowed: "
-                                              "a finite number in rad"),
-    (_changed('upper="0.4"', 'upper="1e400"'), "joint 'slide' (prismatic): <limit upper='1e400'>; allowed: "
-                                               "a finite number in m"),
-    (_changed('lower="-0.2"', 'lower="0.4"'), "joint 'slide' (prismatic): <limit lower='0.4' upper='0.4'>; "
-                                              "allowed: lower < upper"),
-    (_changed('lower="-2.5"', 'lower="2.5"'), "joint 'shoulder' (revolute): <limit lower='2.5' upper='2.0'>; "
-                                              "allowed: lower < upper"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        # A movable joint without <limit>.
+        (
+            _changed(SLIDE_LIMIT, ""),
+            "URDF joint 'slide' (prismatic) has no <limit>; the simulator needs its effort, "
+            "velocity, lower and upper limits",
+        ),
+        # Each of the four attributes missing (URDF would default it to 0).
+        (_changed('effort="300" ', ""), "URDF joint 'shoulder' (revolute): <limit> has no 'effort'"),
+        (_changed('velocity="0.25"', ""), "URDF joint 'slide' (prismatic): <limit> has no 'velocity'"),
+        (_changed('lower="-2.5" ', ""), "URDF joint 'shoulder' (revolute): <limit> has no 'lower'"),
+        (_changed('upper="0.4" ', ""), "URDF joint 'slide' (prismatic): <limit> has no 'upper'"),
+        # Effort and velocity: finite and > 0, in the joint type's units.
+        (
+            _changed('effort="300"', 'effort="0"'),
+            "joint 'shoulder' (revolute): <limit effort='0'>; allowed: a finite number > 0 in N m",
+        ),
+        (
+            _changed('velocity="0.25"', 'velocity="-0.25"'),
+            "joint 'slide' (prismatic): <limit velocity='-0.25'>; allowed: a finite number > 0 in m/s",
+        ),
+        (
+            _changed('effort="800"', 'effort="1e999"'),
+            "joint 'slide' (prismatic): <limit effort='1e999'>; allowed",
+        ),
+        # Text urdfdom's number parser refuses, though Python's float() would take some of it.
+        (
+            _changed('effort="300"', 'effort="heavy"'),
+            "joint 'shoulder' (revolute): <limit effort='heavy'>; allowed",
+        ),
+        (
+            _changed('velocity="1.5"', 'velocity="inf"'),
+            "joint 'shoulder' (revolute): <limit velocity='inf'>; allowed",
+        ),
+        (
+            _changed('velocity="1.5"', 'velocity=" 1.5"'),
+            "joint 'shoulder' (revolute): <limit velocity=' 1.5'>; allowed",
+        ),
+        (
+            _changed('effort="800"', 'effort="8_00"'),
+            "joint 'slide' (prismatic): <limit effort='8_00'>; allowed",
+        ),
+        # Position limits: finite, lower < upper.
+        (
+            _changed('lower="-2.5"', 'lower="nan"'),
+            "joint 'shoulder' (revolute): <limit lower='nan'>; allowed: a finite number in rad",
+        ),
+        (
+            _changed('upper="0.4"', 'upper="1e400"'),
+            "joint 'slide' (prismatic): <limit upper='1e400'>; allowed: a finite number in m",
+        ),
+        (
+            _changed('lower="-0.2"', 'lower="0.4"'),
+            "joint 'slide' (prismatic): <limit lower='0.4' upper='0.4'>; allowed: lower < upper",
+        ),
+        (
+            _changed('lower="-2.5"', 'lower="2.5"'),
+            "joint 'shoulder' (revolute): <limit lower='2.5' upper='2.0'>; allowed: lower < upper",
+        ),
+    ],
+)
 def test_unusable_limits_refused_in_one_line_before_pinocchio(tmp_path, capfd, text, message):
     with pytest.raises(ConfigurationError) as error:
         load_arm({"model": "urdf", "urdf_path": _write(tmp_path, text)})
@@ -92,8 +126,12 @@ def test_unusable_limits_refused_in_one_line_before_pinocchio(tmp_path, capfd, t
 
 def test_simulator_node_exits_2_with_the_one_line(spawn, tmp_path):
     path = _write(tmp_path, _changed('effort="300"', 'effort="0"'))
-    proc = spawn(python_module("arm_dynamics_pkg.simulator_node", "--ros-args", "-p", "model:=urdf",
-                               "-p", f"urdf_path:={path}"), name="simulator")
+    proc = spawn(
+        python_module(
+            "arm_dynamics_pkg.simulator_node", "--ros-args", "-p", "model:=urdf", "-p", f"urdf_path:={path}"
+        ),
+        name="simulator",
+    )
     assert proc.wait(timeout=30) == 2, proc.output()
     lines = [line for line in proc.output().splitlines() if line.strip()]
     assert len(lines) == 1 and "URDF joint 'shoulder' (revolute): <limit effort='0'>" in lines[0], lines

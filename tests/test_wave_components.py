@@ -1,4 +1,5 @@
 """Discretisation (Eq. 2, 5), frequency range, seeds; long records meet Hs and Tp."""
+
 import math
 
 import numpy as np
@@ -18,7 +19,7 @@ from ship_motion_pkg.waves.components import frequency_range, wave_components
 def test_range_holds_at_least_99_5_percent_of_m0():
     spectrum = bretschneider_spectrum(2.5, 6.0, "mean")
     low, high = frequency_range(spectrum)
-    m0 = 2.5 ** 2 / 16
+    m0 = 2.5**2 / 16
     inside = spectrum.cumulative(high) - spectrum.cumulative(low)  # closed form
     assert 0.995 * m0 * (1 - 1e-6) <= inside < 0.996 * m0
     assert spectrum.cumulative(low) == pytest.approx(0.0025 * m0, rel=1e-4)
@@ -41,8 +42,10 @@ def test_amplitudes_are_eq_5_bin_integrals():
 def test_cos2_spreading_weights_are_eq_2_integrated_over_bins():
     headings, weights = spreading_directions(1.0, 5)
     edges = 1.0 + np.linspace(-math.pi / 2, math.pi / 2, 6)
-    expected = [(2 / math.pi) * (0.5 * (b - a) + 0.25 * (math.sin(2 * (b - 1)) - math.sin(2 * (a - 1))))
-                for a, b in zip(edges[:-1], edges[1:])]
+    expected = [
+        (2 / math.pi) * (0.5 * (b - a) + 0.25 * (math.sin(2 * (b - 1)) - math.sin(2 * (a - 1))))
+        for a, b in zip(edges[:-1], edges[1:])
+    ]
     np.testing.assert_allclose(weights, expected, rtol=1e-12)
     np.testing.assert_allclose(headings, 0.5 * (edges[:-1] + edges[1:]))
     assert weights.sum() == pytest.approx(1.0, abs=1e-15)
@@ -58,7 +61,7 @@ def test_short_crested_energy_is_split_over_directions():
     short = wave_components(spectrum, 30, 2.0, 12, seed=1)
     assert short.amplitude.shape == (360,)
     # the energy Σ a²/2 is the same; only its direction changes
-    assert np.sum(short.amplitude ** 2) == pytest.approx(np.sum(long.amplitude ** 2), rel=1e-12)
+    assert np.sum(short.amplitude**2) == pytest.approx(np.sum(long.amplitude**2), rel=1e-12)
     assert np.all(np.abs(short.heading - 2.0) < math.pi / 2)
 
 
@@ -83,9 +86,20 @@ def test_bad_counts_are_refused():
 LONG_RECORD = 3 * 3600.0  # s: the usual 3-hour sea-keeping record
 
 
-@pytest.mark.parametrize("params", [{"sea_state": n} for n in (3, 4, 5, 6, 7)] + [
-    {"sea_state": -1, "spectrum": "jonswap", "significant_wave_height": 4.0, "wave_period": 10.0,
-     "period_kind": "peak", "jonswap_gamma": 3.3}])
+@pytest.mark.parametrize(
+    "params",
+    [{"sea_state": n} for n in (3, 4, 5, 6, 7)]
+    + [
+        {
+            "sea_state": -1,
+            "spectrum": "jonswap",
+            "significant_wave_height": 4.0,
+            "wave_period": 10.0,
+            "period_kind": "peak",
+            "jonswap_gamma": 3.3,
+        }
+    ],
+)
 def test_long_records_meet_hs_and_tp(params):
     values = resolve(SEA_STATE_PARAMETERS, params)
     spectrum = wave_spectrum(values)

@@ -1,5 +1,6 @@
 """colcon build of the repository: every package is ament_python, every executable lands
 in install/<pkg>/lib/<pkg>/<exe>, where a stock `ros2 run <pkg> <exe>` looks for it."""
+
 import os
 import re
 import subprocess
@@ -17,9 +18,23 @@ def colcon_install(tmp_path_factory):
     base = tmp_path_factory.mktemp("colcon")
     colcon = Path(sys.prefix) / "bin" / "colcon"
     result = subprocess.run(
-        [str(colcon), "--log-base", str(base / "log"), "build", "--base-paths", str(ROOT),
-         "--build-base", str(base / "build"), "--install-base", str(base / "install")],
-        cwd=base, capture_output=True, text=True, timeout=600)
+        [
+            str(colcon),
+            "--log-base",
+            str(base / "log"),
+            "build",
+            "--base-paths",
+            str(ROOT),
+            "--build-base",
+            str(base / "build"),
+            "--install-base",
+            str(base / "install"),
+        ],
+        cwd=base,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     return base
 
@@ -27,7 +42,10 @@ def colcon_install(tmp_path_factory):
 def test_colcon_identified_every_package_as_ament_python(colcon_install):
     # A package.xml that fails to parse makes colcon-ros fall back to plain Python silently.
     log = (colcon_install / "log" / "latest_build" / "logger_all.log").read_text()
-    types = {name: kind for kind, name in re.findall(r"Package '[^']+' with type '([^']+)' and name '([^']+)'", log)}
+    types = {
+        name: kind
+        for kind, name in re.findall(r"Package '[^']+' with type '([^']+)' and name '([^']+)'", log)
+    }
     assert {p: types.get(p) for p in PACKAGES} == {p: "ros.ament_python" for p in PACKAGES}
 
 

@@ -1,4 +1,5 @@
 """Each *_pkg is a real ament_python package that colcon-ros and a ROS install accept."""
+
 import re
 
 import pytest
@@ -30,8 +31,13 @@ def test_exec_depends_are_real(package):
     prefix = os.environ["AMENT_PREFIX_PATH"].split(os.pathsep)[0]
     manifest = parse_package(str(ROOT / package / "package.xml"))
     for dep in manifest.exec_depends:
-        known = (dep.name in PACKAGES or ROSDEP_KEYS.match(dep.name)
-                 or os.path.exists(os.path.join(prefix, "share", "ament_index", "resource_index", "packages", dep.name)))
+        known = (
+            dep.name in PACKAGES
+            or ROSDEP_KEYS.match(dep.name)
+            or os.path.exists(
+                os.path.join(prefix, "share", "ament_index", "resource_index", "packages", dep.name)
+            )
+        )
         assert known, f"{package}: exec_depend {dep.name} is neither ours, in {prefix}, nor a rosdep key"
 
 

@@ -1,5 +1,6 @@
 """After the pip install into the venv: <venv>/lib/<pkg>/<exe> exists and starts its node,
 and `shipsim-run` (the venv's `ros2 run`) passes --ros-args through untouched."""
+
 import os
 import subprocess
 import sys
@@ -39,8 +40,20 @@ def test_installed_node_executable_starts_the_node(spawn, tmp_path, package, exe
     path = VENV / "lib" / package / exe
     assert path.is_file() and os.access(path, os.X_OK), path
     name = f"ws_{exe}"
-    proc = spawn([path, *NODE_ARGUMENTS.get(exe, []), "--ros-args", "-r", f"__node:={name}", "-r", "__ns:=/workspace_probe"],
-                 name=exe, env=installed_env(), cwd=tmp_path)
+    proc = spawn(
+        [
+            path,
+            *NODE_ARGUMENTS.get(exe, []),
+            "--ros-args",
+            "-r",
+            f"__node:={name}",
+            "-r",
+            "__ns:=/workspace_probe",
+        ],
+        name=exe,
+        env=installed_env(),
+        cwd=tmp_path,
+    )
     with GraphProbe() as probe:
         up = probe.wait_for_node(f"/workspace_probe/{name}", 30.0, alive=lambda: proc.popen.poll() is None)
     assert up, f"{exe} did not come up:\n{proc.output()[-2000:]}"
@@ -50,18 +63,35 @@ def test_installed_node_executable_starts_the_node(spawn, tmp_path, package, exe
 @pytest.mark.parametrize("package, exe", command_executables())
 def test_installed_command_prints_help(package, exe):
     path = VENV / "lib" / package / exe
-    result = subprocess.run([str(path), "--help"], capture_output=True, text=True, env=installed_env(), timeout=60)
+    result = subprocess.run(
+        [str(path), "--help"], capture_output=True, text=True, env=installed_env(), timeout=60
+    )
     assert result.returncode == 0 and "usage:" in result.stdout.lower(), result.stderr[-2000:]
 
 
 def test_shipsim_run_passes_ros_args_remaps_and_params(spawn, tmp_path):
     params = tmp_path / "params.yaml"
     params.write_text("/**:\n  ros__parameters:\n    use_sim_time: true\n")
-    proc = spawn([VENV / "bin" / "shipsim-run", "controllers_pkg", "gravity_hold", "--ros-args",
-                  "-r", "__node:=held", "-r", "__ns:=/run_probe", "--params-file", params],
-                 name="shipsim_run", env=installed_env())
+    proc = spawn(
+        [
+            VENV / "bin" / "shipsim-run",
+            "controllers_pkg",
+            "gravity_hold",
+            "--ros-args",
+            "-r",
+            "__node:=held",
+            "-r",
+            "__ns:=/run_probe",
+            "--params-file",
+            params,
+        ],
+        name="shipsim_run",
+        env=installed_env(),
+    )
     with GraphProbe() as probe:
-        assert probe.wait_for_node("/run_probe/held", 30.0, alive=lambda: proc.popen.poll() is None), proc.output()
+        assert probe.wait_for_node("/run_probe/held", 30.0, alive=lambda: proc.popen.poll() is None), (
+            proc.output()
+        )
         import rclpy
         from rclpy.parameter_client import AsyncParameterClient
 
@@ -74,12 +104,20 @@ def test_shipsim_run_passes_ros_args_remaps_and_params(spawn, tmp_path):
     assert proc.stop() == 0
 
 
-@pytest.mark.parametrize("args, message", [
-    (["no_such_pkg", "sea_state"], "package 'no_such_pkg' not found"),
-    (["ship_motion_pkg", "no_such_exe"], "no executable 'no_such_exe' in package 'ship_motion_pkg' (it has: sea_stat"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["no_such_pkg", "sea_state"], "package 'no_such_pkg' not found"),
+        (
+            ["ship_motion_pkg", "no_such_exe"],
+            "no executable 'no_such_exe' in package 'ship_motion_pkg' (it has: sea_stat",
+        ),
+    ],
+)
 def test_shipsim_run_names_what_is_missing(args, message):
-    result = subprocess.run([str(VENV / "bin" / "shipsim-run"), *args], capture_output=True, text=True, env=installed_env())
+    result = subprocess.run(
+        [str(VENV / "bin" / "shipsim-run"), *args], capture_output=True, text=True, env=installed_env()
+    )
     assert result.returncode == 2 and message in result.stderr
 
 

@@ -1,4 +1,5 @@
 """Runs last (file order): nothing this test run started is still alive."""
+
 import os
 from pathlib import Path
 

@@ -1,4 +1,5 @@
 """What the workspace declares: its packages and each package's executables (from setup.py)."""
+
 import ast
 from pathlib import Path
 

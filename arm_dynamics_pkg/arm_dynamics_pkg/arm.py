@@ -5,6 +5,7 @@ position, orientation_rpy with R = Rz(yaw) Ry(pitch) Rx(roll), linear_velocity,
 angular_velocity = omega in world, linear_acceleration, angular_acceleration = d omega/dt).
 A tip wrench is (force, moment) in world axes at the tip point (paper Eq. 15).
 """
+
 import numpy as np
 
 from arm_dynamics_pkg.joint_friction import JointFriction
@@ -24,14 +25,18 @@ class Arm:
     (MovingBaseDynamics: M_rr, bias, Jacobian).
     """
 
-    def __init__(self, urdf, tip_link, gravity, viscous_friction=None, coulomb_friction=None, coulomb_velocity=1e-3):
+    def __init__(
+        self, urdf, tip_link, gravity, viscous_friction=None, coulomb_friction=None, coulomb_velocity=1e-3
+    ):
         self.urdf = urdf
         self.tip_link = tip_link
         self.gravity = float(gravity)
         try:
             self.dynamics = MovingBaseDynamics(urdf, tip_link, self.gravity)
         except (RuntimeError, ValueError) as error:
-            raise ConfigurationError(f"URDF rejected by Pinocchio: {str(error).strip().splitlines()[0]}") from None
+            raise ConfigurationError(
+                f"URDF rejected by Pinocchio: {str(error).strip().splitlines()[0]}"
+            ) from None
         self.joint_names = self.dynamics.joint_names
         self.dof = self.dynamics.dof
         model = self.dynamics.fixed
@@ -40,16 +45,23 @@ class Arm:
         self.velocity_limits = np.array(model.velocityLimit, dtype=float)
         self.effort_limits = np.array(model.effortLimit, dtype=float)
         viscous, coulomb = viscous_friction or {}, coulomb_friction or {}
-        self.friction = JointFriction([viscous.get(j, 0.0) for j in self.joint_names],
-                                      [coulomb.get(j, 0.0) for j in self.joint_names], coulomb_velocity)
+        self.friction = JointFriction(
+            [viscous.get(j, 0.0) for j in self.joint_names],
+            [coulomb.get(j, 0.0) for j in self.joint_names],
+            coulomb_velocity,
+        )
         self._check_mass()
 
     def _check_mass(self):
         try:
-            np.linalg.cholesky(self.mass_matrix(np.clip(np.zeros(self.dof), self.lower_limits, self.upper_limits)))
+            np.linalg.cholesky(
+                self.mass_matrix(np.clip(np.zeros(self.dof), self.lower_limits, self.upper_limits))
+            )
         except np.linalg.LinAlgError:
-            raise ConfigurationError("the arm's mass matrix is singular: some joint moves no mass or inertia "
-                                     "(check the URDF inertials, payload_mass and payload_inertia)") from None
+            raise ConfigurationError(
+                "the arm's mass matrix is singular: some joint moves no mass or inertia "
+                "(check the URDF inertials, payload_mass and payload_inertia)"
+            ) from None
 
     def joint_accelerations(self, q, v, tau, base, tip_wrench=None):
         """Eq. (21) for a precomputed `BaseMotion` (the hot path of the integrators)."""
@@ -62,8 +74,9 @@ class Arm:
 
     def forward_dynamics(self, q, v, tau, deck, tip_wrench=None):
         """q'' (Eq. 21) for joint torques `tau` at state (q, v) on the deck sample `deck`."""
-        return self.joint_accelerations(np.asarray(q, dtype=float), np.asarray(v, dtype=float), tau,
-                                        base_motion(deck), tip_wrench)
+        return self.joint_accelerations(
+            np.asarray(q, dtype=float), np.asarray(v, dtype=float), tau, base_motion(deck), tip_wrench
+        )
 
     def mass_matrix(self, q):
         """M_rr(q) of Eq. (20), n x n; the deck's pose does not enter."""
@@ -98,8 +111,14 @@ def load_arm(params=None):
     """
     resolved = resolve(SIMULATOR_PARAMETERS, params)
     urdf, joints, tip = arm_urdf(resolved)
-    arm = Arm(urdf, tip, resolved["gravity"], _friction(resolved, "viscous_friction", joints),
-              _friction(resolved, "coulomb_friction", joints), resolved["coulomb_velocity"])
+    arm = Arm(
+        urdf,
+        tip,
+        resolved["gravity"],
+        _friction(resolved, "viscous_friction", joints),
+        _friction(resolved, "coulomb_friction", joints),
+        resolved["coulomb_velocity"],
+    )
     if arm.joint_names != joints:
         raise ConfigurationError(f"URDF joint order {arm.joint_names} differs from its chain {joints}")
     return arm

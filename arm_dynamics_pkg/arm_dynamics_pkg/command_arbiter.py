@@ -12,6 +12,7 @@ A command stamped after the simulator's present time cannot answer a state it ha
 published (a controller stamping wall time, without use_sim_time, does that): it is
 rejected, or its stamp, the newest, would keep every later command out.
 """
+
 import math
 from collections import Counter
 
@@ -29,8 +30,8 @@ class CommandArbiter:
             raise ValueError(f"active controller {active!r} is not one of {', '.join(self.controllers)}")
         self.active = active
         self.timeout_ns = int(timeout_ns)
-        self._latest = {}     # controller -> (stamp_ns, effort)
-        self._answered = {}   # controller -> newest stamp answered, valid or not
+        self._latest = {}  # controller -> (stamp_ns, effort)
+        self._answered = {}  # controller -> newest stamp answered, valid or not
         self.rejected = Counter()  # reason -> count
         self.last_rejection = ""
 
@@ -44,8 +45,10 @@ class CommandArbiter:
             reason = f"non-numeric effort: {efforts!r}"
         answers = stamp_ns
         if stamp_ns > now_ns:
-            reason = (f"stamp ahead of sim time: {stamp_ns} ns > {now_ns} ns (does the controller run with "
-                      "use_sim_time:=true?)")
+            reason = (
+                f"stamp ahead of sim time: {stamp_ns} ns > {now_ns} ns (does the controller run with "
+                "use_sim_time:=true?)"
+            )
             answers = now_ns  # it answered, wrongly, the state at the present time
         if controller not in self.controllers:
             reason = f"controller {controller!r} is not configured"
@@ -60,7 +63,9 @@ class CommandArbiter:
             position = {name: i for i, name in enumerate(names)}
             efforts = efforts[[position[joint] for joint in self.joint_names]]
         latest = self._latest.get(controller)
-        if latest is None or stamp_ns > latest[0]:  # a re-sent state's second answer does not replace the first
+        if (
+            latest is None or stamp_ns > latest[0]
+        ):  # a re-sent state's second answer does not replace the first
             self._latest[controller] = (stamp_ns, efforts)
         return None
 
@@ -102,12 +107,16 @@ class CommandArbiter:
     def select(self, controller, t_ns):
         """Make `controller` active; return (accepted, message for the log and /diagnostics)."""
         if controller not in self.controllers:
-            return False, (f"refused switch to {controller!r}: not a configured controller "
-                           f"({', '.join(self.controllers)}); {self.active!r} stays active")
+            return False, (
+                f"refused switch to {controller!r}: not a configured controller "
+                f"({', '.join(self.controllers)}); {self.active!r} stays active"
+            )
         if controller == self.active:
             return True, f"{controller!r} is already active"
         if not self.publishing(controller, t_ns):
-            return False, (f"refused switch to {controller!r}: it has sent no valid command in the last "
-                           f"{self.timeout_ns * 1e-9:g} s; {self.active!r} stays active")
+            return False, (
+                f"refused switch to {controller!r}: it has sent no valid command in the last "
+                f"{self.timeout_ns * 1e-9:g} s; {self.active!r} stays active"
+            )
         previous, self.active = self.active, controller
         return True, f"switched from {previous!r} to {controller!r} at t = {t_ns * 1e-9:.6f} s"

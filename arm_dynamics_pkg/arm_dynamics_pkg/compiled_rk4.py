@@ -10,10 +10,12 @@ reference (tests/test_compiled_rk4.py holds the two to the same bits).
 The extension is optional (setup.py builds it where Pinocchio's headers are found).
 Set SHIPSIM_PYTHON_DYNAMICS=1 to run the Python path although it is built.
 """
+
 import os
 
 try:
     from arm_dynamics_pkg._moving_base_rk4 import MovingBaseRk4
+
     NOT_BUILT = None
 except ImportError as error:  # not built here, or built against another Pinocchio
     MovingBaseRk4, NOT_BUILT = None, str(error)

@@ -21,6 +21,7 @@ s = 1/2); velocity and acceleration lose one and two orders of h. At w = 2 rad/s
 h = 0.1 s that is 1.4e-8 A. The deck angular velocity and acceleration returned are the
 exact derivatives of the interpolated attitude.
 """
+
 import bisect
 import math
 
@@ -55,19 +56,36 @@ def interpolate(t0_ns, sample0, t1_ns, sample1, t_ns):
     h = (t1_ns - t0_ns) * 1e-9
     s = (t_ns - t0_ns) / (t1_ns - t0_ns)
     position, velocity, acceleration = _hermite(
-        np.asarray(sample0.position, dtype=float), np.asarray(sample0.linear_velocity, dtype=float),
-        np.asarray(sample0.linear_acceleration, dtype=float), np.asarray(sample1.position, dtype=float),
-        np.asarray(sample1.linear_velocity, dtype=float), np.asarray(sample1.linear_acceleration, dtype=float), h, s)
+        np.asarray(sample0.position, dtype=float),
+        np.asarray(sample0.linear_velocity, dtype=float),
+        np.asarray(sample0.linear_acceleration, dtype=float),
+        np.asarray(sample1.position, dtype=float),
+        np.asarray(sample1.linear_velocity, dtype=float),
+        np.asarray(sample1.linear_acceleration, dtype=float),
+        h,
+        s,
+    )
     rpy0 = np.asarray(sample0.orientation_rpy, dtype=float)
-    rpy1 = rpy0 + np.array([_wrapped(b - a) for a, b in zip(rpy0, np.asarray(sample1.orientation_rpy, dtype=float))])
+    rpy1 = rpy0 + np.array(
+        [_wrapped(b - a) for a, b in zip(rpy0, np.asarray(sample1.orientation_rpy, dtype=float))]
+    )
     rates0, accs0 = rpy_rates(rpy0, sample0.angular_velocity, sample0.angular_acceleration)
-    rates1, accs1 = rpy_rates(np.asarray(sample1.orientation_rpy, dtype=float), sample1.angular_velocity,
-                              sample1.angular_acceleration)
-    rpy, rpy_rate, rpy_acc = _hermite(rpy0, np.array(rates0), np.array(accs0), rpy1, np.array(rates1),
-                                      np.array(accs1), h, s)
-    return DeckSample(position=position, orientation_rpy=np.array([_wrapped(a) for a in rpy]),
-                      linear_velocity=velocity, angular_velocity=angular_velocity(rpy, rpy_rate),
-                      linear_acceleration=acceleration, angular_acceleration=angular_acceleration(rpy, rpy_rate, rpy_acc))
+    rates1, accs1 = rpy_rates(
+        np.asarray(sample1.orientation_rpy, dtype=float),
+        sample1.angular_velocity,
+        sample1.angular_acceleration,
+    )
+    rpy, rpy_rate, rpy_acc = _hermite(
+        rpy0, np.array(rates0), np.array(accs0), rpy1, np.array(rates1), np.array(accs1), h, s
+    )
+    return DeckSample(
+        position=position,
+        orientation_rpy=np.array([_wrapped(a) for a in rpy]),
+        linear_velocity=velocity,
+        angular_velocity=angular_velocity(rpy, rpy_rate),
+        linear_acceleration=acceleration,
+        angular_acceleration=angular_acceleration(rpy, rpy_rate, rpy_acc),
+    )
 
 
 class _Held:
@@ -158,8 +176,11 @@ class DeckTrajectory:
 
     def _convert_from(self, t_ns):
         start = bisect.bisect_left(self._stamps, t_ns, lo=self._first)
-        pending = [held for held in map(self._held.__getitem__, self._stamps[start:])
-                   if held.base is None and held.fields is not None]
+        pending = [
+            held
+            for held in map(self._held.__getitem__, self._stamps[start:])
+            if held.base is None and held.fields is not None
+        ]
         for held, base in zip(pending, deck_frame_base_motions([held.fields for held in pending])):
             held.base = base
 
@@ -176,9 +197,9 @@ class DeckTrajectory:
         keep = bisect.bisect_right(self._stamps, t_ns, lo=self._first) - 1
         if keep <= self._first:
             return  # nothing held before the newest one at or before t_ns
-        for stamp in self._stamps[self._first:keep]:
+        for stamp in self._stamps[self._first : keep]:
             del self._held[stamp]
         self._first = max(self._first, keep)
         if self._first > 1024 and self._first > len(self._stamps) // 2:
-            del self._stamps[:self._first]
+            del self._stamps[: self._first]
             self._first = 0

@@ -5,6 +5,7 @@ answered at its start); the deck motion is exogenous and enters each stage as th
 `BaseMotion` at that stage's time. `STAGES[name]` lists those times as fractions of the
 step, so the caller fetches exactly the deck samples the integrator uses.
 """
+
 import numpy as np
 from shipsim_common.float_lists import floats
 
@@ -26,8 +27,10 @@ def rk4_step(acceleration, q, v, dt, bases):
     v4 = [x + dt * y for x, y in zip(v, a3)]
     a4 = floats(acceleration([x + dt * y for x, y in zip(q, v3)], v4, end))
     sixth = dt / 6.0
-    return (np.array([x + sixth * (k1 + 2.0 * (k2 + k3) + k4) for x, k1, k2, k3, k4 in zip(q, v, v2, v3, v4)]),
-            np.array([x + sixth * (k1 + 2.0 * (k2 + k3) + k4) for x, k1, k2, k3, k4 in zip(v, a1, a2, a3, a4)]))
+    return (
+        np.array([x + sixth * (k1 + 2.0 * (k2 + k3) + k4) for x, k1, k2, k3, k4 in zip(q, v, v2, v3, v4)]),
+        np.array([x + sixth * (k1 + 2.0 * (k2 + k3) + k4) for x, k1, k2, k3, k4 in zip(v, a1, a2, a3, a4)]),
+    )
 
 
 def semi_implicit_euler_step(acceleration, q, v, dt, bases):

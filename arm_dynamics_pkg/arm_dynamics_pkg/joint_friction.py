@@ -3,6 +3,7 @@
 The Coulomb term is smoothed over the speed v_c so the right-hand side RK4 integrates
 stays continuous; at |v| >> v_c it is the classical f_c sign(v).
 """
+
 import numpy as np
 
 

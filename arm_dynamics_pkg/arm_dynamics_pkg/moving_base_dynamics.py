@@ -20,6 +20,7 @@ Deck motion enters as a `BaseMotion`: the Pinocchio free-flyer configuration, it
 body-frame twist and spatial acceleration, computed once per deck sample (the RK4
 stages of consecutive steps share samples).
 """
+
 import numpy as np
 import pinocchio
 from arm_dynamics_pkg.compiled_rk4 import compiled_rk4
@@ -60,8 +61,24 @@ def base_motion(deck):
     ay = r01 * x + r11 * y + r21 * z - (wz * vx - wx * vz)
     az = r02 * x + r12 * y + r22 * z - (wx * vy - wy * vx)
     x, y, z = floats(deck.angular_acceleration)
-    motion = np.array((*floats(deck.position), *rpy_quaternion(roll, pitch, yaw), vx, vy, vz, wx, wy, wz,
-                       ax, ay, az, r00 * x + r10 * y + r20 * z, r01 * x + r11 * y + r21 * z, r02 * x + r12 * y + r22 * z))
+    motion = np.array(
+        (
+            *floats(deck.position),
+            *rpy_quaternion(roll, pitch, yaw),
+            vx,
+            vy,
+            vz,
+            wx,
+            wy,
+            wz,
+            ax,
+            ay,
+            az,
+            r00 * x + r10 * y + r20 * z,
+            r01 * x + r11 * y + r21 * z,
+            r02 * x + r12 * y + r22 * z,
+        )
+    )
     return BaseMotion(motion, np.array(rows))
 
 
@@ -136,7 +153,10 @@ class MovingBaseDynamics:
         if self._compiled is None:
             stepper, why = compiled_rk4(self.floating, self.fixed)
             if stepper is not None and not self._agrees_with(stepper):
-                stepper, why = None, "the compiled one disagrees with the Python path (built against another Pinocchio?)"
+                stepper, why = (
+                    None,
+                    "the compiled one disagrees with the Python path (built against another Pinocchio?)",
+                )
             self._compiled = (stepper, why)
         return self._compiled[0]
 
@@ -152,7 +172,9 @@ class MovingBaseDynamics:
         fields = np.concatenate([[0.1, -0.2, 0.3], [0.1, 0.2, -0.1, 0.0], rng.normal(size=12)])
         fields[3:7] /= np.linalg.norm(fields[3:7])
         (base,) = deck_frame_base_motions([fields])
-        q = np.clip(rng.uniform(-1.0, 1.0, self.dof), self.fixed.lowerPositionLimit, self.fixed.upperPositionLimit)
+        q = np.clip(
+            rng.uniform(-1.0, 1.0, self.dof), self.fixed.lowerPositionLimit, self.fixed.upperPositionLimit
+        )
         v, tau = rng.normal(size=self.dof), rng.normal(size=self.dof) * 100.0
         reference = self.joint_accelerations(q, v, tau, base)
         compiled = stepper.joint_accelerations(q, v, tau, base.motion)
@@ -191,8 +213,13 @@ class MovingBaseDynamics:
     def tip_jacobian(self, q, base):
         """6 x n tip Jacobian of the arm joints: [tip point velocity; angular velocity] in world axes."""
         self._load_configuration(q, base)
-        jacobian = pinocchio.computeFrameJacobian(self.floating, self.floating_data, self._q, self.tip_frame,
-                                                  pinocchio.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        jacobian = pinocchio.computeFrameJacobian(
+            self.floating,
+            self.floating_data,
+            self._q,
+            self.tip_frame,
+            pinocchio.ReferenceFrame.LOCAL_WORLD_ALIGNED,
+        )
         return jacobian[:, 6:].copy()
 
     def tip_generalized_force(self, q, base, force, moment):
@@ -208,7 +235,9 @@ class MovingBaseDynamics:
         (q, v: arrays or float sequences; an array back)."""
         self._load(q, v, base)
         bias = pinocchio.rnea(self.floating, self.floating_data, self._q, self._v, self._a)
-        return pinocchio.aba(self.fixed, self.fixed_data, self._q[7:], self._zero, generalized_force - bias[6:])
+        return pinocchio.aba(
+            self.fixed, self.fixed_data, self._q[7:], self._zero, generalized_force - bias[6:]
+        )
 
     def tip_placement(self, q, base):
         """(position, rotation) of the tip frame in world."""

@@ -15,6 +15,7 @@ into the limit removed). A non-finite state or a joint speed above its URDF limi
 raises SimulationStopped and leaves the state as it was. `reset()` restores the initial joint state but keeps the clock running forward:
 /clock never jumps back for the other nodes.
 """
+
 from operator import gt, le
 from typing import NamedTuple
 
@@ -78,12 +79,14 @@ def _check_friction_stiffness(arm, q, dt, integrator):
     advice = "lower dt"
     if friction.coulomb.any() and _friction_step_rate(friction, compliance, dt, np.inf) < limit:
         # The rate falls as coulomb_velocity grows, and passes at infinity (just checked).
-        least = least_passing(lambda v_c: _friction_step_rate(friction, compliance, dt, v_c) < limit,
-                              friction.coulomb_velocity)
+        least = least_passing(
+            lambda v_c: _friction_step_rate(friction, compliance, dt, v_c) < limit, friction.coulomb_velocity
+        )
         advice = f"raise coulomb_velocity to at least {least:.3g} rad/s or lower dt"
     raise ConfigurationError(
         f"joint friction is too stiff for {integrator} at dt = {dt:g} s: near rest it damps the arm (at its initial "
-        f"configuration) at {rate:.3g} per step, above {limit} where the joints no longer settle at rest; {advice}")
+        f"configuration) at {rate:.3g} per step, above {limit} where the joints no longer settle at rest; {advice}"
+    )
 
 
 class ArmSimulation:
@@ -106,24 +109,38 @@ class ArmSimulation:
         self._stage_offsets = tuple(int(round(f * self.dt_ns)) for f in STAGES[self.integrator])
         self.deck = DeckTrajectory()
         self._bases = {}
-        self.commands = CommandArbiter(arm.joint_names, controller_names(params["controllers"]),
-                                       params["active_controller"],
-                                       seconds_to_ns(params["command_timeout"]))
+        self.commands = CommandArbiter(
+            arm.joint_names,
+            controller_names(params["controllers"]),
+            params["active_controller"],
+            seconds_to_ns(params["command_timeout"]),
+        )
         self.watchdog_policy = params["watchdog_policy"]
         self.hold_damping = params["hold_damping"]
         self.initial_positions = self._initial("initial_positions", params)
         self.initial_velocities = self._initial("initial_velocities", params)
-        outside = [n for n, q, lo, hi in zip(arm.joint_names, self.initial_positions, arm.lower_limits,
-                                            arm.upper_limits) if not lo <= q <= hi]
+        outside = [
+            n
+            for n, q, lo, hi in zip(
+                arm.joint_names, self.initial_positions, arm.lower_limits, arm.upper_limits
+            )
+            if not lo <= q <= hi
+        ]
         if outside:
-            raise ConfigurationError(f"parameter 'initial_positions': joint {outside[0]!r} starts outside its "
-                                     "URDF position limits")
-        too_fast = [(n, v, limit) for n, v, limit in zip(arm.joint_names, self.initial_velocities,
-                                                         arm.velocity_limits) if abs(v) > limit]
+            raise ConfigurationError(
+                f"parameter 'initial_positions': joint {outside[0]!r} starts outside its URDF position limits"
+            )
+        too_fast = [
+            (n, v, limit)
+            for n, v, limit in zip(arm.joint_names, self.initial_velocities, arm.velocity_limits)
+            if abs(v) > limit
+        ]
         if too_fast:
             name, speed, limit = too_fast[0]
-            raise ConfigurationError(f"parameter 'initial_velocities': joint {name!r} starts at {speed:g}, above "
-                                     f"its URDF speed limit {limit:g}")
+            raise ConfigurationError(
+                f"parameter 'initial_velocities': joint {name!r} starts at {speed:g}, above "
+                f"its URDF speed limit {limit:g}"
+            )
         _check_friction_stiffness(arm, self.initial_positions, self.dt, params["integrator"])
         self.t_ns = 0
         self.q = self.initial_positions.copy()
@@ -214,9 +231,11 @@ class ArmSimulation:
     def rejections(self):
         """[(kind of input, how many were rejected, the last reason)] of every input the
         simulator refuses: commands, ship motion, tip wrenches."""
-        return [("command(s)", sum(self.commands.rejected.values()), self.commands.last_rejection),
-                ("ship motion message(s)", self.rejected_ship_motion, self.last_ship_motion_rejection),
-                ("tip wrench(es)", self.rejected_wrenches, self.last_wrench_rejection)]
+        return [
+            ("command(s)", sum(self.commands.rejected.values()), self.commands.last_rejection),
+            ("ship motion message(s)", self.rejected_ship_motion, self.last_ship_motion_rejection),
+            ("tip wrench(es)", self.rejected_wrenches, self.last_wrench_rejection),
+        ]
 
     # Switches in lockstep ----------------------------------------------------------------
     def request_switch(self, name):
@@ -234,8 +253,9 @@ class ArmSimulation:
 
     def answered(self):
         """The active controller, and the one a pending switch goes to, have answered the present state."""
-        return self.commands.answered(self.t_ns) and (self.pending_switch is None or
-                                                      self.commands.answered(self.t_ns, self.pending_switch))
+        return self.commands.answered(self.t_ns) and (
+            self.pending_switch is None or self.commands.answered(self.t_ns, self.pending_switch)
+        )
 
     def take_pending_switch(self):
         """Make the pending switch at the present state: (accepted, text), or None when none
@@ -256,8 +276,10 @@ class ArmSimulation:
         if frame not in WRENCH_FRAMES or not all(np.isfinite(values)):
             reason = f"tip wrench needs frame_id in {WRENCH_FRAMES} and finite values, got {frame!r} {values}"
         elif stamp_ns > self.t_ns:
-            reason = (f"tip wrench stamped {stamp_ns} ns, ahead of sim time {self.t_ns} ns (is its publisher "
-                      "on use_sim_time:=true?)")
+            reason = (
+                f"tip wrench stamped {stamp_ns} ns, ahead of sim time {self.t_ns} ns (is its publisher "
+                "on use_sim_time:=true?)"
+            )
         else:
             reason = None
         if reason is not None:
@@ -293,15 +315,19 @@ class ArmSimulation:
         if effort is not None:
             if self.watchdog_active:
                 self.watchdog_active = False
-                self.events.append(f"watchdog lifted at t = {self.t_ns * 1e-9:.6f} s: "
-                                   f"{self.commands.active!r} commands again")
+                self.events.append(
+                    f"watchdog lifted at t = {self.t_ns * 1e-9:.6f} s: "
+                    f"{self.commands.active!r} commands again"
+                )
             return effort, self.commands.active
         if not self.watchdog_active:
             self.watchdog_active = True
             self.watchdog_events += 1
             why = "timed out waiting for" if timed_out else "no valid recent command from"
-            self.events.append(f"watchdog at t = {self.t_ns * 1e-9:.6f} s: {why} {self.commands.active!r}; "
-                               f"applying {self.watchdog_policy}")
+            self.events.append(
+                f"watchdog at t = {self.t_ns * 1e-9:.6f} s: {why} {self.commands.active!r}; "
+                f"applying {self.watchdog_policy}"
+            )
         self.watchdog_steps += 1
         return self._watchdog_effort(start), WATCHDOG
 
@@ -321,16 +347,23 @@ class ArmSimulation:
         if wrench is None and not arm.friction.active:
             compiled = arm.dynamics.compiled_rk4() if self._rk4 else None
             if compiled is not None:
-                q, v = compiled.step(self.q, self.v, effort, self.dt, bases[0].motion, bases[1].motion,
-                                     bases[2].motion)
+                q, v = compiled.step(
+                    self.q, self.v, effort, self.dt, bases[0].motion, bases[1].motion, bases[2].motion
+                )
             else:
                 # What Arm.joint_accelerations reduces to without friction or wrench, one call less per stage.
                 dynamics = arm.dynamics.joint_accelerations
-                q, v = self._integrate(lambda q, v, base: dynamics(q, v, effort, base), self.q, self.v, self.dt,
-                                       bases)
+                q, v = self._integrate(
+                    lambda q, v, base: dynamics(q, v, effort, base), self.q, self.v, self.dt, bases
+                )
         else:
-            q, v = self._integrate(lambda q, v, base: arm.joint_accelerations(q, v, effort, base, wrench), self.q,
-                                   self.v, self.dt, bases)
+            q, v = self._integrate(
+                lambda q, v, base: arm.joint_accelerations(q, v, effort, base, wrench),
+                self.q,
+                self.v,
+                self.dt,
+                bases,
+            )
         q, v = self._checked(q, v)
         self.q, self.v, self.effort = q, v, effort
         self.t_ns += self.dt_ns
@@ -345,8 +378,11 @@ class ArmSimulation:
         # the comparisons, so the usual case is these three.
         positions = q.tolist()
         lower, upper = self._position_limits
-        if all(map(le, map(abs, v.tolist()), self._speed_limits)) and all(map(le, lower, positions)) and \
-                all(map(le, positions, upper)):
+        if (
+            all(map(le, map(abs, v.tolist()), self._speed_limits))
+            and all(map(le, lower, positions))
+            and all(map(le, positions, upper))
+        ):
             return q, v
         self._check(q, v)
         return self._stop_at_limits(q, v)
@@ -354,14 +390,17 @@ class ArmSimulation:
     def _check(self, q, v):
         t = (self.t_ns + self.dt_ns) * 1e-9
         if not (np.isfinite(q).all() and np.isfinite(v).all()):
-            raise SimulationStopped(f"non-finite joint state at t = {t:.6f} s (q = {q.tolist()}, v = {v.tolist()}); "
-                                    "stopped")
+            raise SimulationStopped(
+                f"non-finite joint state at t = {t:.6f} s (q = {q.tolist()}, v = {v.tolist()}); stopped"
+            )
         over = np.abs(v) > self.arm.velocity_limits
         if not over.any():
             return  # finite and within the speed limits: a position limit was reached
         i = int(np.argmax(over))
-        raise SimulationStopped(f"joint {self.arm.joint_names[i]!r} speed {abs(v[i]):.4g} above its limit "
-                                f"{self.arm.velocity_limits[i]:.4g} at t = {t:.6f} s; stopped")
+        raise SimulationStopped(
+            f"joint {self.arm.joint_names[i]!r} speed {abs(v[i]):.4g} above its limit "
+            f"{self.arm.velocity_limits[i]:.4g} at t = {t:.6f} s; stopped"
+        )
 
     def _stop_at_limits(self, q, v):
         low, high = q < self.arm.lower_limits, q > self.arm.upper_limits
@@ -378,8 +417,13 @@ class ArmSimulation:
             relative, relative_rotation = self.arm.dynamics.tip_in_deck(self.q)
             base = self._base(self.t_ns)
             rotation = base.rotation
-            self._tip_poses = (key, ((relative, relative_rotation),
-                                     (base.configuration[:3] + rotation @ relative, rotation @ relative_rotation)))
+            self._tip_poses = (
+                key,
+                (
+                    (relative, relative_rotation),
+                    (base.configuration[:3] + rotation @ relative, rotation @ relative_rotation),
+                ),
+            )
         return self._tip_poses[1]
 
     def current_base(self):

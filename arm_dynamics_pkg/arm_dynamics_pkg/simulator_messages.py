@@ -3,6 +3,7 @@
 The node publishes these and the in-process runner records the same ones, so a run
 through the graph and one in process carry identical bytes for identical states.
 """
+
 import numpy as np
 import pinocchio
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -48,8 +49,10 @@ def _pose(t_ns, frame, position, rotation):
 def tip_pose_messages(simulation):
     """(/arm/tip_pose in `deck`, /arm/tip_pose_world in `world`) at the simulation's time."""
     (relative, relative_rotation), (position, rotation) = simulation.tip_poses()
-    return (_pose(simulation.t_ns, DECK_FRAME, relative, relative_rotation),
-            _pose(simulation.t_ns, WORLD_FRAME, position, rotation))
+    return (
+        _pose(simulation.t_ns, DECK_FRAME, relative, relative_rotation),
+        _pose(simulation.t_ns, WORLD_FRAME, position, rotation),
+    )
 
 
 def marker_array(simulation):
@@ -64,7 +67,9 @@ def marker_array(simulation):
     points = simulation.arm.dynamics.link_positions(simulation.q, base)
     arm = Marker(type=Marker.LINE_STRIP, action=Marker.ADD, ns="arm", id=1)
     arm.pose.orientation.w = 1.0
-    arm.points = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in [base.configuration[:3]] + points]
+    arm.points = [
+        Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in [base.configuration[:3]] + points
+    ]
     arm.scale.x = 0.08
     arm.color.r, arm.color.g, arm.color.b, arm.color.a = 0.9, 0.6, 0.1, 1.0
     payload = Marker(type=Marker.SPHERE, action=Marker.ADD, ns="payload", id=2)
@@ -80,8 +85,13 @@ def marker_array(simulation):
 
 def diagnostics_message(t_ns, level, summary, values, hardware_id="arm"):
     """/diagnostics with one status 'simulator'; `values` a dict shown as key/value pairs."""
-    status = DiagnosticStatus(level=level, name="simulator", message=summary, hardware_id=hardware_id,
-                              values=[KeyValue(key=str(k), value=str(v)) for k, v in values.items()])
+    status = DiagnosticStatus(
+        level=level,
+        name="simulator",
+        message=summary,
+        hardware_id=hardware_id,
+        values=[KeyValue(key=str(k), value=str(v)) for k, v in values.items()],
+    )
     message = DiagnosticArray(status=[status])
     message.header.stamp = ns_to_time(t_ns)
     return message

@@ -15,6 +15,7 @@ Subscribes /ship/odom + /ship/accel (paired by stamp), /controllers/<name>/joint
 Stops with status 1 on a non-finite state or a joint over its speed limit, with 0 at
 `duration`.
 """
+
 import math
 import time
 
@@ -38,8 +39,13 @@ from visualization_msgs.msg import MarkerArray
 from arm_dynamics_pkg.arm import load_arm
 from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS
 from arm_dynamics_pkg.simulation import ArmSimulation, SimulationStopped
-from arm_dynamics_pkg.simulator_messages import (clock_message, diagnostics_message, joint_state_message,
-                                                 marker_array, tip_pose_messages)
+from arm_dynamics_pkg.simulator_messages import (
+    clock_message,
+    diagnostics_message,
+    joint_state_message,
+    marker_array,
+    tip_pose_messages,
+)
 
 STOP_STATUS = 1
 FLUSH_SECONDS = 0.5  # wall time for the last messages to reach subscribers before exiting
@@ -54,8 +60,10 @@ class SimulatorNode(Node):
         if self.get_parameter("use_sim_time").value:
             # The clock's source does not listen to itself (a scenario's /** sets it for all).
             self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, False)])
-            self.get_logger().info("use_sim_time set false: the simulator is the /clock source (its messages "
-                                   "carry the simulation time)")
+            self.get_logger().info(
+                "use_sim_time set false: the simulator is the /clock source (its messages "
+                "carry the simulation time)"
+            )
         self.params = declare_parameters(self, SIMULATOR_PARAMETERS)
         self.arm = load_arm(self.params)
         self.sim = ArmSimulation(self.arm, self.params)
@@ -94,30 +102,47 @@ class SimulatorNode(Node):
         self.active_pub.publish(String(data=self.sim.commands.active))
 
         # Serialized (deck_cdr): rclpy's conversion of an Odometry to Python costs more than a step.
-        self.create_subscription(Odometry, "/ship/odom", lambda data: self._on_ship_motion("odom", data),
-                                 qos.SHIP_MOTION, raw=True)
-        self.create_subscription(AccelStamped, "/ship/accel", lambda data: self._on_ship_motion("accel", data),
-                                 qos.SHIP_MOTION, raw=True)
+        self.create_subscription(
+            Odometry, "/ship/odom", lambda data: self._on_ship_motion("odom", data), qos.SHIP_MOTION, raw=True
+        )
+        self.create_subscription(
+            AccelStamped,
+            "/ship/accel",
+            lambda data: self._on_ship_motion("accel", data),
+            qos.SHIP_MOTION,
+            raw=True,
+        )
         for name in self.sim.commands.controllers:
-            self.create_subscription(JointState, f"/controllers/{name}/joint_torque",
-                                     lambda message, name=name: self._on_command(name, message), qos.STATE)
+            self.create_subscription(
+                JointState,
+                f"/controllers/{name}/joint_torque",
+                lambda message, name=name: self._on_command(name, message),
+                qos.STATE,
+            )
         self.create_subscription(String, "/arm/active_controller", self._on_select, qos.LATCHED)
         self.create_subscription(WrenchStamped, "/arm/tip_wrench", self._on_wrench, qos.STATE)
-        for service, handler in (("pause", self._on_pause), ("resume", self._on_resume), ("step", self._on_step),
-                                 ("reset", self._on_reset)):
+        for service, handler in (
+            ("pause", self._on_pause),
+            ("resume", self._on_resume),
+            ("step", self._on_step),
+            ("reset", self._on_reset),
+        ):
             self.create_service(Trigger, f"~/{service}", handler)
 
         if self.lockstep:
             tick = max(0.001, min(self.params["resend_period"], self.params["command_timeout"]) / 4)
             self.create_timer(tick, self._on_lockstep_tick, clock=self.wall)
         else:
-            self.create_timer(self.sim.dt / self.params["real_time_factor"], self._on_real_time_tick, clock=self.wall)
+            self.create_timer(
+                self.sim.dt / self.params["real_time_factor"], self._on_real_time_tick, clock=self.wall
+            )
         self.create_timer(self.params["diagnostics_period"], self._report, clock=self.wall)
         self.get_logger().info(
             f"{self.params['model']} ({', '.join(self.arm.joint_names)}), payload {self.params['payload_mass']:g} kg, "
             f"{self.params['integrator']} at dt = {self.sim.dt:g} s ({self.sim.stepping_note()}), "
             f"{self.params['mode']}, "
-            f"active controller {self.sim.commands.active!r}")
+            f"active controller {self.sim.commands.active!r}"
+        )
 
     # --- inputs -------------------------------------------------------------------------
 
@@ -131,8 +156,9 @@ class SimulatorNode(Node):
 
     def _on_command(self, controller, message):
         self._heard_a_command = True
-        reason = self.sim.offer_command(controller, time_to_ns(message.header.stamp), list(message.name),
-                                        list(message.effort))
+        reason = self.sim.offer_command(
+            controller, time_to_ns(message.header.stamp), list(message.name), list(message.effort)
+        )
         if reason is not None:
             self._log_rejections()
         if reason is None or controller == self.sim.commands.active:
@@ -141,7 +167,9 @@ class SimulatorNode(Node):
     def _on_select(self, message):
         name = message.data.strip()
         # Lockstep: the core's rule (ArmSimulation.request_switch), which the in-process runner follows too.
-        decision = self.sim.request_switch(name) if self.lockstep else self.sim.commands.select(name, self.sim.t_ns)
+        decision = (
+            self.sim.request_switch(name) if self.lockstep else self.sim.commands.select(name, self.sim.t_ns)
+        )
         if decision is not None:
             self._announce_switch(*decision)
         self._advance()
@@ -156,9 +184,12 @@ class SimulatorNode(Node):
 
     def _on_wrench(self, message):
         wrench = message.wrench
-        reason = self.sim.offer_tip_wrench(time_to_ns(message.header.stamp), message.header.frame_id,
-                                           (wrench.force.x, wrench.force.y, wrench.force.z),
-                                           (wrench.torque.x, wrench.torque.y, wrench.torque.z))
+        reason = self.sim.offer_tip_wrench(
+            time_to_ns(message.header.stamp),
+            message.header.frame_id,
+            (wrench.force.x, wrench.force.y, wrench.force.z),
+            (wrench.torque.x, wrench.torque.y, wrench.torque.z),
+        )
         if reason is not None:
             self._last_problem = reason
             self._log_rejections()
@@ -184,8 +215,11 @@ class SimulatorNode(Node):
         before = self.sim.t_ns
         self._advance()
         response.success = True
-        response.message = (f"stepped to t = {self.sim.t_ns * 1e-9:.6f} s" if self.sim.t_ns != before else
-                            f"one step queued at t = {before * 1e-9:.6f} s (waiting for its inputs)")
+        response.message = (
+            f"stepped to t = {self.sim.t_ns * 1e-9:.6f} s"
+            if self.sim.t_ns != before
+            else f"one step queued at t = {before * 1e-9:.6f} s (waiting for its inputs)"
+        )
         return response
 
     def _on_reset(self, request, response):
@@ -194,7 +228,8 @@ class SimulatorNode(Node):
             self._apply_reset()
         response.success = True
         response.message = "reset to the initial joint state" + (
-            "" if not self._reset_pending else " after the step in progress")
+            "" if not self._reset_pending else " after the step in progress"
+        )
         return response
 
     def _apply_reset(self):
@@ -238,7 +273,9 @@ class SimulatorNode(Node):
             return
         # While the watchdog holds, wait only one resend period, so a dead controller does
         # not slow every step to command_timeout; a returning one is heard within a step.
-        patience = self.params["resend_period"] if self.sim.watchdog_active else self.params["command_timeout"]
+        patience = (
+            self.params["resend_period"] if self.sim.watchdog_active else self.params["command_timeout"]
+        )
         if self._may_step() and now - self._waiting_since >= patience:
             self._advance(timed_out=True)
         elif now - self._last_send >= self.params["resend_period"]:
@@ -279,15 +316,22 @@ class SimulatorNode(Node):
         self._warn_if_ship_motion_stale()
 
     def _warn_if_ship_motion_stale(self):
-        if self._waiting_since and time.monotonic() - self._waiting_since > self.params["ship_motion_timeout"] \
-                and not self.sim.ready():
-            self._last_problem = (f"waiting {time.monotonic() - self._waiting_since:.0f} s for ship motion up to "
-                                  f"t = {self.sim.stage_times()[-1] * 1e-9:.6f} s (newest: "
-                                  f"{'none' if self.sim.deck.newest_ns is None else self.sim.deck.newest_ns * 1e-9})")
+        if (
+            self._waiting_since
+            and time.monotonic() - self._waiting_since > self.params["ship_motion_timeout"]
+            and not self.sim.ready()
+        ):
+            self._last_problem = (
+                f"waiting {time.monotonic() - self._waiting_since:.0f} s for ship motion up to "
+                f"t = {self.sim.stage_times()[-1] * 1e-9:.6f} s (newest: "
+                f"{'none' if self.sim.deck.newest_ns is None else self.sim.deck.newest_ns * 1e-9})"
+            )
             if self._stale_since_ns != self.sim.t_ns:  # once per stalled step, in the log as well
                 self._stale_since_ns = self.sim.t_ns
-                self.get_logger().warning(f"{self._last_problem}: is sea_state running, on this domain, "
-                                          "with a lookahead beyond the step?")
+                self.get_logger().warning(
+                    f"{self._last_problem}: is sea_state running, on this domain, "
+                    "with a lookahead beyond the step?"
+                )
 
     def _step(self, timed_out):
         if self._paused:
@@ -339,8 +383,14 @@ class SimulatorNode(Node):
             # A reliable message whose packet was lost on the way is re-sent only after the
             # reader hears a heartbeat (DDS: every few seconds), so a writer that exits
             # at once can lose the last state or a latched /arm/active_controller_state.
-            for publisher in (self.joint_pub, self.clock_pub, self.active_pub, self.tip_pub, self.tip_world_pub,
-                              self.diagnostics_pub):
+            for publisher in (
+                self.joint_pub,
+                self.clock_pub,
+                self.active_pub,
+                self.tip_pub,
+                self.tip_world_pub,
+                self.diagnostics_pub,
+            ):
                 publisher.wait_for_all_acked(Duration(seconds=ACK_WAIT_SECONDS))
             self.pending_exit = NodeExit(status, reason)
 
@@ -357,14 +407,19 @@ class SimulatorNode(Node):
         if self._stopping:
             return
         now = time.monotonic()
-        self._real_time_factor = (self.sim.t_ns - self._report_sim_ns) * 1e-9 / max(now - self._report_wall, 1e-9)
+        self._real_time_factor = (
+            (self.sim.t_ns - self._report_sim_ns) * 1e-9 / max(now - self._report_wall, 1e-9)
+        )
         self._report_wall, self._report_sim_ns = now, self.sim.t_ns
         rejected = sum(self.sim.commands.rejected.values())
         problems = rejected > self._rejections_reported or self.sim.watchdog_active or self._last_problem
         self._rejections_reported = rejected
         self._log_rejections()
-        summary = ("watchdog: " + self.params["watchdog_policy"] if self.sim.watchdog_active else
-                   self._last_problem or ("paused" if self._paused else "running"))
+        summary = (
+            "watchdog: " + self.params["watchdog_policy"]
+            if self.sim.watchdog_active
+            else self._last_problem or ("paused" if self._paused else "running")
+        )
         self._publish_diagnostics(DiagnosticStatus.WARN if problems else DiagnosticStatus.OK, summary)
         self._last_problem = ""
 
@@ -382,19 +437,35 @@ class SimulatorNode(Node):
     def _publish_diagnostics(self, level, summary):
         sim = self.sim
         values = {
-            "t": f"{sim.t_ns * 1e-9:.6f}", "steps": sim.steps, "mode": self.params["mode"],
-            "real_time_factor": f"{self._real_time_factor:.3f}" if math.isfinite(self._real_time_factor) else "n/a",
-            "paused": self._paused, "active_controller": sim.commands.active,
-            "watchdog_active": sim.watchdog_active, "watchdog_policy": self.params["watchdog_policy"],
-            "watchdog_events": sim.watchdog_events, "watchdog_steps": sim.watchdog_steps,
+            "t": f"{sim.t_ns * 1e-9:.6f}",
+            "steps": sim.steps,
+            "mode": self.params["mode"],
+            "real_time_factor": f"{self._real_time_factor:.3f}"
+            if math.isfinite(self._real_time_factor)
+            else "n/a",
+            "paused": self._paused,
+            "active_controller": sim.commands.active,
+            "watchdog_active": sim.watchdog_active,
+            "watchdog_policy": self.params["watchdog_policy"],
+            "watchdog_events": sim.watchdog_events,
+            "watchdog_steps": sim.watchdog_steps,
             "rejected_commands": sum(sim.commands.rejected.values()),
-            **{f"rejected_commands.{reason}": count for reason, count in sorted(sim.commands.rejected.items())},
-            "last_rejection": sim.commands.last_rejection, "saturated_steps": sim.saturated_steps,
-            "limit_stops": sim.limit_stops, "rejected_tip_wrenches": sim.rejected_wrenches,
+            **{
+                f"rejected_commands.{reason}": count
+                for reason, count in sorted(sim.commands.rejected.items())
+            },
+            "last_rejection": sim.commands.last_rejection,
+            "saturated_steps": sim.saturated_steps,
+            "limit_stops": sim.limit_stops,
+            "rejected_tip_wrenches": sim.rejected_wrenches,
             "rejected_ship_motion": sim.rejected_ship_motion,
-            "ship_motion_newest": "none" if sim.deck.newest_ns is None else f"{sim.deck.newest_ns * 1e-9:.6f}",
+            "ship_motion_newest": "none"
+            if sim.deck.newest_ns is None
+            else f"{sim.deck.newest_ns * 1e-9:.6f}",
         }
-        self.diagnostics_pub.publish(diagnostics_message(sim.t_ns, level, summary, values, self.params["model"]))
+        self.diagnostics_pub.publish(
+            diagnostics_message(sim.t_ns, level, summary, values, self.params["model"])
+        )
 
 
 def main(args=None):

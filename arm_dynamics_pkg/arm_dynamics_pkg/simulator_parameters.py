@@ -6,6 +6,7 @@ describe the simulation (step, integrator, initial state, timing, controllers).
 Joint-indexed settings are named, `"shoulder=-0.6, elbow=0.4"`, so a typo in a joint
 name is refused instead of shifting every value by one joint.
 """
+
 from arm_dynamics_pkg.integrators import INTEGRATORS
 from shipsim_common.errors import ConfigurationError
 from shipsim_common.parameter_spec import ParameterError, ParameterSpec, resolve
@@ -17,62 +18,171 @@ WATCHDOG_POLICIES = ("zero_torque", "hold")
 DEFAULT_CONTROLLERS = "pd, rlc, adaptive_rlc, ship_ff, gravity_hold"
 
 ARM_PARAMETERS = [
-    ParameterSpec("model", "strength_amplifier_3dof",
-                  "arm model: the paper's 3-DOF strength amplifier (Fig. 4), its 1-DOF planar system "
-                  "(Fig. 3, Eq. 19), or 'urdf' for your own serial arm from urdf_path", choices=MODELS),
-    ParameterSpec("urdf_path", "", "URDF file of your own serial arm (used when model is 'urdf'); "
-                  "its root link is bolted to the deck frame, its joint, effort and speed limits apply"),
-    ParameterSpec("tip_link", "", "link whose origin is the tip (payload point, tip poses, tip wrench); "
-                  "empty: the last link of the chain"),
-    ParameterSpec("payload_mass", 226.8, "payload at the tip in kg (default 500 lb, the paper's case)",
-                  minimum=0.0, maximum=100000.0),
-    ParameterSpec("payload_inertia", [0.0, 0.0, 0.0],
-                  "payload principal inertia [Ixx, Iyy, Izz] about its centre, in the tip frame, kg m^2 "
-                  "(default zero: a point mass as in the paper's Appendix A)", minimum=0.0, length=3),
-    ParameterSpec("gravity", 9.80665, "magnitude g of gravity along -z of world, m/s^2", minimum=0.0, maximum=100.0),
-    ParameterSpec("viscous_friction", "", "joint viscous friction, 'joint=coefficient, ...' in N m s/rad "
-                  "(N s/m for prismatic joints); unnamed joints have none"),
-    ParameterSpec("coulomb_friction", "", "joint Coulomb friction, 'joint=level, ...' in N m (N); "
-                  "unnamed joints have none"),
-    ParameterSpec("coulomb_velocity", 1e-3, "speed (rad/s) over which Coulomb friction rises to its level "
-                  "(tanh), so RK4 sees a smooth right-hand side", minimum=0.0, maximum=10.0, min_exclusive=True),
+    ParameterSpec(
+        "model",
+        "strength_amplifier_3dof",
+        "arm model: the paper's 3-DOF strength amplifier (Fig. 4), its 1-DOF planar system "
+        "(Fig. 3, Eq. 19), or 'urdf' for your own serial arm from urdf_path",
+        choices=MODELS,
+    ),
+    ParameterSpec(
+        "urdf_path",
+        "",
+        "URDF file of your own serial arm (used when model is 'urdf'); "
+        "its root link is bolted to the deck frame, its joint, effort and speed limits apply",
+    ),
+    ParameterSpec(
+        "tip_link",
+        "",
+        "link whose origin is the tip (payload point, tip poses, tip wrench); "
+        "empty: the last link of the chain",
+    ),
+    ParameterSpec(
+        "payload_mass",
+        226.8,
+        "payload at the tip in kg (default 500 lb, the paper's case)",
+        minimum=0.0,
+        maximum=100000.0,
+    ),
+    ParameterSpec(
+        "payload_inertia",
+        [0.0, 0.0, 0.0],
+        "payload principal inertia [Ixx, Iyy, Izz] about its centre, in the tip frame, kg m^2 "
+        "(default zero: a point mass as in the paper's Appendix A)",
+        minimum=0.0,
+        length=3,
+    ),
+    ParameterSpec(
+        "gravity", 9.80665, "magnitude g of gravity along -z of world, m/s^2", minimum=0.0, maximum=100.0
+    ),
+    ParameterSpec(
+        "viscous_friction",
+        "",
+        "joint viscous friction, 'joint=coefficient, ...' in N m s/rad "
+        "(N s/m for prismatic joints); unnamed joints have none",
+    ),
+    ParameterSpec(
+        "coulomb_friction",
+        "",
+        "joint Coulomb friction, 'joint=level, ...' in N m (N); unnamed joints have none",
+    ),
+    ParameterSpec(
+        "coulomb_velocity",
+        1e-3,
+        "speed (rad/s) over which Coulomb friction rises to its level "
+        "(tanh), so RK4 sees a smooth right-hand side",
+        minimum=0.0,
+        maximum=10.0,
+        min_exclusive=True,
+    ),
 ]
 
 SIMULATION_PARAMETERS = [
-    ParameterSpec("dt", 0.01, "integration and control step in s (the paper: 0.01 s); the grid of /clock",
-                  minimum=1e-5, maximum=1.0),
-    ParameterSpec("integrator", "rk4", "fixed-step integrator: RK4 (the paper's) or semi-implicit Euler",
-                  choices=tuple(INTEGRATORS)),
-    ParameterSpec("initial_positions", "", "initial joint positions, 'joint=value, ...' in rad (m); "
-                  "unnamed joints start at 0"),
-    ParameterSpec("initial_velocities", "", "initial joint velocities, 'joint=value, ...' in rad/s (m/s); "
-                  "unnamed joints start at 0"),
-    ParameterSpec("mode", "lockstep", "lockstep: each step waits for ship motion and the active "
-                  "controller's command (deterministic); real_time: paced to the wall clock", choices=MODES),
-    ParameterSpec("real_time_factor", 1.0, "real_time mode: simulated seconds per wall second",
-                  minimum=0.0, maximum=1000.0, min_exclusive=True),
-    ParameterSpec("command_timeout", 0.5, "s without a valid command of the active controller before the "
-                  "watchdog policy applies (lockstep: wall time waited for an answer; both modes: the "
-                  "largest sim-time age of the command in force)", minimum=0.0, maximum=3600.0, min_exclusive=True),
-    ParameterSpec("resend_period", 0.2, "lockstep: wall s between re-sends of the state while a command "
-                  "is awaited (a controller that joined late gets it; re-sends repeat the same message)",
-                  minimum=0.001, maximum=60.0),
-    ParameterSpec("ship_motion_timeout", 10.0, "lockstep: wall s to wait for the ship motion a step needs "
-                  "before reporting it stale on /diagnostics (the step still waits)", minimum=0.1, maximum=3600.0),
-    ParameterSpec("watchdog_policy", "zero_torque", "without a valid command: zero torque, or hold the "
-                  "current joint positions by gravity compensation plus damping", choices=WATCHDOG_POLICIES),
-    ParameterSpec("hold_damping", 5.0, "hold policy: damping rate in 1/s (torque -M(q) * rate * velocity)",
-                  minimum=0.0, maximum=1000.0),
-    ParameterSpec("controllers", DEFAULT_CONTROLLERS, "comma-separated names of the controllers whose "
-                  "/controllers/<name>/joint_torque the simulator listens to"),
+    ParameterSpec(
+        "dt",
+        0.01,
+        "integration and control step in s (the paper: 0.01 s); the grid of /clock",
+        minimum=1e-5,
+        maximum=1.0,
+    ),
+    ParameterSpec(
+        "integrator",
+        "rk4",
+        "fixed-step integrator: RK4 (the paper's) or semi-implicit Euler",
+        choices=tuple(INTEGRATORS),
+    ),
+    ParameterSpec(
+        "initial_positions",
+        "",
+        "initial joint positions, 'joint=value, ...' in rad (m); unnamed joints start at 0",
+    ),
+    ParameterSpec(
+        "initial_velocities",
+        "",
+        "initial joint velocities, 'joint=value, ...' in rad/s (m/s); unnamed joints start at 0",
+    ),
+    ParameterSpec(
+        "mode",
+        "lockstep",
+        "lockstep: each step waits for ship motion and the active "
+        "controller's command (deterministic); real_time: paced to the wall clock",
+        choices=MODES,
+    ),
+    ParameterSpec(
+        "real_time_factor",
+        1.0,
+        "real_time mode: simulated seconds per wall second",
+        minimum=0.0,
+        maximum=1000.0,
+        min_exclusive=True,
+    ),
+    ParameterSpec(
+        "command_timeout",
+        0.5,
+        "s without a valid command of the active controller before the "
+        "watchdog policy applies (lockstep: wall time waited for an answer; both modes: the "
+        "largest sim-time age of the command in force)",
+        minimum=0.0,
+        maximum=3600.0,
+        min_exclusive=True,
+    ),
+    ParameterSpec(
+        "resend_period",
+        0.2,
+        "lockstep: wall s between re-sends of the state while a command "
+        "is awaited (a controller that joined late gets it; re-sends repeat the same message)",
+        minimum=0.001,
+        maximum=60.0,
+    ),
+    ParameterSpec(
+        "ship_motion_timeout",
+        10.0,
+        "lockstep: wall s to wait for the ship motion a step needs "
+        "before reporting it stale on /diagnostics (the step still waits)",
+        minimum=0.1,
+        maximum=3600.0,
+    ),
+    ParameterSpec(
+        "watchdog_policy",
+        "zero_torque",
+        "without a valid command: zero torque, or hold the "
+        "current joint positions by gravity compensation plus damping",
+        choices=WATCHDOG_POLICIES,
+    ),
+    ParameterSpec(
+        "hold_damping",
+        5.0,
+        "hold policy: damping rate in 1/s (torque -M(q) * rate * velocity)",
+        minimum=0.0,
+        maximum=1000.0,
+    ),
+    ParameterSpec(
+        "controllers",
+        DEFAULT_CONTROLLERS,
+        "comma-separated names of the controllers whose "
+        "/controllers/<name>/joint_torque the simulator listens to",
+    ),
     ParameterSpec("active_controller", "pd", "controller applied at start; /arm/active_controller switches"),
-    ParameterSpec("start_paused", False, "publish the initial state, then wait for ~/resume (or ~/step) before "
-                  "stepping: lets a recorder and every controller connect first"),
-    ParameterSpec("duration", 0.0, "simulated s after which the simulator stops and exits 0; 0 runs until "
-                  "stopped", minimum=0.0),
+    ParameterSpec(
+        "start_paused",
+        False,
+        "publish the initial state, then wait for ~/resume (or ~/step) before "
+        "stepping: lets a recorder and every controller connect first",
+    ),
+    ParameterSpec(
+        "duration",
+        0.0,
+        "simulated s after which the simulator stops and exits 0; 0 runs until stopped",
+        minimum=0.0,
+    ),
     ParameterSpec("marker_period", 0.1, "simulated s between /arm/markers updates", minimum=0.0),
-    ParameterSpec("diagnostics_period", 1.0, "wall s between /diagnostics reports (rejections are "
-                  "reported at most this often)", minimum=0.1, maximum=60.0),
+    ParameterSpec(
+        "diagnostics_period",
+        1.0,
+        "wall s between /diagnostics reports (rejections are reported at most this often)",
+        minimum=0.1,
+        maximum=60.0,
+    ),
 ]
 
 SIMULATOR_PARAMETERS = ARM_PARAMETERS + SIMULATION_PARAMETERS
@@ -93,7 +203,9 @@ def joint_values(name, text, joint_names):
         if not sep or value != value or abs(value) == float("inf"):
             raise ParameterError(name, f"entry {entry!r} is not 'joint=number' (e.g. '{joint_names[0]}=0.5')")
         if joint not in joint_names:
-            raise ParameterError(name, f"unknown joint {joint!r}; the arm's joints are {', '.join(joint_names)}")
+            raise ParameterError(
+                name, f"unknown joint {joint!r}; the arm's joints are {', '.join(joint_names)}"
+            )
         if joint in values:
             raise ParameterError(name, f"joint {joint!r} is given twice")
         values[joint] = value
@@ -121,8 +233,11 @@ def check_hold_damping(damping, dt):
     diverges, bang-bang at the effort limits).
     """
     if damping * dt >= 1.0:
-        raise ParameterError("hold_damping", f"{damping:g} 1/s is too high for dt = {dt:g} s: a damping held over "
-                                             f"each step needs hold_damping < 1/dt = {1 / dt:g} 1/s")
+        raise ParameterError(
+            "hold_damping",
+            f"{damping:g} 1/s is too high for dt = {dt:g} s: a damping held over "
+            f"each step needs hold_damping < 1/dt = {1 / dt:g} 1/s",
+        )
 
 
 def resolve_simulator_parameters(params):
@@ -137,11 +252,15 @@ def check_simulator_parameters(values):
     as it declares it, then runs these): ConfigurationError or ParameterError, one line."""
     dt_ns = seconds_to_ns(values["dt"])
     if dt_ns % 2:
-        raise ConfigurationError(f"parameter 'dt': {values['dt']!r} s is not a whole number of 2 ns "
-                                 "(RK4's half step must fall on the integer-ns grid)")
+        raise ConfigurationError(
+            f"parameter 'dt': {values['dt']!r} s is not a whole number of 2 ns "
+            "(RK4's half step must fall on the integer-ns grid)"
+        )
     controllers = controller_names(values["controllers"])
     if values["active_controller"] not in controllers:
-        raise ParameterError("active_controller", f"{values['active_controller']!r} is not one of the "
-                             f"controllers: {', '.join(controllers)}")
+        raise ParameterError(
+            "active_controller",
+            f"{values['active_controller']!r} is not one of the controllers: {', '.join(controllers)}",
+        )
     if values["watchdog_policy"] == "hold":
         check_hold_damping(values["hold_damping"], dt_ns * 1e-9)

@@ -15,6 +15,7 @@ the fast path (tests) and is the peer baseline of the benchmark. `STRENGTH_AMPLI
 repeats the geometry of models/strength_amplifier_3dof.urdf in DH form.
 Nothing is cached on disk; a derivation takes a few seconds.
 """
+
 import math
 from dataclasses import dataclass
 
@@ -56,11 +57,17 @@ def _diagonal(x, y, z):
 
 
 STRENGTH_AMPLIFIER = DHArm(
-    offsets=(0.0, math.pi / 2, -math.pi / 2), d=(0.9, 0.0, 0.0), a=(-0.25, 1.5, 1.5), alpha=(math.pi / 2, 0.0, 0.0),
-    bodies=(Body(1, 350.0, (0.25, -0.45, 0.0), _diagonal(37.6, 28.0, 37.6)),   # turret, vertical = y1
-            Body(2, 150.0, (-0.8, 0.0, 0.0), _diagonal(1.0, 28.6, 28.6)),      # boom
-            Body(3, 100.0, (-0.9, 0.0, 0.0), _diagonal(0.375, 18.9375, 18.9375))),  # forearm
-    tip=(0.0, -0.35, 0.0))
+    offsets=(0.0, math.pi / 2, -math.pi / 2),
+    d=(0.9, 0.0, 0.0),
+    a=(-0.25, 1.5, 1.5),
+    alpha=(math.pi / 2, 0.0, 0.0),
+    bodies=(
+        Body(1, 350.0, (0.25, -0.45, 0.0), _diagonal(37.6, 28.0, 37.6)),  # turret, vertical = y1
+        Body(2, 150.0, (-0.8, 0.0, 0.0), _diagonal(1.0, 28.6, 28.6)),  # boom
+        Body(3, 100.0, (-0.9, 0.0, 0.0), _diagonal(0.375, 18.9375, 18.9375)),
+    ),  # forearm
+    tip=(0.0, -0.35, 0.0),
+)
 
 
 def _rotation(axis, angle):
@@ -75,7 +82,9 @@ def _rotation(axis, angle):
 def _dh(theta, d, a, alpha):
     """Eq. (6)."""
     ct, st, ca, sa = sympy.cos(theta), sympy.sin(theta), sympy.cos(alpha), sympy.sin(alpha)
-    return sympy.Matrix([[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st], [0, sa, ca, d], [0, 0, 0, 1]])
+    return sympy.Matrix(
+        [[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st], [0, sa, ca, d], [0, 0, 0, 1]]
+    )
 
 
 def _vee(skew):
@@ -108,7 +117,9 @@ def derive(arm, payload_mass, payload_inertia, gravity):
 
     sea_rotation = _rotation("z", s[2]) * _rotation("y", s[1]) * _rotation("x", s[0])  # Eq. (7)
     sea_rotation_rate = sum((sea_rotation.diff(s[k]) * sd[k] for k in range(3)), sympy.zeros(3, 3))
-    frames = [sympy.Matrix(sympy.BlockMatrix([[sea_rotation, s[3:, 0]], [sympy.zeros(1, 3), sympy.ones(1, 1)]]))]
+    frames = [
+        sympy.Matrix(sympy.BlockMatrix([[sea_rotation, s[3:, 0]], [sympy.zeros(1, 3), sympy.ones(1, 1)]]))
+    ]
     omegas = [_vee(sea_rotation.T * sea_rotation_rate)]  # deck angular velocity in deck axes
     for i in range(n):
         link = _dh(q[i] + _constant(arm.offsets[i]), arm.d[i], arm.a[i], _constant(arm.alpha[i]))
@@ -122,7 +133,9 @@ def derive(arm, payload_mass, payload_inertia, gravity):
         centre = frame[:3, :3] * sympy.Matrix(body.centre) + frame[:3, 3]
         velocity = centre.jacobian(coordinates) * rates  # Eq. (10)
         omega = omegas[body.frame]
-        kinetic += (body.mass * velocity.dot(velocity) + (omega.T * sympy.Matrix(body.inertia) * omega)[0]) / 2  # Eq. (14)
+        kinetic += (
+            body.mass * velocity.dot(velocity) + (omega.T * sympy.Matrix(body.inertia) * omega)[0]
+        ) / 2  # Eq. (14)
         potential += body.mass * gravity * centre[2]  # Eq. (9)
 
     tip = frames[n][:3, :3] * sympy.Matrix(arm.tip) + frames[n][:3, 3]
@@ -131,9 +144,13 @@ def derive(arm, payload_mass, payload_inertia, gravity):
 
     momentum = sympy.Matrix([kinetic.diff(v) for v in qd])  # dT/dq' (the listing's Lv)
     mass_matrix = momentum.jacobian(qd)
-    bias = (momentum.jacobian(coordinates) * rates + momentum.jacobian(sd) * sdd  # Eq. (18)
-            - sympy.Matrix([kinetic.diff(c) for c in q]) + sympy.Matrix([potential.diff(c) for c in q])
-            - generalized_tip)
+    bias = (
+        momentum.jacobian(coordinates) * rates
+        + momentum.jacobian(sd) * sdd  # Eq. (18)
+        - sympy.Matrix([kinetic.diff(c) for c in q])
+        + sympy.Matrix([potential.diff(c) for c in q])
+        - generalized_tip
+    )
     symbols = dict(q=q, qd=qd, s=s, sd=sd, sdd=sdd, force=force, moment=moment)
     return symbols, mass_matrix, bias
 
@@ -144,7 +161,9 @@ class SymbolicLagrangeArm:
     Joint order: the DH chain, root to tip (slew, shoulder, elbow for STRENGTH_AMPLIFIER).
     """
 
-    def __init__(self, arm=STRENGTH_AMPLIFIER, payload_mass=226.8, payload_inertia=(0.0, 0.0, 0.0), gravity=9.80665):
+    def __init__(
+        self, arm=STRENGTH_AMPLIFIER, payload_mass=226.8, payload_inertia=(0.0, 0.0, 0.0), gravity=9.80665
+    ):
         symbols, mass_matrix, bias = derive(arm, payload_mass, payload_inertia, gravity)
         arguments = [symbols[k] for k in ("q", "qd", "s", "sd", "sdd", "force", "moment")]
         self._evaluate = sympy.lambdify(arguments, [mass_matrix, bias], modules="numpy", cse=True)

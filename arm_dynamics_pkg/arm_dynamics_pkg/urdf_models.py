@@ -3,6 +3,7 @@
 The payload is a fixed body at the tip link, written into the URDF itself, so the text
 published on /robot_description is exactly the mechanism integrated.
 """
+
 import math
 import re
 import xml.etree.ElementTree as ElementTree
@@ -15,8 +16,10 @@ PAYLOAD_LINK = "payload"
 MOVABLE_JOINT_TYPES = ("revolute", "prismatic")
 # What urdfdom's number parser accepts (no padding, no inf/nan, no '1_0'); Python's float() is laxer.
 URDF_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
-LIMIT_UNITS = {"revolute": {"effort": "N m", "velocity": "rad/s", "lower": "rad", "upper": "rad"},
-               "prismatic": {"effort": "N", "velocity": "m/s", "lower": "m", "upper": "m"}}
+LIMIT_UNITS = {
+    "revolute": {"effort": "N m", "velocity": "rad/s", "lower": "rad", "upper": "rad"},
+    "prismatic": {"effort": "N", "velocity": "m/s", "lower": "m", "upper": "m"},
+}
 
 
 def packaged_model_urdf(model):
@@ -61,7 +64,9 @@ def serial_chain(urdf_text, tip_link):
         if parent is None or child is None:
             raise ConfigurationError(f"URDF joint {name!r} lacks a parent or child link")
         if kind not in MOVABLE_JOINT_TYPES + ("fixed",):
-            raise ConfigurationError(f"URDF joint {name!r} is {kind!r}; supported: revolute, prismatic, fixed")
+            raise ConfigurationError(
+                f"URDF joint {name!r} is {kind!r}; supported: revolute, prismatic, fixed"
+            )
         if kind in MOVABLE_JOINT_TYPES:
             _check_limits(joint, name, kind)
         child_name = child.get("link")
@@ -75,19 +80,23 @@ def serial_chain(urdf_text, tip_link):
     chain = [roots[0]]
     while children.get(chain[-1]):
         if len(children[chain[-1]]) > 1:
-            raise ConfigurationError(f"URDF is not a serial arm: link {chain[-1]!r} has children "
-                                     f"{children[chain[-1]]}")
+            raise ConfigurationError(
+                f"URDF is not a serial arm: link {chain[-1]!r} has children {children[chain[-1]]}"
+            )
         chain.append(children[chain[-1]][0])
     tip = tip_link or chain[-1]
     if tip not in chain:
-        raise ConfigurationError(f"parameter 'tip_link': {tip!r} is not a link of the arm's chain "
-                                 f"({', '.join(chain)})")
+        raise ConfigurationError(
+            f"parameter 'tip_link': {tip!r} is not a link of the arm's chain ({', '.join(chain)})"
+        )
     joints = [parent_joint[link][0] for link in chain[1:] if parent_joint[link][1] in MOVABLE_JOINT_TYPES]
     if not joints:
         raise ConfigurationError("URDF has no revolute or prismatic joint: nothing to simulate")
     if PAYLOAD_LINK in links:
-        raise ConfigurationError(f"URDF already has a link named {PAYLOAD_LINK!r}; the payload is added "
-                                 "by the simulator (parameters payload_mass, payload_inertia)")
+        raise ConfigurationError(
+            f"URDF already has a link named {PAYLOAD_LINK!r}; the payload is added "
+            "by the simulator (parameters payload_mass, payload_inertia)"
+        )
     return joints, tip
 
 
@@ -95,38 +104,47 @@ def _check_limits(joint, name, kind):
     """ConfigurationError unless movable `joint` has <limit> with finite effort, velocity > 0 and lower < upper."""
     limit = joint.find("limit")
     if limit is None:
-        raise ConfigurationError(f"URDF joint {name!r} ({kind}) has no <limit>; the simulator needs its "
-                                 "effort, velocity, lower and upper limits")
+        raise ConfigurationError(
+            f"URDF joint {name!r} ({kind}) has no <limit>; the simulator needs its "
+            "effort, velocity, lower and upper limits"
+        )
     values = {}
     for attribute, unit in LIMIT_UNITS[kind].items():
         text = limit.get(attribute)
         if text is None:
-            raise ConfigurationError(f"URDF joint {name!r} ({kind}): <limit> has no {attribute!r}; the simulator "
-                                     "needs its effort, velocity, lower and upper limits")
+            raise ConfigurationError(
+                f"URDF joint {name!r} ({kind}): <limit> has no {attribute!r}; the simulator "
+                "needs its effort, velocity, lower and upper limits"
+            )
         value = float(text) if URDF_NUMBER.fullmatch(text) else math.nan
         positive = attribute in ("effort", "velocity")
         if not math.isfinite(value) or (positive and value <= 0):
-            raise ConfigurationError(f"URDF joint {name!r} ({kind}): <limit {attribute}={text!r}>; allowed: a "
-                                     f"finite number{' > 0' if positive else ''} in {unit}")
+            raise ConfigurationError(
+                f"URDF joint {name!r} ({kind}): <limit {attribute}={text!r}>; allowed: a "
+                f"finite number{' > 0' if positive else ''} in {unit}"
+            )
         values[attribute] = text, value
     (lower_text, lower), (upper_text, upper) = values["lower"], values["upper"]
     if not lower < upper:
-        raise ConfigurationError(f"URDF joint {name!r} ({kind}): <limit lower={lower_text!r} upper={upper_text!r}>; "
-                                 "allowed: lower < upper")
+        raise ConfigurationError(
+            f"URDF joint {name!r} ({kind}): <limit lower={lower_text!r} upper={upper_text!r}>; "
+            "allowed: lower < upper"
+        )
 
 
 def with_payload(urdf_text, tip_link, mass, inertia):
     """`urdf_text` with a fixed payload body of `mass` and principal `inertia` at `tip_link`."""
     ixx, iyy, izz = (repr(float(i)) for i in inertia)
     payload = (
-        f'\n  <!-- Payload added by arm_dynamics_pkg: {float(mass)!r} kg at the origin of {tip_link!r}. -->\n'
+        f"\n  <!-- Payload added by arm_dynamics_pkg: {float(mass)!r} kg at the origin of {tip_link!r}. -->\n"
         f'  <joint name="{PAYLOAD_LINK}_joint" type="fixed">\n'
         f'    <parent link="{tip_link}"/>\n    <child link="{PAYLOAD_LINK}"/>\n'
         f'    <origin xyz="0 0 0" rpy="0 0 0"/>\n  </joint>\n'
         f'  <link name="{PAYLOAD_LINK}">\n    <inertial>\n      <origin xyz="0 0 0" rpy="0 0 0"/>\n'
         f'      <mass value="{float(mass)!r}"/>\n'
         f'      <inertia ixx="{ixx}" ixy="0" ixz="0" iyy="{iyy}" iyz="0" izz="{izz}"/>\n'
-        f'    </inertial>\n  </link>\n')
+        f"    </inertial>\n  </link>\n"
+    )
     end = urdf_text.rindex("</robot>")
     return urdf_text[:end] + payload + urdf_text[end:]
 

@@ -7,6 +7,7 @@ duration it waits for the simulator to stop by itself (it has then sent its last
 to every reader), stops the others, the recorder last, then analyses every recording
 into metrics.json and report.md.
 """
+
 import argparse
 import math
 import os
@@ -45,8 +46,13 @@ def run_experiment(experiment, output, wall_timeout):
     supervisor = Supervisor(experiment.schedule)
     failure = ""
     try:
-        graph.start("recording_pkg", "recorder", "recorder", scenario,
-                    arguments=["--output", str(recording), "--overwrite"])
+        graph.start(
+            "recording_pkg",
+            "recorder",
+            "recorder",
+            scenario,
+            arguments=["--output", str(recording), "--overwrite"],
+        )
         supervisor.wait_for_node("/recorder", 30.0)
         graph.start("ship_motion_pkg", "sea_state", "sea_state", scenario)
         for controller in experiment.controllers:
@@ -59,7 +65,9 @@ def run_experiment(experiment, output, wall_timeout):
         failure = supervisor.wait_for_subscribers(_listeners(experiment), 60.0)
         time.sleep(MATCH_SETTLE)
         failure = failure or supervisor.trigger("/simulator/resume")
-        failure = failure or supervisor.run_until(experiment.duration, wall_timeout, graph.dead, progress=_progress(experiment))
+        failure = failure or supervisor.run_until(
+            experiment.duration, wall_timeout, graph.dead, progress=_progress(experiment)
+        )
         if not failure and graph.wait_for_exit("simulator", SIMULATOR_EXIT_WAIT) is None:
             failure = f"the simulator had not exited {SIMULATOR_EXIT_WAIT:g} s after reaching the duration"
     finally:
@@ -97,21 +105,37 @@ def _experiment_scenario(experiment, folder):
     scenario's `pd` would override: the schedule's switch at t = 0 was then refused until
     rlc had answered a state (a race the demo once lost).
     """
-    return write_scenario_with(experiment.scenario, {"simulator": {
-        "active_controller": experiment.first_controller, "start_paused": True, "duration": experiment.duration}},
-        folder / "scenario.yaml")
+    return write_scenario_with(
+        experiment.scenario,
+        {
+            "simulator": {
+                "active_controller": experiment.first_controller,
+                "start_paused": True,
+                "duration": experiment.duration,
+            }
+        },
+        folder / "scenario.yaml",
+    )
 
 
 def _shortened(experiment, duration):
     """`experiment` lasting `duration` sim seconds, its switch times scaled alike."""
     scale = duration / experiment.duration
-    return replace(experiment, duration=duration, schedule=tuple((t * scale, name) for t, name in experiment.schedule))
+    return replace(
+        experiment, duration=duration, schedule=tuple((t * scale, name) for t, name in experiment.schedule)
+    )
 
 
 def _listeners(experiment):
     """{topic: nodes that must subscribe to it} before the simulator may step."""
-    recorded = ["/clock", "/joint_states", "/arm/tip_pose", "/arm/tip_pose_world", "/arm/active_controller_state",
-                "/robot_description"] + [f"/controllers/{name}/joint_torque" for name in experiment.controllers]
+    recorded = [
+        "/clock",
+        "/joint_states",
+        "/arm/tip_pose",
+        "/arm/tip_pose_world",
+        "/arm/active_controller_state",
+        "/robot_description",
+    ] + [f"/controllers/{name}/joint_torque" for name in experiment.controllers]
     wanted = {topic: {"recorder"} for topic in recorded}
     wanted["/joint_states"] |= set(experiment.controllers)
     return wanted
@@ -125,6 +149,7 @@ def _progress(experiment):
         if now - last[0] > 1.0 or clock >= duration:
             last[0] = now
             print(f"\r  {experiment.name}: sim time {clock:6.1f} / {duration:.1f} s", end="", flush=True)
+
     return show
 
 
@@ -142,29 +167,49 @@ def _positive_seconds(text):
 def main(argv=None):
     names = [e.name for e in EXPERIMENTS]
     parser = argparse.ArgumentParser(
-        prog="demo", description="Run the project's experiments through the node graph, record them to MCAP "
-                                 "and write metrics.json and report.md.")
+        prog="demo",
+        description="Run the project's experiments through the node graph, record them to MCAP "
+        "and write metrics.json and report.md.",
+    )
     parser.add_argument("--output", default="runs/demo", help="output directory (default: runs/demo)")
-    parser.add_argument("--only", nargs="*", default=None, metavar="NAME",
-                        help=f"run only these experiments, at least one (of: {', '.join(names)})")
-    parser.add_argument("--duration", type=_positive_seconds, default=None,
-                        help="sim seconds per experiment, switch times scaled alike (default: each experiment's own, "
-                             "the paper's 120 s)")
-    parser.add_argument("--wall-timeout", type=_positive_seconds, default=600.0,
-                        help="give up an experiment after this many wall-clock seconds (default 600)")
+    parser.add_argument(
+        "--only",
+        nargs="*",
+        default=None,
+        metavar="NAME",
+        help=f"run only these experiments, at least one (of: {', '.join(names)})",
+    )
+    parser.add_argument(
+        "--duration",
+        type=_positive_seconds,
+        default=None,
+        help="sim seconds per experiment, switch times scaled alike (default: each experiment's own, "
+        "the paper's 120 s)",
+    )
+    parser.add_argument(
+        "--wall-timeout",
+        type=_positive_seconds,
+        default=600.0,
+        help="give up an experiment after this many wall-clock seconds (default 600)",
+    )
     args = parser.parse_args(argv)
     if args.only is not None and not args.only:
         parser.error(f"--only needs at least one experiment name, of: {', '.join(names)}")
     unknown = set(args.only or []) - set(names)
     if unknown:
         parser.error(f"unknown experiment(s) {', '.join(sorted(unknown))}; known: {', '.join(names)}")
-    selected = [e if args.duration is None else _shortened(e, args.duration)
-                for e in EXPERIMENTS if args.only is None or e.name in args.only]
+    selected = [
+        e if args.duration is None else _shortened(e, args.duration)
+        for e in EXPERIMENTS
+        if args.only is None or e.name in args.only
+    ]
     output = Path(args.output)
     output.mkdir(parents=True, exist_ok=True)
     os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(1, 100)))
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    print(f"demo: {len(selected)} experiment(s), ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']}, output {output}/")
+    print(
+        f"demo: {len(selected)} experiment(s), ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']}, output {output}/"
+    )
     outcomes = []
     for experiment in selected:
         outcome = run_experiment(experiment, output, args.wall_timeout)

@@ -3,6 +3,7 @@
 Each is a scenario, the controllers that run as nodes, the switch schedule and the sim
 duration (the paper's 120 s).
 """
+
 from dataclasses import dataclass
 
 
@@ -29,12 +30,29 @@ EXPERIMENTS = (
     Experiment("irregular_pd", "sea_state_5_irregular", ("pd",), ((0.0, "pd"),), PAPER_DURATION),
     Experiment("irregular_rlc", "sea_state_5_irregular", ("rlc",), ((0.0, "rlc"),), PAPER_DURATION),
     # Beyond the paper: the period learnt on line, and ship-motion feedforward.
-    Experiment("irregular_adaptive_rlc", "sea_state_5_irregular", ("adaptive_rlc",), ((0.0, "adaptive_rlc"),),
-               PAPER_DURATION),
-    Experiment("irregular_ship_ff", "sea_state_5_irregular", ("ship_ff",), ((0.0, "ship_ff"),), PAPER_DURATION),
-    Experiment("irregular_ship_ff_imu", "sea_state_5_irregular_imu", ("ship_ff",), ((0.0, "ship_ff"),),
-               PAPER_DURATION),
+    Experiment(
+        "irregular_adaptive_rlc",
+        "sea_state_5_irregular",
+        ("adaptive_rlc",),
+        ((0.0, "adaptive_rlc"),),
+        PAPER_DURATION,
+    ),
+    Experiment(
+        "irregular_ship_ff", "sea_state_5_irregular", ("ship_ff",), ((0.0, "ship_ff"),), PAPER_DURATION
+    ),
+    Experiment(
+        "irregular_ship_ff_imu",
+        "sea_state_5_irregular_imu",
+        ("ship_ff",),
+        ((0.0, "ship_ff"),),
+        PAPER_DURATION,
+    ),
     # A controller swap mid-run, by topic, as a user would do it.
-    Experiment("irregular_swap_pd_to_ship_ff", "sea_state_5_irregular", ("pd", "ship_ff"),
-               ((0.0, "pd"), (60.0, "ship_ff")), PAPER_DURATION),
+    Experiment(
+        "irregular_swap_pd_to_ship_ff",
+        "sea_state_5_irregular",
+        ("pd", "ship_ff"),
+        ((0.0, "pd"), (60.0, "ship_ff")),
+        PAPER_DURATION,
+    ),
 )

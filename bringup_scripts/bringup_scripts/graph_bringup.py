@@ -4,6 +4,7 @@ The processes are started through `lib/<pkg>/<exe>` exactly as `ros2 run` would 
 them, each with `--ros-args --params-file <scenario>`, so a run through this module is a
 run through the real node graph.
 """
+
 import os
 import signal
 import subprocess
@@ -41,14 +42,21 @@ class GraphProcesses:
         self.log_dir.mkdir(parents=True, exist_ok=True)
         log_path = self.log_dir / f"{name}.log"
         with open(log_path, "wb") as log:
-            popen = subprocess.Popen([path, *arguments, *ros_args], stdout=log, stderr=subprocess.STDOUT,
-                                     env=env, start_new_session=True)
+            popen = subprocess.Popen(
+                [path, *arguments, *ros_args],
+                stdout=log,
+                stderr=subprocess.STDOUT,
+                env=env,
+                start_new_session=True,
+            )
         self.nodes.append(NodeProcess(name, popen, log_path))
         return self.nodes[-1]
 
     def dead(self):
         """Nodes that have exited, as (name, status, last lines of the log)."""
-        return [(n.name, n.popen.returncode, _tail(n.log_path)) for n in self.nodes if n.popen.poll() is not None]
+        return [
+            (n.name, n.popen.returncode, _tail(n.log_path)) for n in self.nodes if n.popen.poll() is not None
+        ]
 
     def wait_for_exit(self, name, timeout):
         """Wait up to `timeout` s for the node `name` to exit on its own; its status, or

@@ -31,6 +31,7 @@ nodes' own arithmetic); messages are built only for the recorder.
 So a scenario run here and through the node graph in lockstep gives the same joint
 trajectory (tests/test_graph_equivalence.py measures it).
 """
+
 import argparse
 import math
 import sys
@@ -160,9 +161,20 @@ class _Trajectory:
     def result(self, dynamics, switches, events, stopped):
         n, steps = self.states, self.states - 1
         tip_deck = dynamics.tip_positions_in_deck(self.q[:n])
-        return RunResult(list(dynamics.joint_names), self.t[:n], self.q[:n], self.v[:n], self.effort[:steps],
-                         self.source[:steps].astype(str), self.saturated[:steps], tip_deck,
-                         points_in_world(self.deck_pose[:n], tip_deck), list(switches), events, stopped)
+        return RunResult(
+            list(dynamics.joint_names),
+            self.t[:n],
+            self.q[:n],
+            self.v[:n],
+            self.effort[:steps],
+            self.source[:steps].astype(str),
+            self.saturated[:steps],
+            tip_deck,
+            points_in_world(self.deck_pose[:n], tip_deck),
+            list(switches),
+            events,
+            stopped,
+        )
 
 
 def _schedule(schedule):
@@ -173,9 +185,13 @@ def _schedule(schedule):
             when, name = entry
             when = float(when)
         except (TypeError, ValueError):
-            raise ConfigurationError(f"schedule entry {entry!r} is not (time in s, controller name)") from None
+            raise ConfigurationError(
+                f"schedule entry {entry!r} is not (time in s, controller name)"
+            ) from None
         if not math.isfinite(when) or when < 0:
-            raise ConfigurationError(f"schedule entry {entry!r}: the switch time must be a finite number >= 0 s")
+            raise ConfigurationError(
+                f"schedule entry {entry!r}: the switch time must be a finite number >= 0 s"
+            )
         _check_known(name)
         entries.append((seconds_to_ns(when), name))
     return sorted(entries, key=lambda e: e[0])
@@ -203,8 +219,9 @@ class InProcessGraph:
         self.schedule = _schedule(schedule)
         self.sea = sea_state_feed(self.scenario) if sea is None else sea
         if self.sea.parameters != _node_values(self.scenario, "sea_state", SEA_STATE_PARAMETERS):
-            raise ConfigurationError("the sea state feed given was built for other sea_state parameters "
-                                     "than the scenario's")
+            raise ConfigurationError(
+                "the sea state feed given was built for other sea_state parameters than the scenario's"
+            )
         self.simulator_parameters = _node_values(self.scenario, "simulator", SIMULATOR_PARAMETERS)
         with _section("simulator"):
             self.simulation = ArmSimulation(load_arm(self.simulator_parameters), self.simulator_parameters)
@@ -215,8 +232,10 @@ class InProcessGraph:
             core.on_confirmed(self.simulation.commands.active)  # the latched /arm/active_controller_state
         self.switches = []
         cores = self.controllers.values()
-        self._ship_listeners = ([c for c in cores if c.ship_source == "imu"],
-                                [c for c in cores if c.ship_source != "imu"])
+        self._ship_listeners = (
+            [c for c in cores if c.ship_source == "imu"],
+            [c for c in cores if c.ship_source != "imu"],
+        )
         self._pending = list(self.schedule)
         self._next_sample = 0
         self._lookahead_ns = seconds_to_ns(self.sea.parameters["lookahead"])
@@ -236,8 +255,11 @@ class InProcessGraph:
         """The names of the controllers that run, checked against the schedule and the simulator."""
         scheduled = [name for _, name in self.schedule]
         # Until the first switch the simulator applies its active_controller: it must run then.
-        needed = scheduled if self.schedule and self.schedule[0][0] == 0 else \
-            [self.simulation.commands.active] + scheduled
+        needed = (
+            scheduled
+            if self.schedule and self.schedule[0][0] == 0
+            else [self.simulation.commands.active] + scheduled
+        )
         names = list(dict.fromkeys(needed if controllers is None else controllers))
         if not names:
             raise ConfigurationError("no controller runs: name at least one")
@@ -245,12 +267,16 @@ class InProcessGraph:
         for name in names:
             _check_known(name)
             if name not in listened:
-                raise ConfigurationError(f"controller {name!r} is not in the simulator's parameter 'controllers' "
-                                         f"({', '.join(listened)}), so its commands would not be heard")
+                raise ConfigurationError(
+                    f"controller {name!r} is not in the simulator's parameter 'controllers' "
+                    f"({', '.join(listened)}), so its commands would not be heard"
+                )
         missing = [name for name in needed if name not in names]
         if missing:
-            raise ConfigurationError(f"controller {missing[0]!r} is applied (simulator parameter 'active_controller' "
-                                     f"or the schedule) but is not among the running ones ({', '.join(names)})")
+            raise ConfigurationError(
+                f"controller {missing[0]!r} is applied (simulator parameter 'active_controller' "
+                f"or the schedule) but is not among the running ones ({', '.join(names)})"
+            )
         return names
 
     def _controller(self, name):
@@ -285,7 +311,9 @@ class InProcessGraph:
             return
         # Only to the cores that listen now, as a node subscribes only then (and a
         # DeckSample nobody takes is not worth converting).
-        imu_cores, pose_cores = ([c for c in cores if c.listens_to_deck_motion] for cores in self._ship_listeners)
+        imu_cores, pose_cores = (
+            [c for c in cores if c.listens_to_deck_motion] for cores in self._ship_listeners
+        )
         deck = self.simulation.deck
         for sample in self.sea.samples(self._next_sample, last):
             deck.add_message_fields(sample.stamp_ns, sample.fields)
@@ -373,8 +401,11 @@ class InProcessGraph:
     def _drain_simulator_events(self):
         sim = self.simulation
         for text in sim.events:
-            self.events.append(RunEvent(sim.t_ns / NS_PER_S, "simulator",
-                                        "warning" if "watchdog at" in text else "info", text))
+            self.events.append(
+                RunEvent(
+                    sim.t_ns / NS_PER_S, "simulator", "warning" if "watchdog at" in text else "info", text
+                )
+            )
         sim.events.clear()
 
 
@@ -387,21 +418,33 @@ class _Recorder:
 
     def __init__(self, path, overwrite, graph, argv):
         try:
-            self.writer = RunWriter(path, overwrite=overwrite, tf=TfSynthesizer(TF_RATE),
-                                    metadata={RECORD_NAME: describe_run(graph.scenario, argv or [])})
+            self.writer = RunWriter(
+                path,
+                overwrite=overwrite,
+                tf=TfSynthesizer(TF_RATE),
+                metadata={RECORD_NAME: describe_run(graph.scenario, argv or [])},
+            )
         except RunWriteError as error:
             raise ConfigurationError(str(error)) from None
-        topics = [("/robot_description", String, qos.LATCHED), ("/arm/active_controller_state", String, qos.LATCHED),
-                  ("/clock", Clock, qos.CLOCK), ("/joint_states", JointState, qos.STATE),
-                  ("/arm/tip_pose", PoseStamped, qos.STATE), ("/arm/tip_pose_world", PoseStamped, qos.STATE),
-                  ("/ship/odom", Odometry, qos.SHIP_MOTION), ("/ship/accel", AccelStamped, qos.SHIP_MOTION)]
+        topics = [
+            ("/robot_description", String, qos.LATCHED),
+            ("/arm/active_controller_state", String, qos.LATCHED),
+            ("/clock", Clock, qos.CLOCK),
+            ("/joint_states", JointState, qos.STATE),
+            ("/arm/tip_pose", PoseStamped, qos.STATE),
+            ("/arm/tip_pose_world", PoseStamped, qos.STATE),
+            ("/ship/odom", Odometry, qos.SHIP_MOTION),
+            ("/ship/accel", AccelStamped, qos.SHIP_MOTION),
+        ]
         topics += [(f"/controllers/{name}/joint_torque", JointState, qos.STATE) for name in graph.controllers]
         for topic, message_type, profile in topics:
             self.writer.add_topic(topic, type_name_of(message_type), _qos_yaml(profile))
         self.now = 0
 
     def _write(self, topic, message, stamp_ns=None):
-        self.writer.write(topic, encode_message(message), self.now, self.now if stamp_ns is None else stamp_ns)
+        self.writer.write(
+            topic, encode_message(message), self.now, self.now if stamp_ns is None else stamp_ns
+        )
 
     def start(self, sim):
         self.now = sim.t_ns
@@ -424,8 +467,11 @@ class _Recorder:
         self._write("/arm/tip_pose_world", tip_world, sim.t_ns)
 
     def command(self, name, joint_names, effort, stamp_ns):
-        self._write(f"/controllers/{name}/joint_torque", torque_message(ns_to_time(stamp_ns), joint_names, effort),
-                    stamp_ns)
+        self._write(
+            f"/controllers/{name}/joint_torque",
+            torque_message(ns_to_time(stamp_ns), joint_names, effort),
+            stamp_ns,
+        )
 
     def active(self, name):
         self._write("/arm/active_controller_state", String(data=name))
@@ -443,8 +489,9 @@ def sea_state_feed(scenario, keep=False):
     return SeaStateFeed(parameters, keep)
 
 
-def run_scenario(scenario, duration, schedule=None, record=None, controllers=None, overwrite=False, argv=None,
-                 sea=None):
+def run_scenario(
+    scenario, duration, schedule=None, record=None, controllers=None, overwrite=False, argv=None, sea=None
+):
     """Run `scenario` for `duration` s of sim time in one process; RunResult (see InProcessGraph, RunResult).
 
     `scenario`: dict from load_scenario, or a packaged name or YAML path; `schedule`
@@ -458,6 +505,7 @@ def run_scenario(scenario, duration, schedule=None, record=None, controllers=Non
 
 
 # --- command line -------------------------------------------------------------------------
+
 
 def _switch_argument(text):
     when, sep, name = text.partition(":")
@@ -484,19 +532,33 @@ def parser():
     result = argparse.ArgumentParser(
         prog="run_inprocess",
         description="Run a scenario in one process without DDS: sea state, simulator, controllers and "
-                    "(with --output) the recorder's MCAP file, from the same scenario YAML the nodes read. "
-                    "Lockstep: the same joint trajectory as the node graph.",
+        "(with --output) the recorder's MCAP file, from the same scenario YAML the nodes read. "
+        "Lockstep: the same joint trajectory as the node graph.",
         epilog="Examples: run_inprocess sea_state_5_irregular --duration 120 --output runs/pd.mcap; "
-               "run_inprocess sea_state_5_regular --duration 120 --switch 0:pd --switch 60:rlc")
+        "run_inprocess sea_state_5_regular --duration 120 --switch 0:pd --switch 60:rlc",
+    )
     result.add_argument("scenario", help="packaged scenario name (e.g. sea_state_5_irregular) or a YAML file")
-    result.add_argument("--duration", type=_positive, default=None,
-                        help="sim seconds to run (default: the scenario's simulator 'duration', if set)")
+    result.add_argument(
+        "--duration",
+        type=_positive,
+        default=None,
+        help="sim seconds to run (default: the scenario's simulator 'duration', if set)",
+    )
     choice = result.add_mutually_exclusive_group()
-    choice.add_argument("--controller", choices=CONTROLLER_NAMES, metavar="NAME",
-                        help=f"the controller active from t = 0 ({', '.join(CONTROLLER_NAMES)}; default: the "
-                             f"scenario's simulator 'active_controller')")
-    choice.add_argument("--switch", type=_switch_argument, action="append", metavar="T:NAME",
-                        help="switch to controller NAME at sim time T s (repeat for a schedule; 0:NAME starts with it)")
+    choice.add_argument(
+        "--controller",
+        choices=CONTROLLER_NAMES,
+        metavar="NAME",
+        help=f"the controller active from t = 0 ({', '.join(CONTROLLER_NAMES)}; default: the "
+        f"scenario's simulator 'active_controller')",
+    )
+    choice.add_argument(
+        "--switch",
+        type=_switch_argument,
+        action="append",
+        metavar="T:NAME",
+        help="switch to controller NAME at sim time T s (repeat for a schedule; 0:NAME starts with it)",
+    )
     result.add_argument("--output", "-o", default=None, help="MCAP file to write (default: none)")
     result.add_argument("--overwrite", action="store_true", help="replace --output if it exists")
     return result
@@ -512,8 +574,12 @@ def main(argv=None):
         if not duration:
             raise ConfigurationError("--duration: needed (the scenario's simulator 'duration' is 0)")
         started = time.perf_counter()
-        result = graph.run(duration, args.output, args.overwrite,
-                           ["run_inprocess", *(sys.argv[1:] if argv is None else argv), "--params-file", str(path)])
+        result = graph.run(
+            duration,
+            args.output,
+            args.overwrite,
+            ["run_inprocess", *(sys.argv[1:] if argv is None else argv), "--params-file", str(path)],
+        )
         wall = time.perf_counter() - started
     except (ConfigurationError, ParameterError) as error:
         print(f"run_inprocess: {error}", file=sys.stderr)
@@ -523,12 +589,14 @@ def main(argv=None):
             print(f"run_inprocess: t = {event.t:.3f} s {event.node}: {event.text}", file=sys.stderr)
     simulated = result.t[-1] - result.t[0]
     watchdog = int(np.sum(result.source == "watchdog"))
-    print(f"{args.scenario}: {simulated:g} s simulated in {wall:.2f} s ({simulated / wall:.0f}x real time, "
-          f"{graph.simulation.stepping_note()}), "
-          f"{len(result.effort)} steps, controllers {', '.join(graph.controllers)}, switches "
-          f"{', '.join(f'{name} at {when:g} s' for when, name in result.switches) or 'none'}, "
-          f"{watchdog} watchdog and {int(result.saturated.sum())} saturated steps"
-          + (f"; wrote {args.output}" if args.output else ""))
+    print(
+        f"{args.scenario}: {simulated:g} s simulated in {wall:.2f} s ({simulated / wall:.0f}x real time, "
+        f"{graph.simulation.stepping_note()}), "
+        f"{len(result.effort)} steps, controllers {', '.join(graph.controllers)}, switches "
+        f"{', '.join(f'{name} at {when:g} s' for when, name in result.switches) or 'none'}, "
+        f"{watchdog} watchdog and {int(result.saturated.sum())} saturated steps"
+        + (f"; wrote {args.output}" if args.output else "")
+    )
     if result.stopped:
         print(f"run_inprocess: simulator stopped: {result.stopped}", file=sys.stderr)
         return 1

@@ -6,6 +6,7 @@ does and replaces itself with it, passing every argument (`--ros-args -r ... -p 
 --params-file ...`) through untouched. It also makes the venv a usable ament prefix by
 putting it on AMENT_PREFIX_PATH, which the ROS wheels leave unset.
 """
+
 import argparse
 import os
 import sys
@@ -35,7 +36,9 @@ def find_executable(package, executable, environ):
                 return path
             folder = os.path.join(prefix, "lib", package)
             found = sorted(os.listdir(folder)) if os.path.isdir(folder) else []
-            raise LookupError(f"no executable '{executable}' in package '{package}' (it has: {', '.join(found) or 'none'})")
+            raise LookupError(
+                f"no executable '{executable}' in package '{package}' (it has: {', '.join(found) or 'none'})"
+            )
     raise LookupError(f"package '{package}' not found on AMENT_PREFIX_PATH")
 
 
@@ -44,10 +47,13 @@ def main(argv=None):
         prog="shipsim-run",
         description="Start a node of this project from the venv, like `ros2 run <package> <executable>`.",
         epilog="Example: shipsim-run ship_motion_pkg sea_state --ros-args -p sea_state:=5 "
-               "--params-file scenario.yaml   (this project's parameters accept -p h:=3 for a number)")
+        "--params-file scenario.yaml   (this project's parameters accept -p h:=3 for a number)",
+    )
     parser.add_argument("package")
     parser.add_argument("executable")
-    parser.add_argument("argv", nargs=argparse.REMAINDER, help="passed to the executable (e.g. --ros-args ...)")
+    parser.add_argument(
+        "argv", nargs=argparse.REMAINDER, help="passed to the executable (e.g. --ros-args ...)"
+    )
     args = parser.parse_args(argv)
     env = ament_environment(os.environ)
     # The launchers start with `/usr/bin/env python3`; put this interpreter first.

@@ -4,6 +4,7 @@
 (`sea_state`, `simulator`, `pd`, ...) the rest. The in-process runner reads the same file
 through `node_parameters`, so a scenario means the same thing in both worlds.
 """
+
 from importlib import resources
 from pathlib import Path
 
@@ -22,8 +23,14 @@ def scenario_path(name_or_path):
     packaged = resources.files("bringup_scripts") / "scenarios" / f"{name_or_path}.yaml"
     if packaged.is_file():
         return Path(str(packaged))
-    known = sorted(p.name[:-5] for p in (resources.files("bringup_scripts") / "scenarios").iterdir() if p.name.endswith(".yaml"))
-    raise ConfigurationError(f"scenario '{name_or_path}' is neither a YAML file nor one of: {', '.join(known)}")
+    known = sorted(
+        p.name[:-5]
+        for p in (resources.files("bringup_scripts") / "scenarios").iterdir()
+        if p.name.endswith(".yaml")
+    )
+    raise ConfigurationError(
+        f"scenario '{name_or_path}' is neither a YAML file nor one of: {', '.join(known)}"
+    )
 
 
 def load_scenario(name_or_path):

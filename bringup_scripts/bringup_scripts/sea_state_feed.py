@@ -13,6 +13,7 @@ of controllers, say) pay for the sea state once; it then holds about 1 kB per sa
 (a 200 s run at 200 Hz: 40 MB). Without `keep` it streams in O(1) memory and serves
 one run.
 """
+
 from ship_motion_pkg.deck_cdr import odom_accel_cdr
 from ship_motion_pkg.deck_messages import deck_samples
 from ship_motion_pkg.deck_motion import DeckMotionModel
@@ -70,8 +71,9 @@ class SeaStateFeed:
         self.parameters = dict(parameters)
         self.period_ns = int(round(NS_PER_S / parameters["publish_rate"]))
         self.keep = keep
-        self._sampler = GridSampler(DeckMotionModel.from_parameters(parameters), ImuModel.from_parameters(parameters),
-                                    self.period_ns)
+        self._sampler = GridSampler(
+            DeckMotionModel.from_parameters(parameters), ImuModel.from_parameters(parameters), self.period_ns
+        )
         self._kept = []
         self._next = 0  # the first grid index not yet computed
         self._converted = None  # the _FeedBlock of the latest GridBlock
@@ -82,10 +84,12 @@ class SeaStateFeed:
         if self.keep:
             if last >= self._next:
                 self._kept.extend(self._computed(self._next, last))
-            return self._kept[first:last + 1]
+            return self._kept[first : last + 1]
         if first != self._next:
-            raise ValueError(f"a streaming sea state feed is at grid index {self._next}, not {first}: "
-                             "build it with keep=True to serve several runs")
+            raise ValueError(
+                f"a streaming sea state feed is at grid index {self._next}, not {first}: "
+                "build it with keep=True to serve several runs"
+            )
         return self._computed(first, last)
 
     def _computed(self, first, last):

@@ -1,4 +1,5 @@
 """The demo's own rclpy node: follows /clock, switches controllers on schedule, waits."""
+
 import time
 
 import rclpy
@@ -44,9 +45,12 @@ class Supervisor:
         """
         deadline = time.monotonic() + timeout
         while True:
-            missing = {topic: sorted(set(nodes) - {info.node_name for info in
-                                                   self.node.get_subscriptions_info_by_topic(topic)})
-                       for topic, nodes in wanted.items()}
+            missing = {
+                topic: sorted(
+                    set(nodes) - {info.node_name for info in self.node.get_subscriptions_info_by_topic(topic)}
+                )
+                for topic, nodes in wanted.items()
+            }
             missing = {topic: nodes for topic, nodes in missing.items() if nodes}
             if not missing:
                 return ""
@@ -81,7 +85,9 @@ class Supervisor:
             if died:
                 return "; ".join(f"{name} exited with {status}: {tail}" for name, status, tail in died)
             if time.monotonic() > deadline:
-                return f"sim time reached only {self.clock:.2f} s of {duration} s in {wall_timeout} s wall time"
+                return (
+                    f"sim time reached only {self.clock:.2f} s of {duration} s in {wall_timeout} s wall time"
+                )
         return ""
 
     def close(self):

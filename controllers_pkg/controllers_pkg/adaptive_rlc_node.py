@@ -1,4 +1,5 @@
 """Node `adaptive_rlc`: PD plus repetitive learning whose delay follows the measured wave period."""
+
 from controllers_pkg.controller_node import ControllerNode
 
 

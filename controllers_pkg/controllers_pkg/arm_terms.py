@@ -5,6 +5,7 @@ direction, Coriolis/centrifugal and deck-acceleration terms at the given state a
 sample. The gravity torque G(q) is h for the deck at rest (level, or tilted to a given
 attitude) and zero joint velocity; K_g = ∂G/∂q by central differences.
 """
+
 import numpy as np
 from arm_dynamics_pkg.moving_base_dynamics import base_motion
 from ship_motion_pkg.deck_motion import DeckSample
@@ -49,6 +50,8 @@ def gravity_stiffness(arm, q):
     for j in range(len(q)):
         step = np.zeros(len(q))
         step[j] = _STIFFNESS_STEP
-        columns.append((gravity_torque(arm, q + step) - gravity_torque(arm, q - step)) / (2 * _STIFFNESS_STEP))
+        columns.append(
+            (gravity_torque(arm, q + step) - gravity_torque(arm, q - step)) / (2 * _STIFFNESS_STEP)
+        )
     stiffness = np.array(columns).T
     return 0.5 * (stiffness + stiffness.T)

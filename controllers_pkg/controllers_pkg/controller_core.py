@@ -45,6 +45,7 @@ input, a safe command on NaN input, a setpoint out of reach) as WARN or ERROR, a
 occurrence (the caller limits the rate), and one OK "normal operation" at the first
 clean state after a problem.
 """
+
 import numpy as np
 from arm_dynamics_pkg.arm import load_arm
 from arm_dynamics_pkg.simulator_parameters import ARM_PARAMETERS
@@ -56,7 +57,12 @@ from ship_motion_pkg.deck_pairs import OdomAccelPairs
 from shipsim_common.errors import ConfigurationError
 from shipsim_common.stamps import NS_PER_S, time_to_ns
 
-from controllers_pkg.controller_messages import joint_setpoint, joint_state_values, point_setpoint, torque_message
+from controllers_pkg.controller_messages import (
+    joint_setpoint,
+    joint_state_values,
+    point_setpoint,
+    torque_message,
+)
 from controllers_pkg.deck_estimation import ImuDeckEstimator
 from controllers_pkg.deck_history import DeckSampleHistory
 from controllers_pkg.laws import law_parameters, make_law
@@ -85,7 +91,9 @@ class ControllerCore:
         self.law_name = law_name
         self._log, self._report = log, report
         self.arm = load_arm({spec.name: values[spec.name] for spec in ARM_PARAMETERS})
-        self.law = make_law(law_name, {spec.name: values[spec.name] for spec in law_parameters(law_name)}, self.arm)
+        self.law = make_law(
+            law_name, {spec.name: values[spec.name] for spec in law_parameters(law_name)}, self.arm
+        )
         self.joint_names = list(self.arm.joint_names)
         self._command_message = JointState(name=self.joint_names)  # what `answer` refills
         self.resolver = SetpointResolver(self.arm)
@@ -114,13 +122,17 @@ class ControllerCore:
             return None
         setpoint = Setpoint(frame, np.array(numbers, dtype=float))
         if frame == "world" and self.ship_source == "imu":
-            raise ConfigurationError("parameter 'setpoint_frame': a world setpoint needs the deck pose, which "
-                                     "ship_source 'imu' does not give (use odom_accel)")
+            raise ConfigurationError(
+                "parameter 'setpoint_frame': a world setpoint needs the deck pose, which "
+                "ship_source 'imu' does not give (use odom_accel)"
+            )
         try:
             if frame == "world":
                 self.resolver.check_form(setpoint)
             else:
-                SetpointResolver(self.arm).request(setpoint, 0.5 * (self.resolver.lower + self.resolver.upper))
+                SetpointResolver(self.arm).request(
+                    setpoint, 0.5 * (self.resolver.lower + self.resolver.upper)
+                )
         except SetpointRefused as error:
             raise ConfigurationError(f"parameter 'setpoint': {error}") from None
         return setpoint
@@ -145,8 +157,10 @@ class ControllerCore:
     # Deck motion -----------------------------------------------------------------------
     def _listen_if_used(self):
         """Set `listens_to_deck_motion` by the rule of the module doc."""
-        listens = self.law.needs_ship or any(setpoint is not None and setpoint.frame == "world"
-                                             for setpoint in (self._pending_setpoint, self.resolver.setpoint))
+        listens = self.law.needs_ship or any(
+            setpoint is not None and setpoint.frame == "world"
+            for setpoint in (self._pending_setpoint, self.resolver.setpoint)
+        )
         if self.listens_to_deck_motion and not listens:
             self._forget_deck_motion()
         self.listens_to_deck_motion = listens
@@ -198,13 +212,17 @@ class ControllerCore:
 
     def add_imu(self, message):
         o, w, f = message.orientation, message.angular_velocity, message.linear_acceleration
-        self.add_imu_reading(time_to_ns(message.header.stamp), (o.x, o.y, o.z, o.w), (w.x, w.y, w.z), (f.x, f.y, f.z))
+        self.add_imu_reading(
+            time_to_ns(message.header.stamp), (o.x, o.y, o.z, o.w), (w.x, w.y, w.z), (f.x, f.y, f.z)
+        )
 
     def add_imu_reading(self, stamp_ns, orientation, angular_velocity, specific_force):
         """The numbers of a /ship/imu message stamped `stamp_ns`: quaternion (x, y, z, w),
         angular velocity [rad/s] and specific force [m/s²] in `deck` axes; dropped when not listening."""
         if self.listens_to_deck_motion:
-            self.ships.add(stamp_ns, self.imu.update(stamp_ns / NS_PER_S, orientation, angular_velocity, specific_force))
+            self.ships.add(
+                stamp_ns, self.imu.update(stamp_ns / NS_PER_S, orientation, angular_velocity, specific_force)
+            )
 
     def _deck_pose_sample(self, ship):
         """The deck sample if it carries the deck's pose (not with an IMU), else None."""
@@ -235,10 +253,15 @@ class ControllerCore:
         try:
             self.resolver.request(setpoint, q, self._deck_pose_sample(ship), self.law.set_target)
         except SetpointRefused as error:
-            self._refuse(f"setpoint {setpoint.frame} {np.asarray(setpoint.value).tolist()} refused: {error}; "
-                         f"keeping the previous target")
+            self._refuse(
+                f"setpoint {setpoint.frame} {np.asarray(setpoint.value).tolist()} refused: {error}; "
+                f"keeping the previous target"
+            )
             return
-        self._log("info", f"{self.law_name}: holding {setpoint.frame} setpoint {np.asarray(setpoint.value).tolist()}")
+        self._log(
+            "info",
+            f"{self.law_name}: holding {setpoint.frame} setpoint {np.asarray(setpoint.value).tolist()}",
+        )
 
     def _refuse(self, text):
         self._log("warning", f"{self.law_name}: {text}")
@@ -257,8 +280,9 @@ class ControllerCore:
             self._count_state(stamp_ns)
             self._problem(DiagnosticStatus.ERROR, f"state not answered: {error}", stamp_ns)
             return None
-        return torque_message(stamp, self.joint_names, self.answer_state(stamp_ns, q, v),
-                              self._command_message)
+        return torque_message(
+            stamp, self.joint_names, self.answer_state(stamp_ns, q, v), self._command_message
+        )
 
     def _count_state(self, stamp):
         if self.states == 0:
@@ -278,8 +302,11 @@ class ControllerCore:
                 ship = found[1]
             elif self.law.needs_ship and not self._said_no_ship:
                 self._said_no_ship = True
-                self._log("warning", f"{self.law_name}: no deck motion at t = {stamp_ns / NS_PER_S:.3f} s yet "
-                                     f"(ship_source {self.ship_source}); running without it until it comes")
+                self._log(
+                    "warning",
+                    f"{self.law_name}: no deck motion at t = {stamp_ns / NS_PER_S:.3f} s yet "
+                    f"(ship_source {self.ship_source}); running without it until it comes",
+                )
         self._last_state = (q, ship)
         if self._pending_setpoint is not None:
             self._resolve_pending(q, ship)
@@ -293,7 +320,9 @@ class ControllerCore:
         torque = law.torques(t, q, v, ship)
         problem = law.last_fault or self.resolver.problem
         if problem is not None:
-            self._problem(DiagnosticStatus.ERROR if law.last_fault else DiagnosticStatus.WARN, problem, stamp_ns)
+            self._problem(
+                DiagnosticStatus.ERROR if law.last_fault else DiagnosticStatus.WARN, problem, stamp_ns
+            )
         elif self._in_trouble:
             self._in_trouble = False
             self._report(DiagnosticStatus.OK, "normal operation", stamp_ns)
@@ -314,7 +343,9 @@ class ControllerCore:
         try:
             self.law.set_target(target, rate)
         except ValueError as error:
-            self._problem(DiagnosticStatus.WARN, f"moving target refused: {error}; keeping the previous one", None)
+            self._problem(
+                DiagnosticStatus.WARN, f"moving target refused: {error}; keeping the previous one", None
+            )
 
     def _problem(self, level, text, stamp):
         self._in_trouble = True

@@ -7,6 +7,7 @@ Setpoints come on two topics because a ROS topic has one type:
   (every joint once; without names, all joints in the arm's order).
 Commands go out as sensor_msgs/JointState (name + effort) stamped with the state they answer.
 """
+
 from array import array
 
 from sensor_msgs.msg import JointState
@@ -27,8 +28,10 @@ def joint_setpoint(message, joint_names):
         return Setpoint("joint", positions)
     unknown = [name for name in message.name if name not in joint_names]
     if unknown or len(message.name) != len(positions) or sorted(message.name) != sorted(joint_names):
-        raise SetpointRefused(f"a joint setpoint needs one position for each of {', '.join(joint_names)}, got names "
-                              f"{list(message.name)} with {len(positions)} positions")
+        raise SetpointRefused(
+            f"a joint setpoint needs one position for each of {', '.join(joint_names)}, got names "
+            f"{list(message.name)} with {len(positions)} positions"
+        )
     by_name = dict(zip(message.name, positions))
     return Setpoint("joint", [by_name[name] for name in joint_names])
 
@@ -48,8 +51,10 @@ def joint_state_values(message, joint_names):
     else:
         order = range(len(names))
     if len(position) != len(names) or len(velocity) != len(names):
-        raise ValueError(f"/joint_states has {len(position)} positions and {len(velocity)} "
-                         f"velocities for {len(names)} joints")
+        raise ValueError(
+            f"/joint_states has {len(position)} positions and {len(velocity)} "
+            f"velocities for {len(names)} joints"
+        )
     return [position[i] for i in order], [velocity[i] for i in order]
 
 

@@ -24,6 +24,7 @@ out of reach), the same one at most once per `DIAGNOSTICS_PERIOD` (1 s wall) whi
 and "normal operation" when it ends. The behaviour is controller_core's (the in-process
 runner drives the same core); this module declares the parameters and wires the topics.
 """
+
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -60,17 +61,24 @@ class ControllerNode(Node):
         self._problem = None  # (text, wall time reported)
         self.core = ControllerCore(law_name, values, self._log, self._report)
 
-        self.command_pub = self.create_publisher(JointState, f"/controllers/{law_name}/joint_torque", qos.STATE)
+        self.command_pub = self.create_publisher(
+            JointState, f"/controllers/{law_name}/joint_torque", qos.STATE
+        )
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, "/diagnostics", qos.STATE)
         self.create_subscription(JointState, "/joint_states", self._on_state, qos.STATE)
         self.create_subscription(PointStamped, "/arm/setpoint", self._on_point_setpoint, qos.STATE)
         self.create_subscription(JointState, "/arm/setpoint_joints", self._on_joint_setpoint, qos.STATE)
-        self.create_subscription(String, "/arm/active_controller", lambda m: self.core.on_request(m.data), qos.LATCHED)
-        self.create_subscription(String, "/arm/active_controller_state", lambda m: self.core.on_confirmed(m.data),
-                                 qos.LATCHED)
+        self.create_subscription(
+            String, "/arm/active_controller", lambda m: self.core.on_request(m.data), qos.LATCHED
+        )
+        self.create_subscription(
+            String, "/arm/active_controller_state", lambda m: self.core.on_confirmed(m.data), qos.LATCHED
+        )
         self._deck_subscriptions = []
         self._waiting = None  # (JointState, wall time): a state waiting for its deck sample
-        self.create_timer(DECK_MOTION_WAIT / 5, self._on_wait_tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.create_timer(
+            DECK_MOTION_WAIT / 5, self._on_wait_tick, clock=Clock(clock_type=ClockType.STEADY_TIME)
+        )
         self._follow_deck_listening()
         self.get_logger().info(f"{law_name}: waiting for /joint_states (the simulator publishes them)")
 
@@ -88,7 +96,9 @@ class ControllerNode(Node):
 
     def _on_deck_motion(self, add, data):
         add(data)
-        if self._waiting is not None and self.core.has_deck_motion_for(time_to_ns(self._waiting[0].header.stamp)):
+        if self._waiting is not None and self.core.has_deck_motion_for(
+            time_to_ns(self._waiting[0].header.stamp)
+        ):
             message, self._waiting = self._waiting[0], None
             self._answer(message)
 
@@ -119,13 +129,21 @@ class ControllerNode(Node):
             if self.core.ship_source == "imu":
                 topics = [(Imu, "/ship/imu", self.core.add_imu)]
             else:
-                topics = [(Odometry, "/ship/odom", self.core.add_odom),
-                          (AccelStamped, "/ship/accel", self.core.add_accel)]
+                topics = [
+                    (Odometry, "/ship/odom", self.core.add_odom),
+                    (AccelStamped, "/ship/accel", self.core.add_accel),
+                ]
             raw = self.core.ship_source != "imu"  # the core reads Odometry + AccelStamped bytes (deck_cdr)
             self._deck_subscriptions = [
-                self.create_subscription(kind, topic, lambda data, add=add: self._on_deck_motion(add, data),
-                                         qos.SHIP_MOTION, raw=raw)
-                for kind, topic, add in topics]
+                self.create_subscription(
+                    kind,
+                    topic,
+                    lambda data, add=add: self._on_deck_motion(add, data),
+                    qos.SHIP_MOTION,
+                    raw=raw,
+                )
+                for kind, topic, add in topics
+            ]
             self.get_logger().info(f"{self.law_name}: listening to the deck motion")
         elif not listens and self._deck_subscriptions:
             for subscription in self._deck_subscriptions:
@@ -147,13 +165,22 @@ class ControllerNode(Node):
             self._problem = None
         else:
             now = time.monotonic()
-            if self._problem is not None and self._problem[0] == text and now - self._problem[1] < DIAGNOSTICS_PERIOD:
+            if (
+                self._problem is not None
+                and self._problem[0] == text
+                and now - self._problem[1] < DIAGNOSTICS_PERIOD
+            ):
                 return
             self._problem = (text, now)
             if level == DiagnosticStatus.ERROR:
                 self.get_logger().error(f"{self.law_name}: {text}")
-        status = DiagnosticStatus(level=level, name=f"controller {self.law_name}", message=text,
-                                  hardware_id="arm", values=[KeyValue(key="active", value=str(self.core.active))])
+        status = DiagnosticStatus(
+            level=level,
+            name=f"controller {self.law_name}",
+            message=text,
+            hardware_id="arm",
+            values=[KeyValue(key="active", value=str(self.core.active))],
+        )
         message = DiagnosticArray(status=[status])
         if stamp is not None:
             message.header.stamp = ns_to_time(stamp)

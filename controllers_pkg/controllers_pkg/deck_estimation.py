@@ -13,6 +13,7 @@ deck's attitude, angular rate and accelerations), but a world-frame setpoint doe
 it is refused with this source. Noise and bias pass through into the estimate; latency
 delays it; the ship_ff residual PD rejects what is left like any torque disturbance.
 """
+
 import numpy as np
 from shipsim_common.rotations import rotation_matrix, rpy_from_quaternion
 from ship_motion_pkg.deck_motion import DeckSample
@@ -62,8 +63,9 @@ class ImuDeckEstimator:
         if self._time is None or t <= self._time:
             self._rate, self._acceleration = omega.copy(), np.zeros(3)
         else:
-            self._rate, self._acceleration = critically_damped_step(self._rate, self._acceleration, self._omega,
-                                                                    omega, self.cutoff, t - self._time)
+            self._rate, self._acceleration = critically_damped_step(
+                self._rate, self._acceleration, self._omega, omega, self.cutoff, t - self._time
+            )
         self._time, self._omega = t, omega
         acceleration = rotation @ np.asarray(specific_force, dtype=float) + self.gravity_vector
         return DeckSample(_ZERO, rpy, _ZERO, omega, acceleration, self._acceleration.copy())

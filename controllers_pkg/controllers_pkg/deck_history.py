@@ -7,6 +7,7 @@ stamped exactly at the state's stamp, or else the newest one before it, never a 
 one (/ship/odom and /ship/accel, which arrive separately, are paired first: deck_pairs).
 Samples older than the newest one used are dropped (states come in stamp order).
 """
+
 import bisect
 
 

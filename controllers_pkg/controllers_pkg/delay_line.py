@@ -4,6 +4,7 @@ Each sample is stored twice, at slot i and i + capacity, so any window of up to
 `capacity` consecutive samples is one contiguous slice (no copy, no wrap handling on the
 read path). Samples never written read as zero: a memory that starts empty.
 """
+
 import numpy as np
 
 
@@ -28,10 +29,12 @@ class DelayLine:
         last `capacity` samples and not beyond the newest.
         """
         if first + length > self.count or first < self.count - self.capacity:
-            raise IndexError(f"window [{first}, {first + length}) outside the stored samples "
-                             f"[{self.count - self.capacity}, {self.count})")
+            raise IndexError(
+                f"window [{first}, {first + length}) outside the stored samples "
+                f"[{self.count - self.capacity}, {self.count})"
+            )
         start = first % self.capacity
-        return self._data[start:start + length]
+        return self._data[start : start + length]
 
     def clear(self):
         self._data[:] = 0.0

@@ -4,6 +4,7 @@ The arm is the simulator's (same parameter names: --model, --payload-mass, ...),
 design the pd controller's (--dt, --crossover-frequency, --phase-margin, ...), so the
 printed gains are the ones the pd node uses at that setpoint.
 """
+
 import argparse
 import sys
 
@@ -25,8 +26,10 @@ _ARM_OPTIONS = ("model", "urdf_path", "tip_link", "payload_mass", "payload_inert
 def _add_options(parser, specs):
     for spec in specs:
         kind = spec.kind
-        options = dict(default=spec.default, help=f"{spec.description} (allowed: {spec.allowed()}; "
-                                                  f"default: {spec.default})")
+        options = dict(
+            default=spec.default,
+            help=f"{spec.description} (allowed: {spec.allowed()}; default: {spec.default})",
+        )
         if kind is list:
             options.update(type=float, nargs=spec.length or "+")
         else:
@@ -38,14 +41,25 @@ def build_parser():
     parser = argparse.ArgumentParser(
         prog="pd_design",
         description="Design the pd controller's gains from the arm linearised at a setpoint (mass matrix M(q*) and "
-                    "gravity stiffness dG/dq at q*) and print each joint's loop margins, including the zero-order "
-                    "hold and one step of computation delay.",
-        epilog="Example: pd_design --payload-mass 226.8 --joint-target 0 0.3 0.2 --crossover-frequency 10")
+        "gravity stiffness dG/dq at q*) and print each joint's loop margins, including the zero-order "
+        "hold and one step of computation delay.",
+        epilog="Example: pd_design --payload-mass 226.8 --joint-target 0 0.3 0.2 --crossover-frequency 10",
+    )
     target = parser.add_mutually_exclusive_group()
-    target.add_argument("--joint-target", type=float, nargs="+", metavar="RAD",
-                        help="setpoint as joint positions [rad], one per joint (default: all zero)")
-    target.add_argument("--tip", type=float, nargs=3, metavar=("X", "Y", "Z"),
-                        help="setpoint as a tip point in the deck frame [m] (solved by inverse kinematics)")
+    target.add_argument(
+        "--joint-target",
+        type=float,
+        nargs="+",
+        metavar="RAD",
+        help="setpoint as joint positions [rad], one per joint (default: all zero)",
+    )
+    target.add_argument(
+        "--tip",
+        type=float,
+        nargs=3,
+        metavar=("X", "Y", "Z"),
+        help="setpoint as a tip point in the deck frame [m] (solved by inverse kinematics)",
+    )
     _add_options(parser, [spec for spec in ARM_PARAMETERS if spec.name in _ARM_OPTIONS])
     _add_options(parser, SAMPLING + PD_DESIGN)
     return parser
@@ -61,21 +75,30 @@ def _setpoint(args, arm):
 def report(arm, target, design, params):
     """The printed design: setpoint, loop rates, gains, per-joint margins."""
     gains = design.gains
-    lines = [f"pd design at q* = {np.round(target, 4).tolist()} rad, dt = {params['dt']:g} s, "
-             f"loop delay {gains.delay * 1e3:g} ms (zero-order hold T/2 + one step T)",
-             f"closed joint loop: a = {gains.rate_stiffness:.4g} 1/s^2, d = {gains.rate_damping:.4g} 1/s "
-             f"(Kp = M a - dG/dq, Kd = M d), crossover {gains.crossover_frequency:g} rad/s",
-             f"aimed at {params['phase_margin'] + DRIFT_ALLOWANCE:g} deg so that {params['phase_margin']:g} deg holds "
-             f"while the target stays within {REDESIGN_DISTANCE:g} rad of q* (gains kept there)",
-             "",
-             f"{'joint':<14}{'Kp_ii N m/rad':>15}{'Kd_ii N m s/rad':>17}{'crossover rad/s':>17}"
-             f"{'phase margin deg':>18}{'gain margin dB':>16}{'at rad/s':>10}"]
+    lines = [
+        f"pd design at q* = {np.round(target, 4).tolist()} rad, dt = {params['dt']:g} s, "
+        f"loop delay {gains.delay * 1e3:g} ms (zero-order hold T/2 + one step T)",
+        f"closed joint loop: a = {gains.rate_stiffness:.4g} 1/s^2, d = {gains.rate_damping:.4g} 1/s "
+        f"(Kp = M a - dG/dq, Kd = M d), crossover {gains.crossover_frequency:g} rad/s",
+        f"aimed at {params['phase_margin'] + DRIFT_ALLOWANCE:g} deg so that {params['phase_margin']:g} deg holds "
+        f"while the target stays within {REDESIGN_DISTANCE:g} rad of q* (gains kept there)",
+        "",
+        f"{'joint':<14}{'Kp_ii N m/rad':>15}{'Kd_ii N m s/rad':>17}{'crossover rad/s':>17}"
+        f"{'phase margin deg':>18}{'gain margin dB':>16}{'at rad/s':>10}",
+    ]
     for i, (name, margin) in enumerate(zip(arm.joint_names, design.margins)):
-        lines.append(f"{name:<14}{gains.stiffness[i, i]:>15.5g}{gains.damping[i, i]:>17.5g}"
-                     f"{margin.crossover_frequency:>17.4g}{margin.phase_margin:>18.2f}{margin.gain_margin:>16.2f}"
-                     f"{margin.phase_crossover_frequency:>10.4g}")
-    lines += ["", "Kp [N m/rad] =", np.array2string(gains.stiffness, precision=5),
-              "Kd [N m s/rad] =", np.array2string(gains.damping, precision=5)]
+        lines.append(
+            f"{name:<14}{gains.stiffness[i, i]:>15.5g}{gains.damping[i, i]:>17.5g}"
+            f"{margin.crossover_frequency:>17.4g}{margin.phase_margin:>18.2f}{margin.gain_margin:>16.2f}"
+            f"{margin.phase_crossover_frequency:>10.4g}"
+        )
+    lines += [
+        "",
+        "Kp [N m/rad] =",
+        np.array2string(gains.stiffness, precision=5),
+        "Kd [N m s/rad] =",
+        np.array2string(gains.damping, precision=5),
+    ]
     if params["integral_time"] > 0.0:
         lines += ["Ki [N m/(rad s)] =", np.array2string(gains.integral, precision=5)]
     return "\n".join(lines)
@@ -85,7 +108,9 @@ def main(argv=None):
     args = build_parser().parse_args(argv)
     try:
         arm = load_arm({name: getattr(args, name) for name in _ARM_OPTIONS})
-        params = resolve_law_parameters("pd", {spec.name: getattr(args, spec.name) for spec in SAMPLING + PD_DESIGN})
+        params = resolve_law_parameters(
+            "pd", {spec.name: getattr(args, spec.name) for spec in SAMPLING + PD_DESIGN}
+        )
         target = _setpoint(args, arm)
         design = SetpointLinearisation(arm, params)
         design.design_for(target)

@@ -18,6 +18,7 @@ their period, not a multiple), refined by a parabola through its neighbours; a l
 considered once its average covers at least one lag of signal. Until then the estimate
 is the initial period with periodicity 1 (the fixed-delay RLC).
 """
+
 import numpy as np
 
 CORRELATION_STEP = 0.1  # [s]: wave periods are ≥ 2 s; the parabola resolves the minimum far below this

@@ -1,4 +1,5 @@
 """The finiteness tests of the hot path (every input of every update goes through them)."""
+
 import math
 
 import numpy as np

@@ -1,4 +1,5 @@
 """Node `gravity_hold`: gravity compensation plus damping, the safe fallback."""
+
 from controllers_pkg.controller_node import ControllerNode
 
 

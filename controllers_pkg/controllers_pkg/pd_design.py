@@ -16,6 +16,7 @@ margins of the coupled linear model with the delay (each joint's loop broken wit
 others closed), so coupling through M and K_g, which the closed form neglects in the
 delayed loop, is accounted for.
 """
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -71,15 +72,18 @@ def rate_gains(crossover, phase_margin_deg, delay, integral_time=0.0):
             f"a PD cannot give {phase_margin_deg:g} deg phase margin at crossover {crossover:g} rad/s with a "
             f"{delay * 1e3:g} ms loop delay (needs {np.degrees(np.pi / 2 - room):.0f} deg of lead, a PD has < 90); "
             f"use crossover_frequency < {limit:.3g} rad/s{' (less with integral action)' if integral_lag else ''} "
-            f"or a smaller dt")
+            f"or a smaller dt"
+        )
     if integral_lag >= room:
         raise DesignError(
             f"integral_time {integral_time:g} s lags the loop {np.degrees(integral_lag):.0f} deg at crossover "
             f"{crossover:g} rad/s, and a PD has only {np.degrees(room):.0f} deg of lead left after the "
-            f"{phase_margin_deg:g} deg phase margin and the {delay * 1e3:g} ms loop delay", "integral_time")
+            f"{phase_margin_deg:g} deg phase margin and the {delay * 1e3:g} ms loop delay",
+            "integral_time",
+        )
     lead = np.radians(phase_margin_deg) + crossover * delay + integral_lag
     integral_gain = np.hypot(1.0, 1.0 / (crossover * integral_time)) if integral_time > 0.0 else 1.0
-    magnitude = crossover ** 2 / integral_gain
+    magnitude = crossover**2 / integral_gain
     return magnitude * np.cos(lead), magnitude * np.sin(lead) / crossover
 
 
@@ -105,7 +109,7 @@ def controller_response(gains, s):
 def loop_transfer(gains, mass, gravity_stiffness, s):
     """The loop matrix C(s) e^{−sτ} (M s² + K_g)^{−1} at `s` (m,): (m, n, n)."""
     s = np.asarray(s, dtype=complex)
-    plant_inverse = np.asarray(mass)[None] * (s ** 2)[:, None, None] + np.asarray(gravity_stiffness)[None]
+    plant_inverse = np.asarray(mass)[None] * (s**2)[:, None, None] + np.asarray(gravity_stiffness)[None]
     return controller_response(gains, s) @ np.linalg.inv(plant_inverse)
 
 
@@ -115,7 +119,9 @@ def joint_loop(loop, joint):
     rest = [j for j in range(n) if j != joint]
     if not rest:
         return loop[:, joint, joint]
-    closed = np.linalg.solve(np.eye(len(rest))[None] + loop[:, rest][:, :, rest], loop[:, rest][:, :, [joint]])
+    closed = np.linalg.solve(
+        np.eye(len(rest))[None] + loop[:, rest][:, :, rest], loop[:, rest][:, :, [joint]]
+    )
     return loop[:, joint, joint] - (loop[:, [joint]][:, :, rest] @ closed)[:, 0, 0]
 
 
@@ -164,7 +170,9 @@ def joint_margins(gains, mass, gravity_stiffness, dt):
     return [margins(joint_loop(loop, i), omega) for i in range(loop.shape[-1])]
 
 
-def design_for_margins(mass, gravity_stiffness, dt, crossover, phase_margin_deg, gain_margin_db, integral_time=0.0):
+def design_for_margins(
+    mass, gravity_stiffness, dt, crossover, phase_margin_deg, gain_margin_db, integral_time=0.0
+):
     """(PdGains, [LoopMargins]) whose every joint loop has at least the requested margins.
 
     The closed form is corrected by re-aiming its phase margin until the smallest
@@ -181,15 +189,19 @@ def design_for_margins(mass, gravity_stiffness, dt, crossover, phase_margin_deg,
             break
         aim += shortfall + 0.02
     else:
-        raise DesignError(f"no PD reaches {phase_margin_deg:g} deg phase margin on every joint at crossover "
-                          f"{crossover:g} rad/s; lower crossover_frequency")
+        raise DesignError(
+            f"no PD reaches {phase_margin_deg:g} deg phase margin on every joint at crossover "
+            f"{crossover:g} rad/s; lower crossover_frequency"
+        )
     worst = min(m.gain_margin for m in result)
     if worst < gain_margin_db:
         # Integral action lowers the gain margin at low frequency (the loop is conditionally
         # stable with it), so a longer T_i is a remedy too.
         remedy = ", or lengthen integral_time" if integral_time > 0.0 else ""
-        raise DesignError(f"gain margin {worst:.1f} dB < the required {gain_margin_db:g} dB at crossover "
-                          f"{crossover:g} rad/s; lower crossover_frequency or dt{remedy}")
+        raise DesignError(
+            f"gain margin {worst:.1f} dB < the required {gain_margin_db:g} dB at crossover "
+            f"{crossover:g} rad/s; lower crossover_frequency or dt{remedy}"
+        )
     return gains, result
 
 
@@ -215,5 +227,8 @@ def minimum_integral_time(dt, crossover, phase_margin_deg, gain_margin_db, longe
     room = np.pi / 2 - np.radians(phase_margin_deg) - crossover * loop_delay(dt)
     if room <= 0.0:
         return None
-    return least_passing(lambda t_i: meets_margins_decoupled(dt, crossover, phase_margin_deg, gain_margin_db, t_i),
-                         1.0 / (crossover * np.tan(room)), ceiling=longest)
+    return least_passing(
+        lambda t_i: meets_margins_decoupled(dt, crossover, phase_margin_deg, gain_margin_db, t_i),
+        1.0 / (crossover * np.tan(room)),
+        ceiling=longest,
+    )

@@ -1,4 +1,5 @@
 """Node `pd`: the paper's linear position control (PD, optional integral) about the setpoint."""
+
 from controllers_pkg.controller_node import ControllerNode
 
 

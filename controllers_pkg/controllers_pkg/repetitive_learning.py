@@ -22,6 +22,7 @@ rate R at its harmonics. Here
 - the delay may be fractional (adaptive RLC): r(t − T_d) is linearly interpolated
   between samples, which only lowers |q| at high frequency (cos(ωT/2) at worst).
 """
+
 import math
 from operator import mul
 
@@ -59,8 +60,10 @@ class RepetitiveMemory:
         self._kernel_step = np.insert(self._weights, 0, 0.0) - self._kernel_0
         self.min_delay = shortest_delay(q_cutoff_hz, dt)
         if max_delay < self.min_delay:
-            raise ValueError(f"delay {max_delay:g} s is shorter than the q filter's support "
-                             f"({self.min_delay:g} s at this cutoff and dt)")
+            raise ValueError(
+                f"delay {max_delay:g} s is shorter than the q filter's support "
+                f"({self.min_delay:g} s at this cutoff and dt)"
+            )
         self._memory = DelayLine(int(np.ceil(max_delay / dt)) + self._half_width + 4, joint_count)
         self.max_delay = max_delay
         self._joint_count = joint_count
@@ -71,7 +74,7 @@ class RepetitiveMemory:
 
     def set_learning_filter(self, mass, damping, stiffness):
         """b(s) = k_r (M s² + K_d s + K) with K = K_p + K_g: the closed joint loop it inverts."""
-        mass = self.learning_gain * np.asarray(mass) / self.dt ** 2
+        mass = self.learning_gain * np.asarray(mass) / self.dt**2
         damping = self.learning_gain * np.asarray(damping) / (2.0 * self.dt)
         stiffness = self.learning_gain * np.asarray(stiffness)
         # b{e}[n−1] = M (e[n] − 2e[n−1] + e[n−2]) + D (e[n] − e[n−2]) + K e[n−1], one row per joint
@@ -81,7 +84,9 @@ class RepetitiveMemory:
     def reset(self, error):
         """Forget everything learned; the error history starts flat at `error`."""
         self._memory.clear()
-        self._errors = np.broadcast_to(np.asarray(error, dtype=float), (3, self._joint_count)).ravel().tolist()
+        self._errors = (
+            np.broadcast_to(np.asarray(error, dtype=float), (3, self._joint_count)).ravel().tolist()
+        )
         self._output = np.zeros(self._joint_count)
 
     def step(self, error, delay, retention=1.0):
@@ -91,10 +96,14 @@ class RepetitiveMemory:
         `retention` ∈ [0, 1] scales what is stored for the next period, w + b e, as a
         whole: 1 is the repetitive controller; ρ < 1 makes it the one-period predictor
         of a disturbance that repeats only in part (laws.adaptive_rlc)."""
-        errors = self._errors = list(error) + self._errors[:2 * self._joint_count]
+        errors = self._errors = list(error) + self._errors[: 2 * self._joint_count]
         # r[n−1] needs e[n] for its central differences, so the memory lags one sample.
-        self._memory.push([retention * (w + sum(map(mul, row, errors)))
-                           for w, row in zip(self._output.tolist(), self._filter_rows)])
+        self._memory.push(
+            [
+                retention * (w + sum(map(mul, row, errors)))
+                for w, row in zip(self._output.tolist(), self._filter_rows)
+            ]
+        )
         position = self._memory.count - delay / self.dt  # fractional index of r(t − T_d)
         first = math.floor(position)
         fraction = position - first

@@ -1,4 +1,5 @@
 """Node `rlc`: PD plus the paper's repetitive learning controller with a fixed delay (Fig. 5)."""
+
 from controllers_pkg.controller_node import ControllerNode
 
 

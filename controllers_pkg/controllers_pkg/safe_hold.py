@@ -7,6 +7,7 @@ inputs are used: without a finite q the arm is held where it was last measured
 (`last_position`, a float sequence the law keeps up to date on every normal update;
 zero torque before any), without a finite v the damping is left out.
 """
+
 import numpy as np
 
 from controllers_pkg.arm_terms import LEVEL_DECK, deck_at_rest, gravity_torque

@@ -6,6 +6,7 @@ the position an inactive controller holds, keeps its gains); the gravity torque 
 fed forward is recomputed for every target. So that the requested phase margin holds
 anywhere within that distance, the design aims DRIFT_ALLOWANCE above it.
 """
+
 import numpy as np
 
 from controllers_pkg.arm_terms import gravity_stiffness, gravity_torque
@@ -36,9 +37,15 @@ class SetpointLinearisation:
             p = self.params
             mass = self.arm.mass_matrix(target)
             stiffness = gravity_stiffness(self.arm, target)
-            gains, margins = design_for_margins(mass, stiffness, p["dt"], p["crossover_frequency"],
-                                                p["phase_margin"] + DRIFT_ALLOWANCE, p["gain_margin"],
-                                                p["integral_time"])
+            gains, margins = design_for_margins(
+                mass,
+                stiffness,
+                p["dt"],
+                p["crossover_frequency"],
+                p["phase_margin"] + DRIFT_ALLOWANCE,
+                p["gain_margin"],
+                p["integral_time"],
+            )
             self.design_point, self.mass, self.stiffness = target.copy(), mass, stiffness
             self.gains, self.margins = gains, margins
         self.gravity = gravity_torque(self.arm, target)

@@ -18,6 +18,7 @@ to the present joints wins).
 A setpoint that is unreachable, outside the joint limits, malformed, or (world) given
 without a deck pose is refused with SetpointRefused; the previous one stays in force.
 """
+
 import math
 from dataclasses import dataclass
 
@@ -69,8 +70,10 @@ class SetpointResolver:
             target, velocity = value.copy(), np.zeros(len(value))
         else:
             if setpoint.frame == "world" and ship is None:
-                raise SetpointRefused("a world-frame setpoint needs the deck pose, and no deck sample has come "
-                                      "(with ship_source imu there is none: use odom_accel)")
+                raise SetpointRefused(
+                    "a world-frame setpoint needs the deck pose, and no deck sample has come "
+                    "(with ship_source imu there is none: use odom_accel)"
+                )
             target, velocity = self._solve_globally(setpoint.frame, value, q_now, ship)
         if accept is not None:
             try:
@@ -89,7 +92,9 @@ class SetpointResolver:
             raise SetpointRefused(f"frame '{setpoint.frame}' is not one of {', '.join(FRAMES)}")
         size = len(self.lower) if setpoint.frame == "joint" else 3
         if value.shape != (size,) or not all_finite(value):
-            raise SetpointRefused(f"a {setpoint.frame} setpoint needs {size} finite numbers, got {value.tolist()}")
+            raise SetpointRefused(
+                f"a {setpoint.frame} setpoint needs {size} finite numbers, got {value.tolist()}"
+            )
         return value
 
     def joint_target(self, ship=None):
@@ -103,15 +108,18 @@ class SetpointResolver:
                 self._target, self.problem = solution, None
                 self._velocity = self._joint_rate(jacobian, rate)
             else:
-                self.problem = (f"world setpoint {self.setpoint.value.tolist()} m out of reach from the present deck "
-                                f"pose ({miss:.3g} m short): holding the last reachable joint target")
+                self.problem = (
+                    f"world setpoint {self.setpoint.value.tolist()} m out of reach from the present deck "
+                    f"pose ({miss:.3g} m short): holding the last reachable joint target"
+                )
         return self._target.copy(), self._velocity.copy()
 
     def _check_limits(self, q):
         for name, value, low, high in zip(self.arm.joint_names, q, self.lower, self.upper):
             if not low <= value <= high:
-                raise SetpointRefused(f"joint '{name}' target {value:.4g} rad outside its limits "
-                                      f"[{low:.4g}, {high:.4g}]")
+                raise SetpointRefused(
+                    f"joint '{name}' target {value:.4g} rad outside its limits [{low:.4g}, {high:.4g}]"
+                )
 
     @staticmethod
     def _deck_point_and_rate(point, ship):
@@ -125,8 +133,11 @@ class SetpointResolver:
     @staticmethod
     def _joint_rate(jacobian, tip_rate):
         """J⁺ ṗ (minimum-norm joint rate for a redundant arm, least squares for a deficient one)."""
-        return np.linalg.pinv(jacobian) @ tip_rate if jacobian.shape[0] != jacobian.shape[1] \
+        return (
+            np.linalg.pinv(jacobian) @ tip_rate
+            if jacobian.shape[0] != jacobian.shape[1]
             else np.linalg.solve(jacobian, tip_rate)
+        )
 
     def _solve_globally(self, frame, value, q_now, ship):
         point, rate = (value, None) if frame == "deck" else self._deck_point_and_rate(value, ship)
@@ -139,8 +150,10 @@ class SetpointResolver:
         reached = [(q, jacobian) for q, miss, jacobian in solutions if miss <= TOLERANCE]
         if not reached:
             closest = min(miss for _, miss, _ in solutions)
-            raise SetpointRefused(f"tip target {value.tolist()} m in {frame} is out of reach within the joint limits: "
-                                  f"the closest tip is {closest:.3g} m away")
+            raise SetpointRefused(
+                f"tip target {value.tolist()} m in {frame} is out of reach within the joint limits: "
+                f"the closest tip is {closest:.3g} m away"
+            )
         best, jacobian = min(reached, key=lambda solution: float(np.linalg.norm(solution[0] - q_now)))
         return best, np.zeros(len(best)) if rate is None else self._joint_rate(jacobian, rate)
 
@@ -154,7 +167,7 @@ class SetpointResolver:
             miss = math.sqrt(float(residual @ residual))
             if miss <= TOLERANCE:
                 break
-            step = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + _DAMPING ** 2 * np.eye(3), residual)
+            step = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + _DAMPING**2 * np.eye(3), residual)
             q = np.clip(q + step, self.lower, self.upper)
             jacobian = deck_tip_jacobian(self.arm, q)
         return q, miss, jacobian

@@ -1,4 +1,5 @@
 """Node `ship_ff`: computed torque with the measured deck motion fed forward (Eq. 21), PD on the rest."""
+
 from controllers_pkg.controller_node import ControllerNode
 
 

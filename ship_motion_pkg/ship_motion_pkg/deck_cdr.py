@@ -11,6 +11,7 @@ messages deck_messages builds. `odom_accel_cdr` and `cdr_fields` are inverses; r
 reads the bytes as the same messages, and its serialisation of them differs only in the
 padding between fields (which it leaves uninitialised, and which `cdr_fields` skips).
 """
+
 import struct
 
 from shipsim_common.stamps import NS_PER_S
@@ -91,7 +92,7 @@ class _Reader:
         end = self.offset + length
         if length == 0 or end > len(self.data) or self.data[end - 1] != 0:
             raise ValueError(f"{self.what}: malformed string at byte {self.offset}")
-        text = bytes(self.data[self.offset:end - 1]).decode(errors="replace")
+        text = bytes(self.data[self.offset : end - 1]).decode(errors="replace")
         self.offset = end
         return text
 
@@ -123,5 +124,7 @@ def cdr_fields(odom, accel):
         raise ValueError(f"odometry stamped {t_ns} ns but acceleration {accel_ns} ns")
     frames = (frame, child, accel_frame)
     if frames != (WORLD_FRAME, DECK_FRAME, DECK_FRAME):
-        raise ValueError(f"frames (odom, child, accel) must be ({WORLD_FRAME}, {DECK_FRAME}, {DECK_FRAME}), got {frames}")
+        raise ValueError(
+            f"frames (odom, child, accel) must be ({WORLD_FRAME}, {DECK_FRAME}, {DECK_FRAME}), got {frames}"
+        )
     return t_ns, [*pose, *twist, *acceleration]

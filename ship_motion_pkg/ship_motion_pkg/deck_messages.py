@@ -16,6 +16,7 @@ them (the simulator and controller nodes, through `messages_to_sample`) get the 
 bits. Both functions are elementwise over rows (no BLAS, no reductions across rows):
 a row's result does not depend on how many rows are converted at once.
 """
+
 import numpy as np
 from geometry_msgs.msg import AccelStamped, PointStamped
 from nav_msgs.msg import Odometry
@@ -37,10 +38,18 @@ _POSITION, _QUATERNION, _DECK_VECTORS = slice(0, 3), slice(3, 7), slice(7, 19)
 def motion_to_fields(motion):
     """(n, FIELDS) rows of the messages of the n samples of `motion` (anything with the
     DeckSample fields as (n, 3) arrays in `world`, e.g. a DeckMotion, whose Attitude is used)."""
-    attitude = motion.attitude if isinstance(motion, DeckMotion) else Attitude(np.asarray(motion.orientation_rpy).T)
+    attitude = (
+        motion.attitude if isinstance(motion, DeckMotion) else Attitude(np.asarray(motion.orientation_rpy).T)
+    )
     # (3, 4, n): the four vectors of each sample, component-major (a DeckMotion's arrays are views of such).
-    world = np.array([motion.linear_velocity.T, motion.angular_velocity.T, motion.linear_acceleration.T,
-                      motion.angular_acceleration.T]).swapaxes(0, 1)
+    world = np.array(
+        [
+            motion.linear_velocity.T,
+            motion.angular_velocity.T,
+            motion.linear_acceleration.T,
+            motion.angular_acceleration.T,
+        ]
+    ).swapaxes(0, 1)
     deck = attitude.to_deck(world).swapaxes(0, 1).reshape(12, -1)
     return np.concatenate([motion.position.T, attitude.quaternion(), deck]).T.copy()
 
@@ -52,7 +61,9 @@ def fields_to_samples(fields):
     fields = np.asarray(fields, dtype=float)
     attitude = Attitude(rpy_from_quaternion(fields[:, _QUATERNION]).T)
     # (3, 4, n), as in motion_to_fields.
-    world = attitude.to_world(fields[:, _DECK_VECTORS].reshape(-1, 4, 3).transpose(2, 1, 0)).transpose(2, 1, 0)
+    world = attitude.to_world(fields[:, _DECK_VECTORS].reshape(-1, 4, 3).transpose(2, 1, 0)).transpose(
+        2, 1, 0
+    )
     return (fields[:, _POSITION], attitude.rpy.T, world[:, 0], world[:, 1], world[:, 2], world[:, 3])
 
 
@@ -96,11 +107,21 @@ def messages_to_fields(odom, accel):
         raise ValueError(f"odometry stamped {t_ns} ns but acceleration {time_to_ns(accel.header.stamp)} ns")
     frames = (odom.header.frame_id, odom.child_frame_id, accel.header.frame_id)
     if frames != (WORLD_FRAME, DECK_FRAME, DECK_FRAME):
-        raise ValueError(f"frames (odom, child, accel) must be ({WORLD_FRAME}, {DECK_FRAME}, {DECK_FRAME}), got {frames}")
+        raise ValueError(
+            f"frames (odom, child, accel) must be ({WORLD_FRAME}, {DECK_FRAME}, {DECK_FRAME}), got {frames}"
+        )
     pose, twist, acc = odom.pose.pose, odom.twist.twist, accel.accel
     p, o = pose.position, pose.orientation
-    return t_ns, [p.x, p.y, p.z, o.x, o.y, o.z, o.w,
-                  *(c for v in (twist.linear, twist.angular, acc.linear, acc.angular) for c in (v.x, v.y, v.z))]
+    return t_ns, [
+        p.x,
+        p.y,
+        p.z,
+        o.x,
+        o.y,
+        o.z,
+        o.w,
+        *(c for v in (twist.linear, twist.angular, acc.linear, acc.angular) for c in (v.x, v.y, v.z)),
+    ]
 
 
 def messages_to_sample(odom, accel):
@@ -114,7 +135,9 @@ def messages_to_sample(odom, accel):
 
 def sample_to_messages(t_ns, sample):
     """(Odometry, AccelStamped) of the DeckSample `sample` stamped `t_ns` (int ns)."""
-    one = DeckSample(*(np.asarray(getattr(sample, name), dtype=float).reshape(1, 3) for name in SAMPLE_FIELDS))
+    one = DeckSample(
+        *(np.asarray(getattr(sample, name), dtype=float).reshape(1, 3) for name in SAMPLE_FIELDS)
+    )
     return fields_to_messages(t_ns, motion_to_fields(one)[0])
 
 

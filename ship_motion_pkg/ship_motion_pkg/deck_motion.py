@@ -6,6 +6,7 @@ it, so p = p0 + R r, v = v0 + ω × R r, a = a0 + α × R r + ω × (ω × R r).
 accelerations are the exact derivatives of the harmonic sum, and ω, α follow exactly
 from roll, pitch, yaw and their derivatives (they are not the rpy rates).
 """
+
 from dataclasses import dataclass, field, fields
 from typing import Optional
 

@@ -11,6 +11,7 @@ AccelStamped pair, the Imu's orientation, angular velocity and specific force, t
 elevation); `GridBlock.messages(i)` packs row i into the four messages (serialized, as
 sea_state publishes them: deck_cdr), a lossless copy.
 """
+
 from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import List
@@ -76,8 +77,12 @@ class GridBlock:
     def messages(self, i):
         """The GridSample of row i."""
         stamp = self.stamps_ns[i]
-        return GridSample(stamp, *odom_accel_cdr(stamp, self.deck[i].tolist()), imu_cdr(stamp, *self.imu_reading(i)),
-                          wave_elevation_cdr(stamp, self.wave_elevation[i]))
+        return GridSample(
+            stamp,
+            *odom_accel_cdr(stamp, self.deck[i].tolist()),
+            imu_cdr(stamp, *self.imu_reading(i)),
+            wave_elevation_cdr(stamp, self.wave_elevation[i]),
+        )
 
 
 class _Evaluated:
@@ -113,7 +118,9 @@ class GridSampler:
 
     def samples(self, first, last):
         """GridSamples (the four serialized messages) of grid indices first..last (inclusive)."""
-        return [block.messages(i) for block, start, stop in self.blocks(first, last) for i in range(start, stop)]
+        return [
+            block.messages(i) for block, start, stop in self.blocks(first, last) for i in range(start, stop)
+        ]
 
     def _evaluate(self, block_index):
         first = block_index * BLOCK
@@ -122,9 +129,13 @@ class GridSampler:
                 return self._block
             raise ValueError(f"grid block {block_index} asked for after block {self._block.first // BLOCK}")
         with _one_blas_thread():
-            motion = self.model.evaluate_grid(first * self.period_ns / NS_PER_S, self.period_ns / NS_PER_S, BLOCK)
+            motion = self.model.evaluate_grid(
+                first * self.period_ns / NS_PER_S, self.period_ns / NS_PER_S, BLOCK
+            )
             readings = self.imu.read(_Evaluated(self.model, motion.t, motion), motion.t)
-        imu = np.concatenate([readings.orientation, readings.angular_velocity, readings.specific_force], axis=1)
+        imu = np.concatenate(
+            [readings.orientation, readings.angular_velocity, readings.specific_force], axis=1
+        )
         stamps = list(range(first * self.period_ns, (first + BLOCK) * self.period_ns, self.period_ns))
         self._block = GridBlock(first, stamps, motion_to_fields(motion), imu, motion.wave_elevation)
         return self._block

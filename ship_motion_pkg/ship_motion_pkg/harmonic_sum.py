@@ -6,6 +6,7 @@ matrix product of (cos ω_k t, sin ω_k t), interleaved as exp(i ω_k t) lies in
 (one complex exp costs less than a cos and a sin), with real constants precomputed
 once; that is what makes a single sample of hundreds of components cost microseconds.
 """
+
 import numpy as np
 
 # Rows of the cos/sin block evaluated at once; bounds memory for long records.
@@ -26,12 +27,14 @@ class HarmonicSum:
         w = omega[:, None]
         # Value, rate and acceleration of channel j are Re Σ_k P_kj exp(i ω_k t), P = (c, iωc, −ω²c),
         # and Re{P e^{iωt}} = Re P cos ωt − Im P sin ωt.
-        phasors = np.hstack([c, 1j * w * c, -w ** 2 * c])
+        phasors = np.hstack([c, 1j * w * c, -(w**2) * c])
         self._weights = np.empty((2 * omega.shape[0], 3 * self.channels))
         self._weights[0::2] = phasors.real
         self._weights[1::2] = -phasors.imag
         self._conjugate_phasors = np.ascontiguousarray(phasors.conj().T)  # (3m, K)
-        self._steps = None  # ((step, count), (cos, sin) of ω·k·step as (2K, count)) of the latest evaluate_grid
+        self._steps = (
+            None  # ((step, count), (cos, sin) of ω·k·step as (2K, count)) of the latest evaluate_grid
+        )
 
     def evaluate(self, t):
         """(value, rate, acceleration) at times `t` (n,), each (n, m)."""
@@ -39,10 +42,10 @@ class HarmonicSum:
         out = np.empty((t.shape[0], 3 * self.channels))
         step = max(1, _CHUNK_ELEMENTS // max(1, self.frequencies.shape[0]))
         for start in range(0, t.shape[0], step):
-            rotor = np.exp(1j * np.multiply.outer(t[start:start + step], self.frequencies))
-            out[start:start + step] = rotor.view(float) @ self._weights
+            rotor = np.exp(1j * np.multiply.outer(t[start : start + step], self.frequencies))
+            out[start : start + step] = rotor.view(float) @ self._weights
         m = self.channels
-        return out[:, :m], out[:, m:2 * m], out[:, 2 * m:]
+        return out[:, :m], out[:, m : 2 * m], out[:, 2 * m :]
 
     def evaluate_grid(self, start, step, count):
         """(value, rate, acceleration) at the `count` times start + k·step, each (count, m).
@@ -60,10 +63,10 @@ class HarmonicSum:
         weights = self._conjugate_phasors * np.exp(-1j * float(start) * self.frequencies)
         out = weights.view(float) @ self._steps[1]
         m = self.channels
-        return out[:m].T, out[m:2 * m].T, out[2 * m:].T
+        return out[:m].T, out[m : 2 * m].T, out[2 * m :].T
 
     def evaluate_one(self, t):
         """(value, rate, acceleration) at the single time `t`, each (m,)."""
         out = np.exp(1j * float(t) * self.frequencies).view(float) @ self._weights
         m = self.channels
-        return out[:m], out[m:2 * m], out[2 * m:]
+        return out[:m], out[m : 2 * m], out[2 * m :]

@@ -8,6 +8,7 @@ is drawn from a generator seeded with (seed, 1), a stream of its own apart from 
 waves', in stamp order (none while both noise levels are zero): the same stamps in any
 batching give the same readings.
 """
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,8 +31,16 @@ class ImuReadings:
 class ImuModel:
     """IMU of gravity g, noise, bias, latency and seed; `read(deck_model, t)`."""
 
-    def __init__(self, gravity, accel_noise=0.0, gyro_noise=0.0, accel_bias=(0.0, 0.0, 0.0),
-                 gyro_bias=(0.0, 0.0, 0.0), latency=0.0, seed=0):
+    def __init__(
+        self,
+        gravity,
+        accel_noise=0.0,
+        gyro_noise=0.0,
+        accel_bias=(0.0, 0.0, 0.0),
+        gyro_bias=(0.0, 0.0, 0.0),
+        latency=0.0,
+        seed=0,
+    ):
         self.gravity = float(gravity)
         self.accel_noise = float(accel_noise)
         self.gyro_noise = float(gyro_noise)
@@ -43,8 +52,15 @@ class ImuModel:
     @classmethod
     def from_parameters(cls, params):
         """The IMU the resolved sea_state parameters describe."""
-        return cls(params["gravity"], params["imu_accel_noise"], params["imu_gyro_noise"], params["imu_accel_bias"],
-                   params["imu_gyro_bias"], params["imu_latency"], params["seed"])
+        return cls(
+            params["gravity"],
+            params["imu_accel_noise"],
+            params["imu_gyro_noise"],
+            params["imu_accel_bias"],
+            params["imu_gyro_bias"],
+            params["imu_latency"],
+            params["seed"],
+        )
 
     def read(self, deck_model, t):
         """ImuReadings stamped `t` (n,) of the DeckMotionModel `deck_model`; draws noise."""
@@ -58,4 +74,6 @@ class ImuModel:
         if self.accel_noise or self.gyro_noise:
             noise = self._rng.standard_normal((t.shape[0], 6))
             force, rate = force + self.accel_noise * noise[:, :3], rate + self.gyro_noise * noise[:, 3:]
-        return ImuReadings(t=t.copy(), orientation=attitude.quaternion().T, angular_velocity=rate, specific_force=force)
+        return ImuReadings(
+            t=t.copy(), orientation=attitude.quaternion().T, angular_velocity=rate, specific_force=force
+        )

@@ -7,6 +7,7 @@ step after, to t + 2 dt: without a top-up at least half the look-ahead plus a sa
 is out (top_up_end), after one the look-ahead less up to a sample. Hence lookahead >=
 4 dt and >= 2 dt + 1/publish_rate; shorter ones stop the lockstep for good.
 """
+
 from shipsim_common.parameter_spec import ParameterError
 from shipsim_common.stamps import NS_PER_S, seconds_to_ns
 
@@ -22,17 +23,25 @@ def check_lookahead(params, history_depth):
     dt_ns = seconds_to_ns(params["dt"])
     shortest_ns = max(4 * dt_ns, 2 * dt_ns + period_ns)
     if lookahead_ns < shortest_ns:
-        raise ParameterError("lookahead", (
-            f"{params['lookahead']:g} s is shorter than max(4 dt, 2 dt + 1/publish_rate) = "
-            f"{shortest_ns / NS_PER_S:g} s (dt {params['dt']:g} s, publish_rate {params['publish_rate']:g} Hz): "
-            f"the simulator would wait forever for its next step's ship motion; allowed: lookahead >= "
-            f"{shortest_ns / NS_PER_S:g} s"))
+        raise ParameterError(
+            "lookahead",
+            (
+                f"{params['lookahead']:g} s is shorter than max(4 dt, 2 dt + 1/publish_rate) = "
+                f"{shortest_ns / NS_PER_S:g} s (dt {params['dt']:g} s, publish_rate {params['publish_rate']:g} Hz): "
+                f"the simulator would wait forever for its next step's ship motion; allowed: lookahead >= "
+                f"{shortest_ns / NS_PER_S:g} s"
+            ),
+        )
     ahead = lookahead_ns // period_ns + 1
     if ahead > history_depth:
-        raise ParameterError("lookahead", (
-            f"{params['lookahead']:g} s at publish_rate {params['publish_rate']:g} Hz is {ahead} samples, "
-            f"more than the {history_depth} the SHIP_MOTION QoS keeps; "
-            f"allowed: lookahead <= {(history_depth - 1) / params['publish_rate']:g} s"))
+        raise ParameterError(
+            "lookahead",
+            (
+                f"{params['lookahead']:g} s at publish_rate {params['publish_rate']:g} Hz is {ahead} samples, "
+                f"more than the {history_depth} the SHIP_MOTION QoS keeps; "
+                f"allowed: lookahead <= {(history_depth - 1) / params['publish_rate']:g} s"
+            ),
+        )
 
 
 def top_up_end(published_to_ns, clock_ns, lookahead_ns, period_ns):

@@ -9,6 +9,7 @@
   log f over the band where S ≥ 25 % of its maximum (an argmax of the raw estimate
   scatters by ±10 % on a broad Bretschneider peak; the fit is within ~2.5 %).
 """
+
 import numpy as np
 from scipy import signal
 
@@ -37,7 +38,7 @@ def highest_third_height(record):
     heights = np.array([x[a:b].max() - x[a:b].min() for a, b in zip(crossings[:-1], crossings[1:])])
     if heights.size == 0:
         raise ValueError("record has fewer than two zero up-crossings")
-    top = np.sort(heights)[::-1][:max(1, heights.size // 3)]
+    top = np.sort(heights)[::-1][: max(1, heights.size // 3)]
     return float(top.mean())
 
 
@@ -65,7 +66,7 @@ def peak_period(record, dt):
         high += 1
     if high - low < 3:
         return float(1.0 / f[top])
-    log_f = np.log(f[low:high + 1])
-    fit = np.polyfit(log_f, np.log(s[low:high + 1]), 3)
+    log_f = np.log(f[low : high + 1])
+    fit = np.polyfit(log_f, np.log(s[low : high + 1]), 3)
     fine = np.linspace(log_f[0], log_f[-1], 4001)
     return float(np.exp(-fine[np.argmax(np.polyval(fit, fine))]))

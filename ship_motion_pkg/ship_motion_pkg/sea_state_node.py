@@ -15,6 +15,7 @@ gives the same deck motion bits (grid-aligned blocks), but the IMU noise stream 
 at the first block asked for, so with imu_accel_noise or imu_gyro_noise set the /ship/imu
 noise after a jump past the first block differs from the first pass (the warning says so).
 """
+
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import AccelStamped, PointStamped
 from nav_msgs.msg import Odometry
@@ -46,11 +47,14 @@ class SeaStateNode(Node):
         self.params = params
         self.period_ns = int(round(NS_PER_S / params["publish_rate"]))
         self.lookahead_ns = seconds_to_ns(params["lookahead"])
-        self.sampler = GridSampler(DeckMotionModel.from_parameters(params), ImuModel.from_parameters(params),
-                                   self.period_ns)
-        self.description = (f"{params['motion_model']} sea_state={params['sea_state']} spectrum={params['spectrum']} "
-                            f"vessel={params['vessel']} heading={params['wave_heading']:g} "
-                            f"speed={params['ship_speed']:g}")
+        self.sampler = GridSampler(
+            DeckMotionModel.from_parameters(params), ImuModel.from_parameters(params), self.period_ns
+        )
+        self.description = (
+            f"{params['motion_model']} sea_state={params['sea_state']} spectrum={params['spectrum']} "
+            f"vessel={params['vessel']} heading={params['wave_heading']:g} "
+            f"speed={params['ship_speed']:g}"
+        )
         self.next_index = 0
         self.samples_published = 0  # every one out, those sent again after a /clock jump back included
         self.newest_clock_ns = None  # the latest /clock received (earlier ones restart the samples)
@@ -77,11 +81,15 @@ class SeaStateNode(Node):
         (GridSampler cannot go back)."""
         first = clock_ns // self.period_ns
         noisy = self.params["imu_accel_noise"] > 0.0 or self.params["imu_gyro_noise"] > 0.0
-        noise = (" (the IMU noise stream restarts here: /ship/imu noise differs from the first pass)"
-                 if noisy and first >= BLOCK else "")
+        noise = (
+            " (the IMU noise stream restarts here: /ship/imu noise differs from the first pass)"
+            if noisy and first >= BLOCK
+            else ""
+        )
         self.get_logger().warning(
             f"/clock went back from {self.newest_clock_ns / NS_PER_S:.6f} s to {clock_ns / NS_PER_S:.6f} s: "
-            f"publishing the deck motion again from t = {first * self.period_ns / NS_PER_S:.6f} s{noise}")
+            f"publishing the deck motion again from t = {first * self.period_ns / NS_PER_S:.6f} s{noise}"
+        )
         self.sampler = GridSampler(self.sampler.model, ImuModel.from_parameters(self.params), self.period_ns)
         self.next_index = first
 
@@ -100,13 +108,24 @@ class SeaStateNode(Node):
         self.next_index = last + 1
 
     def report(self):
-        status = DiagnosticStatus(level=DiagnosticStatus.OK, name="sea_state", hardware_id="sea_state",
-                                  message="publishing deck motion ahead of /clock")
+        status = DiagnosticStatus(
+            level=DiagnosticStatus.OK,
+            name="sea_state",
+            hardware_id="sea_state",
+            message="publishing deck motion ahead of /clock",
+        )
         newest = "none" if self.newest_clock_ns is None else str(self.newest_clock_ns)
-        status.values = [KeyValue(key=k, value=v) for k, v in [
-            ("model", self.description), ("samples_published", str(self.samples_published)),
-            ("newest_stamp_ns", str((self.next_index - 1) * self.period_ns)), ("newest_clock_ns", newest),
-            ("period_ns", str(self.period_ns)), ("lookahead_ns", str(self.lookahead_ns))]]
+        status.values = [
+            KeyValue(key=k, value=v)
+            for k, v in [
+                ("model", self.description),
+                ("samples_published", str(self.samples_published)),
+                ("newest_stamp_ns", str((self.next_index - 1) * self.period_ns)),
+                ("newest_clock_ns", newest),
+                ("period_ns", str(self.period_ns)),
+                ("lookahead_ns", str(self.lookahead_ns)),
+            ]
+        ]
         array = DiagnosticArray(status=[status])
         array.header.stamp = ns_to_time(self.newest_clock_ns or 0)
         self.diagnostics.publish(array)

@@ -8,6 +8,7 @@ directions d (heave acceleration with ω_e⁴). The record values come from
 elevation at a fixed point (the sea's own periods; the ship meets them Doppler-shifted),
 the DOF statistics to the ship's motion at its reference point.
 """
+
 import math
 from dataclasses import dataclass
 
@@ -18,8 +19,13 @@ from ship_motion_pkg.waves.directions import spreading_directions
 from ship_motion_pkg.waves.encounter import encounter_frequency
 from ship_motion_pkg.harmonic_sum import HarmonicSum
 from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
-from ship_motion_pkg.record_statistics import (highest_third_height, peak_period, significant_amplitude,
-                                               significant_height, zero_crossing_period)
+from ship_motion_pkg.record_statistics import (
+    highest_third_height,
+    peak_period,
+    significant_amplitude,
+    significant_height,
+    zero_crossing_period,
+)
 from ship_motion_pkg.ship_motion import irregular_motion, sea_components, wave_spectrum
 from ship_motion_pkg.response import DOF_NAMES, load_ship_response
 from ship_motion_pkg.waves.spectra import characteristic_periods
@@ -69,9 +75,12 @@ def generate_record(params, duration, dt=None, response=None):
     response = load_ship_response(values) if response is None else response
     components = sea_components(values)
     t = np.arange(0.0, duration, dt)
-    motion, _, acceleration = irregular_motion(components, response, values["ship_speed"],
-                                               values["gravity"]).evaluate(t)
-    fixed_point = HarmonicSum(components.frequency, (components.amplitude * np.exp(1j * components.phase))[:, None])
+    motion, _, acceleration = irregular_motion(
+        components, response, values["ship_speed"], values["gravity"]
+    ).evaluate(t)
+    fixed_point = HarmonicSum(
+        components.frequency, (components.amplitude * np.exp(1j * components.phase))[:, None]
+    )
     return SeaRecord(t, motion, acceleration, fixed_point.evaluate(t)[0][:, 0], values, spectrum, response)
 
 
@@ -88,7 +97,7 @@ def response_significant_amplitudes(record):
         power = np.abs(transfer) ** 2 * density[:, None]
         m0 += weight * np.trapezoid(power, omega, axis=0)
         omega_e = encounter_frequency(omega, p["ship_speed"], heading, p["gravity"])
-        m0_acceleration += weight * np.trapezoid(omega_e ** 4 * power[:, 2], omega)
+        m0_acceleration += weight * np.trapezoid(omega_e**4 * power[:, 2], omega)
     return 2.0 * np.sqrt(m0), 2.0 * math.sqrt(m0_acceleration)
 
 
@@ -97,15 +106,29 @@ def sea_statistics(record):
     dt = record.t[1] - record.t[0]
     elevation = record.fixed_point_elevation
     hs, tp, _, tz = characteristic_periods(record.spectrum)
-    rows = [Statistic("Hs = 4 sqrt(m0)", "m", hs, significant_height(elevation)),
-            Statistic("H1/3 (zero up-crossing)", "m", hs, highest_third_height(elevation)),
-            Statistic("Tp", "s", tp, peak_period(elevation, dt)),
-            Statistic("Tz", "s", tz, zero_crossing_period(elevation, dt))]
+    rows = [
+        Statistic("Hs = 4 sqrt(m0)", "m", hs, significant_height(elevation)),
+        Statistic("H1/3 (zero up-crossing)", "m", hs, highest_third_height(elevation)),
+        Statistic("Tp", "s", tp, peak_period(elevation, dt)),
+        Statistic("Tz", "s", tz, zero_crossing_period(elevation, dt)),
+    ]
     amplitudes, heave_acceleration = response_significant_amplitudes(record)
     for j, name in enumerate(DOF_NAMES):
         scale, unit = (180.0 / math.pi, "deg") if j in _ANGLE_DOFS else (1.0, "m")
-        rows.append(Statistic(f"significant {name}", unit, scale * amplitudes[j],
-                              scale * significant_amplitude(record.motion[:, j])))
-    rows.append(Statistic("significant heave acceleration", "m/s^2", heave_acceleration,
-                          significant_amplitude(record.acceleration[:, 2])))
+        rows.append(
+            Statistic(
+                f"significant {name}",
+                unit,
+                scale * amplitudes[j],
+                scale * significant_amplitude(record.motion[:, j]),
+            )
+        )
+    rows.append(
+        Statistic(
+            "significant heave acceleration",
+            "m/s^2",
+            heave_acceleration,
+            significant_amplitude(record.acceleration[:, 2]),
+        )
+    )
     return rows

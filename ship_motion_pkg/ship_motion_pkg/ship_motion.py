@@ -7,6 +7,7 @@ Both become one HarmonicSum with seven channels: surge, sway, heave [m], roll, p
 yaw [rad] (contract axes: world x, y, z; R = Rz(yaw)Ry(pitch)Rx(roll)) and the wave
 elevation at the reference point [m] (zero in regular mode).
 """
+
 import numpy as np
 
 from ship_motion_pkg.waves.encounter import encounter_frequency
@@ -36,8 +37,13 @@ def wave_spectrum(params):
 
 def sea_components(params):
     """The WaveComponents of the resolved `params` (spectrum, N, heading, spreading, seed)."""
-    return wave_components(wave_spectrum(params), params["component_count"], params["wave_heading"],
-                           params["direction_count"], params["seed"])
+    return wave_components(
+        wave_spectrum(params),
+        params["component_count"],
+        params["wave_heading"],
+        params["direction_count"],
+        params["seed"],
+    )
 
 
 def irregular_motion(components, response, speed, gravity):
@@ -52,7 +58,9 @@ def regular_motion(amplitudes, periods, phases):
     """HarmonicSum with one sinusoid a_j sin(2π t/T_j + φ_j) per DOF and no wave elevation."""
     coefficients = np.zeros((6, 7), dtype=complex)
     # a sin(x) = Re{a e^{i(x − π/2)}}
-    coefficients[np.arange(6), np.arange(6)] = np.asarray(amplitudes) * np.exp(1j * (np.asarray(phases) - 0.5 * np.pi))
+    coefficients[np.arange(6), np.arange(6)] = np.asarray(amplitudes) * np.exp(
+        1j * (np.asarray(phases) - 0.5 * np.pi)
+    )
     return HarmonicSum(2.0 * np.pi / np.asarray(periods, dtype=float), coefficients)
 
 
@@ -60,7 +68,9 @@ def ship_motion(params, response=None):
     """HarmonicSum of the motion `params` (resolved) describe; `response` overrides the
     RAO source the parameters name (for tests and the statistics command)."""
     if params["motion_model"] == "regular":
-        return regular_motion(params["regular_amplitudes"], params["regular_periods"], params["regular_phases"])
+        return regular_motion(
+            params["regular_amplitudes"], params["regular_periods"], params["regular_phases"]
+        )
     if response is None:
         response = load_ship_response(params)
     return irregular_motion(sea_components(params), response, params["ship_speed"], params["gravity"])

@@ -1,5 +1,6 @@
 """Command `sea_stats`: generate a sea and ship-motion record, print its statistics
 against the targets and the paper's Table 2 comparison, and draw the pictures."""
+
 import argparse
 import sys
 from pathlib import Path
@@ -24,15 +25,29 @@ def parse_arguments(argv):
     parser = argparse.ArgumentParser(
         prog="sea_stats",
         description="Generate a wave and ship-motion record from sea_state parameters; print Hs (4 sqrt(m0) and "
-                    "from the record), Tp, Tz and the significant amplitude of each DOF against their targets, "
-                    "the paper's Table 2 comparison, and write PNGs of the spectrum, RAOs and motions.")
-    parser.add_argument("--params-file", type=Path,
-                        help="ROS parameters YAML (scenario); keys of '/**' and 'sea_state' ros__parameters are used")
-    parser.add_argument("--param", "-p", action="append", default=[], metavar="NAME=VALUE",
-                        help="a sea_state parameter, e.g. -p sea_state=6 -p wave_heading=1.57 (repeatable)")
+        "from the record), Tp, Tz and the significant amplitude of each DOF against their targets, "
+        "the paper's Table 2 comparison, and write PNGs of the spectrum, RAOs and motions.",
+    )
+    parser.add_argument(
+        "--params-file",
+        type=Path,
+        help="ROS parameters YAML (scenario); keys of '/**' and 'sea_state' ros__parameters are used",
+    )
+    parser.add_argument(
+        "--param",
+        "-p",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a sea_state parameter, e.g. -p sea_state=6 -p wave_heading=1.57 (repeatable)",
+    )
     parser.add_argument("--duration", type=float, default=3600.0, help="record length [s] (default 3600)")
-    parser.add_argument("--dt", type=float, default=None, help="sample interval [s] (default: mean period / 20)")
-    parser.add_argument("--output", type=Path, default=None, help="directory for spectrum.png, raos.png, motion.png")
+    parser.add_argument(
+        "--dt", type=float, default=None, help="sample interval [s] (default: mean period / 20)"
+    )
+    parser.add_argument(
+        "--output", type=Path, default=None, help="directory for spectrum.png, raos.png, motion.png"
+    )
     parser.add_argument("--no-table2", action="store_true", help="skip the Table 2 comparison of the presets")
     return parser.parse_args(argv)
 
@@ -64,6 +79,7 @@ def statistics_table(rows):
 
 def draw_pictures(record, output):
     import matplotlib
+
     matplotlib.use("Agg")
     from matplotlib import pyplot
     from scipy import signal
@@ -75,13 +91,20 @@ def draw_pictures(record, output):
     axes.plot(omega, spectrum.density(omega), label="spectrum S(ω)")
     dt = record.t[1] - record.t[0]
     peak_hz = spectrum.peak_frequency / (2.0 * np.pi)
-    f, s = signal.welch(record.fixed_point_elevation, fs=1.0 / dt,
-                        nperseg=min(len(record.t), int(1.0 / (PEAK_RESOLUTION * peak_hz * dt))))
+    f, s = signal.welch(
+        record.fixed_point_elevation,
+        fs=1.0 / dt,
+        nperseg=min(len(record.t), int(1.0 / (PEAK_RESOLUTION * peak_hz * dt))),
+    )
     axes.plot(2 * np.pi * f, s / (2 * np.pi), ".", markersize=3, label="record at a fixed point (Welch)")
     for edge in frequency_range(spectrum):
         axes.axvline(edge, color="grey", linestyle=":")
-    axes.set(xlabel="ω [rad/s]", ylabel="S(ω) [m²·s/rad]", xlim=(0, omega[-1]),
-             title=f"Wave spectrum: Hs = {spectrum.significant_height:.2f} m, Tp = {spectrum.peak_period:.2f} s")
+    axes.set(
+        xlabel="ω [rad/s]",
+        ylabel="S(ω) [m²·s/rad]",
+        xlim=(0, omega[-1]),
+        title=f"Wave spectrum: Hs = {spectrum.significant_height:.2f} m, Tp = {spectrum.peak_period:.2f} s",
+    )
     axes.legend()
     figure.tight_layout()
     figure.savefig(output / "spectrum.png", dpi=120)
@@ -93,8 +116,10 @@ def draw_pictures(record, output):
         axes[0].plot(omega, np.abs(transfer[:, j]), label=DOF_NAMES[j])
     for j in (3, 4, 5):
         axes[1].plot(omega, np.degrees(np.abs(transfer[:, j])), label=DOF_NAMES[j])
-    axes[0].set(ylabel="|H| [m/m]", title=f"RAOs at heading {np.degrees(p['wave_heading']):.0f}°, "
-                                         f"speed {p['ship_speed']:g} m/s")
+    axes[0].set(
+        ylabel="|H| [m/m]",
+        title=f"RAOs at heading {np.degrees(p['wave_heading']):.0f}°, speed {p['ship_speed']:g} m/s",
+    )
     axes[1].set(ylabel="|H| [deg/m]", xlabel="wave frequency ω [rad/s]")
     for a in axes:
         a.legend()
@@ -128,17 +153,23 @@ def main(argv=None):
         print(f"sea_stats: {error}", file=sys.stderr)
         return 2
     p = record.params
-    print(f"Record: {args.duration:g} s, sea_state {p['sea_state']}, {p['spectrum']}, {p['component_count']} "
-          f"components x {p['direction_count']} directions, seed {p['seed']}, vessel {p['vessel']} "
-          f"({p['rao_source']}), heading {p['wave_heading']:.3f} rad, speed {p['ship_speed']:g} m/s")
+    print(
+        f"Record: {args.duration:g} s, sea_state {p['sea_state']}, {p['spectrum']}, {p['component_count']} "
+        f"components x {p['direction_count']} directions, seed {p['seed']}, vessel {p['vessel']} "
+        f"({p['rao_source']}), heading {p['wave_heading']:.3f} rad, speed {p['ship_speed']:g} m/s"
+    )
     print(statistics_table(rows))
     if not args.no_table2:
-        print("\nThe paper's Table 2 against the vessel presets: computed / Table 2 (ratio), "
-              f"* outside a factor of 2\nSea: {PRIMARY_RECIPE.title}")
+        print(
+            "\nThe paper's Table 2 against the vessel presets: computed / Table 2 (ratio), "
+            f"* outside a factor of 2\nSea: {PRIMARY_RECIPE.title}"
+        )
         print(comparison_markdown(table2_comparison()))
     if args.output is not None:
         draw_pictures(record, args.output)
-        print(f"\nPictures: {args.output / 'spectrum.png'}, {args.output / 'raos.png'}, {args.output / 'motion.png'}")
+        print(
+            f"\nPictures: {args.output / 'spectrum.png'}, {args.output / 'raos.png'}, {args.output / 'motion.png'}"
+        )
     return 0
 
 

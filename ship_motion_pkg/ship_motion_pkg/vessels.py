@@ -17,6 +17,7 @@ draught, block coefficient and metacentric height; those are assumptions, made a
   own data for the one quantity Table 3 lacks; the resulting GM (1.2–4.9 m) is listed
   by `preset_table()`.
 """
+
 import math
 from dataclasses import dataclass
 
@@ -66,25 +67,32 @@ def _vessel(name, title, tons, length_ft, beam_ft, block_coefficient):
 
 
 # Table 3 (Love, Jansen & Pin): tons, length ft, beam ft; then the assumed C_b.
-VESSELS = {v.name: v for v in [
-    _vessel("aircraft_carrier", "Aircraft Carrier", 97000, 1092, 134, 0.62),
-    _vessel("queen_elizabeth_ii", "Queen Elizabeth II", 66000, 887, 103, 0.60),
-    _vessel("battleship", "Battleship", 59000, 860, 108, 0.60),
-    _vessel("amphibious_assault", "Amphibious Assault", 40500, 844, 106, 0.60),
-    _vessel("ammunition_ship", "Ammunition ship", 18000, 564, 81, 0.60),
-    _vessel("command_ship", "Command Ship", 14640, 520, 84, 0.55),
-    _vessel("cruiser_destroyer", "Cruiser, Destroyer", 9600, 567, 55, 0.50),
-    _vessel("frigate", "Frigates", 4100, 445, 45, 0.48),
-    _vessel("rescue_salvage", "Rescue, Salvage", 3280, 255, 51, 0.55),
-    _vessel("coastal_patrol", "Coastal Patrol", 331, 170, 33, 0.40),
-]}
+VESSELS = {
+    v.name: v
+    for v in [
+        _vessel("aircraft_carrier", "Aircraft Carrier", 97000, 1092, 134, 0.62),
+        _vessel("queen_elizabeth_ii", "Queen Elizabeth II", 66000, 887, 103, 0.60),
+        _vessel("battleship", "Battleship", 59000, 860, 108, 0.60),
+        _vessel("amphibious_assault", "Amphibious Assault", 40500, 844, 106, 0.60),
+        _vessel("ammunition_ship", "Ammunition ship", 18000, 564, 81, 0.60),
+        _vessel("command_ship", "Command Ship", 14640, 520, 84, 0.55),
+        _vessel("cruiser_destroyer", "Cruiser, Destroyer", 9600, 567, 55, 0.50),
+        _vessel("frigate", "Frigates", 4100, 445, 45, 0.48),
+        _vessel("rescue_salvage", "Rescue, Salvage", 3280, 255, 51, 0.55),
+        _vessel("coastal_patrol", "Coastal Patrol", 331, 170, 33, 0.40),
+    ]
+}
 
 
 def preset_table():
     """The presets as a Markdown table (Table 3 data plus the assumed hull data)."""
-    lines = ["| preset | Δ [t] | L [m] | B [m] | T [m] | C_b | GM [m] | T_roll [s] |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "| preset | Δ [t] | L [m] | B [m] | T [m] | C_b | GM [m] | T_roll [s] |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for v in VESSELS.values():
-        lines.append(f"| {v.name} | {v.displacement / 1000:.0f} | {v.length:.1f} | {v.beam:.1f} | "
-                     f"{v.draught:.2f} | {v.block_coefficient:.2f} | {v.metacentric_height:.2f} | {v.roll_period:.1f} |")
+        lines.append(
+            f"| {v.name} | {v.displacement / 1000:.0f} | {v.length:.1f} | {v.beam:.1f} | "
+            f"{v.draught:.2f} | {v.block_coefficient:.2f} | {v.metacentric_height:.2f} | {v.roll_period:.1f} |"
+        )
     return "\n".join(lines)

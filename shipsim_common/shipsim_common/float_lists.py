@@ -3,6 +3,7 @@
 numpy's per-call cost (~0.3-1 us) dominates arithmetic on 3-vectors; the integrators,
 the deck conversion and the controllers' laws compute on plain floats instead.
 """
+
 import math
 from array import array
 
@@ -25,4 +26,6 @@ def all_finite_floats(*vectors):
     """True when every entry of every float sequence is finite: one sum (NaN and inf - inf
     make it non-finite), and an entry by entry look only when the sum is not finite (it
     may have overflowed on finite entries)."""
-    return math.isfinite(sum(map(sum, vectors))) or all(math.isfinite(x) for vector in vectors for x in vector)
+    return math.isfinite(sum(map(sum, vectors))) or all(
+        math.isfinite(x) for vector in vectors for x in vector
+    )

@@ -6,6 +6,7 @@ external shutdown end quietly with status 0; a node ends itself with a status by
 NodeExit (with the default executor) or by setting `node.pending_exit = NodeExit(...)`
 (either).
 """
+
 import sys
 
 import rclpy

@@ -8,6 +8,7 @@ Integers are accepted where a float is expected, on purpose: ROS refuses `-p h:=
 parameter declared as double, which surprises everyone; these parameters are declared
 with dynamic typing and coerced here instead.
 """
+
 import math
 from dataclasses import dataclass
 from typing import Any, Optional, Sequence
@@ -53,7 +54,9 @@ class ParameterSpec:
             parts.append(f"{'(' if self.min_exclusive else '['}{low}, {high}]")
         if self.length is not None:
             parts.append(f"{self.length} numbers")
-        kind = {bool: "bool", int: "integer", float: "number", str: "string", list: "list of numbers"}[self.kind]
+        kind = {bool: "bool", int: "integer", float: "number", str: "string", list: "list of numbers"}[
+            self.kind
+        ]
         return kind + (" " + ", ".join(parts) if parts else "")
 
     def coerce(self, value):
@@ -84,11 +87,22 @@ class ParameterSpec:
         return value
 
     def _check_range(self, value):
-        numbers = value if isinstance(value, list) else [value] if isinstance(value, (int, float)) and not isinstance(value, bool) else []
+        numbers = (
+            value
+            if isinstance(value, list)
+            else [value]
+            if isinstance(value, (int, float)) and not isinstance(value, bool)
+            else []
+        )
         for number in numbers:
-            if math.isnan(number) or (
-                    self.minimum is not None and (number < self.minimum or (self.min_exclusive and number == self.minimum))) or (
-                    self.maximum is not None and number > self.maximum):
+            if (
+                math.isnan(number)
+                or (
+                    self.minimum is not None
+                    and (number < self.minimum or (self.min_exclusive and number == self.minimum))
+                )
+                or (self.maximum is not None and number > self.maximum)
+            ):
                 raise ParameterError(self.name, f"{value!r} outside the allowed range: {self.allowed()}")
         if self.choices is not None and value not in self.choices:
             raise ParameterError(self.name, f"{value!r} is not {self.allowed()}")

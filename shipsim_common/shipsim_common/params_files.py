@@ -6,6 +6,7 @@ section, the one keyed by its fully qualified name (the leading '/' optional, so
 own section that the node does not declare is dropped without a word; naming those keys
 lets the node refuse them as the in-process runner does (scenario.node_parameters).
 """
+
 import yaml
 
 PARAMETERS_KEY = "ros__parameters"
@@ -55,7 +56,10 @@ def own_parameters_in_files(paths, fully_qualified_name):
         except (OSError, yaml.YAMLError):
             continue
         if isinstance(document, dict):
-            found += [(path, section, name) for section, name in own_section_parameters(document, fully_qualified_name)]
+            found += [
+                (path, section, name)
+                for section, name in own_section_parameters(document, fully_qualified_name)
+            ]
     return found
 
 

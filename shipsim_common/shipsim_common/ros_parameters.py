@@ -6,6 +6,7 @@ reason; the node keeps running with the old value). A key of the node's own sect
 a --params-file that it does not declare refuses the start too (ConfigurationError), as
 the in-process runner refuses it; a near miss given with -p only gets a warning.
 """
+
 import difflib
 
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
@@ -19,8 +20,11 @@ def _descriptor(spec):
     # Dynamic typing so `-p h:=3` works for a float, and no rcl range fields: rcl would
     # refuse first with a terser message; ParameterSpec.coerce checks type and range.
     return ParameterDescriptor(
-        name=spec.name, description=spec.description,
-        additional_constraints=f"allowed: {spec.allowed()}", dynamic_typing=True)
+        name=spec.name,
+        description=spec.description,
+        additional_constraints=f"allowed: {spec.allowed()}",
+        dynamic_typing=True,
+    )
 
 
 def _overrides(node):
@@ -48,8 +52,10 @@ def likely_misspelt(given, known):
 
 def near_miss_warnings(given, known):
     """The warning for each name of `given` that is a near miss of one in `known` (likely_misspelt)."""
-    return [f"parameter {name!r} is not one of this node's and is ignored; did you mean {meant!r}?"
-            for name, meant in likely_misspelt(given, known)]
+    return [
+        f"parameter {name!r} is not one of this node's and is ignored; did you mean {meant!r}?"
+        for name, meant in likely_misspelt(given, known)
+    ]
 
 
 def refuse_undeclared_in_own_sections(node, known, argv=None):
@@ -60,12 +66,15 @@ def refuse_undeclared_in_own_sections(node, known, argv=None):
     (`-r __node:=other`); `known` (its parameter names) give the near-miss suggestion.
     """
     argv = init_arguments() if argv is None else argv
-    for path, section, name in own_parameters_in_files(params_file_paths(argv), node.get_fully_qualified_name()):
+    for path, section, name in own_parameters_in_files(
+        params_file_paths(argv), node.get_fully_qualified_name()
+    ):
         if not node.has_parameter(name):  # use_sim_time and rclpy's own are declared already
             close = likely_misspelt([name], known)
             hint = f"did you mean {close[0][1]!r}?" if close else "see --help for its parameters"
-            raise ConfigurationError(f"parameter {name!r} in section {section!r} of {path}: "
-                                     f"not one of this node's; {hint}")
+            raise ConfigurationError(
+                f"parameter {name!r} in section {section!r} of {path}: not one of this node's; {hint}"
+            )
 
 
 def declare_parameters(node, specs, on_change=None):

@@ -14,6 +14,7 @@ component-major, (3, ...), so each component is one contiguous array over the sa
 The functions below are the same over a trailing axis: rpy arrays are (..., 3).
 Everything is elementwise over the samples (no sums across them).
 """
+
 import math
 
 import numpy as np
@@ -35,9 +36,13 @@ class Attitude:
         (cr, cp, cy), (sr, sp, sy) = self._cos, self._sin
         cy_sp, sy_sp = cy * sp, sy * sp
         self._yawed_sin_pitch = cy_sp, sy_sp  # R and dω/dt share them
-        self.matrix = np.array([[cy * cp, cy_sp * sr - sy * cr, cy_sp * cr + sy * sr],
-                                [sy * cp, sy_sp * sr + cy * cr, sy_sp * cr - cy * sr],
-                                [-sp, cp * sr, cp * cr]])
+        self.matrix = np.array(
+            [
+                [cy * cp, cy_sp * sr - sy * cr, cy_sp * cr + sy * sr],
+                [sy * cp, sy_sp * sr + cy * cr, sy_sp * cr - cy * sr],
+                [-sp, cp * sr, cp * cr],
+            ]
+        )
 
     def to_world(self, vectors):
         """R·v: world components of vectors given in `deck` axes."""
@@ -65,16 +70,26 @@ class Attitude:
         r, (dr, dp, dy), (ar, ap, ay) = self.matrix, rpy_rate, rpy_acceleration
         (_, cp, cy), sy, (cy_sp, sy_sp) = self._cos, self._sin[2], self._yawed_sin_pitch
         dp_dy = dp * dy
-        return np.array([ar * r[0, 0] - ap * sy - dr * (dy * r[1, 0] + dp * cy_sp) - dp_dy * cy,
-                         ar * r[1, 0] + ap * cy + dr * (dy * r[0, 0] - dp * sy_sp) - dp_dy * sy,
-                         ay + ar * r[2, 0] - dr * dp * cp])
+        return np.array(
+            [
+                ar * r[0, 0] - ap * sy - dr * (dy * r[1, 0] + dp * cy_sp) - dp_dy * cy,
+                ar * r[1, 0] + ap * cy + dr * (dy * r[0, 0] - dp * sy_sp) - dp_dy * sy,
+                ay + ar * r[2, 0] - dr * dp * cp,
+            ]
+        )
 
     def quaternion(self):
         """Unit quaternions (x, y, z, w) of R, (4, *S), w ≥ 0 for |roll|, |pitch|, |yaw| < π."""
         (cr, cp, cy), (sr, sp, sy) = self._half_cos, self._half_sin
         cr_cp, sr_sp, sr_cp, cr_sp = cr * cp, sr * sp, sr * cp, cr * sp
-        return np.array([sr_cp * cy - cr_sp * sy, cr_sp * cy + sr_cp * sy, cr_cp * sy - sr_sp * cy,
-                         cr_cp * cy + sr_sp * sy])
+        return np.array(
+            [
+                sr_cp * cy - cr_sp * sy,
+                cr_sp * cy + sr_cp * sy,
+                cr_cp * sy - sr_sp * cy,
+                cr_cp * cy + sr_sp * sy,
+            ]
+        )
 
 
 # The functions over a trailing axis: `.T` puts the components first (and the sample
@@ -130,9 +145,21 @@ def quaternion_matrices(quaternions):
     xx, yy, zz = x * x, y * y, z * z
     xy, xz, yz, wx, wy, wz = x * y, x * z, y * z, w * x, w * y, w * z
     matrices = np.empty((len(x), 3, 3))
-    matrices[:, 0, 0], matrices[:, 0, 1], matrices[:, 0, 2] = 1.0 - 2.0 * (yy + zz), 2.0 * (xy - wz), 2.0 * (xz + wy)
-    matrices[:, 1, 0], matrices[:, 1, 1], matrices[:, 1, 2] = 2.0 * (xy + wz), 1.0 - 2.0 * (xx + zz), 2.0 * (yz - wx)
-    matrices[:, 2, 0], matrices[:, 2, 1], matrices[:, 2, 2] = 2.0 * (xz - wy), 2.0 * (yz + wx), 1.0 - 2.0 * (xx + yy)
+    matrices[:, 0, 0], matrices[:, 0, 1], matrices[:, 0, 2] = (
+        1.0 - 2.0 * (yy + zz),
+        2.0 * (xy - wz),
+        2.0 * (xz + wy),
+    )
+    matrices[:, 1, 0], matrices[:, 1, 1], matrices[:, 1, 2] = (
+        2.0 * (xy + wz),
+        1.0 - 2.0 * (xx + zz),
+        2.0 * (yz - wx),
+    )
+    matrices[:, 2, 0], matrices[:, 2, 1], matrices[:, 2, 2] = (
+        2.0 * (xz - wy),
+        2.0 * (yz + wx),
+        1.0 - 2.0 * (xx + yy),
+    )
     return matrices
 
 
@@ -152,9 +179,11 @@ def rpy_rates(rpy, angular_velocity, angular_acceleration):
 
     rates = solve(*(float(w) for w in angular_velocity))
     rd, pd, yd = rates
-    e_dot_rates = ((-sy * cp * yd - cy * sp * pd) * rd - cy * yd * pd,
-                   (cy * cp * yd - sy * sp * pd) * rd - sy * yd * pd,
-                   -cp * pd * rd)
+    e_dot_rates = (
+        (-sy * cp * yd - cy * sp * pd) * rd - cy * yd * pd,
+        (cy * cp * yd - sy * sp * pd) * rd - sy * yd * pd,
+        -cp * pd * rd,
+    )
     accelerations = solve(*(float(w) - e for w, e in zip(angular_acceleration, e_dot_rates)))
     return rates, accelerations
 
@@ -166,9 +195,11 @@ def rotation_rows(roll, pitch, yaw):
     cr, sr = math.cos(roll), math.sin(roll)
     cp, sp = math.cos(pitch), math.sin(pitch)
     cy, sy = math.cos(yaw), math.sin(yaw)
-    return ((cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr),
-            (sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr),
-            (-sp, cp * sr, cp * cr))
+    return (
+        (cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr),
+        (sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr),
+        (-sp, cp * sr, cp * cr),
+    )
 
 
 def rpy_quaternion(roll, pitch, yaw):
@@ -176,11 +207,18 @@ def rpy_quaternion(roll, pitch, yaw):
     cr, sr = math.cos(roll / 2), math.sin(roll / 2)
     cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
     cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
-    return (sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy)
+    return (
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+        cr * cp * cy + sr * sp * sy,
+    )
 
 
 def rpy_from_rotation(rotation):
     """(roll, pitch, yaw) of a rotation matrix R = Rz(yaw)·Ry(pitch)·Rx(roll), |pitch| < π/2."""
-    return (math.atan2(rotation[2, 1], rotation[2, 2]), -math.asin(rotation[2, 0]),
-            math.atan2(rotation[1, 0], rotation[0, 0]))
+    return (
+        math.atan2(rotation[2, 1], rotation[2, 2]),
+        -math.asin(rotation[2, 0]),
+        math.atan2(rotation[1, 0], rotation[0, 0]),
+    )

@@ -1,4 +1,5 @@
 """Sim time as integer nanoseconds, so lockstep stamps match exactly (no float drift)."""
+
 from builtin_interfaces.msg import Time
 
 NS_PER_S = 1_000_000_000

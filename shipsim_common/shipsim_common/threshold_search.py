@@ -5,6 +5,7 @@ coulomb_velocity a step settles with) search for it the same way: double from a 
 known to fail, then bisect geometrically to 0.1 %, and round up to three significant
 digits so that the number printed passes as typed.
 """
+
 import math
 
 

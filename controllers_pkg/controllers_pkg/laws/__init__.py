@@ -5,6 +5,7 @@ ship_ff, gravity_hold). `params` uses the controller node's parameter names
 (controller_parameters.LAW_PARAMETERS[name]); missing ones take their defaults, a bad one raises
 ParameterError naming it and its allowed range.
 """
+
 from arm_dynamics_pkg.simulator_parameters import check_hold_damping
 from shipsim_common.parameter_spec import ParameterError, resolve
 
@@ -15,18 +16,41 @@ from controllers_pkg.laws.pd import PdLaw
 from controllers_pkg.laws.rlc import RepetitiveLearningLaw
 from controllers_pkg.laws.ship_ff import ShipFeedforwardLaw
 from controllers_pkg.controller_parameters import LAW_PARAMETERS
-from controllers_pkg.pd_design import (DesignError, loop_delay, meets_margins_decoupled, minimum_integral_time,
-                                         rate_gains)
+from controllers_pkg.pd_design import (
+    DesignError,
+    loop_delay,
+    meets_margins_decoupled,
+    minimum_integral_time,
+    rate_gains,
+)
 from controllers_pkg.repetitive_learning import shortest_delay
 from controllers_pkg.setpoint_linearisation import DRIFT_ALLOWANCE
 
-__all__ = ["CONTROLLER_NAMES", "AdaptiveRepetitiveLearningLaw", "ControlLaw", "GravityHoldLaw", "PdLaw",
-           "RepetitiveLearningLaw", "ShipFeedforwardLaw", "law_parameters", "make_law", "resolve_law_parameters"]
+__all__ = [
+    "CONTROLLER_NAMES",
+    "AdaptiveRepetitiveLearningLaw",
+    "ControlLaw",
+    "GravityHoldLaw",
+    "PdLaw",
+    "RepetitiveLearningLaw",
+    "ShipFeedforwardLaw",
+    "law_parameters",
+    "make_law",
+    "resolve_law_parameters",
+]
 
 CONTROLLER_NAMES = ("pd", "rlc", "adaptive_rlc", "ship_ff", "gravity_hold")
 
-_LAWS = {law.name: law for law in (PdLaw, RepetitiveLearningLaw, AdaptiveRepetitiveLearningLaw,
-                                   ShipFeedforwardLaw, GravityHoldLaw)}
+_LAWS = {
+    law.name: law
+    for law in (
+        PdLaw,
+        RepetitiveLearningLaw,
+        AdaptiveRepetitiveLearningLaw,
+        ShipFeedforwardLaw,
+        GravityHoldLaw,
+    )
+}
 
 
 def law_parameters(name):
@@ -66,8 +90,10 @@ def _integral_time_advice(values):
     aims = (values["phase_margin"], values["phase_margin"] + DRIFT_ALLOWANCE)
     minima = [minimum_integral_time(dt, crossover, aim, gain_margin) for aim in aims]
     if None not in minima:
-        return (f"; use integral_time >= {max(minima):g} s (the least the decoupled joint loop takes; the arm's "
-                f"gravity stiffness at a setpoint can need more) or 0 (no integral action)")
+        return (
+            f"; use integral_time >= {max(minima):g} s (the least the decoupled joint loop takes; the arm's "
+            f"gravity stiffness at a setpoint can need more) or 0 (no integral action)"
+        )
     if all(meets_margins_decoupled(dt, crossover, aim, gain_margin, 0.0) for aim in aims):
         return "; no integral_time meets the margins here: use 0 (no integral action)"
     return "; not even a PD without integral action meets the margins here: lower crossover_frequency"
@@ -76,18 +102,26 @@ def _integral_time_advice(values):
 def _check_learning(values):
     dt, cutoff = values["dt"], values["q_filter_cutoff"]
     if cutoff > 0.5 / dt:
-        raise ParameterError("q_filter_cutoff", f"{cutoff:g} Hz is above the Nyquist frequency "
-                                                f"{0.5 / dt:g} Hz of dt = {dt:g} s")
+        raise ParameterError(
+            "q_filter_cutoff",
+            f"{cutoff:g} Hz is above the Nyquist frequency {0.5 / dt:g} Hz of dt = {dt:g} s",
+        )
     shortest = shortest_delay(cutoff, dt)
     low, high = values.get("period_min", shortest), values.get("period_max", float("inf"))
     if "period_min" in values and low < shortest:
-        raise ParameterError("period_min", f"{low:g} s is shorter than the delay loop supports at this "
-                                           f"q_filter_cutoff and dt ({shortest:g} s)")
+        raise ParameterError(
+            "period_min",
+            f"{low:g} s is shorter than the delay loop supports at this "
+            f"q_filter_cutoff and dt ({shortest:g} s)",
+        )
     if high < low:
         raise ParameterError("period_max", f"{high:g} s is below period_min = {low:g} s")
     if not low <= values["delay_period"] <= high:
-        raise ParameterError("delay_period", f"{values['delay_period']:g} s outside [{low:g}, {high:g}] s "
-                                             f"(period_min, period_max and the q filter's support)")
+        raise ParameterError(
+            "delay_period",
+            f"{values['delay_period']:g} s outside [{low:g}, {high:g}] s "
+            f"(period_min, period_max and the q filter's support)",
+        )
 
 
 def make_law(name, params, arm):

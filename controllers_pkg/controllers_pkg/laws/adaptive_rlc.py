@@ -16,6 +16,7 @@ ship's response has ρ ≈ 0.6–0.8 at its period). The estimate keeps running 
 law is inactive: it depends on the sea only. Without a deck sample it keeps its last
 period and periodicity.
 """
+
 import numpy as np
 
 from controllers_pkg.disturbance_period import DisturbancePeriodEstimator
@@ -30,9 +31,14 @@ class AdaptiveRepetitiveLearningLaw(RepetitiveLearningLaw):
 
     def __init__(self, arm, params):
         super().__init__(arm, params)
-        self.estimator = DisturbancePeriodEstimator(self.joint_count, params["dt"], params["delay_period"],
-                                                    params["period_min"], params["period_max"],
-                                                    params["period_averaging"])
+        self.estimator = DisturbancePeriodEstimator(
+            self.joint_count,
+            params["dt"],
+            params["delay_period"],
+            params["period_min"],
+            params["period_max"],
+            params["period_averaging"],
+        )
         self._inverse_mass = None
 
     def _longest_delay(self):

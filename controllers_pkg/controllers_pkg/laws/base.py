@@ -20,6 +20,7 @@
 Subclasses compute on lists of floats (shipsim_common.float_lists): `_command` gets q and v as lists
 and may return a list or an array.
 """
+
 import math
 
 import numpy as np
@@ -29,8 +30,14 @@ from shipsim_common.float_lists import all_finite_floats, floats
 from controllers_pkg.finite import all_finite
 from controllers_pkg.safe_hold import SafeHold
 
-DECK_FIELDS = ("position", "orientation_rpy", "linear_velocity", "angular_velocity",
-               "linear_acceleration", "angular_acceleration")
+DECK_FIELDS = (
+    "position",
+    "orientation_rpy",
+    "linear_velocity",
+    "angular_velocity",
+    "linear_acceleration",
+    "angular_acceleration",
+)
 
 
 def non_finite_input(t, q, v, ship):
@@ -74,7 +81,9 @@ class ControlLaw:
 
     def set_target(self, joint_target, joint_velocity=None):
         target = np.array(joint_target, dtype=float)
-        velocity = np.zeros(self.joint_count) if joint_velocity is None else np.array(joint_velocity, dtype=float)
+        velocity = (
+            np.zeros(self.joint_count) if joint_velocity is None else np.array(joint_velocity, dtype=float)
+        )
         for label, value in (("joint target", target), ("joint target velocity", velocity)):
             if value.shape != (self.joint_count,) or not np.all(np.isfinite(value)):
                 raise ValueError(f"{label} must be {self.joint_count} finite numbers, got {value.tolist()}")

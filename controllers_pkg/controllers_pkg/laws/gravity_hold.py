@@ -1,4 +1,5 @@
 """gravity_hold: the safe fallback as a law of its own (gravity compensation plus damping)."""
+
 from controllers_pkg.laws.base import ControlLaw
 
 

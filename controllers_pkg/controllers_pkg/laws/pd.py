@@ -8,6 +8,7 @@ integral is cleared.
 Computed on plain floats, each joint's torque one dot product of its gain row
 [K_p K_d K_i] with [e ė ∫e] (numpy's per-call cost would dominate 3-vectors).
 """
+
 from operator import mul, sub
 
 from controllers_pkg.laws.base import ControlLaw
@@ -30,7 +31,9 @@ class PdLaw(ControlLaw):
         if redesigned:
             gains = self.linearisation.gains
             blocks = (gains.stiffness, gains.damping) + ((gains.integral,) if self._integrating else ())
-            self._gain_rows = [sum((block[i].tolist() for block in blocks), []) for i in range(self.joint_count)]
+            self._gain_rows = [
+                sum((block[i].tolist() for block in blocks), []) for i in range(self.joint_count)
+            ]
         self._gravity = self.linearisation.gravity.tolist()
         return redesigned
 

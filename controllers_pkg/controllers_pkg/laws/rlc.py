@@ -7,6 +7,7 @@ this law did not cause, and apply it all at once on the switch. A new target kee
 memory: what was learned compensates the deck's disturbance, which changes little with
 a small move, and is relearned within a few periods after a large one.
 """
+
 from controllers_pkg.laws.pd import PdLaw
 from controllers_pkg.repetitive_learning import RepetitiveMemory
 
@@ -20,8 +21,13 @@ class RepetitiveLearningLaw(PdLaw):
         super().__init__(arm, params)
         self.delay = params["delay_period"]
         self.retention = 1.0
-        self.memory = RepetitiveMemory(self.joint_count, params["dt"], self._longest_delay(),
-                                       params["q_filter_cutoff"], params["learning_gain"])
+        self.memory = RepetitiveMemory(
+            self.joint_count,
+            params["dt"],
+            self._longest_delay(),
+            params["q_filter_cutoff"],
+            params["learning_gain"],
+        )
 
     def _longest_delay(self):
         return self.params["delay_period"]
@@ -30,8 +36,9 @@ class RepetitiveLearningLaw(PdLaw):
         if super()._target_changed(target):
             design = self.linearisation
             # Kp + K_g = M·a: the closed loop's stiffness, what b(s) inverts along with M s² and Kd s.
-            self.memory.set_learning_filter(design.mass, design.gains.damping,
-                                            design.gains.stiffness + design.stiffness)
+            self.memory.set_learning_filter(
+                design.mass, design.gains.damping, design.gains.stiffness + design.stiffness
+            )
 
     def _reset(self, t, q, v):
         super()._reset(t, q, v)

@@ -10,6 +10,7 @@ by the measurement error, which the residual PD rejects like any torque disturba
 Without a deck sample (or with feedforward off) h is gravity on the level deck. On
 start the integral is cleared.
 """
+
 import numpy as np
 
 from controllers_pkg.arm_terms import LEVEL_DECK
@@ -24,9 +25,15 @@ class ShipFeedforwardLaw(ControlLaw):
         super().__init__(arm, params)
         self.needs_ship = params["feedforward"]
         unit = np.eye(1)
-        gains, self.margins = design_for_margins(unit, 0.0 * unit, params["dt"], params["crossover_frequency"],
-                                                 params["phase_margin"], params["gain_margin"],
-                                                 params["integral_time"])
+        gains, self.margins = design_for_margins(
+            unit,
+            0.0 * unit,
+            params["dt"],
+            params["crossover_frequency"],
+            params["phase_margin"],
+            params["gain_margin"],
+            params["integral_time"],
+        )
         self.rate_stiffness, self.rate_damping = gains.rate_stiffness, gains.rate_damping
         self.rate_integral = gains.integral[0, 0]
         self._integral = np.zeros(self.joint_count)
@@ -40,6 +47,9 @@ class ShipFeedforwardLaw(ControlLaw):
         error = self.target - q
         if self._last_time is not None:
             self._integral += error * (t - self._last_time)
-        residual = (self.rate_stiffness * error + self.rate_damping * (self.target_velocity - v)
-                    + self.rate_integral * self._integral)
+        residual = (
+            self.rate_stiffness * error
+            + self.rate_damping * (self.target_velocity - v)
+            + self.rate_integral * self._integral
+        )
         return self.arm.bias(q, v, deck) + mass @ residual

@@ -17,6 +17,7 @@ how to look values up between and beyond the tabulated points:
 - Speeds outside the tabulated range are refused (ParameterError on `ship_speed`):
   the RAOs of a ship change with speed in ways no extrapolation captures.
 """
+
 import numpy as np
 from shipsim_common.parameter_spec import ParameterError
 
@@ -60,8 +61,10 @@ class RaoGrid(ShipResponse):
     def _at_speed(self, speed):
         low, high = self.speed_range
         if not low - SPEED_TOLERANCE <= speed <= high + SPEED_TOLERANCE:
-            raise ParameterError("ship_speed", f"{speed:g} m/s outside [{low:g}, {high:g}] m/s, "
-                                               f"the speeds tabulated in {self.source}")
+            raise ParameterError(
+                "ship_speed",
+                f"{speed:g} m/s outside [{low:g}, {high:g}] m/s, the speeds tabulated in {self.source}",
+            )
         if len(self.speeds) == 1:
             return self.values[:, :, 0]
         j = int(np.clip(np.searchsorted(self.speeds, speed) - 1, 0, len(self.speeds) - 2))
@@ -80,8 +83,12 @@ class RaoGrid(ShipResponse):
         mu = np.where(mu < self.headings[0], mu + 2.0 * np.pi, mu)
         h = np.clip(np.searchsorted(self.headings, mu) - 1, 0, len(self.headings) - 2)
         wh = ((mu - self.headings[h]) / (self.headings[h + 1] - self.headings[h]))[:, None]
-        result = ((1 - wi) * (1 - wh) * table[i, h] + wi * (1 - wh) * table[i + 1, h]
-                  + (1 - wi) * wh * table[i, h + 1] + wi * wh * table[i + 1, h + 1])
+        result = (
+            (1 - wi) * (1 - wh) * table[i, h]
+            + wi * (1 - wh) * table[i + 1, h]
+            + (1 - wi) * wh * table[i, h + 1]
+            + wi * wh * table[i + 1, h + 1]
+        )
         below = omega < grid[0]
         scale = np.where(ROTATIONS, (omega[below, None] / grid[0]) ** 2, 1.0)
         result[below] *= scale

@@ -20,6 +20,7 @@ limits, where the answer is known) and converted here:
   phase −90° in long waves, the water's orbital displacement). The contract measures μ
   towards port, so μ = −β (mod 360°).
 """
+
 import numpy as np
 import scipy.io
 from shipsim_common.errors import ConfigurationError
@@ -63,8 +64,10 @@ def load_mss_response(path):
     amplitudes, phases = (np.atleast_1d(_field(rao, name, path)) for name in ("amp", "phase"))
     for name, cell in (("amp", amplitudes), ("phase", phases)):
         if cell.dtype != object or cell.size != 6:
-            raise ConfigurationError(f"rao_file '{path}': motionRAO.{name} holds {cell.size} arrays, "
-                                     "needs a cell of 6 (one per DOF)")
+            raise ConfigurationError(
+                f"rao_file '{path}': motionRAO.{name} holds {cell.size} arrays, "
+                "needs a cell of 6 (one per DOF)"
+            )
     shape = (omega.size, beta.size)
     values = np.empty(shape + (speeds.size, 6), dtype=complex)
     for dof in range(6):
@@ -72,14 +75,16 @@ def load_mss_response(path):
             amp = np.asarray(amplitudes[dof], dtype=float)
             phase = np.asarray(phases[dof], dtype=float)
         except (TypeError, ValueError):
-            raise ConfigurationError(f"rao_file '{path}': motionRAO amp/phase for DOF {dof + 1} "
-                                     "are not numeric arrays") from None
+            raise ConfigurationError(
+                f"rao_file '{path}': motionRAO amp/phase for DOF {dof + 1} are not numeric arrays"
+            ) from None
         amp, phase = (a.reshape(a.shape + (1,) * (3 - a.ndim)) for a in (amp, phase))
         if amp.shape[:2] != shape or phase.shape != amp.shape or amp.shape[2] < speeds.size:
             raise ConfigurationError(
                 f"rao_file '{path}': motionRAO amp/phase for DOF {dof + 1} have shape {amp.shape}, "
-                f"need ({omega.size}, {beta.size}, >= {speeds.size}) for (w, headings, velocities)")
-        amp, phase = amp[:, :, :speeds.size], phase[:, :, :speeds.size]
+                f"need ({omega.size}, {beta.size}, >= {speeds.size}) for (w, headings, velocities)"
+            )
+        amp, phase = amp[:, :, : speeds.size], phase[:, :, : speeds.size]
         if not (np.all(np.isfinite(amp)) and np.all(np.isfinite(phase))):
             raise ConfigurationError(f"rao_file '{path}': motionRAO for DOF {dof + 1} holds NaN or inf")
         values[..., dof] = MSS_TO_CONTRACT[dof] * amp * np.exp(1j * phase)

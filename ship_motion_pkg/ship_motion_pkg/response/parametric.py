@@ -49,6 +49,7 @@ for manoeuvring.
 Axes and phases are those of `response.base` (x bow, y port, z up; reference point
 amidships on the waterline): a wave ζ = Re{ζ_a e^{i(ω_e t − k_x x − k_y y)}}.
 """
+
 import numpy as np
 from shipsim_common.parameter_spec import ParameterError
 
@@ -61,8 +62,13 @@ WATER_DENSITY = 1025.0
 # gets the waterplane area within 0.02 %); the wave factor is integrated exactly (__init__).
 STATIONS = 48
 # The response parameters that override the vessel preset's hull data (0 = the preset's).
-_HULL_PARAMETERS = {"ship_length": "length", "ship_beam": "beam", "ship_draught": "draught",
-                    "block_coefficient": "block_coefficient", "metacentric_height": "metacentric_height"}
+_HULL_PARAMETERS = {
+    "ship_length": "length",
+    "ship_beam": "beam",
+    "ship_draught": "draught",
+    "block_coefficient": "block_coefficient",
+    "metacentric_height": "metacentric_height",
+}
 
 
 def waterplane_coefficient_estimate(block_coefficient):
@@ -75,8 +81,8 @@ def slope_fit(q, span):
     x = q * span / 2.0
     small = np.abs(x) < 1e-3
     xs = np.where(small, 1.0, x)
-    exact = 3.0 * (np.sin(xs) - xs * np.cos(xs)) / xs ** 3 * q
-    series = q * (1.0 - x ** 2 / 10.0)  # 3(sin x − x cos x)/x³ = 1 − x²/10 + O(x⁴)
+    exact = 3.0 * (np.sin(xs) - xs * np.cos(xs)) / xs**3 * q
+    series = q * (1.0 - x**2 / 10.0)  # 3(sin x − x cos x)/x³ = 1 − x²/10 + O(x⁴)
     return np.where(small, series, exact)
 
 
@@ -88,17 +94,29 @@ def sinc_half(q, span):
 class ParametricResponse(ShipResponse):
     """RAOs from L, B, T, C_b, GM, roll gyration and damping (see the module docstring)."""
 
-    def __init__(self, length, beam, draught, block_coefficient, metacentric_height,
-                 roll_damping_ratio=0.1, roll_gyration_ratio=0.4, waterplane_coefficient=0.0,
-                 gravity=GRAVITY):
+    def __init__(
+        self,
+        length,
+        beam,
+        draught,
+        block_coefficient,
+        metacentric_height,
+        roll_damping_ratio=0.1,
+        roll_gyration_ratio=0.4,
+        waterplane_coefficient=0.0,
+        gravity=GRAVITY,
+    ):
         self.length = float(length)
         self.beam = float(beam)
         self.block_coefficient = float(block_coefficient)
         self.waterplane_coefficient = float(waterplane_coefficient) or waterplane_coefficient_estimate(
-            self.block_coefficient)
+            self.block_coefficient
+        )
         if not self.block_coefficient <= self.waterplane_coefficient < 1.0:
-            raise ValueError(f"waterplane coefficient {self.waterplane_coefficient:g} must lie in "
-                             f"[C_b, 1) = [{self.block_coefficient:g}, 1)")
+            raise ValueError(
+                f"waterplane coefficient {self.waterplane_coefficient:g} must lie in "
+                f"[C_b, 1) = [{self.block_coefficient:g}, 1)"
+            )
         self.section_draught = float(draught) * self.block_coefficient / self.waterplane_coefficient
         self.roll_damping_ratio = float(roll_damping_ratio)
         self.gravity = float(gravity)
@@ -121,33 +139,39 @@ class ParametricResponse(ShipResponse):
         mu = np.broadcast_to(np.asarray(relative_heading, dtype=float), omega.shape)
         g, te, rho = self.gravity, self.section_draught, WATER_DENSITY
         x, dx, b = self.x, self.dx, self.breadth
-        k = omega ** 2 / g
+        k = omega**2 / g
         kx, ky = k * np.cos(mu), k * np.sin(mu)
         omega_e = omega - k * speed * np.cos(mu)
-        col = (lambda a: a[:, None])
+        col = lambda a: a[:, None]
         phase = col(kx) * x
         hat = col(np.sinc(kx * self.spacing / (2.0 * np.pi)) ** 2)
         even, odd = np.cos(phase) * hat, np.sin(phase) * hat
         across = sinc_half(col(ky), b)
 
-        ke = col(omega_e ** 2 / g)
+        ke = col(omega_e**2 / g)
         amplitude_ratio = 2.0 * np.sin(ke * b / 2.0) * np.exp(-ke * te)
         # b33 ~ ρ g² (k_e b)²/|ω_e|³ → 0 as ω_e → 0, so that limit is taken exactly.
         abs_we = col(np.abs(omega_e))
-        damping = np.where(abs_we > 0, rho * g ** 2 * amplitude_ratio ** 2 / np.where(abs_we > 0, abs_we, 1.0) ** 3, 0.0)
+        damping = np.where(
+            abs_we > 0, rho * g**2 * amplitude_ratio**2 / np.where(abs_we > 0, abs_we, 1.0) ** 3, 0.0
+        )
         restoring, mass = rho * g * b, rho * b * te
         kappa = np.exp(-np.abs(col(kx)) * te) * across
-        force_real = kappa * (restoring - col(omega ** 2) * mass)
+        force_real = kappa * (restoring - col(omega**2) * mass)
         force_imag = kappa * col(np.sign(omega_e) * omega) * damping
-        dynamic = (restoring - col(omega_e ** 2) * 2.0 * mass) + 1j * col(omega_e) * damping
+        dynamic = (restoring - col(omega_e**2) * 2.0 * mass) + 1j * col(omega_e) * damping
         heave = ((force_real * even) @ dx + 1j * ((force_imag * even) @ dx)) / (dynamic @ dx)
         # pitch = −∫x F / ∫x² D, and ∫ x P e^{−i k_x x} = −2i ∫₀ x P sin(k_x x).
-        pitch = 1j * ((force_real * odd) @ (x * dx) + 1j * ((force_imag * odd) @ (x * dx))) / (dynamic @ (x * x * dx))
+        pitch = (
+            1j
+            * ((force_real * odd) @ (x * dx) + 1j * ((force_imag * odd) @ (x * dx)))
+            / (dynamic @ (x * x * dx))
+        )
 
-        inertia = b ** 3 * dx
+        inertia = b**3 * dx
         slope = (slope_fit(col(ky), b) * even) @ inertia / inertia.sum()
         r = omega_e / self.roll_natural_frequency
-        roll = -1j * slope / (1.0 - r ** 2 + 2j * self.roll_damping_ratio * r)
+        roll = -1j * slope / (1.0 - r**2 + 2j * self.roll_damping_ratio * r)
 
         kt = k * te
         depth_mean = np.where(kt > 1e-9, -np.expm1(-kt) / np.where(kt > 1e-9, kt, 1.0), 1.0)
@@ -173,8 +197,11 @@ def parametric_response(params):
             value = getattr(preset, field)
         hull[field] = value
     try:
-        return ParametricResponse(**hull, roll_damping_ratio=params["roll_damping_ratio"],
-                                  roll_gyration_ratio=params["roll_gyration_ratio"],
-                                  waterplane_coefficient=params["waterplane_coefficient"])
+        return ParametricResponse(
+            **hull,
+            roll_damping_ratio=params["roll_damping_ratio"],
+            roll_gyration_ratio=params["roll_gyration_ratio"],
+            waterplane_coefficient=params["waterplane_coefficient"],
+        )
     except ValueError as error:
         raise ParameterError("waterplane_coefficient", str(error)) from None

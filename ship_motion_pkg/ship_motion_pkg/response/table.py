@@ -33,6 +33,7 @@ symmetry. Interpolation and the handling of frequencies and speeds outside the t
 are those of `grid`.
 Any violation is refused with one line naming the file and line.
 """
+
 import csv
 import math
 from collections import Counter
@@ -50,8 +51,11 @@ def _rows(path):
     """(line number, fields) of the data rows after the header; errors name the file."""
     try:
         with open(path, newline="", encoding="utf-8") as stream:
-            lines = [(n, line) for n, line in enumerate(stream, start=1)
-                     if line.strip() and not line.lstrip().startswith("#")]
+            lines = [
+                (n, line)
+                for n, line in enumerate(stream, start=1)
+                if line.strip() and not line.lstrip().startswith("#")
+            ]
     except (OSError, UnicodeDecodeError) as error:
         raise ConfigurationError(f"rao_file '{path}': cannot be read ({error})") from None
     if not lines:
@@ -59,8 +63,9 @@ def _rows(path):
     parsed = list(zip((n for n, _ in lines), csv.reader(line for _, line in lines)))
     number, header = parsed[0]
     if tuple(cell.strip() for cell in header) != COLUMNS:
-        raise ConfigurationError(f"rao_file '{path}', line {number}: header is {','.join(header)!r}, "
-                                 f"needs {','.join(COLUMNS)}")
+        raise ConfigurationError(
+            f"rao_file '{path}', line {number}: header is {','.join(header)!r}, needs {','.join(COLUMNS)}"
+        )
     if len(parsed) == 1:
         raise ConfigurationError(f"rao_file '{path}': no data rows after the header")
     return parsed[1:]
@@ -69,7 +74,9 @@ def _rows(path):
 def _parse(path, number, fields):
     where = f"rao_file '{path}', line {number}"
     if len(fields) != len(COLUMNS):
-        raise ConfigurationError(f"{where}: {len(fields)} columns, needs {len(COLUMNS)} ({','.join(COLUMNS)})")
+        raise ConfigurationError(
+            f"{where}: {len(fields)} columns, needs {len(COLUMNS)} ({','.join(COLUMNS)})"
+        )
     values = {}
     for name, text in zip(COLUMNS, fields):
         text = text.strip()
@@ -85,10 +92,12 @@ def _parse(path, number, fields):
         if not math.isfinite(value):
             raise ConfigurationError(f"{where}: {name} is {text}, needs a finite number")
         values[name] = value
-    checks = [("omega", values["omega"] > 0, "> 0 rad/s"),
-              ("heading_deg", 0 <= values["heading_deg"] < 360, "in [0, 360)"),
-              ("speed", values["speed"] >= 0, ">= 0 m/s"),
-              ("amplitude", values["amplitude"] >= 0, ">= 0")]
+    checks = [
+        ("omega", values["omega"] > 0, "> 0 rad/s"),
+        ("heading_deg", 0 <= values["heading_deg"] < 360, "in [0, 360)"),
+        ("speed", values["speed"] >= 0, ">= 0 m/s"),
+        ("amplitude", values["amplitude"] >= 0, ">= 0"),
+    ]
     for name, ok, allowed in checks:
         if not ok:
             raise ConfigurationError(f"{where}: {name} {values[name]:g} outside the allowed range, {allowed}")
@@ -103,9 +112,11 @@ def load_table_response(path):
         key = (row["speed"], row["heading_deg"], row["dof"])
         points = series.setdefault(key, [])
         if points and row["omega"] <= points[-1][0]:
-            raise ConfigurationError(f"rao_file '{path}', line {number}: omega {row['omega']:g} does not increase "
-                                     f"(previous {points[-1][0]:g}) in the series speed {key[0]:g}, "
-                                     f"heading {key[1]:g}, {key[2]}")
+            raise ConfigurationError(
+                f"rao_file '{path}', line {number}: omega {row['omega']:g} does not increase "
+                f"(previous {points[-1][0]:g}) in the series speed {key[0]:g}, "
+                f"heading {key[1]:g}, {key[2]}"
+            )
         points.append((row["omega"], row["amplitude"] * np.exp(1j * math.radians(row["phase_deg"])), number))
     speeds = sorted({key[0] for key in series})
     headings = sorted({key[1] for key in series})
@@ -116,19 +127,30 @@ def load_table_response(path):
             for dof in DOFS:
                 points = series.get((speed, heading, dof))
                 if points is None:
-                    raise ConfigurationError(f"rao_file '{path}': no rows for speed {speed:g}, "
-                                             f"heading {heading:g}, {dof} (the table must be a full grid)")
+                    raise ConfigurationError(
+                        f"rao_file '{path}': no rows for speed {speed:g}, "
+                        f"heading {heading:g}, {dof} (the table must be a full grid)"
+                    )
                 if [w for w, _, _ in points] != omega:
                     line = next((n for (w, _, n), o in zip(points, omega) if w != o), points[-1][2])
                     raise ConfigurationError(
                         f"rao_file '{path}', line {line}: the frequencies for speed {speed:g}, heading "
                         f"{heading:g}, {dof} differ from those of the other series "
-                        f"({', '.join(f'{o:g}' for o in omega)})")
+                        f"({', '.join(f'{o:g}' for o in omega)})"
+                    )
     if len(omega) < 2:
-        raise ConfigurationError(f"rao_file '{path}': needs at least 2 frequencies per series, has {len(omega)}")
+        raise ConfigurationError(
+            f"rao_file '{path}': needs at least 2 frequencies per series, has {len(omega)}"
+        )
     if headings[0] != 0 or headings[-1] < 180:
-        raise ConfigurationError(f"rao_file '{path}': headings {headings[0]:g}..{headings[-1]:g} deg must "
-                                 "include 0 and reach 180 or beyond")
-    values = np.array([[[[series[(s, h, d)][i][1] for d in DOFS] for s in speeds] for h in headings]
-                       for i in range(len(omega))])
+        raise ConfigurationError(
+            f"rao_file '{path}': headings {headings[0]:g}..{headings[-1]:g} deg must "
+            "include 0 and reach 180 or beyond"
+        )
+    values = np.array(
+        [
+            [[[series[(s, h, d)][i][1] for d in DOFS] for s in speeds] for h in headings]
+            for i in range(len(omega))
+        ]
+    )
     return RaoGrid(omega, np.radians(headings), speeds, values, source=f"rao_file '{path}'")

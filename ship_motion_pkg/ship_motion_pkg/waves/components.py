@@ -7,6 +7,7 @@ Eq. 2 by their weights. Phases are uniform in [0, 2π) and each component's freq
 drawn uniformly inside its bin, so the record does not repeat after 2π/Δω. The draws
 come from numpy's PCG64 seeded with `seed`: the same seed gives the same sea bit for bit.
 """
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -47,7 +48,7 @@ def frequency_range(spectrum, tail=RANGE_TAIL):
     # geometric steps of 0.1 %: fine where the low-frequency flank rises steeply
     edges = np.concatenate([[0.0], np.geomspace(0.05 * wp, 40.0 * wp, 6700)])
     cumulative = np.concatenate([[0.0], np.cumsum(bin_energies(spectrum, edges))])
-    m0 = spectrum.significant_height ** 2 / 16.0
+    m0 = spectrum.significant_height**2 / 16.0
     low, high = np.interp([tail * m0, (1.0 - tail) * m0], cumulative, edges)
     return float(low), float(high)
 
@@ -69,4 +70,5 @@ def wave_components(spectrum, count, predominant_heading, direction_count=1, see
         frequency=frequency.ravel(),
         heading=np.broadcast_to(headings[None, :], frequency.shape).ravel().copy(),
         amplitude=amplitude.ravel(),
-        phase=phases.ravel())
+        phase=phases.ravel(),
+    )

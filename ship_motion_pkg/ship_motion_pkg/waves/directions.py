@@ -5,6 +5,7 @@ the predominant heading μ. Discretised into equal direction bins, each directio
 the exact integral of the spreading function over its bin,
 ∫(2/π)cos²x dx = (x + sin x cos x)/π, so the weights sum to one.
 """
+
 import math
 
 import numpy as np

@@ -19,6 +19,7 @@ belong to. Where the table gives a single value or an open bound, that value is 
 
 (Knots to m/s by 1852/3600; feet to metres by 0.3048.)
 """
+
 from dataclasses import dataclass
 
 FOOT = 0.3048
@@ -57,6 +58,8 @@ def _midpoint(bounds):
 def sea_state(number):
     """The Table 1 sea state `number` (0–9); ValueError for any other number."""
     if number not in _TABLE_1:
-        raise ValueError(f"sea state must be one of {SEA_STATE_NUMBERS[0]}..{SEA_STATE_NUMBERS[-1]}, got {number!r}")
+        raise ValueError(
+            f"sea state must be one of {SEA_STATE_NUMBERS[0]}..{SEA_STATE_NUMBERS[-1]}, got {number!r}"
+        )
     wind, height, period = _TABLE_1[number]
     return SeaState(number, _midpoint(wind) * KNOT, _midpoint(height) * FOOT, _midpoint(period))

@@ -18,6 +18,7 @@ JONSWAP (Hasselmann et al. 1973) multiplies it by γ^r, r = exp(−(ω−ωp)²/
 σ = 0.07 below and 0.09 above ωp, and is normalised here numerically so that its m0 is
 exactly Hs²/16 (the usual closed-form factor 1 − 0.287 ln γ is only good to ~2 %).
 """
+
 import math
 from dataclasses import dataclass, field
 
@@ -63,15 +64,15 @@ class BretschneiderSpectrum:
 
     @property
     def _b(self):
-        return 1.25 * self.peak_frequency ** 4
+        return 1.25 * self.peak_frequency**4
 
     def density(self, omega):
         """S(ω) for ω ≥ 0 (zero at ω = 0)."""
         omega = np.asarray(omega, dtype=float)
         b = self._b
-        a = b * self.significant_height ** 2 / 4.0
+        a = b * self.significant_height**2 / 4.0
         with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
-            inverse4 = 1.0 / omega ** 4
+            inverse4 = 1.0 / omega**4
             value = a * inverse4 / omega * np.exp(-b * inverse4)
         return np.where(omega > 0.0, value, 0.0)
 
@@ -79,7 +80,7 @@ class BretschneiderSpectrum:
         """∫₀^ω S dω' = m0·exp(−B/ω⁴), in closed form."""
         omega = np.asarray(omega, dtype=float)
         with np.errstate(divide="ignore", over="ignore"):
-            value = self.significant_height ** 2 / 16.0 * np.exp(-self._b / omega ** 4)
+            value = self.significant_height**2 / 16.0 * np.exp(-self._b / omega**4)
         return np.where(omega > 0.0, value, 0.0)
 
 
@@ -97,7 +98,7 @@ def bretschneider_spectrum(significant_height, period, period_kind="mean"):
 def pierson_moskowitz_spectrum(wind_speed, gravity=9.80665):
     """Fully developed Pierson–Moskowitz sea for the wind speed [m/s] at 19.5 m."""
     _check_positive("wind speed", wind_speed)
-    height = 2.0 * math.sqrt(PM_ALPHA / PM_BETA) * wind_speed ** 2 / gravity
+    height = 2.0 * math.sqrt(PM_ALPHA / PM_BETA) * wind_speed**2 / gravity
     peak_frequency = (0.8 * PM_BETA) ** 0.25 * gravity / wind_speed
     return BretschneiderSpectrum(height, 2.0 * math.pi / peak_frequency)
 
@@ -106,14 +107,16 @@ def _jonswap_shape(omega_over_peak, gamma):
     """JONSWAP for Hs = 1, ωp = 1, before normalisation."""
     x = np.asarray(omega_over_peak, dtype=float)
     sigma = np.where(x <= 1.0, 0.07, 0.09)
-    r = np.exp(-((x - 1.0) ** 2) / (2.0 * sigma ** 2))
-    return BretschneiderSpectrum(1.0, 2.0 * math.pi).density(x) * gamma ** r
+    r = np.exp(-((x - 1.0) ** 2) / (2.0 * sigma**2))
+    return BretschneiderSpectrum(1.0, 2.0 * math.pi).density(x) * gamma**r
 
 
 def _integrate_shape(gamma, power):
     """∫ x^power · shape(x) dx over x = ω/ωp; the peak is split out for quad's sake."""
+
     def f(x):
-        return x ** power * _jonswap_shape(x, gamma)
+        return x**power * _jonswap_shape(x, gamma)
+
     pieces = [(0.0, 0.7), (0.7, 1.0), (1.0, 1.5), (1.5, 4.0), (4.0, np.inf)]
     return sum(integrate.quad(f, a, b, epsabs=0.0, epsrel=1e-12, limit=200)[0] for a, b in pieces)
 
@@ -142,7 +145,7 @@ class JonswapSpectrum:
     def density(self, omega):
         wp = self.peak_frequency
         x = np.asarray(omega, dtype=float) / wp
-        return self._scale * self.significant_height ** 2 / wp * _jonswap_shape(x, self.gamma)
+        return self._scale * self.significant_height**2 / wp * _jonswap_shape(x, self.gamma)
 
 
 def jonswap_spectrum(significant_height, period, period_kind="peak", gamma=3.3):
@@ -164,12 +167,20 @@ def spectral_moment(spectrum, order):
     wp = spectrum.peak_frequency
 
     def f(omega):
-        return omega ** order * spectrum.density(omega)
+        return omega**order * spectrum.density(omega)
+
     edges = [0.0, 0.5 * wp, wp, 1.5 * wp, 4.0 * wp, np.inf]
-    return sum(integrate.quad(f, a, b, epsabs=0.0, epsrel=1e-11, limit=200)[0] for a, b in zip(edges[:-1], edges[1:]))
+    return sum(
+        integrate.quad(f, a, b, epsabs=0.0, epsrel=1e-11, limit=200)[0] for a, b in zip(edges[:-1], edges[1:])
+    )
 
 
 def characteristic_periods(spectrum):
     """(Hs = 4√m0, Tp, T1, Tz) of `spectrum`, from its moments."""
     m0, m1, m2 = (spectral_moment(spectrum, n) for n in (0, 1, 2))
-    return 4.0 * math.sqrt(m0), spectrum.peak_period, 2.0 * math.pi * m0 / m1, 2.0 * math.pi * math.sqrt(m0 / m2)
+    return (
+        4.0 * math.sqrt(m0),
+        spectrum.peak_period,
+        2.0 * math.pi * m0 / m1,
+        2.0 * math.pi * math.sqrt(m0 / m2),
+    )
