@@ -1,4 +1,4 @@
-# Shipboard manipulator simulator: `make demo`, `make test`, `make bench`.
+# Shipboard manipulator simulator: `make demo`, `make test`, `make bench`, `make lint`.
 # Each creates .venv when missing and installs the pinned dependencies and the packages.
 PYTHON ?= python3
 VENV := .venv
@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed
 # Every test run gets its own DDS domain and stays on loopback (tests/conftest.py refines).
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 
-.PHONY: demo test bench install lock clean
+.PHONY: demo test bench lint install lock clean
 
 install: $(STAMP)
 
@@ -42,9 +42,20 @@ $(STAMP): $(DEPS_STAMP) $(COMPILED_STAMP) $(SOURCES)
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation --force-reinstall $(foreach p,$(PACKAGES),./$(p))
 	touch $@
 
+# The typed public API mypy checks (what it imports is read for its types only).
+TYPED_API := arm_dynamics_pkg/arm_dynamics_pkg/arm.py ship_motion_pkg/ship_motion_pkg/deck_motion.py \
+	controllers_pkg/controllers_pkg/laws/__init__.py controllers_pkg/controllers_pkg/laws/base.py \
+	controllers_pkg/controllers_pkg/controller_core.py bringup_scripts/bringup_scripts/inprocess_runner.py
+
+# Lint, format and types (settings in pyproject.toml); part of `make test`.
+lint: $(DEPS_STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+	$(VENV)/bin/mypy $(TYPED_API)
+
 # Where it can be compiled the compiled step must have been built: a missing one fails
 # its test instead of skipping.
-test: $(STAMP)
+test: $(STAMP) lint
 	SHIPSIM_EXPECT_COMPILED_RK4=$(CAN_COMPILE) ./env.sh $(PY) -m pytest -q tests $(PYTEST_ARGS)
 
 demo: $(STAMP)

@@ -6,14 +6,23 @@ angular_velocity = omega in world, linear_acceleration, angular_acceleration = d
 A tip wrench is (force, moment) in world axes at the tip point (paper Eq. 15).
 """
 
+from collections.abc import Mapping
+from typing import Any
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from ship_motion_pkg.deck_motion import DeckSample
 
 from arm_dynamics_pkg.joint_friction import JointFriction
-from arm_dynamics_pkg.moving_base_dynamics import MovingBaseDynamics, base_motion
+from arm_dynamics_pkg.moving_base_dynamics import BaseMotion, MovingBaseDynamics, base_motion
 from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS, joint_values
 from arm_dynamics_pkg.urdf_models import arm_urdf
 from shipsim_common.errors import ConfigurationError
 from shipsim_common.parameter_spec import ParameterError, resolve
+
+# (force, moment) [N, N·m] in world axes at the tip point.
+TipWrench = tuple[ArrayLike, ArrayLike]
+Vector = NDArray[np.float64]
 
 
 class Arm:
@@ -26,8 +35,14 @@ class Arm:
     """
 
     def __init__(
-        self, urdf, tip_link, gravity, viscous_friction=None, coulomb_friction=None, coulomb_velocity=1e-3
-    ):
+        self,
+        urdf: str,
+        tip_link: str,
+        gravity: float,
+        viscous_friction: Mapping[str, float] | None = None,
+        coulomb_friction: Mapping[str, float] | None = None,
+        coulomb_velocity: float = 1e-3,
+    ) -> None:
         self.urdf = urdf
         self.tip_link = tip_link
         self.gravity = float(gravity)
@@ -63,7 +78,9 @@ class Arm:
                 "(check the URDF inertials, payload_mass and payload_inertia)"
             ) from None
 
-    def joint_accelerations(self, q, v, tau, base, tip_wrench=None):
+    def joint_accelerations(
+        self, q: Vector, v: Vector, tau: ArrayLike, base: BaseMotion, tip_wrench: TipWrench | None = None
+    ) -> Vector:
         """Eq. (21) for a precomputed `BaseMotion` (the hot path of the integrators)."""
         force = tau if isinstance(tau, np.ndarray) else np.asarray(tau, dtype=float)
         if self.friction.active:
@@ -72,25 +89,32 @@ class Arm:
             force = force + self.dynamics.tip_generalized_force(q, base, *tip_wrench)
         return self.dynamics.joint_accelerations(q, v, force, base)
 
-    def forward_dynamics(self, q, v, tau, deck, tip_wrench=None):
+    def forward_dynamics(
+        self,
+        q: ArrayLike,
+        v: ArrayLike,
+        tau: ArrayLike,
+        deck: DeckSample,
+        tip_wrench: TipWrench | None = None,
+    ) -> Vector:
         """q'' (Eq. 21) for joint torques `tau` at state (q, v) on the deck sample `deck`."""
         return self.joint_accelerations(
             np.asarray(q, dtype=float), np.asarray(v, dtype=float), tau, base_motion(deck), tip_wrench
         )
 
-    def mass_matrix(self, q):
+    def mass_matrix(self, q: ArrayLike) -> Vector:
         """M_rr(q) of Eq. (20), n x n; the deck's pose does not enter."""
         return self.dynamics.mass_matrix(np.asarray(q, dtype=float))
 
-    def bias(self, q, v, deck):
+    def bias(self, q: ArrayLike, v: ArrayLike, deck: DeckSample) -> Vector:
         """M_rs q''_s + NLT_r of Eq. (20) (without friction) on the deck sample `deck`."""
         return self.dynamics.bias(np.asarray(q, dtype=float), np.asarray(v, dtype=float), base_motion(deck))
 
-    def tip_jacobian(self, q, deck):
+    def tip_jacobian(self, q: ArrayLike, deck: DeckSample) -> Vector:
         """6 x n: [tip point linear velocity; angular velocity] per joint rate, world axes."""
         return self.dynamics.tip_jacobian(np.asarray(q, dtype=float), base_motion(deck))
 
-    def tip_position(self, q, deck):
+    def tip_position(self, q: ArrayLike, deck: DeckSample) -> Vector:
         """Position of the tip point in world."""
         return self.dynamics.tip_placement(np.asarray(q, dtype=float), base_motion(deck))[0]
 
@@ -103,7 +127,7 @@ def _friction(params, name, joints):
     return table
 
 
-def load_arm(params=None):
+def load_arm(params: Mapping[str, Any] | None = None) -> Arm:
     """The `Arm` described by simulator parameters `params` (names as the node's; defaults apply).
 
     Raises ParameterError for a value outside its range and ConfigurationError for a

@@ -38,7 +38,9 @@ import sys
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import List, NamedTuple, Optional
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any, List, NamedTuple, Optional
 
 import numpy as np
 from arm_dynamics_pkg.arm import load_arm
@@ -490,8 +492,15 @@ def sea_state_feed(scenario, keep=False):
 
 
 def run_scenario(
-    scenario, duration, schedule=None, record=None, controllers=None, overwrite=False, argv=None, sea=None
-):
+    scenario: Mapping[str, Any] | str | Path,
+    duration: float,
+    schedule: Sequence[tuple[float, str]] | None = None,
+    record: str | Path | None = None,
+    controllers: Sequence[str] | None = None,
+    overwrite: bool = False,
+    argv: Sequence[str] | None = None,
+    sea: SeaStateFeed | None = None,
+) -> RunResult:
     """Run `scenario` for `duration` s of sim time in one process; RunResult (see InProcessGraph, RunResult).
 
     `scenario`: dict from load_scenario, or a packaged name or YAML path; `schedule`

@@ -46,15 +46,21 @@ occurrence (the caller limits the rate), and one OK "normal operation" at the fi
 clean state after a problem.
 """
 
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
 import numpy as np
 from arm_dynamics_pkg.arm import load_arm
 from arm_dynamics_pkg.simulator_parameters import ARM_PARAMETERS
 from diagnostic_msgs.msg import DiagnosticStatus
-from sensor_msgs.msg import JointState
+from geometry_msgs.msg import PointStamped
+from sensor_msgs.msg import Imu, JointState
+from ship_motion_pkg.deck_motion import DeckSample
 from ship_motion_pkg.deck_cdr import cdr_fields, stamp_of
 from ship_motion_pkg.deck_messages import deck_samples
 from ship_motion_pkg.deck_pairs import OdomAccelPairs
 from shipsim_common.errors import ConfigurationError
+from shipsim_common.parameter_spec import ParameterSpec
 from shipsim_common.stamps import NS_PER_S, time_to_ns
 
 from controllers_pkg.controller_messages import (
@@ -70,7 +76,7 @@ from controllers_pkg.controller_parameters import NODE_PARAMETERS
 from controllers_pkg.setpoints import Setpoint, SetpointRefused, SetpointResolver
 
 
-def controller_parameters(law_name):
+def controller_parameters(law_name: str) -> list[ParameterSpec]:
     """The ParameterSpec table of controller `law_name`'s node: the arm's, the law's, the node's."""
     return ARM_PARAMETERS + law_parameters(law_name) + NODE_PARAMETERS
 
@@ -87,7 +93,13 @@ class ControllerCore:
     cannot be used.
     """
 
-    def __init__(self, law_name, values, log=_quiet, report=_quiet):
+    def __init__(
+        self,
+        law_name: str,
+        values: Mapping[str, Any],
+        log: Callable[[str, str], None] = _quiet,
+        report: Callable[[int, str, int | None], None] = _quiet,
+    ) -> None:
         self.law_name = law_name
         self._log, self._report = log, report
         self.arm = load_arm({spec.name: values[spec.name] for spec in ARM_PARAMETERS})
@@ -106,7 +118,7 @@ class ControllerCore:
         self.active = False
         self._confirmed_selection = False
         self.states = 0
-        self._last_state = None  # (q, ship) of the newest state
+        self._last_state: tuple[Sequence[float], Any] | None = None  # (q, ship) of the newest state
         self._said_no_ship = False
         self._in_trouble = False  # a problem was reported and no clean state has followed
 
@@ -138,12 +150,12 @@ class ControllerCore:
         return setpoint
 
     # Selection -------------------------------------------------------------------------
-    def on_request(self, name):
+    def on_request(self, name: str) -> None:
         """A requested selection (/arm/active_controller); ignored once the simulator confirms one."""
         if not self._confirmed_selection:
             self._select(name.strip())
 
-    def on_confirmed(self, name):
+    def on_confirmed(self, name: str) -> None:
         """The simulator's selection in force (/arm/active_controller_state)."""
         self._confirmed_selection = True
         self._select(name.strip())
@@ -172,13 +184,13 @@ class ControllerCore:
         else:
             self.pairs = OdomAccelPairs()
 
-    def add_odom(self, data):
+    def add_odom(self, data: bytes) -> None:
         """Serialized /ship/odom bytes (a raw subscription: converting an Odometry to Python
         costs more than the law's update, and an inactive controller must keep pace)."""
         if self.listens_to_deck_motion:
             self._add_ship("odom", data)
 
-    def add_accel(self, data):
+    def add_accel(self, data: bytes) -> None:
         """Serialized /ship/accel bytes (see add_odom)."""
         if self.listens_to_deck_motion:
             self._add_ship("accel", data)
@@ -195,7 +207,7 @@ class ControllerCore:
             return
         self.add_deck_sample(stamp, deck_samples(np.array([row]))[0])  # messages_to_sample's arithmetic
 
-    def has_deck_motion_for(self, stamp_ns):
+    def has_deck_motion_for(self, stamp_ns: int) -> bool:
         """False while the core listens to deck motion and holds no sample stamped at or
         after `stamp_ns`: the state's own sample may still be on its way (the node waits
         for it a little, so the answer does not depend on delivery timing)."""
@@ -204,19 +216,25 @@ class ControllerCore:
         newest = self.ships.newest_ns
         return newest is not None and newest >= stamp_ns
 
-    def add_deck_sample(self, stamp_ns, sample):
+    def add_deck_sample(self, stamp_ns: int, sample: DeckSample) -> None:
         """A deck sample (world frame) stamped `stamp_ns`, as messages_to_sample (or
         deck_messages.deck_samples on the same numbers) gives it; dropped when not listening."""
         if self.listens_to_deck_motion:
             self.ships.add(stamp_ns, sample)
 
-    def add_imu(self, message):
+    def add_imu(self, message: Imu) -> None:
         o, w, f = message.orientation, message.angular_velocity, message.linear_acceleration
         self.add_imu_reading(
             time_to_ns(message.header.stamp), (o.x, o.y, o.z, o.w), (w.x, w.y, w.z), (f.x, f.y, f.z)
         )
 
-    def add_imu_reading(self, stamp_ns, orientation, angular_velocity, specific_force):
+    def add_imu_reading(
+        self,
+        stamp_ns: int,
+        orientation: Sequence[float],
+        angular_velocity: Sequence[float],
+        specific_force: Sequence[float],
+    ) -> None:
         """The numbers of a /ship/imu message stamped `stamp_ns`: quaternion (x, y, z, w),
         angular velocity [rad/s] and specific force [m/s²] in `deck` axes; dropped when not listening."""
         if self.listens_to_deck_motion:
@@ -229,11 +247,11 @@ class ControllerCore:
         return ship if self.ship_source == "odom_accel" else None
 
     # Setpoints -------------------------------------------------------------------------
-    def offer_point_setpoint(self, message):
+    def offer_point_setpoint(self, message: PointStamped) -> None:
         """A PointStamped tip setpoint (/arm/setpoint)."""
         self._take_setpoint(lambda: point_setpoint(message))
 
-    def offer_joint_setpoint(self, message):
+    def offer_joint_setpoint(self, message: JointState) -> None:
         """A JointState joint setpoint (/arm/setpoint_joints)."""
         self._take_setpoint(lambda: joint_setpoint(message, self.joint_names))
 
@@ -268,7 +286,7 @@ class ControllerCore:
         self._problem(DiagnosticStatus.WARN, text, None)
 
     # The loop --------------------------------------------------------------------------
-    def answer(self, message):
+    def answer(self, message: JointState) -> JointState | None:
         """The command (JointState name + effort, stamped as the state) answering the
         /joint_states `message`, or None when the state cannot be read (reported). The
         same message object each time, refilled (publish it before the next answer)."""
@@ -289,7 +307,7 @@ class ControllerCore:
             self._log("info", f"{self.law_name}: first /joint_states at t = {stamp / NS_PER_S:.3f} s")
         self.states += 1
 
-    def answer_state(self, stamp_ns, q, v):
+    def answer_state(self, stamp_ns: int, q: Sequence[float], v: Sequence[float]) -> list[float]:
         """The joint torques [N·m] (a new list of floats, in `joint_names` order) answering
         the state stamped `stamp_ns` with positions `q` and velocities `v` (float sequences
         in that order, which the core may keep: not to be modified afterwards): what

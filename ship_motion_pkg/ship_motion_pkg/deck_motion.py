@@ -7,10 +7,12 @@ accelerations are the exact derivatives of the harmonic sum, and ω, α follow e
 from roll, pitch, yaw and their derivatives (they are not the rpy rates).
 """
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
-from typing import Optional
+from typing import Any, Optional
 
 import numpy as np
+from numpy.typing import ArrayLike
 from shipsim_common.parameter_spec import resolve
 
 from shipsim_common.rotations import Attitude
@@ -59,7 +61,7 @@ class DeckMotion:
         if self.attitude is None or not np.array_equal(self.attitude.rpy, rpy):
             object.__setattr__(self, "attitude", Attitude(rpy))
 
-    def sample(self, i):
+    def sample(self, i: int) -> DeckSample:
         """The DeckSample at index `i`."""
         return DeckSample(*(getattr(self, name)[i].copy() for name in SAMPLE_FIELDS))
 
@@ -121,7 +123,7 @@ class DeckMotionModel:
         return DeckSample(*self._kinematics(x, xd, xdd)[1]), float(x[ELEVATION])
 
 
-def deck_motion(params, t, response=None):
+def deck_motion(params: Mapping[str, Any], t: ArrayLike, response: Any = None) -> DeckMotion:
     """DeckMotion of the sea_state parameters `params` (node parameter names; missing ones
     take their defaults) at the times `t` [s]. A bad parameter raises ParameterError
     naming it and its allowed range. `response` replaces the ship response the

@@ -6,13 +6,14 @@ the deck conversion and the controllers' laws compute on plain floats instead.
 
 import math
 from array import array
+from typing import Any
 
 import numpy as np
 
 _FLOAT64 = np.dtype(np.float64)
 
 
-def floats(vector):
+def floats(vector: Any) -> list[float]:
     """The entries of a vector (float64 array, array('d'), any float sequence) as a new list of floats."""
     kind = type(vector)
     if kind is np.ndarray and vector.dtype is _FLOAT64 or kind is array and vector.typecode == "d":

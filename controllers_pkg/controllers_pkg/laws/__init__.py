@@ -6,8 +6,12 @@ ship_ff, gravity_hold). `params` uses the controller node's parameter names
 ParameterError naming it and its allowed range.
 """
 
+from collections.abc import Mapping
+from typing import Any
+
+from arm_dynamics_pkg.arm import Arm
 from arm_dynamics_pkg.simulator_parameters import check_hold_damping
-from shipsim_common.parameter_spec import ParameterError, resolve
+from shipsim_common.parameter_spec import ParameterError, ParameterSpec, resolve
 
 from controllers_pkg.laws.adaptive_rlc import AdaptiveRepetitiveLearningLaw
 from controllers_pkg.laws.base import ControlLaw
@@ -53,14 +57,14 @@ _LAWS = {
 }
 
 
-def law_parameters(name):
+def law_parameters(name: str) -> list[ParameterSpec]:
     """The ParameterSpec table of controller `name`; ValueError for an unknown name."""
     if name not in _LAWS:
         raise ValueError(f"unknown controller {name!r}; known: {', '.join(CONTROLLER_NAMES)}")
     return LAW_PARAMETERS[name]
 
 
-def resolve_law_parameters(name, params):
+def resolve_law_parameters(name: str, params: Mapping[str, Any]) -> dict[str, Any]:
     """`params` validated for controller `name`, including the checks between parameters."""
     values = resolve(law_parameters(name), params)
     check_hold_damping(values["hold_damping"], values["dt"])
@@ -124,7 +128,7 @@ def _check_learning(values):
         )
 
 
-def make_law(name, params, arm):
+def make_law(name: str, params: Mapping[str, Any], arm: Arm) -> ControlLaw:
     """The ControlLaw `name` (one of CONTROLLER_NAMES) for `arm` with `params`."""
     values = resolve_law_parameters(name, params)
     return _LAWS[name](arm, values)

@@ -22,9 +22,13 @@ and may return a list or an array.
 """
 
 import math
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
-
+from arm_dynamics_pkg.arm import Arm
+from numpy.typing import ArrayLike, NDArray
+from ship_motion_pkg.deck_motion import DeckSample
 from shipsim_common.float_lists import all_finite_floats, floats
 
 from controllers_pkg.finite import all_finite
@@ -61,25 +65,26 @@ def _deck_finite(ship):
 class ControlLaw:
     """Base of the laws; a subclass implements `_reset(t, q, v)` and `_command(t, q, v, ship)`."""
 
-    name = None
+    name: str | None = None
     needs_ship = False  # True when the law's normal command uses the deck sample (module doc)
 
-    def __init__(self, arm, params):
+    def __init__(self, arm: Arm, params: Mapping[str, Any]) -> None:
         self.arm = arm
         self.params = params
         self.joint_count = len(arm.joint_names)
-        self.target = None
+        self.target: NDArray[np.float64] | None = None
         self._holding_start_position = True
         self.target_velocity = np.zeros(self.joint_count)
-        self._target_floats = self._target_velocity_floats = None  # the same, as lists (hot path)
-        self.last_fault = None
+        self._target_floats: list[float] | None = None
+        self._target_velocity_floats: list[float] | None = None  # the same, as lists (hot path)
+        self.last_fault: str | None = None
         self._safe = SafeHold(arm, params["hold_damping"])
         self._started = False
-        self._last_time = None
-        self._last_command = None
-        self._start_problem = None
+        self._last_time: float | None = None
+        self._last_command: list[float] = []  # read only once _last_time is set
+        self._start_problem: str | None = None
 
-    def set_target(self, joint_target, joint_velocity=None):
+    def set_target(self, joint_target: ArrayLike, joint_velocity: ArrayLike | None = None) -> None:
         target = np.array(joint_target, dtype=float)
         velocity = (
             np.zeros(self.joint_count) if joint_velocity is None else np.array(joint_velocity, dtype=float)
@@ -92,7 +97,7 @@ class ControlLaw:
         self._target_floats, self._target_velocity_floats = target.tolist(), velocity.tolist()
         self._holding_start_position = False
 
-    def start(self, t, q, v):
+    def start(self, t: float, q: ArrayLike, v: ArrayLike) -> None:
         q, v = floats(q), floats(v)
         if not all_finite_floats(q, v):
             self._started = False  # the next finite update starts it
@@ -109,10 +114,12 @@ class ControlLaw:
         self._started = True
         self._last_time = None
 
-    def update(self, t, q, v, ship=None):
+    def update(
+        self, t: float, q: ArrayLike, v: ArrayLike, ship: DeckSample | None = None
+    ) -> NDArray[np.float64]:
         return np.array(self.torques(t, q, v, ship))
 
-    def torques(self, t, q, v, ship=None):
+    def torques(self, t: float, q: ArrayLike, v: ArrayLike, ship: DeckSample | None = None) -> list[float]:
         """`update` with the command as a new list of floats."""
         q, v = floats(q), floats(v)
         # One sum tells all-finite in the normal case; the detailed test names the culprit.
@@ -140,7 +147,7 @@ class ControlLaw:
         self._last_command = torque
         return list(torque)
 
-    def safe_command(self, q, v, ship=None):
+    def safe_command(self, q: ArrayLike, v: ArrayLike, ship: DeckSample | None = None) -> NDArray[np.float64]:
         """The gravity hold for this state (what a fault falls back to)."""
         return self._safe.command(q, v, ship)
 
