@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed
 # Every test run gets its own DDS domain and stays on loopback (tests/conftest.py refines).
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 
-.PHONY: demo test bench lint install lock clean
+.PHONY: demo test test-fast bench lint install lock clean
 
 install: $(STAMP)
 
@@ -57,6 +57,10 @@ lint: $(DEPS_STAMP)
 # its test instead of skipping.
 test: $(STAMP) lint
 	SHIPSIM_EXPECT_COMPILED_RK4=$(CAN_COMPILE) ./env.sh $(PY) -m pytest -q tests $(PYTEST_ARGS)
+
+# The unit tests alone: no test that starts processes (graph) or takes long (slow).
+test-fast: $(STAMP)
+	SHIPSIM_EXPECT_COMPILED_RK4=$(CAN_COMPILE) ./env.sh $(PY) -m pytest -q tests -m "not graph and not slow" $(PYTEST_ARGS)
 
 demo: $(STAMP)
 	./env.sh $(PY) -m bringup_scripts.demo_command --output runs/demo

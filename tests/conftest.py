@@ -1,12 +1,23 @@
-"""Test isolation shared by every test (issue: workspace, point 7).
+"""Test isolation shared by every test, and what the test tree shares.
 
 - The whole run gets its own ROS_DOMAIN_ID (unless ROS_DOMAIN_ID is already set) and
   stays on loopback, so parallel runs on one machine do not hear each other.
 - The working tree's packages come first on sys.path and on the PYTHONPATH of spawned
   nodes, so tests exercise the sources; the installed launchers are tested separately.
-- `spawn` starts a process in its own process group and kills the group at teardown.
+- `spawn` starts a process in its own process group and kills the group at teardown;
+  at the end of the session nothing this run started may still be alive.
+- Tests are grouped by package (tests/ship_motion, arm_dynamics, controllers, bringup,
+  common; the recording tests at the top level for now); helpers shared between them
+  (arm_deck_samples, ros_graph, workspace_layout) sit here beside this file, which
+  puts this folder on sys.path.
+- Markers: `graph` for a test that starts processes (set here for every test that uses
+  `spawn` or calls subprocess), `slow` for a long one; `make test-fast` leaves both out.
+- Fixture data from outside the repository: the MSS vessel files (`MSS_DATA`, the
+  `shared/data/mss` folder beside the repository); the tests that read them skip,
+  saying why, when it is absent.
 """
 
+import inspect
 import os
 import signal
 import subprocess
@@ -134,3 +145,68 @@ def wait_for(predicate, timeout, interval=0.05):
 def started_pids():
     """Process-group leaders every `spawn` of this run has started."""
     return list(_started)
+
+
+# --- markers and the end of the session -------------------------------------------------
+# `graph` (a test that starts processes) and `slow` are registered in pytest.ini, which
+# runs with --strict-markers; `make test-fast` leaves both out. A test that uses `spawn`
+# or calls subprocess itself is a graph test whether or not its file marks it (the
+# recording tests are not marked by hand yet).
+
+
+def _starts_processes(item):
+    if "spawn" in getattr(item, "fixturenames", ()):
+        return True
+    try:
+        return "subprocess." in inspect.getsource(item.function)
+    except (AttributeError, OSError, TypeError):
+        return False
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if _starts_processes(item):
+            item.add_marker(pytest.mark.graph)
+
+
+def _processes_with_token():
+    """(pid, command line) of every live process that inherited this run's token."""
+    me = os.getpid()
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit() or int(entry.name) == me:
+            continue
+        try:
+            environ = (entry / "environ").read_bytes().split(b"\0")
+            cmdline = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+        except OSError:
+            continue
+        if f"SHIPSIM_TEST_RUN={RUN_TOKEN}".encode() in environ:
+            found.append((int(entry.name), cmdline))
+    return found
+
+
+def _surviving_groups():
+    alive = []
+    for pgid in started_pids():
+        try:
+            os.killpg(pgid, 0)
+            alive.append(pgid)
+        except ProcessLookupError:
+            pass
+    return alive
+
+
+def pytest_sessionfinish(session, exitstatus):
+    """Nothing this run started may outlive it: every `spawn` group is killed at its
+    test's teardown, so a survivor is a leak, and the run fails naming it."""
+    # A group killed at teardown may take a moment to be gone from /proc.
+    if wait_for(lambda: not _surviving_groups() and not _processes_with_token(), timeout=5.0):
+        return
+    groups, processes = _surviving_groups(), _processes_with_token()
+    reporter = session.config.pluginmanager.get_plugin("terminalreporter")
+    if reporter is not None:
+        reporter.write_line(
+            f"processes this test run started are still alive: groups {groups}, {processes}", red=True
+        )
+    session.exitstatus = pytest.ExitCode.TESTS_FAILED

@@ -1,4 +1,4 @@
-"""PD design (issue 5, point 1 `pd`): gains from the linearised arm, margins with the
+"""PD design (`pd`): gains from the linearised arm, margins with the
 sample-and-hold delay, the design command."""
 
 import re
@@ -187,6 +187,7 @@ def _design_command(*args):
     )
 
 
+@pytest.mark.graph  # through the command's process
 def test_design_command_prints_margins_per_joint_and_refuses_bad_input():
     done = _design_command("--joint-target", "0", "0.3", "0.2")
     assert done.returncode == 0, done.stderr

@@ -1,4 +1,4 @@
-"""Controller nodes (issue 5, points 1–3, bad input): one command per state with its stamp,
+"""Controller nodes (and their bad input): one command per state with its stamp,
 the active flag, the stamp-keyed deck buffer, NaN and setpoint refusals on /diagnostics,
 parameter refusals at start."""
 

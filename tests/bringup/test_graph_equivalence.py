@@ -1,11 +1,11 @@
-"""Issue 4, point 6: the same scenario through the node graph (lockstep, separate
+"""The same scenario through the node graph (lockstep, separate
 processes) and in process gives the same joint trajectory to 1e-9 rad.
 
 pd, simulator and sea_state are started as their own processes with the packaged
 scenario as --params-file (the simulator's `duration` ends the run); /joint_states is
 taken in the test process. Both sides share every core and convert the same messages
 with the same functions, so the difference is expected to be exactly zero; 1e-9 rad is
-the issue's bound.
+the bound the contract sets.
 """
 
 import pytest
@@ -30,7 +30,7 @@ pytestmark = pytest.mark.flaky(reruns=2)
 
 SCENARIO = "sea_state_5_irregular"
 DURATION = 3.0  # s of sim time: 300 steps at the scenario's dt = 0.01 s
-TOLERANCE = 1e-9  # rad, the issue's bound
+TOLERANCE = 1e-9  # rad, the bound the contract sets
 
 
 def graph_joint_states(spawn, duration):
@@ -109,6 +109,7 @@ def graph_joint_states(spawn, duration):
     return states
 
 
+@pytest.mark.slow
 def test_lockstep_graph_and_in_process_give_the_same_joint_trajectory(spawn):
     graph = graph_joint_states(spawn, DURATION)
     result = run_scenario(load_scenario(SCENARIO), DURATION, controllers=["pd"])

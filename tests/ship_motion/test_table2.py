@@ -49,6 +49,8 @@ from ship_motion_pkg.table2_comparison import (
 )
 from ship_motion_pkg.vessels import FOOT, GRAVITY, VESSELS
 
+pytestmark = pytest.mark.slow  # every vessel and sea state, spectral moments to convergence
+
 ALL_STATES = (4, 5, 6)
 
 

@@ -1,4 +1,4 @@
-"""adaptive_rlc's on-line period and periodicity (issue 5, point 1 `adaptive_rlc`)."""
+"""adaptive_rlc's on-line period and periodicity (`adaptive_rlc`)."""
 
 import numpy as np
 import pytest

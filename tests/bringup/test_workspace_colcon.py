@@ -12,6 +12,8 @@ import pytest
 from conftest import PACKAGES, ROOT
 from workspace_layout import all_executables
 
+pytestmark = [pytest.mark.graph, pytest.mark.slow]  # a colcon build of the repository
+
 
 @pytest.fixture(scope="module")
 def colcon_install(tmp_path_factory):

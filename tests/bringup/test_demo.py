@@ -18,6 +18,7 @@ from conftest import ROOT, python_module, wait_for
 pytestmark = pytest.mark.flaky(reruns=2)
 
 
+@pytest.mark.slow
 def test_demo_runs_a_swap_through_the_graph_and_writes_its_outputs(tmp_path):
     out = tmp_path / "demo"
     result = subprocess.run(

@@ -1,4 +1,4 @@
-"""Repetitive learning memory (issue 5, point 1 `rlc`; paper Fig. 5, Srinivasan & Shaw 1991):
+"""Repetitive learning memory (`rlc`; paper Fig. 5, Srinivasan & Shaw 1991):
 q filter, learning filter, regeneration spectrum, learning rate, fractional delay."""
 
 import numpy as np

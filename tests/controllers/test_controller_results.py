@@ -1,4 +1,4 @@
-"""The results table of issue 5, point 4, over short runs: sea state 5 (H1/3 = 7 ft,
+"""The controllers' results table (docs/validation.md) over short runs: sea state 5 (H1/3 = 7 ft,
 T = 6 s), 500 lb payload, tip held still relative to the deck.
 
 Each run is the packaged scenario through the in-process runner (bringup_scripts:
@@ -17,6 +17,8 @@ from arm_dynamics_pkg import load_arm
 from bringup_scripts.inprocess_runner import run_scenario, sea_state_feed
 from bringup_scripts.scenario import load_scenario
 from controllers_pkg.arm_terms import deck_tip_position
+
+pytestmark = pytest.mark.slow  # minutes of sim time per law
 
 INCH = 0.0254
 DT = 0.01  # the scenarios' step

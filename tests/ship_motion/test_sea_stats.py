@@ -40,12 +40,13 @@ def test_highest_third_of_a_narrow_band_gaussian_sea_is_four_sigma():
     assert highest_third_height(x) == pytest.approx(4.0 * np.std(x), rel=0.05)
 
 
+@pytest.mark.slow
 def test_records_meet_their_targets_for_a_short_crested_sea_at_speed():
     record = generate_record(
         {"sea_state": 6, "wave_heading": 2.2, "direction_count": 5, "ship_speed": 5.0, "seed": 2}, 7200.0
     )
     rows = {row.name: row for row in sea_statistics(record)}
-    # Hs within the 3 %, Tp 5 %; Tz of the record is a few % long because the
+    # Hs within the required 3 %, Tp 5 %; Tz of the record is a few % long because the
     # 0.25 % of energy cut above the range weighs in m2: 8 %.
     assert rows["Hs = 4 sqrt(m0)"].ratio == pytest.approx(1.0, abs=0.03)
     assert rows["Tp"].ratio == pytest.approx(1.0, abs=0.05)
@@ -86,6 +87,7 @@ def test_command_prints_the_statistics_and_writes_the_pictures(tmp_path, capsys)
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
 
 
+@pytest.mark.slow
 def test_command_prints_the_table_2_comparison(capsys):
     assert main(["-p", "sea_state=5", "--duration", "600"]) == 0
     out = capsys.readouterr().out

@@ -17,6 +17,8 @@ from arm_dynamics_pkg import load_arm
 from arm_dynamics_pkg.moving_base_dynamics import base_motion
 from arm_dynamics_pkg.symbolic_lagrange import SymbolicLagrangeArm
 
+pytestmark = pytest.mark.slow  # the symbolic derivation takes most of a minute
+
 PAYLOAD_INERTIA = (2.1, 92.5, 40.0)
 
 

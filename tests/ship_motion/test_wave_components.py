@@ -106,7 +106,7 @@ def test_long_records_meet_hs_and_tp(params):
     dt = spectrum.peak_period / 30.0
     t = np.arange(0.0, LONG_RECORD, dt)
     elevation = deck_motion({**params, "seed": 5}, t).wave_elevation
-    # The tolerances: Hs within 3 %, Tp within 5 %. Hm0 of a 3-hour record is within
+    # The required tolerances: Hs within 3 %, Tp within 5 %. Hm0 of a 3-hour record is within
     # ~0.5 % of the discretised energy, itself 99.5 % of m0; the Tp estimator is within
     # ~2.5 % (record_statistics) for these records.
     assert significant_height(elevation) == pytest.approx(spectrum.significant_height, rel=0.03)

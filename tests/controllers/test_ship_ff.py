@@ -1,4 +1,4 @@
-"""ship_ff (issue 5, point 1): exact feedforward of the deck motion (Eq. 21) and the deck
+"""ship_ff: exact feedforward of the deck motion (Eq. 21) and the deck
 sample estimated from the IMU."""
 
 import numpy as np
@@ -47,6 +47,7 @@ def test_without_feedforward_the_deck_motion_comes_through(arm):
     assert np.max(np.abs(residual)) > 1e-3  # the deck's acceleration moves the arm
 
 
+@pytest.mark.slow
 def test_the_imu_estimate_recovers_the_deck_sample():
     model = DeckMotionModel.from_parameters(SEA)
     imu = ImuModel(9.80665)  # noiseless, no bias, no latency

@@ -10,6 +10,7 @@ import time
 
 import numpy as np
 import pinocchio
+import pytest
 
 from arm_deck_samples import deck_sample
 from arm_dynamics_pkg import load_arm
@@ -45,6 +46,7 @@ def _run(step, dt, seconds, sample_every):
     return np.max(np.abs(total - total[0])) / np.max(kinetic), np.max(kinetic)
 
 
+@pytest.mark.slow
 def test_rk4_energy_drift_over_60_s_at_1_ms():
     started = time.perf_counter()
     drift, peak = _run(rk4_step, 1e-3, 60.0, 100)

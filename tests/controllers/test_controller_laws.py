@@ -1,4 +1,4 @@
-"""The control-law contract every controller keeps (issue 5: points 1 and 3, bad input):
+"""The control-law contract every controller keeps (and its bad input):
 make_law and its parameters, NaN -> safe command, idempotent re-sends, bumpless start."""
 
 import numpy as np

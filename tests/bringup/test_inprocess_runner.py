@@ -1,6 +1,6 @@
-"""The in-process runner (issue 4, point 6): bad input, determinism, switching, the run file.
+"""The in-process runner: bad input, determinism, switching, the run file.
 
-The graph equivalence itself is tests/test_graph_equivalence.py.
+The graph equivalence itself is tests/bringup/test_graph_equivalence.py.
 """
 
 import copy

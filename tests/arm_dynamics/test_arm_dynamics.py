@@ -71,7 +71,7 @@ def test_deck_in_pure_translation_equals_gravity_minus_deck_acceleration(arm):
 
 
 def test_rotating_deck_is_not_apparent_gravity(arm):
-    """The exactness the issue demands: deck rotation adds terms apparent gravity misses."""
+    """The exactness the model promises: deck rotation adds terms apparent gravity misses."""
     q, v, tau = np.array([0.3, -0.8, 0.5]), np.zeros(3), np.zeros(3)
     deck = deck_sample(
         orientation_rpy=[0.1, 0.05, 0], angular_velocity=[0.4, 0.2, 0.1], angular_acceleration=[0.3, 0.2, 0]

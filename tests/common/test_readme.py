@@ -1,9 +1,11 @@
 """README shows what the code computes, not a copy that has drifted."""
 
+import pytest
 from conftest import ROOT
 from ship_motion_pkg.table2_comparison import comparison_markdown, table2_comparison
 
 
+@pytest.mark.slow
 def test_readme_table2_is_the_current_comparison():
     assert comparison_markdown(table2_comparison()).strip() in (ROOT / "README.md").read_text()
 

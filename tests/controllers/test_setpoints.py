@@ -1,4 +1,4 @@
-"""Setpoints (issue 5, point 2): joint targets, tip targets in `deck` and `world` by inverse
+"""Setpoints: joint targets, tip targets in `deck` and `world` by inverse
 kinematics, refusals that keep the previous target, the setpoint messages."""
 
 import numpy as np
