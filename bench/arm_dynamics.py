@@ -1,19 +1,10 @@
-"""Arm dynamics benchmarks (issue 4): the cost of one forward-dynamics call, and the paper's
+"""Arm dynamics benchmarks: the cost of one forward-dynamics call, and the paper's
 scenario in process — 3-DOF arm, 500 lb payload, sea-state-5 6-DOF deck motion, RK4,
 PD — as a real-time factor, with the paper's own method (symbolic Lagrange model
 evaluated numerically, arm_dynamics_pkg.symbolic_lagrange) integrated in the same run
 as the peer baseline.
 
-The PD is a trivial local law (stiffness and damping about the start pose plus the
-static gravity torque there) so the figure is the simulator's, not a controller's.
-Deck motion is generated before the clock starts (the sea state's cost is benchmarked
-in bench/ship_motion.py); handing its samples to the buffer 1 s ahead of the clock,
-the lookups and the conversions are inside the timing.
-
-The node graph in lockstep: sea_state, pd and simulator as three processes from the
-working tree (`python -m`, the scenario sea_state_5_irregular), on a private ROS domain;
-the real-time factor is the simulator's sim time over wall time between its first and
-last /diagnostics report of the run (start-up and discovery are not counted).
+More in docs/performance.md (bench.arm_dynamics).
 """
 
 import os
@@ -295,7 +286,7 @@ def run():
             "value": rtf_100hz,
             "unit": "x real",
             "target": "",
-            "note": f"ArmSimulation alone ({simulation.stepping_note()}; the issue's targets are the in-process runner's rows): "
+            "note": f"ArmSimulation alone ({simulation.stepping_note()}; the targets are the in-process runner's rows): "
             f"120 s, RK4, a local PD, SS5 6-DOF deck samples made beforehand; Python path {python_100hz:.0f} x "
             f"(max |q - q_python| {python_gap:.1e} rad); symbolic baseline {baseline_100hz:.1f} x "
             f"(ratio {rtf_100hz / baseline_100hz:.0f}); max |q - q_sym| {worst:.1e} rad, arm moved {moved:.2f} rad",

@@ -1,8 +1,8 @@
-"""Controller benchmarks (issue 5): one `update` of each control law on the 3-DOF arm with
+"""Controller benchmarks: one `update` of each control law on the 3-DOF arm with
 the 500 lb payload, fed a sea state 5 deck sample per step, target <= 100 us so a 1 kHz
 loop leaves room for DDS; plus a world-frame setpoint's per-step inverse kinematics.
 
-Issue 4's speed targets (the paper's scenario at >= 200x real time in process, ~50 us of
+The speed targets (the paper's scenario at >= 200x real time in process, ~50 us of
 CPU per 10 ms step for everything) need the controller's whole per-state path cheap:
 ControllerCore.answer_state (what the in-process runner calls; a deck sample given per
 state as the runner does, dropped by the controllers that do not use it) for each law,

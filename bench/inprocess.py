@@ -1,4 +1,4 @@
-"""In-process runner benchmarks (issue 4, performance): the paper's scenario — 3-DOF arm,
+"""In-process runner benchmarks: the paper's scenario — 3-DOF arm,
 500 lb payload, sea state 5 irregular 6-DOF deck motion (the packaged
 sea_state_5_irregular), RK4, PD — through `run_scenario` end to end (sea state samples
 and their conversion, simulator core, controller core, no recording) as a real-time

@@ -1,4 +1,4 @@
-"""Ship motion benchmarks (issue 3): one 6-DOF deck-motion sample, a grid block as the
+"""Ship motion benchmarks: one 6-DOF deck-motion sample, a grid block as the
 sea_state node evaluates it (idle, and with every core busy as in a running graph), and
 the sea_state node's publishing throughput against what a 1 kHz lockstep simulator
 needs (2 samples per step)."""

@@ -5,7 +5,7 @@ joint_accelerations, the same Pinocchio calls and arithmetic in the same order, 
 the Python around its eight Pinocchio calls costs more than the calls themselves. It
 serves the common step (a torque held over the step, no joint friction, no tip wrench);
 everything else, and every integrator but RK4, runs the Python path, which stays the
-reference (tests/test_compiled_rk4.py holds the two to the same bits).
+reference (tests/arm_dynamics/test_compiled_rk4.py holds the two to the same bits).
 
 The extension is optional (setup.py builds it where Pinocchio's headers are found).
 Set SHIPSIM_PYTHON_DYNAMICS=1 to run the Python path although it is built.

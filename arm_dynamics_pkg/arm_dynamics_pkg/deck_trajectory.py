@@ -1,25 +1,6 @@
 """The deck's trajectory ahead of the clock: samples by integer-ns stamp, for the integrator stages.
 
-Ship motion is exogenous and may arrive ahead of the clock; the simulator (and the
-in-process runner, through the same class) buffers it. A stage takes the sample stamped
-exactly at its time when there is one (sea_state publishes on the grid dt/2, so RK4's
-t, t + dt/2, t + dt are on it). Otherwise it takes a quintic Hermite interpolation
-between the two neighbouring samples matching position, velocity and acceleration at
-both ends: translation per axis, attitude on the roll, pitch, yaw angles (their rates
-and accelerations follow from omega and omega', the angles unwrapped across +-pi).
-
-Samples come as DeckSamples (world frame, `add`) or as the numbers of the Odometry +
-AccelStamped pair they arrive in (`add_message_fields`, what the simulator node and the
-in-process runner feed). `base(t)` of a stamp held as message numbers is computed from
-them directly (moving_base_dynamics.deck_frame_base_motions: no trigonometry, and a
-block of stamps at once); a DeckSample is made from them only when something asks for
-one (an interpolation).
-
-Accuracy: for motion of amplitude A and highest frequency w between samples h apart,
-the value is within A (w h)^6 / 46080 (Hermite remainder f^(6) (s(1-s)h)^3 / 720 at
-s = 1/2); velocity and acceleration lose one and two orders of h. At w = 2 rad/s and
-h = 0.1 s that is 1.4e-8 A. The deck angular velocity and acceleration returned are the
-exact derivatives of the interpolated attitude.
+More in docs/arm_dynamics.md (arm_dynamics_pkg.deck_trajectory).
 """
 
 import bisect

@@ -1,24 +1,6 @@
 """Exact dynamics of a serial arm on a prescribed 6-DOF moving deck (paper Eq. 20-21).
 
-The deck is the root of a Pinocchio free-flyer model whose motion is prescribed, not
-integrated. With q_s the deck pose, the arm rows of Eq. (20) read
-
-    M_rr(q_r) q''_r + [M_rs q''_s + NLT_r] = Q_r + J^T(q_r) F_ext           (Eq. 20)
-
-and the bracket, every term the deck's pose, velocity and acceleration bring (gravity
-in the deck's attitude, translational and Euler acceleration, Coriolis and centrifugal
-terms of the deck's rotation), is the inverse dynamics (RNEA) of the free-flyer model
-with the arm's acceleration set to zero. M_rr depends on q_r only (a rotation and
-translation of the whole arm do not change its kinetic energy metric), so Eq. (21)
-
-    q''_r = M_rr^-1 [Q_r + J^T F_ext - (M_rs q''_s + NLT_r)]                  (Eq. 21)
-
-is solved on the fixed-base arm model: Pinocchio's articulated-body algorithm with zero
-velocity and zero gravity returns exactly M_rr^-1 x in O(n), without forming M_rr.
-
-Deck motion enters as a `BaseMotion`: the Pinocchio free-flyer configuration, its
-body-frame twist and spatial acceleration, computed once per deck sample (the RK4
-stages of consecutive steps share samples).
+More in docs/arm_dynamics.md (arm_dynamics_pkg.moving_base_dynamics).
 """
 
 import numpy as np

@@ -1,19 +1,6 @@
 """One control step of the arm on the moving deck: the simulator's core, free of ROS.
 
-The simulator node and the in-process runner both drive an `ArmSimulation`, so they
-integrate the same trajectory: feed deck samples (`deck.add`), controller commands
-(`offer_command`), tip wrenches (`offer_tip_wrench`), then `step()` once `ready()`.
-
-A step from t_k to t_k+1 applies, held over the step, the active controller's command in
-force at t_k (see CommandArbiter), or the watchdog policy when there is none or the
-caller says the wait for it timed out; saturates it at the URDF effort limits; adds
-the tip wrench stamped at or before t_k; integrates with the deck motion at the
-integrator's stage times (RK4 without friction or tip wrench: the compiled step where it
-is built, arm_dynamics_pkg.compiled_rk4, the same bits as the Python path); stops a
-joint that reaches a URDF position limit (inelastic stop: position clamped, velocity
-into the limit removed). A non-finite state or a joint speed above its URDF limit
-raises SimulationStopped and leaves the state as it was. `reset()` restores the initial joint state but keeps the clock running forward:
-/clock never jumps back for the other nodes.
+More in docs/arm_dynamics.md (arm_dynamics_pkg.simulation).
 """
 
 from operator import gt, le

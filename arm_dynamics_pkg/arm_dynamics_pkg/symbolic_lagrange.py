@@ -1,19 +1,6 @@
 """The paper's own method: a symbolically derived Lagrange model evaluated numerically.
 
-Section IV and Appendix A of Love, Jansen, Pin: homogeneous transforms of the sea state
-(Eq. 7) and of the Denavit-Hartenberg chain (Eq. 6) give each centre of mass in the
-inertial frame (Eq. 8); kinetic and potential energy (Eq. 9, 14) are differentiated
-symbolically (Eq. 16-18) and partitioned as Eq. (20); the numeric model solves Eq. (21).
-
-Two corrections to the paper's listing make it exact: the base angular velocity is
-vee(R^T dR/dt) of R = Rz(yaw) Ry(pitch) Rx(roll), not the vector of Euler-angle rates
-(Eq. 11 holds only for small angles), and each link's angular velocity is propagated
-with its DH rotation R_{i-1,i}^T (omega_{i-1} + q'_i z) (Eq. 12-13 in the link frame).
-
-This module is independent of Pinocchio and of the URDF files on purpose: it checks
-the fast path (tests) and is the peer baseline of the benchmark. `STRENGTH_AMPLIFIER`
-repeats the geometry of models/strength_amplifier_3dof.urdf in DH form.
-Nothing is cached on disk; a derivation takes a few seconds.
+More in docs/arm_dynamics.md (arm_dynamics_pkg.symbolic_lagrange).
 """
 
 import math

@@ -1,35 +1,6 @@
 """`run_inprocess`: sea state, simulator, controllers and the recorder's file in one process.
 
-The node graph without DDS, for batch runs and tests: the same
-scenario YAML, read per node as each node reads it (`/**` keys it knows plus its own
-section), and the same cores in the lockstep order of docs/design.md:
-
-- sea_state: the node's samples of the scenario's `sea_state` section (SeaStateFeed):
-  to the simulator as the numbers of each Odometry + AccelStamped pair (what its node
-  reads from them), to the controllers that listen to deck motion now (as their nodes
-  subscribe only then) as the DeckSamples their nodes convert them to (/ship/imu
-  readings to those whose ship_source is imu). A feed built with keep=True serves
-  several runs on one sea.
-- simulator: ArmSimulation of the `simulator` section. At each t_k it is given the deck
-  motion sea_state would have published by /clock t_k (its top-up rule, look-ahead
-  included; at least up to the step's last RK4 stage), every running controller
-  answers its /joint_states, switches due at t_k are made (the simulator core's lockstep rule, as on
-  /arm/active_controller), then it steps with the active controller's command.
-
-Messages carry float64s losslessly, so the cores are handed the numbers the messages
-would carry (ControllerCore.answer_state, SeaStateFeed's deck samples, converted by the
-nodes' own arithmetic); messages are built only for the recorder.
-- controllers: a ControllerCore per running controller with its own section, every one
-  answering every state as in the graph (an inactive one is started at each state, so
-  a switch is bumpless); each hears the simulator's confirmed selection.
-- recorder: with `record`, an MCAP file through RunWriter with the topics and types the
-  graph's recorder writes for these topics (/clock, /joint_states, /arm/tip_pose,
-  /arm/tip_pose_world, /ship/odom, /ship/accel, /controllers/<name>/joint_torque,
-  /arm/active_controller_state, /robot_description, and /tf derived from them), clean
-  CDR from message_encoding, log time = sim time.
-
-So a scenario run here and through the node graph in lockstep gives the same joint
-trajectory (tests/test_graph_equivalence.py measures it).
+The narrative (what it does and why) is in docs/design.md.
 """
 
 import argparse

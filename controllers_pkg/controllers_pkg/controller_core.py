@@ -1,49 +1,6 @@
 """What a controller does with each input, free of rclpy: the controller node's core.
 
-The controller node (controller_node) and the in-process runner (bringup_scripts) both
-drive a `ControllerCore`, so a controller answers a state with the same command in the
-graph and in one process.
-
-- Every /joint_states (`answer`; `answer_state` takes the numbers it carries) gets a
-  command stamped with that state's stamp, whether or not the controller is active, so
-  the simulator can switch to it at any step. An inactive controller is held at its
-  start: before each of its updates the law is started at the measured state, so what
-  it answers is what it would command if it became active at that state; whichever
-  step a switch takes effect at, the first applied command is a bumpless start (an
-  RLC's memory is empty then, see laws.rlc).
-- Which controller is active: the simulator's confirmed selection
-  (/arm/active_controller_state, `on_confirmed`) once one has come (a switch it refuses
-  leaves the old controller active), else the requested one (/arm/active_controller,
-  `on_request`).
-- Deck motion: /ship/odom + /ship/accel paired by stamp (ship_source odom_accel:
-  `add_odom`, `add_accel` with their serialized bytes, or `add_deck_sample` for a caller that converted the pair
-  with deck_messages' arithmetic already) or /ship/imu through ImuDeckEstimator (imu:
-  `add_imu`, or `add_imu_reading` with the numbers it carries), in a stamp-keyed
-  buffer; a state is answered with the sample stamped at it or the newest before it,
-  never a later one (sea_state runs ahead of /clock).
-- Which controllers use deck motion (`listens_to_deck_motion`): those whose normal
-  command depends on it, i.e. a law that uses it (ship_ff with feedforward,
-  adaptive_rlc, gravity_hold: law.needs_ship) or a world setpoint pending or in force.
-  The others (pd and rlc holding a joint or deck setpoint) take none: the deck samples
-  given are dropped, the law is updated without one, and its safe command on a fault
-  holds gravity on the level deck (safe_hold) instead of in the deck's attitude, a
-  fallback of a few percent of G in sea state 5 rolls. The flag changes with the
-  setpoints (the node subscribes then, and unsubscribes when a world setpoint is
-  replaced); samples kept from a listening spell are forgotten when it ends.
-- Setpoints: the parameters `setpoint_frame`/`setpoint` from the start, then
-  /arm/setpoint (PointStamped, frame deck or world: `offer_point_setpoint`) and
-  /arm/setpoint_joints (JointState: `offer_joint_setpoint`), see controller_messages. A
-  setpoint is resolved against the first state that allows it (a world one needs a deck
-  pose); a refused one is logged and reported, and the previous target stays. A world
-  setpoint moves in deck coordinates with the ship: its joint target is re-solved every
-  state.
-
-What the core tells goes to two callables given by the caller: `log(level, text)` with
-level 'info', 'warning' or 'error', and `report(level, text, stamp_ns)` with a
-DiagnosticStatus level (stamp_ns None when not about a state): each problem (a refused
-input, a safe command on NaN input, a setpoint out of reach) as WARN or ERROR, at every
-occurrence (the caller limits the rate), and one OK "normal operation" at the first
-clean state after a problem.
+The narrative (what it does and why) is in docs/controllers.md.
 """
 
 from collections.abc import Callable, Mapping, Sequence

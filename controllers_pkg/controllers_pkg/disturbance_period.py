@@ -1,22 +1,6 @@
 """On-line period and periodicity of the deck's disturbance, from its difference function.
 
-A repetitive controller that learns from one period T ago leaves, at best, the
-residual x(t) − x(t − T): its mean square D(T) = E|x(t) − x(t − T)|² (the difference
-function of de Cheveigné & Kawahara's YIN estimator, J. Acoust. Soc. Am. 111:1917, 2002)
-is the criterion. The period is the lag minimising D, and the periodicity
-ρ = 1 − D(T) / (2 E|x − x̄|²), the autocorrelation at T for a stationary signal, says how
-much repeats (1 for regular waves; 0.7–0.8 for a sea state 5 Bretschneider sea through a
-ship's response, whose period is then not the significant wave period). Unlike lagged
-products, D(T) of a periodic signal is exactly zero over any averaging window, so the
-period of regular waves comes out exact.
-
-The signal is block-averaged over CORRELATION_STEP; running averages of D for the lags
-period_min … period_max start as plain means and become exponential with the time
-constant `averaging_time`, so the estimate follows a drifting sea. The period is the
-first local maximum of ρ within PEAK_FRACTION of the largest (so regular waves give
-their period, not a multiple), refined by a parabola through its neighbours; a lag is
-considered once its average covers at least one lag of signal. Until then the estimate
-is the initial period with periodicity 1 (the fixed-delay RLC).
+More in docs/controllers.md (controllers_pkg.disturbance_period).
 """
 
 import numpy as np

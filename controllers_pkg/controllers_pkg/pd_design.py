@@ -1,20 +1,6 @@
 """PD(+I) gains from the arm linearised at the setpoint, and their loop margins.
 
-About the setpoint q* the arm is M δq̈ + K_g δq = δτ (M = M(q*), K_g = ∂G/∂q at q*, the
-gravity stiffness). The gains
-
-    Kp = M·(a + d/T_i) − K_g,   Kd = M·d,   Ki = M·a / T_i   (without integral: Kp = M·a − K_g, Ki = 0)
-
-make every joint (every mode of M) see the same double-integrator loop
-L(s) = (a + d s)(1 + 1/(T_i s)) e^{−sτ} / s², the PID in series form: the gravity
-stiffness is cancelled and (a + d s)(1 + 1/(T_i s)) = a + d/T_i + d s + a/(T_i s).
-The delay τ = T/2 + T stands for the zero-order hold (≈ e^{−sT/2}) plus one step of
-computation delay. a, d follow in closed form from the crossover ω_c and the phase margin
-PM: at ω_c, a + j d ω_c = ω_c² e^{jφ} / |1 + 1/(jω_c T_i)| with
-φ = PM + ω_c τ + atan(1 / (ω_c T_i)). The margins reported are the exact loop-at-a-time
-margins of the coupled linear model with the delay (each joint's loop broken with the
-others closed), so coupling through M and K_g, which the closed form neglects in the
-delayed loop, is accounted for.
+More in docs/controllers.md (controllers_pkg.pd_design).
 """
 
 from dataclasses import dataclass

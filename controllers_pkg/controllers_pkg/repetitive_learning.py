@@ -1,26 +1,6 @@
 """The repetitive learning memory of the paper's Fig. 5, discretised.
 
-Structure (Srinivasan & Shaw, "Analysis and Design of Repetitive Control Systems Using
-the Regeneration Spectrum", J. Dyn. Sys. Meas. Control 113:216–222, 1991, the paper's
-ref. [19]): a delay loop of period T_d closed through a low-pass q and fed by the
-tracking error through a learning filter b,
-
-    w(t) = q * [ w(t − T_d) + b * e(t − T_d) ],
-
-w being added to the PD torque. With e = −H (w + d) for a torque disturbance d (H the
-closed PD loop from torque to error), one pass round the loop maps w to
-q (I − b H) w: Srinivasan & Shaw's regeneration spectrum R(ω) = |q(jω)(1 − b(jω)H(jω))|
-must stay below 1 at every frequency, and the periodic disturbance is learned at the
-rate R at its harmonics. Here
-
-- b(s) = k_r H(s)⁻¹ = k_r (M s² + K_d s + K_p + K_g), the inverse of the delay-free closed
-  joint loop of the PD design (pd_design), so R ≈ |q| (1 − k_r) where the model holds;
-  its derivatives are central differences, possible because b acts on stored data.
-- q is a zero-phase Gaussian FIR (sum of positive weights = 1, so |q| ≤ 1 everywhere
-  and no phase error inside the loop), also non-causal over K samples, also possible
-  because it acts on data at least T_d − K·T old.
-- the delay may be fractional (adaptive RLC): r(t − T_d) is linearly interpolated
-  between samples, which only lowers |q| at high frequency (cos(ωT/2) at worst).
+More in docs/controllers.md (controllers_pkg.repetitive_learning).
 """
 
 import math

@@ -14,7 +14,7 @@ from controllers_pkg.pd_design import design_for_margins
 
 # 0.05 rad changes the 3-DOF arm's gravity stiffness by 5–15 %, which costs the worst
 # joint up to 0.75° of phase margin (measured at three configurations,
-# tests/test_pd_design.py); the allowance covers it.
+# tests/controllers/test_pd_design.py); the allowance covers it.
 REDESIGN_DISTANCE = 0.05  # [rad]
 DRIFT_ALLOWANCE = 1.0  # [deg]
 

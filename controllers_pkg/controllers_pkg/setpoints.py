@@ -1,22 +1,6 @@
 """/arm/setpoint resolved into the joint target a control law holds.
 
-A setpoint is a joint target (frame "joint") or a tip point in the frame "deck" (hold the
-payload still relative to the deck, the paper's case) or "world" (hold it still in space,
-as an active heave compensator would). Tip points are solved by inverse kinematics on
-the Arm (damped least squares on its tip position and Jacobian in the deck frame, kept inside the
-joint limits, from the present joints and from a few fixed seeds; the solution closest
-to the present joints wins).
-
-- deck: the target is fixed in the deck frame, so the joint target is solved once.
-- world: the target is fixed in space, so in deck coordinates it moves with the ship:
-  p_deck = Rᵀ (p_world − p_mount). `joint_target(ship)` re-solves it every control step
-  from the deck sample of that step (warm-started Newton steps, microseconds), and gives
-  the joint rate that keeps the tip still, q̇* = J⁺ ṗ_deck with
-  ṗ_deck = −Rᵀ (ω × (p_world − p_mount) + v_mount). If the deck moves the target out of
-  reach the last reachable joint target is kept and `problem` says so.
-
-A setpoint that is unreachable, outside the joint limits, malformed, or (world) given
-without a deck pose is refused with SetpointRefused; the previous one stays in force.
+More in docs/controllers.md (controllers_pkg.setpoints).
 """
 
 import math

@@ -1,20 +1,6 @@
 """DeckSample ⇄ ROS messages, in the frames of the contract (docs/design.md); no rclpy.
 
-/ship/odom (nav_msgs/Odometry): header.frame_id `world`, child_frame_id `deck`; pose =
-the deck in `world`; twist in `deck`: Rᵀv and Rᵀω (REP 105).
-/ship/accel (geometry_msgs/AccelStamped): frame `deck`; Rᵀ·d²p/dt² and Rᵀ·dω/dt.
-/ship/imu (sensor_msgs/Imu): frame `deck`; orientation of `deck` in `world`, angular
-velocity and specific force in `deck`.
-/ship/wave_elevation (geometry_msgs/PointStamped): frame `world`; z is the wave
-elevation at the ship reference point, x = y = 0.
-
-All arithmetic of the round trip is in two pure functions over rows of the float64
-numbers an Odometry + AccelStamped pair carries (FIELDS): `motion_to_fields` and
-`fields_to_samples`. Packing a row into messages and reading it back copies float64s,
-so a consumer that skips the messages (the in-process runner) and one that receives
-them (the simulator and controller nodes, through `messages_to_sample`) get the same
-bits. Both functions are elementwise over rows (no BLAS, no reductions across rows):
-a row's result does not depend on how many rows are converted at once.
+More in docs/ship_motion.md (ship_motion_pkg.deck_messages).
 """
 
 import numpy as np

@@ -2,7 +2,7 @@
 
 Irregular: spectrum → components (Eq. 2, 5) → encounter frequencies (Eq. 4, signed) →
 each DOF j is Re Σ_k H_j(ω_k, μ_k, V)·ζ_k·exp(i(ω_e,k t + γ_k)), the ship response
-H from `ship_response.load_ship_response`. Regular: x_j = a_j sin(2π t/T_j + φ_j).
+H from `response.load_ship_response`. Regular: x_j = a_j sin(2π t/T_j + φ_j).
 Both become one HarmonicSum with seven channels: surge, sway, heave [m], roll, pitch,
 yaw [rad] (contract axes: world x, y, z; R = Rz(yaw)Ry(pitch)Rx(roll)) and the wave
 elevation at the reference point [m] (zero in regular mode).

@@ -1,21 +1,6 @@
 """Vessel presets: every row of the paper's Table 3, with the hull data the RAO model needs.
 
-Table 3 of Love, Jansen & Pin ("On the Modeling of Robots Operating on Ships", ORNL)
-gives displacement (tons), length (ft) and beam (ft). The parametric RAO model also needs
-draught, block coefficient and metacentric height; those are assumptions, made as follows:
-
-- Tons are long tons (2240 lb = 1016.047 kg), the US Navy convention for displacement.
-- Length and beam are used as given (Table 3 does not say waterline or overall).
-- Block coefficient C_b: a value typical of the hull type (assumed, listed below).
-- Draught from the displacement, Δ = ρ·C_b·L·B·T with ρ = 1025 kg/m³, so the preset
-  displaces what Table 3 says. (For the Queen Elizabeth II the 66,000 "tons" are nearer
-  her gross tonnage than her displacement, so her derived draught, ~12.8 m, exceeds the
-  real ~10 m; kept for consistency with the table.)
-- Metacentric height GM: chosen so that the natural roll period
-  T_φ = 2π·r₄₄/√(g·GM), r₄₄ = 0.4·B, equals the roll period that the paper's Table 2
-  lists for the vessel's beam band (<50, 50–75, 75–105, >105 ft). This uses the paper's
-  own data for the one quantity Table 3 lacks; the resulting GM (1.2–4.9 m) is listed
-  by `preset_table()`.
+More in docs/ship_motion.md (ship_motion_pkg.vessels).
 """
 
 import math

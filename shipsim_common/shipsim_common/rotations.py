@@ -1,18 +1,6 @@
 """Rotations, in one place: roll–pitch–yaw attitudes, quaternions and their kinematics.
 
-Roll φ, pitch θ, yaw ψ turn about the space-fixed x, y, z axes of `world`, applied in
-that order, R = Rz(ψ)·Ry(θ)·Rx(φ) (paper §IV, Eq. 7). Used by the ship motion, the arm
-dynamics, the controllers and the analysis.
-
-The angular velocity in `world` is the sum of the three rates about the axes they turn
-about at that moment: ω = ψ̇·e_z + θ̇·Rz e_y + φ̇·Rz Ry e_x, i.e. Ṙ Rᵀ = [ω]×. Its time
-derivative is taken term by term, exactly.
-
-`Attitude` holds the sines and cosines of one set of attitudes, so the rotation, its
-action on vectors, the quaternion and the rate transforms share them; its arrays are
-component-major, (3, ...), so each component is one contiguous array over the samples.
-The functions below are the same over a trailing axis: rpy arrays are (..., 3).
-Everything is elementwise over the samples (no sums across them).
+More in docs/design.md (shipsim_common.rotations).
 """
 
 import math

@@ -1,5 +1,5 @@
 # sea_state_5_irregular with a realistic motion reference unit: ship_ff estimates the deck
-# motion from /ship/imu with noise, bias and 20 ms latency (issue: controllers, results).
+# motion from /ship/imu with noise, bias and 20 ms latency (the controllers' results).
 /**:
   ros__parameters:
     use_sim_time: true

@@ -1,20 +1,6 @@
 """adaptive_rlc (beyond the paper): the RLC of `rlc` with a delay that follows the sea.
 
-It estimates on line, from the measured deck motion, the period T and the periodicity ρ of the disturbance the deck puts on the joints
-(disturbance_period): the signal is M(q*)⁻¹ [h(q*, 0, deck) − G(q*)], the joint
-accelerations the deck motion alone would cause at the target. The delay is T, read
-between samples (fractional delay), so learning follows a drifting period. Of what the
-memory stores each period it keeps the fraction ρ (clipped to [0, 1]):
-
-    w(t) = ρ · q * [ w(t − T) + b * e(t − T) ].
-
-With ρ = 1 (regular waves) this is the RLC. With k_r = 1 (the default) and ρ < 1 it is
-w(t) = −ρ·d(t − T), the best predictor of the disturbance from one period back: it
-leaves 1 − ρ² of the PD's error variance, where the fixed RLC, which accumulates over
-many periods, also feeds back what does not repeat (a sea state 5 disturbance through a
-ship's response has ρ ≈ 0.6–0.8 at its period). The estimate keeps running while the
-law is inactive: it depends on the sea only. Without a deck sample it keeps its last
-period and periodicity.
+More in docs/controllers.md (controllers_pkg.laws.adaptive_rlc).
 """
 
 import numpy as np

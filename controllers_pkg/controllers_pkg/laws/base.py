@@ -1,25 +1,5 @@
-"""What every control law promises (the contract the nodes and the in-process runner use).
-
-- `set_target(joint_target, joint_velocity=None)`: the joint target [rad] (and its rate,
-  for a target that moves with the deck); ValueError, target unchanged, when refused.
-- `start(t, q, v)`: the law becomes active at the measured state. Its dynamic state is
-  reset so its first command is a function of the measured state only (bumpless: no
-  integral wind-up, no derivative kick, no learned memory from a loop it did not close);
-  without a setpoint (no `set_target` yet) it holds the position measured at start.
-- `update(t, q, v, ship)` -> τ [N·m] (float array): the command for the state at sim
-  time t; `ship` a DeckSample-like object (world frame) or None. The same t again (a
-  lockstep re-send) returns the same command without advancing the law; t earlier than
-  the last (a simulator reset) restarts it. A non-finite input, or a non-finite result,
-  gives the safe command (gravity hold) instead, with `last_fault` saying why;
-  `last_fault` is None after a normal update. The law's state does not advance on a
-  faulted input. `torques(t, q, v, ship)` is the same update with τ as a list of
-  floats (the controller core's hot path: no array is built for a 3-vector).
-- `needs_ship`: the law's normal command uses the deck sample (the controller listens to
-  the deck motion for it, see controller_core).
-
-Subclasses compute on lists of floats (shipsim_common.float_lists): `_command` gets q and v as lists
-and may return a list or an array.
-"""
+"""What every control law promises: `ControlLaw`, whose docstring is the contract the
+nodes and the in-process runner rely on, and the checks of a law's inputs."""
 
 import math
 from collections.abc import Mapping
@@ -63,10 +43,31 @@ def _deck_finite(ship):
 
 
 class ControlLaw:
-    """Base of the laws; a subclass implements `_reset(t, q, v)` and `_command(t, q, v, ship)`."""
+    """Base of the laws; a subclass implements `_reset(t, q, v)` and `_command(t, q, v, ship)`.
+
+    - `set_target(joint_target, joint_velocity=None)`: the joint target [rad] (and its rate,
+      for a target that moves with the deck); ValueError, target unchanged, when refused.
+    - `start(t, q, v)`: the law becomes active at the measured state. Its dynamic state is
+      reset so its first command is a function of the measured state only (bumpless: no
+      integral wind-up, no derivative kick, no learned memory from a loop it did not close);
+      without a setpoint (no `set_target` yet) it holds the position measured at start.
+    - `update(t, q, v, ship)` -> τ [N·m] (float array): the command for the state at sim
+      time t; `ship` a DeckSample-like object (world frame) or None. The same t again (a
+      lockstep re-send) returns the same command without advancing the law; t earlier than
+      the last (a simulator reset) restarts it. A non-finite input, or a non-finite result,
+      gives the safe command (gravity hold) instead, with `last_fault` saying why;
+      `last_fault` is None after a normal update. The law's state does not advance on a
+      faulted input. `torques(t, q, v, ship)` is the same update with τ as a list of
+      floats (the controller core's hot path: no array is built for a 3-vector).
+    - `needs_ship`: the law's normal command uses the deck sample (the controller listens to
+      the deck motion for it, see controller_core).
+
+    Subclasses compute on lists of floats (shipsim_common.float_lists): `_command` gets q and v as lists
+    and may return a list or an array.
+    """
 
     name: str | None = None
-    needs_ship = False  # True when the law's normal command uses the deck sample (module doc)
+    needs_ship = False  # True when the law's normal command uses the deck sample (class doc)
 
     def __init__(self, arm: Arm, params: Mapping[str, Any]) -> None:
         self.arm = arm

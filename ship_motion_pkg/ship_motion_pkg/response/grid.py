@@ -1,21 +1,6 @@
 """Tabulated RAOs over wave frequency, relative heading and speed, interpolated on demand.
 
-The file readers (`mss`, `table`) convert their data to the contract axes and
-phase convention of `base` and hand it to `RaoGrid`; this module only decides
-how to look values up between and beyond the tabulated points:
-
-- Between points: linear in the real and imaginary parts (no phase unwrapping needed),
-  over frequency, over heading (periodic in 360°) and over speed.
-- Headings: a table covering the full circle is used as it is; one covering only one
-  side (0°–180°, or 180°–360° and 0°) is completed by port/starboard symmetry,
-  H_j(−μ) = s_j·H_j(μ) with s = (+1, −1, +1, −1, +1, −1) for (surge, sway, heave, roll,
-  pitch, yaw).
-- Below the lowest frequency ω₀: the long-wave asymptote — translations keep their
-  value at ω₀, rotations scale with the wave slope, H(ω) = H(ω₀)·(ω/ω₀)².
-- Above the highest frequency: zero (waves short against the hull move it negligibly;
-  both MSS files end at 2 s periods, where every RAO is below 0.07).
-- Speeds outside the tabulated range are refused (ParameterError on `ship_speed`):
-  the RAOs of a ship change with speed in ways no extrapolation captures.
+More in docs/ship_motion.md (ship_motion_pkg.response.grid).
 """
 
 import numpy as np

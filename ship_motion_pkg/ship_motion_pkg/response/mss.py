@@ -1,24 +1,6 @@
 """Motion RAOs from an MSS vessel file (Fossen's Marine Systems Simulator, `vessel` struct).
 
-What is read: `vessel.motionRAO.amp{1..6}` and `.phase{1..6}`, each indexed
-(frequency, heading, speed) over `motionRAO.w` [rad/s, wave frequency],
-`vessel.headings` [rad] and `vessel.velocities` [m/s] (MSS pads the speed axis of the
-arrays beyond len(velocities); the padding is ignored). Rotations are in rad/m.
-
-MSS conventions, established from the S175 and supply files themselves (long-wave
-limits, where the answer is known) and converted here:
-
-- Axes: MSS uses x forward, y starboard, z down, angles by the right-hand rule about
-  those axes (pitch > 0 bow up, yaw > 0 bow to starboard). The contract axes (x bow,
-  y port, z up) are the MSS axes turned 180° about x, so surge and roll keep their sign
-  and sway, heave, pitch and yaw change sign.
-- Phase: motion = amp·cos(ω_e t + phase) against the wave elevation cos(ω_e t) at the
-  origin, i.e. H = amp·e^{i·phase} — the same form as the contract. (Checked: in long
-  head seas MSS heave has phase 180° (z down) and pitch +90° (bow up leads the slope).)
-- Heading: MSS β is the angle from x to the direction the waves travel, positive
-  towards starboard; β = 180° head seas, β = 90° waves travelling to starboard (sway
-  phase −90° in long waves, the water's orbital displacement). The contract measures μ
-  towards port, so μ = −β (mod 360°).
+More in docs/ship_motion.md (ship_motion_pkg.response.mss).
 """
 
 import numpy as np

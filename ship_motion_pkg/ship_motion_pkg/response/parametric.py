@@ -1,53 +1,6 @@
 """RAOs of a ship from its main dimensions (no hydrodynamic database needed).
 
-Heave and pitch use the sectional closed-form expressions of Jensen, Mansour & Olsen,
-"Estimation of ship motions using closed-form expressions", Ocean Engineering 31 (2004)
-61–85 (JMO): for each cross-section of waterline breadth b and draught T_e, added mass
-equal to the displaced mass, wave damping from the 2-D amplitude ratio A, the
-relative-motion excitation with the Smith correction κ. JMO integrate them over a box;
-here they are integrated over 2 × `STATIONS` panels along a waterplane with
-finite waterplane coefficient C_wp (default (1 + 2 C_b)/3, Schneekluth & Bertram, "Ship
-Design for Efficiency and Economy", 1998), because the box's rectangular waterplane
-cancels the excitation exactly when the wave length equals the ship length and so
-underestimates heave and pitch in the short seas of the paper's sea states 4–6 (against
-the MSS strip-theory RAOs of the S175 container ship, see tests/test_rao_parametric.py).
-
-Waterplane: b(x) = B (1 − |2x/L|ⁿ), n = C_wp/(1 − C_wp); sections are boxes of draught
-T_e = T C_b/C_wp, so the hull displaces ρ C_b L B T. Per section, with
-k = ω²/g, k_x = k cos μ, k_y = k sin μ, ω_e = ω − k V cos μ (paper Eq. 4, signed),
-k_e = ω_e²/g:
-
-    c = ρ g b,  m = a = ρ b T_e,  A = 2 sin(k_e b/2) exp(−k_e T_e),  b₃₃ = ρ g² A²/|ω_e|³
-    F(x) = κ [c − ω² a + i sgn(ω_e) ω b₃₃] e^{−i k_x x} sinc(k_y b/2),  κ = exp(−|k_x| T_e)
-    D(x) = c − ω_e² (m + a) + i ω_e b₃₃
-    heave = ∫F / ∫D,   pitch = −∫x F / ∫x² D   (fore-aft symmetric hull: no coupling)
-
-(The JMO amplitude forms f and η are ∫F/∫c and ∫c/∫D of a box.) The beam-wise sinc is
-our addition so that heave also vanishes in short beam waves.
-
-Roll: one degree of freedom driven by the wave slope across the waterplane (weighted by
-the sections' b³, their share of the transverse waterplane inertia), natural frequency
-ω_φ = √(g·GM)/r₄₄ and a linearised (viscous plus wave) damping ratio ζ_φ:
-    roll = −i s_eff / (1 − (ω_e/ω_φ)² + 2 i ζ_φ ω_e/ω_φ),
-    s_eff = ∫ b³ G(k_y, b) e^{−i k_x x} / ∫ b³,  G(q, ℓ) = 24[sin(qℓ/2) − (qℓ/2)cos(qℓ/2)]/(q²ℓ³)
-so roll → wave slope k sin μ in long waves and peaks at ω_e = ω_φ near s_eff/(2ζ_φ).
-
-Accuracy against the MSS strip-theory RAOs of the S175 (L = 175 m), zero speed: head-sea
-heave and pitch within 0.05 (heave) and 0.1·k (pitch) up to λ ≈ L; in shorter waves
-heave falls off faster than strip theory (no second hump near the heave resonance), so
-the significant heave in the short seas of sea states 4–5 is 0.25–0.5 of the S175's.
-Beam-sea roll above resonance is too large (no sway–roll coupling: 1.35× at 0.5 rad/s,
-3× at 0.8 rad/s; significant roll 2–3× in sea states 4–6); oblique-sea roll is within
-about ±35 %.
-
-Surge, sway, yaw: the hull follows the horizontal orbital displacement of the water,
-averaged over its sections (depth average (1 − e^{−kT_e})/(kT_e), breadth sinc, weight
-b); yaw is the least-squares rotation of that sway field along the length. No dynamics
-and no speed effect: adequate for the small horizontal motions a deck robot sees, not
-for manoeuvring.
-
-Axes and phases are those of `response.base` (x bow, y port, z up; reference point
-amidships on the waterline): a wave ζ = Re{ζ_a e^{i(ω_e t − k_x x − k_y y)}}.
+The narrative (what it does and why) is in docs/ship_motion.md.
 """
 
 import numpy as np

@@ -1,37 +1,6 @@
 """RAOs from a plain CSV table that a user fills from their own seakeeping code.
 
-Format (one RAO value per row; `#` starts a comment line; blank lines are skipped):
-
-    # S175 from my strip-theory code, 2024-05-01
-    omega,heading_deg,speed,dof,amplitude,phase_deg
-    0.20,180,0.0,surge,0.972,89.0
-    0.20,180,0.0,sway,0.0,0.0
-    0.20,180,0.0,heave,0.989,0.0
-    ...
-
-Columns (this header, in this order):
-- `omega` [rad/s]: wave (absolute) frequency, > 0.
-- `heading_deg` [deg]: relative wave heading μ of the contract, in [0, 360): the angle
-  from the bow to the direction the waves travel, counter-clockwise seen from above;
-  180 head seas, 0 following, 90 waves from starboard (travelling to port).
-- `speed` [m/s]: ship forward speed, ≥ 0.
-- `dof`: surge, sway, heave, roll, pitch or yaw.
-- `amplitude`: |H| per unit wave amplitude, m/m for surge/sway/heave, rad/m (not deg/m)
-  for roll/pitch/yaw; ≥ 0.
-- `phase_deg` [deg]: φ in motion = amplitude·cos(ω_e t + φ) when the wave elevation at
-  the reference point is cos(ω_e t) — a lead is positive.
-
-Axes are the contract's: x bow, y port, z up; roll > 0 starboard down, pitch > 0 bow
-down, yaw > 0 bow to port. (From z-down, y-starboard axes negate sway, heave, pitch and
-yaw; from a cos(ωt − φ) phase convention negate the phase.)
-
-The table must be a full grid: every (speed, heading, omega) with all six DOFs, the same
-frequencies for every series, and within each (speed, heading, dof) series the rows in
-strictly increasing omega. Headings must include 0 and reach 180 or beyond; a table
-with headings on one side only (0–180, or 0 and 180–360) is completed by port/starboard
-symmetry. Interpolation and the handling of frequencies and speeds outside the table
-are those of `grid`.
-Any violation is refused with one line naming the file and line.
+The narrative (what it does and why) is in docs/ship_motion.md.
 """
 
 import csv

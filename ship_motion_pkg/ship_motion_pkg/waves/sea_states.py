@@ -1,23 +1,6 @@
 """Sea states 0–9 of the paper's Table 1 (Pierson–Moskowitz sea condition definition).
 
-Each state is represented by the midpoints of its ranges, converted to SI. The period
-column is the *average* (mean, T1) period, the one the paper's Eq. 1 constants 173/691
-belong to. Where the table gives a single value or an open bound, that value is used.
-
-| state | wind (kn) | Hs (ft)     | T1 (s)   | wind (m/s) | Hs (m)  | T1 (s) |
-|-------|-----------|-------------|----------|------------|---------|--------|
-| 0     | 0–2       | 0–0.01      | 0.5      | 0.51       | 0.0015  | 0.50   |
-| 1     | 5–8.5     | 0.5–1.3     | 1.3–2.3  | 3.47       | 0.274   | 1.80   |
-| 2     | 10–13.5   | 1.8–3.3     | 2.7–3.6  | 6.04       | 0.777   | 3.15   |
-| 3     | 14–16     | 3.6–4.7     | 3.8–4.3  | 7.72       | 1.265   | 4.05   |
-| 4     | 18–20     | 5–6.6       | 4.8–5.1  | 9.77       | 1.768   | 4.95   |
-| 5     | 22–24     | 7.3–10.5    | 5.4–6.4  | 11.83      | 2.713   | 5.90   |
-| 6     | 25–28     | 10.9–14.3   | 6.6–7.5  | 13.63      | 3.840   | 7.05   |
-| 7     | 30–40     | 16.4–29.1   | 8.0–10.7 | 18.01      | 6.934   | 9.35   |
-| 8     | 42–54     | 40.8–67.4   | 11.3–14.5| 24.69      | 16.490  | 12.90  |
-| 9     | >54       | >72.5       | 16–17.2  | 27.78      | 22.098  | 16.60  |
-
-(Knots to m/s by 1852/3600; feet to metres by 0.3048.)
+More in docs/ship_motion.md (ship_motion_pkg.waves.sea_states).
 """
 
 from dataclasses import dataclass

@@ -1,22 +1,6 @@
 """Wave elevation spectra S(ω) [m²·s/rad] over angular frequency ω [rad/s].
 
-Bretschneider (paper Eq. 1) is written through its peak frequency ωp:
-
-    S(ω) = A/ω⁵ · exp(−B/ω⁴),  B = (5/4) ωp⁴,  A = B·Hs²/4,
-
-so m0 = A/(4B) = Hs²/16 exactly. The moments m_n = (A/4)·B^((n−4)/4)·Γ(1 − n/4) fix how
-the three usual periods relate to ωp, and the paper's constants follow from them:
-
-- mean period T1 = 2π m0/m1:        B = (2π/Γ(3/4))⁴/T1⁴ = 691.2/T1⁴, A = 172.8 Hs²/T1⁴
-  (the 173/691 of Eq. 1, which the paper attributes to the "modal" period);
-- peak (modal) period Tp = 2π/ωp:   B = (5/4)(2π)⁴/Tp⁴ = 1948/Tp⁴,   A = 487 Hs²/Tp⁴;
-- zero-crossing period Tz = 2π√(m0/m2): B = (2π)⁴/(π Tz⁴) = 496.1/Tz⁴.
-
-Pierson–Moskowitz from the wind speed U at 19.5 m (Pierson & Moskowitz 1964: α = 0.0081,
-β = 0.74) has the same shape, with Hs = 2√(α/β)·U²/g and ωp = (4β/5)^(1/4)·g/U.
-JONSWAP (Hasselmann et al. 1973) multiplies it by γ^r, r = exp(−(ω−ωp)²/(2σ²ωp²)),
-σ = 0.07 below and 0.09 above ωp, and is normalised here numerically so that its m0 is
-exactly Hs²/16 (the usual closed-form factor 1 − 0.287 ln γ is only good to ~2 %).
+More in docs/ship_motion.md (ship_motion_pkg.waves.spectra).
 """
 
 import math
