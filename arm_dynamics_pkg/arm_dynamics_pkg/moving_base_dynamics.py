@@ -1,32 +1,14 @@
 """Exact dynamics of a serial arm on a prescribed 6-DOF moving deck (paper Eq. 20-21).
 
-The deck is the root of a Pinocchio free-flyer model whose motion is prescribed, not
-integrated. With q_s the deck pose, the arm rows of Eq. (20) read
-
-    M_rr(q_r) q''_r + [M_rs q''_s + NLT_r] = Q_r + J^T(q_r) F_ext           (Eq. 20)
-
-and the bracket, every term the deck's pose, velocity and acceleration bring (gravity
-in the deck's attitude, translational and Euler acceleration, Coriolis and centrifugal
-terms of the deck's rotation), is the inverse dynamics (RNEA) of the free-flyer model
-with the arm's acceleration set to zero. M_rr depends on q_r only (a rotation and
-translation of the whole arm do not change its kinetic energy metric), so Eq. (21)
-
-    q''_r = M_rr^-1 [Q_r + J^T F_ext - (M_rs q''_s + NLT_r)]                  (Eq. 21)
-
-is solved on the fixed-base arm model: Pinocchio's articulated-body algorithm with zero
-velocity and zero gravity returns exactly M_rr^-1 x in O(n), without forming M_rr.
-
-Deck motion enters as a `BaseMotion`: the Pinocchio free-flyer configuration, its
-body-frame twist and spatial acceleration, computed once per deck sample (the RK4
-stages of consecutive steps share samples).
+More in docs/arm_dynamics.md (arm_dynamics_pkg.moving_base_dynamics).
 """
-import math
+
 import numpy as np
 import pinocchio
 from arm_dynamics_pkg.compiled_rk4 import compiled_rk4
 from ship_motion_pkg.deck_messages import FIELDS
 from shipsim_common.float_lists import all_finite_floats, floats
-from shipsim_common.quaternions import quaternion_matrices
+from shipsim_common.rotations import quaternion_matrices, rotation_rows, rpy_quaternion
 
 
 class BaseMotion:
@@ -46,25 +28,6 @@ class BaseMotion:
         self.configuration, self.twist, self.acceleration = motion[:7], motion[7:13], motion[13:]
 
 
-def rotation_rows(roll, pitch, yaw):
-    """Rows of R = Rz(yaw) Ry(pitch) Rx(roll), the contract's space-fixed roll, pitch, yaw (Eq. 7)."""
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    return ((cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr),
-            (sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr),
-            (-sp, cp * sr, cp * cr))
-
-
-def deck_quaternion(roll, pitch, yaw):
-    """[x, y, z, w] of the same rotation: q = q_z(yaw) q_y(pitch) q_x(roll)."""
-    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
-    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
-    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
-    return (sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy)
-
-
 def base_motion(deck):
     """The `BaseMotion` of one deck sample (world-frame DeckMotion fields, shape (3,) each)."""
     # Plain floats: numpy's per-call cost dominates 3-vectors (this runs for every deck sample).
@@ -80,8 +43,24 @@ def base_motion(deck):
     ay = r01 * x + r11 * y + r21 * z - (wz * vx - wx * vz)
     az = r02 * x + r12 * y + r22 * z - (wx * vy - wy * vx)
     x, y, z = floats(deck.angular_acceleration)
-    motion = np.array((*floats(deck.position), *deck_quaternion(roll, pitch, yaw), vx, vy, vz, wx, wy, wz,
-                       ax, ay, az, r00 * x + r10 * y + r20 * z, r01 * x + r11 * y + r21 * z, r02 * x + r12 * y + r22 * z))
+    motion = np.array(
+        (
+            *floats(deck.position),
+            *rpy_quaternion(roll, pitch, yaw),
+            vx,
+            vy,
+            vz,
+            wx,
+            wy,
+            wz,
+            ax,
+            ay,
+            az,
+            r00 * x + r10 * y + r20 * z,
+            r01 * x + r11 * y + r21 * z,
+            r02 * x + r12 * y + r22 * z,
+        )
+    )
     return BaseMotion(motion, np.array(rows))
 
 
@@ -156,7 +135,10 @@ class MovingBaseDynamics:
         if self._compiled is None:
             stepper, why = compiled_rk4(self.floating, self.fixed)
             if stepper is not None and not self._agrees_with(stepper):
-                stepper, why = None, "the compiled one disagrees with the Python path (built against another Pinocchio?)"
+                stepper, why = (
+                    None,
+                    "the compiled one disagrees with the Python path (built against another Pinocchio?)",
+                )
             self._compiled = (stepper, why)
         return self._compiled[0]
 
@@ -172,7 +154,9 @@ class MovingBaseDynamics:
         fields = np.concatenate([[0.1, -0.2, 0.3], [0.1, 0.2, -0.1, 0.0], rng.normal(size=12)])
         fields[3:7] /= np.linalg.norm(fields[3:7])
         (base,) = deck_frame_base_motions([fields])
-        q = np.clip(rng.uniform(-1.0, 1.0, self.dof), self.fixed.lowerPositionLimit, self.fixed.upperPositionLimit)
+        q = np.clip(
+            rng.uniform(-1.0, 1.0, self.dof), self.fixed.lowerPositionLimit, self.fixed.upperPositionLimit
+        )
         v, tau = rng.normal(size=self.dof), rng.normal(size=self.dof) * 100.0
         reference = self.joint_accelerations(q, v, tau, base)
         compiled = stepper.joint_accelerations(q, v, tau, base.motion)
@@ -211,8 +195,13 @@ class MovingBaseDynamics:
     def tip_jacobian(self, q, base):
         """6 x n tip Jacobian of the arm joints: [tip point velocity; angular velocity] in world axes."""
         self._load_configuration(q, base)
-        jacobian = pinocchio.computeFrameJacobian(self.floating, self.floating_data, self._q, self.tip_frame,
-                                                  pinocchio.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        jacobian = pinocchio.computeFrameJacobian(
+            self.floating,
+            self.floating_data,
+            self._q,
+            self.tip_frame,
+            pinocchio.ReferenceFrame.LOCAL_WORLD_ALIGNED,
+        )
         return jacobian[:, 6:].copy()
 
     def tip_generalized_force(self, q, base, force, moment):
@@ -228,7 +217,9 @@ class MovingBaseDynamics:
         (q, v: arrays or float sequences; an array back)."""
         self._load(q, v, base)
         bias = pinocchio.rnea(self.floating, self.floating_data, self._q, self._v, self._a)
-        return pinocchio.aba(self.fixed, self.fixed_data, self._q[7:], self._zero, generalized_force - bias[6:])
+        return pinocchio.aba(
+            self.fixed, self.fixed_data, self._q[7:], self._zero, generalized_force - bias[6:]
+        )
 
     def tip_placement(self, q, base):
         """(position, rotation) of the tip frame in world."""

@@ -1,35 +1,29 @@
 """One control step of the arm on the moving deck: the simulator's core, free of ROS.
 
-The simulator node and the in-process runner both drive an `ArmSimulation`, so they
-integrate the same trajectory: feed deck samples (`deck.add`), controller commands
-(`offer_command`), tip wrenches (`offer_tip_wrench`), then `step()` once `ready()`.
-
-A step from t_k to t_k+1 applies, held over the step, the active controller's command in
-force at t_k (see CommandArbiter), or the watchdog policy when there is none or the
-caller says the wait for it timed out; saturates it at the URDF effort limits; adds
-the tip wrench stamped at or before t_k; integrates with the deck motion at the
-integrator's stage times (RK4 without friction or tip wrench: the compiled step where it
-is built, arm_dynamics_pkg.compiled_rk4, the same bits as the Python path); stops a
-joint that reaches a URDF position limit (inelastic stop: position clamped, velocity
-into the limit removed). A non-finite state or a joint speed above its URDF limit
-raises SimulationStopped and leaves the state as it was. `reset()` restores the initial joint state but keeps the clock running forward:
-/clock never jumps back for the other nodes.
+More in docs/arm_dynamics.md (arm_dynamics_pkg.simulation).
 """
+
 from operator import gt, le
 from typing import NamedTuple
 
 import numpy as np
-from shipsim_common.node_main import ConfigurationError
-from shipsim_common.parameter_spec import ParameterError
+from ship_motion_pkg.deck_cdr import cdr_fields, stamp_of
+from ship_motion_pkg.deck_pairs import OdomAccelPairs
+from shipsim_common.errors import ConfigurationError
 from shipsim_common.stamps import seconds_to_ns
 from shipsim_common.threshold_search import least_passing
 
 from arm_dynamics_pkg.command_arbiter import CommandArbiter
-from arm_dynamics_pkg.deck_buffer import DeckMotionBuffer
+from arm_dynamics_pkg.deck_trajectory import DeckTrajectory
 from arm_dynamics_pkg.integrators import DECAY_STABILITY_LIMIT, INTEGRATORS, STAGES
-from arm_dynamics_pkg.parameters import check_hold_damping, controller_names, joint_values
+from arm_dynamics_pkg.moving_base_dynamics import ship_motion_problem
+from arm_dynamics_pkg.simulator_parameters import check_simulator_parameters, controller_names, joint_values
 
 WATCHDOG = "watchdog"
+# Ship-motion halves held waiting for their partner (deck_pairs): sea_state runs at most
+# `lookahead` ahead, far fewer samples than this; the bound only stops a lost stream's
+# partner from growing without end.
+PENDING_HALVES = 10000
 WRENCH_FRAMES = ("world", "deck")
 
 
@@ -72,26 +66,26 @@ def _check_friction_stiffness(arm, q, dt, integrator):
     advice = "lower dt"
     if friction.coulomb.any() and _friction_step_rate(friction, compliance, dt, np.inf) < limit:
         # The rate falls as coulomb_velocity grows, and passes at infinity (just checked).
-        least = least_passing(lambda v_c: _friction_step_rate(friction, compliance, dt, v_c) < limit,
-                              friction.coulomb_velocity)
+        least = least_passing(
+            lambda v_c: _friction_step_rate(friction, compliance, dt, v_c) < limit, friction.coulomb_velocity
+        )
         advice = f"raise coulomb_velocity to at least {least:.3g} rad/s or lower dt"
     raise ConfigurationError(
         f"joint friction is too stiff for {integrator} at dt = {dt:g} s: near rest it damps the arm (at its initial "
-        f"configuration) at {rate:.3g} per step, above {limit} where the joints no longer settle at rest; {advice}")
+        f"configuration) at {rate:.3g} per step, above {limit} where the joints no longer settle at rest; {advice}"
+    )
 
 
 class ArmSimulation:
     """The arm's state and the lockstep bookkeeping around `Arm` (see module doc).
 
-    `params`: resolved simulator parameters (arm_dynamics_pkg.parameters).
+    `params`: resolved simulator parameters (arm_dynamics_pkg.simulator_parameters).
     """
 
     def __init__(self, arm, params):
+        check_simulator_parameters(params)
         self.arm = arm
         self.dt_ns = seconds_to_ns(params["dt"])
-        if self.dt_ns % 2:
-            raise ConfigurationError(f"parameter 'dt': {params['dt']!r} s is not a whole number of 2 ns "
-                                     "(RK4's half step must fall on the integer-ns grid)")
         self.dt = self.dt_ns * 1e-9
         self._speed_limits = arm.velocity_limits.tolist()
         self._effort_limits = arm.effort_limits.tolist()
@@ -100,31 +94,40 @@ class ArmSimulation:
         self._integrate = INTEGRATORS[self.integrator]
         self._rk4 = self.integrator == "rk4"  # the one the compiled step implements
         self._stage_offsets = tuple(int(round(f * self.dt_ns)) for f in STAGES[self.integrator])
-        self.deck = DeckMotionBuffer()
+        self.deck = DeckTrajectory()
         self._bases = {}
-        controllers = controller_names(params["controllers"])
-        if params["active_controller"] not in controllers:
-            raise ParameterError("active_controller", f"{params['active_controller']!r} is not one of the "
-                                 f"controllers: {', '.join(controllers)}")
-        self.commands = CommandArbiter(arm.joint_names, controllers, params["active_controller"],
-                                       seconds_to_ns(params["command_timeout"]))
+        self.commands = CommandArbiter(
+            arm.joint_names,
+            controller_names(params["controllers"]),
+            params["active_controller"],
+            seconds_to_ns(params["command_timeout"]),
+        )
         self.watchdog_policy = params["watchdog_policy"]
         self.hold_damping = params["hold_damping"]
-        if self.watchdog_policy == "hold":
-            check_hold_damping(self.hold_damping, self.dt)
         self.initial_positions = self._initial("initial_positions", params)
         self.initial_velocities = self._initial("initial_velocities", params)
-        outside = [n for n, q, lo, hi in zip(arm.joint_names, self.initial_positions, arm.lower_limits,
-                                            arm.upper_limits) if not lo <= q <= hi]
+        outside = [
+            n
+            for n, q, lo, hi in zip(
+                arm.joint_names, self.initial_positions, arm.lower_limits, arm.upper_limits
+            )
+            if not lo <= q <= hi
+        ]
         if outside:
-            raise ConfigurationError(f"parameter 'initial_positions': joint {outside[0]!r} starts outside its "
-                                     "URDF position limits")
-        too_fast = [(n, v, limit) for n, v, limit in zip(arm.joint_names, self.initial_velocities,
-                                                         arm.velocity_limits) if abs(v) > limit]
+            raise ConfigurationError(
+                f"parameter 'initial_positions': joint {outside[0]!r} starts outside its URDF position limits"
+            )
+        too_fast = [
+            (n, v, limit)
+            for n, v, limit in zip(arm.joint_names, self.initial_velocities, arm.velocity_limits)
+            if abs(v) > limit
+        ]
         if too_fast:
             name, speed, limit = too_fast[0]
-            raise ConfigurationError(f"parameter 'initial_velocities': joint {name!r} starts at {speed:g}, above "
-                                     f"its URDF speed limit {limit:g}")
+            raise ConfigurationError(
+                f"parameter 'initial_velocities': joint {name!r} starts at {speed:g}, above "
+                f"its URDF speed limit {limit:g}"
+            )
         _check_friction_stiffness(arm, self.initial_positions, self.dt, params["integrator"])
         self.t_ns = 0
         self.q = self.initial_positions.copy()
@@ -140,6 +143,10 @@ class ArmSimulation:
         self.limit_stops = 0
         self.rejected_wrenches = 0
         self.last_wrench_rejection = ""
+        self._ship_pairs = OdomAccelPairs(keep=PENDING_HALVES)
+        self.rejected_ship_motion = 0
+        self.last_ship_motion_rejection = ""
+        self.pending_switch = None  # lockstep: the controller a requested switch goes to
         self.events = []  # transitions worth a log line, drained by the caller
         self._resets = 0
         self._tip_poses = (None, None)  # ((t_ns, resets), tip_poses()) of the latest state asked
@@ -175,6 +182,76 @@ class ArmSimulation:
         """A controller's torque command; None when accepted, else the rejection reason."""
         return self.commands.offer(controller, stamp_ns, names, efforts, self.t_ns)
 
+    def offer_ship_motion(self, kind, data):
+        """A serialized /ship/odom (`kind` 'odom') or /ship/accel ('accel') message.
+
+        Paired by stamp with its other half (deck_pairs); a complete pair goes into the
+        deck trajectory. Returns (taken, reason): taken when a deck sample was added,
+        reason the rejection (also counted in `rejected_ship_motion`, the last kept in
+        `last_ship_motion_rejection`) or None. A half stamped behind the clock is ignored
+        (a late joiner's re-delivery: no step needs it).
+        """
+        try:
+            t_ns = stamp_of(data)
+        except ValueError as error:
+            return False, self._reject_ship_motion(str(error))
+        if t_ns < self.t_ns:
+            return False, None
+        pair = self._ship_pairs.add(kind, t_ns, data)
+        if pair is None:
+            return False, None
+        try:
+            stamp, numbers = cdr_fields(*pair)
+        except ValueError as error:
+            return False, self._reject_ship_motion(str(error))
+        problem = ship_motion_problem(numbers)
+        if problem is not None:
+            return False, self._reject_ship_motion(f"ship motion at {stamp} ns refused: {problem}")
+        self.deck.add_message_fields(stamp, numbers)
+        return True, None
+
+    def _reject_ship_motion(self, reason):
+        self.rejected_ship_motion += 1
+        self.last_ship_motion_rejection = f"ship motion rejected: {reason}"
+        return self.last_ship_motion_rejection
+
+    def rejections(self):
+        """[(kind of input, how many were rejected, the last reason)] of every input the
+        simulator refuses: commands, ship motion, tip wrenches."""
+        return [
+            ("command(s)", sum(self.commands.rejected.values()), self.commands.last_rejection),
+            ("ship motion message(s)", self.rejected_ship_motion, self.last_ship_motion_rejection),
+            ("tip wrench(es)", self.rejected_wrenches, self.last_wrench_rejection),
+        ]
+
+    # Switches in lockstep ----------------------------------------------------------------
+    def request_switch(self, name):
+        """A lockstep request on /arm/active_controller: (accepted, text), or None when pending.
+
+        A switch to another known controller is made at the first state it has answered
+        (`take_pending_switch` before that state's step), since an inactive controller
+        may lag a lockstep running faster than real time; any other request (the active
+        controller, an unknown one) is decided at once by the arbiter.
+        """
+        if name != self.commands.active and name in self.commands.controllers:
+            self.pending_switch = name
+            return None
+        return self.commands.select(name, self.t_ns)
+
+    def answered(self):
+        """The active controller, and the one a pending switch goes to, have answered the present state."""
+        return self.commands.answered(self.t_ns) and (
+            self.pending_switch is None or self.commands.answered(self.t_ns, self.pending_switch)
+        )
+
+    def take_pending_switch(self):
+        """Make the pending switch at the present state: (accepted, text), or None when none
+        is pending (refused, with the reason, when the new controller has not answered)."""
+        if self.pending_switch is None:
+            return None
+        name, self.pending_switch = self.pending_switch, None
+        return self.commands.select(name, self.t_ns)
+
     def offer_tip_wrench(self, stamp_ns, frame, force, moment):
         """An external tip force and moment (frame 'world' or 'deck'), applied from the next step on.
 
@@ -186,8 +263,10 @@ class ArmSimulation:
         if frame not in WRENCH_FRAMES or not all(np.isfinite(values)):
             reason = f"tip wrench needs frame_id in {WRENCH_FRAMES} and finite values, got {frame!r} {values}"
         elif stamp_ns > self.t_ns:
-            reason = (f"tip wrench stamped {stamp_ns} ns, ahead of sim time {self.t_ns} ns (is its publisher "
-                      "on use_sim_time:=true?)")
+            reason = (
+                f"tip wrench stamped {stamp_ns} ns, ahead of sim time {self.t_ns} ns (is its publisher "
+                "on use_sim_time:=true?)"
+            )
         else:
             reason = None
         if reason is not None:
@@ -223,15 +302,19 @@ class ArmSimulation:
         if effort is not None:
             if self.watchdog_active:
                 self.watchdog_active = False
-                self.events.append(f"watchdog lifted at t = {self.t_ns * 1e-9:.6f} s: "
-                                   f"{self.commands.active!r} commands again")
+                self.events.append(
+                    f"watchdog lifted at t = {self.t_ns * 1e-9:.6f} s: "
+                    f"{self.commands.active!r} commands again"
+                )
             return effort, self.commands.active
         if not self.watchdog_active:
             self.watchdog_active = True
             self.watchdog_events += 1
             why = "timed out waiting for" if timed_out else "no valid recent command from"
-            self.events.append(f"watchdog at t = {self.t_ns * 1e-9:.6f} s: {why} {self.commands.active!r}; "
-                               f"applying {self.watchdog_policy}")
+            self.events.append(
+                f"watchdog at t = {self.t_ns * 1e-9:.6f} s: {why} {self.commands.active!r}; "
+                f"applying {self.watchdog_policy}"
+            )
         self.watchdog_steps += 1
         return self._watchdog_effort(start), WATCHDOG
 
@@ -251,16 +334,23 @@ class ArmSimulation:
         if wrench is None and not arm.friction.active:
             compiled = arm.dynamics.compiled_rk4() if self._rk4 else None
             if compiled is not None:
-                q, v = compiled.step(self.q, self.v, effort, self.dt, bases[0].motion, bases[1].motion,
-                                     bases[2].motion)
+                q, v = compiled.step(
+                    self.q, self.v, effort, self.dt, bases[0].motion, bases[1].motion, bases[2].motion
+                )
             else:
                 # What Arm.joint_accelerations reduces to without friction or wrench, one call less per stage.
                 dynamics = arm.dynamics.joint_accelerations
-                q, v = self._integrate(lambda q, v, base: dynamics(q, v, effort, base), self.q, self.v, self.dt,
-                                       bases)
+                q, v = self._integrate(
+                    lambda q, v, base: dynamics(q, v, effort, base), self.q, self.v, self.dt, bases
+                )
         else:
-            q, v = self._integrate(lambda q, v, base: arm.joint_accelerations(q, v, effort, base, wrench), self.q,
-                                   self.v, self.dt, bases)
+            q, v = self._integrate(
+                lambda q, v, base: arm.joint_accelerations(q, v, effort, base, wrench),
+                self.q,
+                self.v,
+                self.dt,
+                bases,
+            )
         q, v = self._checked(q, v)
         self.q, self.v, self.effort = q, v, effort
         self.t_ns += self.dt_ns
@@ -275,8 +365,11 @@ class ArmSimulation:
         # the comparisons, so the usual case is these three.
         positions = q.tolist()
         lower, upper = self._position_limits
-        if all(map(le, map(abs, v.tolist()), self._speed_limits)) and all(map(le, lower, positions)) and \
-                all(map(le, positions, upper)):
+        if (
+            all(map(le, map(abs, v.tolist()), self._speed_limits))
+            and all(map(le, lower, positions))
+            and all(map(le, positions, upper))
+        ):
             return q, v
         self._check(q, v)
         return self._stop_at_limits(q, v)
@@ -284,14 +377,17 @@ class ArmSimulation:
     def _check(self, q, v):
         t = (self.t_ns + self.dt_ns) * 1e-9
         if not (np.isfinite(q).all() and np.isfinite(v).all()):
-            raise SimulationStopped(f"non-finite joint state at t = {t:.6f} s (q = {q.tolist()}, v = {v.tolist()}); "
-                                    "stopped")
+            raise SimulationStopped(
+                f"non-finite joint state at t = {t:.6f} s (q = {q.tolist()}, v = {v.tolist()}); stopped"
+            )
         over = np.abs(v) > self.arm.velocity_limits
         if not over.any():
             return  # finite and within the speed limits: a position limit was reached
         i = int(np.argmax(over))
-        raise SimulationStopped(f"joint {self.arm.joint_names[i]!r} speed {abs(v[i]):.4g} above its limit "
-                                f"{self.arm.velocity_limits[i]:.4g} at t = {t:.6f} s; stopped")
+        raise SimulationStopped(
+            f"joint {self.arm.joint_names[i]!r} speed {abs(v[i]):.4g} above its limit "
+            f"{self.arm.velocity_limits[i]:.4g} at t = {t:.6f} s; stopped"
+        )
 
     def _stop_at_limits(self, q, v):
         low, high = q < self.arm.lower_limits, q > self.arm.upper_limits
@@ -308,8 +404,13 @@ class ArmSimulation:
             relative, relative_rotation = self.arm.dynamics.tip_in_deck(self.q)
             base = self._base(self.t_ns)
             rotation = base.rotation
-            self._tip_poses = (key, ((relative, relative_rotation),
-                                     (base.configuration[:3] + rotation @ relative, rotation @ relative_rotation)))
+            self._tip_poses = (
+                key,
+                (
+                    (relative, relative_rotation),
+                    (base.configuration[:3] + rotation @ relative, rotation @ relative_rotation),
+                ),
+            )
         return self._tip_poses[1]
 
     def current_base(self):

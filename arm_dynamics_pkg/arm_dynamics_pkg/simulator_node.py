@@ -15,6 +15,7 @@ Subscribes /ship/odom + /ship/accel (paired by stamp), /controllers/<name>/joint
 Stops with status 1 on a non-finite state or a joint over its speed limit, with 0 at
 `duration`.
 """
+
 import math
 import time
 
@@ -27,7 +28,6 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock as ClockMessage
 from sensor_msgs.msg import JointState
-from ship_motion_pkg.deck_cdr import cdr_fields, stamp_of
 from shipsim_common import qos
 from shipsim_common.node_main import EventsLoop, NodeExit, run_node
 from shipsim_common.ros_parameters import declare_parameters
@@ -37,14 +37,17 @@ from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from arm_dynamics_pkg.arm import load_arm
-from arm_dynamics_pkg.moving_base_dynamics import ship_motion_problem
-from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS
+from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS
 from arm_dynamics_pkg.simulation import ArmSimulation, SimulationStopped
-from arm_dynamics_pkg.simulator_messages import (clock_message, diagnostics_message, joint_state_message,
-                                                 marker_array, tip_pose_messages)
+from arm_dynamics_pkg.simulator_messages import (
+    clock_message,
+    diagnostics_message,
+    joint_state_message,
+    marker_array,
+    tip_pose_messages,
+)
 
 STOP_STATUS = 1
-PENDING_LIMIT = 10000
 FLUSH_SECONDS = 0.5  # wall time for the last messages to reach subscribers before exiting
 ACK_WAIT_SECONDS = 5.0  # then at most this long per publisher until its reliable readers acknowledged all
 
@@ -57,8 +60,10 @@ class SimulatorNode(Node):
         if self.get_parameter("use_sim_time").value:
             # The clock's source does not listen to itself (a scenario's /** sets it for all).
             self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, False)])
-            self.get_logger().info("use_sim_time set false: the simulator is the /clock source (its messages "
-                                   "carry the simulation time)")
+            self.get_logger().info(
+                "use_sim_time set false: the simulator is the /clock source (its messages "
+                "carry the simulation time)"
+            )
         self.params = declare_parameters(self, SIMULATOR_PARAMETERS)
         self.arm = load_arm(self.params)
         self.sim = ArmSimulation(self.arm, self.params)
@@ -76,12 +81,9 @@ class SimulatorNode(Node):
         self._stale_since_ns = None  # the step whose ship-motion stall was logged
         self._single_steps = 0
         self._reset_pending = False
-        self._pending_switch = None  # lockstep: the controller a requested switch goes to
         self._stopping = False
         self.pending_exit = None  # the NodeExit EventsLoop raises once the flush time is over
-        self._pending_odom, self._pending_accel = {}, {}
-        self.rejected_ship_motion = 0
-        self._last_problem = self._last_ship_problem = ""
+        self._last_problem = ""
         self._rejections_logged = {}  # input kind -> count already logged
         self._rejections_reported = 0
         self._rejection_log_wall = -math.inf
@@ -100,73 +102,63 @@ class SimulatorNode(Node):
         self.active_pub.publish(String(data=self.sim.commands.active))
 
         # Serialized (deck_cdr): rclpy's conversion of an Odometry to Python costs more than a step.
-        self.create_subscription(Odometry, "/ship/odom", self._on_odom, qos.SHIP_MOTION, raw=True)
-        self.create_subscription(AccelStamped, "/ship/accel", self._on_accel, qos.SHIP_MOTION, raw=True)
+        self.create_subscription(
+            Odometry, "/ship/odom", lambda data: self._on_ship_motion("odom", data), qos.SHIP_MOTION, raw=True
+        )
+        self.create_subscription(
+            AccelStamped,
+            "/ship/accel",
+            lambda data: self._on_ship_motion("accel", data),
+            qos.SHIP_MOTION,
+            raw=True,
+        )
         for name in self.sim.commands.controllers:
-            self.create_subscription(JointState, f"/controllers/{name}/joint_torque",
-                                     lambda message, name=name: self._on_command(name, message), qos.STATE)
+            self.create_subscription(
+                JointState,
+                f"/controllers/{name}/joint_torque",
+                lambda message, name=name: self._on_command(name, message),
+                qos.STATE,
+            )
         self.create_subscription(String, "/arm/active_controller", self._on_select, qos.LATCHED)
         self.create_subscription(WrenchStamped, "/arm/tip_wrench", self._on_wrench, qos.STATE)
-        for service, handler in (("pause", self._on_pause), ("resume", self._on_resume), ("step", self._on_step),
-                                 ("reset", self._on_reset)):
+        for service, handler in (
+            ("pause", self._on_pause),
+            ("resume", self._on_resume),
+            ("step", self._on_step),
+            ("reset", self._on_reset),
+        ):
             self.create_service(Trigger, f"~/{service}", handler)
 
         if self.lockstep:
             tick = max(0.001, min(self.params["resend_period"], self.params["command_timeout"]) / 4)
             self.create_timer(tick, self._on_lockstep_tick, clock=self.wall)
         else:
-            self.create_timer(self.sim.dt / self.params["real_time_factor"], self._on_real_time_tick, clock=self.wall)
+            self.create_timer(
+                self.sim.dt / self.params["real_time_factor"], self._on_real_time_tick, clock=self.wall
+            )
         self.create_timer(self.params["diagnostics_period"], self._report, clock=self.wall)
         self.get_logger().info(
             f"{self.params['model']} ({', '.join(self.arm.joint_names)}), payload {self.params['payload_mass']:g} kg, "
             f"{self.params['integrator']} at dt = {self.sim.dt:g} s ({self.sim.stepping_note()}), "
             f"{self.params['mode']}, "
-            f"active controller {self.sim.commands.active!r}")
+            f"active controller {self.sim.commands.active!r}"
+        )
 
     # --- inputs -------------------------------------------------------------------------
 
-    def _on_odom(self, data):
-        self._pair(data, self._pending_odom, self._pending_accel, True)
-
-    def _on_accel(self, data):
-        self._pair(data, self._pending_accel, self._pending_odom, False)
-
-    def _pair(self, data, mine, other, is_odom):
-        try:
-            t_ns = stamp_of(data)
-        except ValueError as error:
-            self._count_ship_problem(str(error))
-            return
-        if t_ns < self.sim.t_ns:
-            return  # behind the clock: no step needs it (late joiner re-delivery)
-        if len(mine) > PENDING_LIMIT:  # halves that never found a partner
-            for stale in [t for t in mine if t < self.sim.t_ns]:
-                del mine[stale]
-        partner = other.pop(t_ns, None)
-        if partner is None:
-            mine[t_ns] = data
-            return
-        try:
-            stamp, numbers = cdr_fields(*((data, partner) if is_odom else (partner, data)))
-        except ValueError as error:
-            self._count_ship_problem(str(error))
-            return
-        problem = ship_motion_problem(numbers)
-        if problem is not None:
-            self._count_ship_problem(f"ship motion at {stamp} ns refused: {problem}")
-            return
-        self.sim.deck.add_message_fields(stamp, numbers)
-        self._advance()
-
-    def _count_ship_problem(self, reason):
-        self.rejected_ship_motion += 1
-        self._last_ship_problem = self._last_problem = f"ship motion rejected: {reason}"
-        self._log_rejections()
+    def _on_ship_motion(self, kind, data):
+        taken, reason = self.sim.offer_ship_motion(kind, data)
+        if reason is not None:
+            self._last_problem = reason
+            self._log_rejections()
+        if taken:
+            self._advance()
 
     def _on_command(self, controller, message):
         self._heard_a_command = True
-        reason = self.sim.offer_command(controller, time_to_ns(message.header.stamp), list(message.name),
-                                        list(message.effort))
+        reason = self.sim.offer_command(
+            controller, time_to_ns(message.header.stamp), list(message.name), list(message.effort)
+        )
         if reason is not None:
             self._log_rejections()
         if reason is None or controller == self.sim.commands.active:
@@ -174,17 +166,15 @@ class SimulatorNode(Node):
 
     def _on_select(self, message):
         name = message.data.strip()
-        commands = self.sim.commands
-        if self.lockstep and name != commands.active and name in commands.controllers:
-            # Made at the first state the new controller has answered (an inactive one may
-            # lag a lockstep running faster than real time), as the in-process runner does.
-            self._pending_switch = name
-        else:
-            self._switch(name)
+        # Lockstep: the core's rule (ArmSimulation.request_switch), which the in-process runner follows too.
+        decision = (
+            self.sim.request_switch(name) if self.lockstep else self.sim.commands.select(name, self.sim.t_ns)
+        )
+        if decision is not None:
+            self._announce_switch(*decision)
         self._advance()
 
-    def _switch(self, name):
-        accepted, text = self.sim.commands.select(name, self.sim.t_ns)
+    def _announce_switch(self, accepted, text):
         if accepted:
             self.get_logger().info(text)
             self.active_pub.publish(String(data=self.sim.commands.active))
@@ -192,17 +182,14 @@ class SimulatorNode(Node):
             self.get_logger().warning(text)
         self._publish_diagnostics(DiagnosticStatus.OK if accepted else DiagnosticStatus.WARN, text)
 
-    def _answered(self, t_ns):
-        """The active controller, and the one a pending switch goes to, have answered the state at t_ns."""
-        commands = self.sim.commands
-        return commands.answered(t_ns) and (self._pending_switch is None or
-                                            commands.answered(t_ns, self._pending_switch))
-
     def _on_wrench(self, message):
         wrench = message.wrench
-        reason = self.sim.offer_tip_wrench(time_to_ns(message.header.stamp), message.header.frame_id,
-                                           (wrench.force.x, wrench.force.y, wrench.force.z),
-                                           (wrench.torque.x, wrench.torque.y, wrench.torque.z))
+        reason = self.sim.offer_tip_wrench(
+            time_to_ns(message.header.stamp),
+            message.header.frame_id,
+            (wrench.force.x, wrench.force.y, wrench.force.z),
+            (wrench.torque.x, wrench.torque.y, wrench.torque.z),
+        )
         if reason is not None:
             self._last_problem = reason
             self._log_rejections()
@@ -228,8 +215,11 @@ class SimulatorNode(Node):
         before = self.sim.t_ns
         self._advance()
         response.success = True
-        response.message = (f"stepped to t = {self.sim.t_ns * 1e-9:.6f} s" if self.sim.t_ns != before else
-                            f"one step queued at t = {before * 1e-9:.6f} s (waiting for its inputs)")
+        response.message = (
+            f"stepped to t = {self.sim.t_ns * 1e-9:.6f} s"
+            if self.sim.t_ns != before
+            else f"one step queued at t = {before * 1e-9:.6f} s (waiting for its inputs)"
+        )
         return response
 
     def _on_reset(self, request, response):
@@ -238,7 +228,8 @@ class SimulatorNode(Node):
             self._apply_reset()
         response.success = True
         response.message = "reset to the initial joint state" + (
-            "" if not self._reset_pending else " after the step in progress")
+            "" if not self._reset_pending else " after the step in progress"
+        )
         return response
 
     def _apply_reset(self):
@@ -261,11 +252,11 @@ class SimulatorNode(Node):
                     self._note_waiting()
                     return
                 self._publish_state()
-            if not self._may_step() or not (timed_out or self._answered(self.sim.t_ns)):
+            if not self._may_step() or not (timed_out or self.sim.answered()):
                 return
-            if self._pending_switch is not None:
-                name, self._pending_switch = self._pending_switch, None
-                self._switch(name)  # refused, with the reason, when it has not answered in time
+            decision = self.sim.take_pending_switch()  # refused, with the reason, when not answered in time
+            if decision is not None:
+                self._announce_switch(*decision)
                 timed_out = timed_out and not self.sim.commands.answered(self.sim.t_ns)
             self._step(timed_out)
             timed_out = False
@@ -282,7 +273,9 @@ class SimulatorNode(Node):
             return
         # While the watchdog holds, wait only one resend period, so a dead controller does
         # not slow every step to command_timeout; a returning one is heard within a step.
-        patience = self.params["resend_period"] if self.sim.watchdog_active else self.params["command_timeout"]
+        patience = (
+            self.params["resend_period"] if self.sim.watchdog_active else self.params["command_timeout"]
+        )
         if self._may_step() and now - self._waiting_since >= patience:
             self._advance(timed_out=True)
         elif now - self._last_send >= self.params["resend_period"]:
@@ -323,15 +316,22 @@ class SimulatorNode(Node):
         self._warn_if_ship_motion_stale()
 
     def _warn_if_ship_motion_stale(self):
-        if self._waiting_since and time.monotonic() - self._waiting_since > self.params["ship_motion_timeout"] \
-                and not self.sim.ready():
-            self._last_problem = (f"waiting {time.monotonic() - self._waiting_since:.0f} s for ship motion up to "
-                                  f"t = {self.sim.stage_times()[-1] * 1e-9:.6f} s (newest: "
-                                  f"{'none' if self.sim.deck.newest_ns is None else self.sim.deck.newest_ns * 1e-9})")
+        if (
+            self._waiting_since
+            and time.monotonic() - self._waiting_since > self.params["ship_motion_timeout"]
+            and not self.sim.ready()
+        ):
+            self._last_problem = (
+                f"waiting {time.monotonic() - self._waiting_since:.0f} s for ship motion up to "
+                f"t = {self.sim.stage_times()[-1] * 1e-9:.6f} s (newest: "
+                f"{'none' if self.sim.deck.newest_ns is None else self.sim.deck.newest_ns * 1e-9})"
+            )
             if self._stale_since_ns != self.sim.t_ns:  # once per stalled step, in the log as well
                 self._stale_since_ns = self.sim.t_ns
-                self.get_logger().warning(f"{self._last_problem}: is sea_state running, on this domain, "
-                                          "with a lookahead beyond the step?")
+                self.get_logger().warning(
+                    f"{self._last_problem}: is sea_state running, on this domain, "
+                    "with a lookahead beyond the step?"
+                )
 
     def _step(self, timed_out):
         if self._paused:
@@ -383,8 +383,14 @@ class SimulatorNode(Node):
             # A reliable message whose packet was lost on the way is re-sent only after the
             # reader hears a heartbeat (DDS: every few seconds), so a writer that exits
             # at once can lose the last state or a latched /arm/active_controller_state.
-            for publisher in (self.joint_pub, self.clock_pub, self.active_pub, self.tip_pub, self.tip_world_pub,
-                              self.diagnostics_pub):
+            for publisher in (
+                self.joint_pub,
+                self.clock_pub,
+                self.active_pub,
+                self.tip_pub,
+                self.tip_world_pub,
+                self.diagnostics_pub,
+            ):
                 publisher.wait_for_all_acked(Duration(seconds=ACK_WAIT_SECONDS))
             self.pending_exit = NodeExit(status, reason)
 
@@ -401,14 +407,19 @@ class SimulatorNode(Node):
         if self._stopping:
             return
         now = time.monotonic()
-        self._real_time_factor = (self.sim.t_ns - self._report_sim_ns) * 1e-9 / max(now - self._report_wall, 1e-9)
+        self._real_time_factor = (
+            (self.sim.t_ns - self._report_sim_ns) * 1e-9 / max(now - self._report_wall, 1e-9)
+        )
         self._report_wall, self._report_sim_ns = now, self.sim.t_ns
         rejected = sum(self.sim.commands.rejected.values())
         problems = rejected > self._rejections_reported or self.sim.watchdog_active or self._last_problem
         self._rejections_reported = rejected
         self._log_rejections()
-        summary = ("watchdog: " + self.params["watchdog_policy"] if self.sim.watchdog_active else
-                   self._last_problem or ("paused" if self._paused else "running"))
+        summary = (
+            "watchdog: " + self.params["watchdog_policy"]
+            if self.sim.watchdog_active
+            else self._last_problem or ("paused" if self._paused else "running")
+        )
         self._publish_diagnostics(DiagnosticStatus.WARN if problems else DiagnosticStatus.OK, summary)
         self._last_problem = ""
 
@@ -417,11 +428,7 @@ class SimulatorNode(Node):
         now = time.monotonic()
         if not flush and now - self._rejection_log_wall < self.params["diagnostics_period"]:
             return
-        sim = self.sim
-        for kind, count, last in (
-                ("command(s)", sum(sim.commands.rejected.values()), sim.commands.last_rejection),
-                ("ship motion message(s)", self.rejected_ship_motion, self._last_ship_problem),
-                ("tip wrench(es)", sim.rejected_wrenches, sim.last_wrench_rejection)):
+        for kind, count, last in self.sim.rejections():
             logged = self._rejections_logged.get(kind, 0)
             if count > logged:
                 self.get_logger().warning(f"{count - logged} {kind} rejected; last: {last}")
@@ -430,19 +437,35 @@ class SimulatorNode(Node):
     def _publish_diagnostics(self, level, summary):
         sim = self.sim
         values = {
-            "t": f"{sim.t_ns * 1e-9:.6f}", "steps": sim.steps, "mode": self.params["mode"],
-            "real_time_factor": f"{self._real_time_factor:.3f}" if math.isfinite(self._real_time_factor) else "n/a",
-            "paused": self._paused, "active_controller": sim.commands.active,
-            "watchdog_active": sim.watchdog_active, "watchdog_policy": self.params["watchdog_policy"],
-            "watchdog_events": sim.watchdog_events, "watchdog_steps": sim.watchdog_steps,
+            "t": f"{sim.t_ns * 1e-9:.6f}",
+            "steps": sim.steps,
+            "mode": self.params["mode"],
+            "real_time_factor": f"{self._real_time_factor:.3f}"
+            if math.isfinite(self._real_time_factor)
+            else "n/a",
+            "paused": self._paused,
+            "active_controller": sim.commands.active,
+            "watchdog_active": sim.watchdog_active,
+            "watchdog_policy": self.params["watchdog_policy"],
+            "watchdog_events": sim.watchdog_events,
+            "watchdog_steps": sim.watchdog_steps,
             "rejected_commands": sum(sim.commands.rejected.values()),
-            **{f"rejected_commands.{reason}": count for reason, count in sorted(sim.commands.rejected.items())},
-            "last_rejection": sim.commands.last_rejection, "saturated_steps": sim.saturated_steps,
-            "limit_stops": sim.limit_stops, "rejected_tip_wrenches": sim.rejected_wrenches,
-            "rejected_ship_motion": self.rejected_ship_motion,
-            "ship_motion_newest": "none" if sim.deck.newest_ns is None else f"{sim.deck.newest_ns * 1e-9:.6f}",
+            **{
+                f"rejected_commands.{reason}": count
+                for reason, count in sorted(sim.commands.rejected.items())
+            },
+            "last_rejection": sim.commands.last_rejection,
+            "saturated_steps": sim.saturated_steps,
+            "limit_stops": sim.limit_stops,
+            "rejected_tip_wrenches": sim.rejected_wrenches,
+            "rejected_ship_motion": sim.rejected_ship_motion,
+            "ship_motion_newest": "none"
+            if sim.deck.newest_ns is None
+            else f"{sim.deck.newest_ns * 1e-9:.6f}",
         }
-        self.diagnostics_pub.publish(diagnostics_message(sim.t_ns, level, summary, values, self.params["model"]))
+        self.diagnostics_pub.publish(
+            diagnostics_message(sim.t_ns, level, summary, values, self.params["model"])
+        )
 
 
 def main(args=None):

@@ -1,27 +1,15 @@
 """The paper's own method: a symbolically derived Lagrange model evaluated numerically.
 
-Section IV and Appendix A of Love, Jansen, Pin: homogeneous transforms of the sea state
-(Eq. 7) and of the Denavit-Hartenberg chain (Eq. 6) give each centre of mass in the
-inertial frame (Eq. 8); kinetic and potential energy (Eq. 9, 14) are differentiated
-symbolically (Eq. 16-18) and partitioned as Eq. (20); the numeric model solves Eq. (21).
-
-Two corrections to the paper's listing make it exact: the base angular velocity is
-vee(R^T dR/dt) of R = Rz(yaw) Ry(pitch) Rx(roll), not the vector of Euler-angle rates
-(Eq. 11 holds only for small angles), and each link's angular velocity is propagated
-with its DH rotation R_{i-1,i}^T (omega_{i-1} + q'_i z) (Eq. 12-13 in the link frame).
-
-This module is independent of Pinocchio and of the URDF files on purpose: it checks
-the fast path (tests) and is the peer baseline of the benchmark. `STRENGTH_AMPLIFIER`
-repeats the geometry of models/strength_amplifier_3dof.urdf in DH form.
-Nothing is cached on disk; a derivation takes a few seconds.
+More in docs/arm_dynamics.md (arm_dynamics_pkg.symbolic_lagrange).
 """
+
 import math
 from dataclasses import dataclass
 
 import numpy as np
 import sympy
 
-from arm_dynamics_pkg.euler_rates import rpy_rates
+from shipsim_common.rotations import rpy_rates
 
 
 @dataclass(frozen=True)
@@ -56,11 +44,17 @@ def _diagonal(x, y, z):
 
 
 STRENGTH_AMPLIFIER = DHArm(
-    offsets=(0.0, math.pi / 2, -math.pi / 2), d=(0.9, 0.0, 0.0), a=(-0.25, 1.5, 1.5), alpha=(math.pi / 2, 0.0, 0.0),
-    bodies=(Body(1, 350.0, (0.25, -0.45, 0.0), _diagonal(37.6, 28.0, 37.6)),   # turret, vertical = y1
-            Body(2, 150.0, (-0.8, 0.0, 0.0), _diagonal(1.0, 28.6, 28.6)),      # boom
-            Body(3, 100.0, (-0.9, 0.0, 0.0), _diagonal(0.375, 18.9375, 18.9375))),  # forearm
-    tip=(0.0, -0.35, 0.0))
+    offsets=(0.0, math.pi / 2, -math.pi / 2),
+    d=(0.9, 0.0, 0.0),
+    a=(-0.25, 1.5, 1.5),
+    alpha=(math.pi / 2, 0.0, 0.0),
+    bodies=(
+        Body(1, 350.0, (0.25, -0.45, 0.0), _diagonal(37.6, 28.0, 37.6)),  # turret, vertical = y1
+        Body(2, 150.0, (-0.8, 0.0, 0.0), _diagonal(1.0, 28.6, 28.6)),  # boom
+        Body(3, 100.0, (-0.9, 0.0, 0.0), _diagonal(0.375, 18.9375, 18.9375)),
+    ),  # forearm
+    tip=(0.0, -0.35, 0.0),
+)
 
 
 def _rotation(axis, angle):
@@ -75,7 +69,9 @@ def _rotation(axis, angle):
 def _dh(theta, d, a, alpha):
     """Eq. (6)."""
     ct, st, ca, sa = sympy.cos(theta), sympy.sin(theta), sympy.cos(alpha), sympy.sin(alpha)
-    return sympy.Matrix([[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st], [0, sa, ca, d], [0, 0, 0, 1]])
+    return sympy.Matrix(
+        [[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st], [0, sa, ca, d], [0, 0, 0, 1]]
+    )
 
 
 def _vee(skew):
@@ -108,7 +104,9 @@ def derive(arm, payload_mass, payload_inertia, gravity):
 
     sea_rotation = _rotation("z", s[2]) * _rotation("y", s[1]) * _rotation("x", s[0])  # Eq. (7)
     sea_rotation_rate = sum((sea_rotation.diff(s[k]) * sd[k] for k in range(3)), sympy.zeros(3, 3))
-    frames = [sympy.Matrix(sympy.BlockMatrix([[sea_rotation, s[3:, 0]], [sympy.zeros(1, 3), sympy.ones(1, 1)]]))]
+    frames = [
+        sympy.Matrix(sympy.BlockMatrix([[sea_rotation, s[3:, 0]], [sympy.zeros(1, 3), sympy.ones(1, 1)]]))
+    ]
     omegas = [_vee(sea_rotation.T * sea_rotation_rate)]  # deck angular velocity in deck axes
     for i in range(n):
         link = _dh(q[i] + _constant(arm.offsets[i]), arm.d[i], arm.a[i], _constant(arm.alpha[i]))
@@ -122,7 +120,9 @@ def derive(arm, payload_mass, payload_inertia, gravity):
         centre = frame[:3, :3] * sympy.Matrix(body.centre) + frame[:3, 3]
         velocity = centre.jacobian(coordinates) * rates  # Eq. (10)
         omega = omegas[body.frame]
-        kinetic += (body.mass * velocity.dot(velocity) + (omega.T * sympy.Matrix(body.inertia) * omega)[0]) / 2  # Eq. (14)
+        kinetic += (
+            body.mass * velocity.dot(velocity) + (omega.T * sympy.Matrix(body.inertia) * omega)[0]
+        ) / 2  # Eq. (14)
         potential += body.mass * gravity * centre[2]  # Eq. (9)
 
     tip = frames[n][:3, :3] * sympy.Matrix(arm.tip) + frames[n][:3, 3]
@@ -131,9 +131,13 @@ def derive(arm, payload_mass, payload_inertia, gravity):
 
     momentum = sympy.Matrix([kinetic.diff(v) for v in qd])  # dT/dq' (the listing's Lv)
     mass_matrix = momentum.jacobian(qd)
-    bias = (momentum.jacobian(coordinates) * rates + momentum.jacobian(sd) * sdd  # Eq. (18)
-            - sympy.Matrix([kinetic.diff(c) for c in q]) + sympy.Matrix([potential.diff(c) for c in q])
-            - generalized_tip)
+    bias = (
+        momentum.jacobian(coordinates) * rates
+        + momentum.jacobian(sd) * sdd  # Eq. (18)
+        - sympy.Matrix([kinetic.diff(c) for c in q])
+        + sympy.Matrix([potential.diff(c) for c in q])
+        - generalized_tip
+    )
     symbols = dict(q=q, qd=qd, s=s, sd=sd, sdd=sdd, force=force, moment=moment)
     return symbols, mass_matrix, bias
 
@@ -144,7 +148,9 @@ class SymbolicLagrangeArm:
     Joint order: the DH chain, root to tip (slew, shoulder, elbow for STRENGTH_AMPLIFIER).
     """
 
-    def __init__(self, arm=STRENGTH_AMPLIFIER, payload_mass=226.8, payload_inertia=(0.0, 0.0, 0.0), gravity=9.80665):
+    def __init__(
+        self, arm=STRENGTH_AMPLIFIER, payload_mass=226.8, payload_inertia=(0.0, 0.0, 0.0), gravity=9.80665
+    ):
         symbols, mass_matrix, bias = derive(arm, payload_mass, payload_inertia, gravity)
         arguments = [symbols[k] for k in ("q", "qd", "s", "sd", "sdd", "force", "moment")]
         self._evaluate = sympy.lambdify(arguments, [mass_matrix, bias], modules="numpy", cse=True)

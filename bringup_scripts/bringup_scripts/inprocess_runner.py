@@ -1,48 +1,22 @@
 """`run_inprocess`: sea state, simulator, controllers and the recorder's file in one process.
 
-The node graph without DDS (issue 4, point 6), for batch runs and tests: the same
-scenario YAML, read per node as each node reads it (`/**` keys it knows plus its own
-section), and the same cores in the lockstep order of docs/design.md:
-
-- sea_state: the node's samples of the scenario's `sea_state` section (SeaStateFeed):
-  to the simulator as the numbers of each Odometry + AccelStamped pair (what its node
-  reads from them), to the controllers that listen to deck motion now (as their nodes
-  subscribe only then) as the DeckSamples their nodes convert them to (/ship/imu
-  readings to those whose ship_source is imu). A feed built with keep=True serves
-  several runs on one sea.
-- simulator: ArmSimulation of the `simulator` section. At each t_k it is given the deck
-  motion sea_state would have published by /clock t_k (its top-up rule, look-ahead
-  included; at least up to the step's last RK4 stage), every running controller
-  answers its /joint_states, switches due at t_k are made (the arbiter decides, as on
-  /arm/active_controller), then it steps with the active controller's command.
-
-Messages carry float64s losslessly, so the cores are handed the numbers the messages
-would carry (ControllerCore.answer_state, SeaStateFeed's deck samples, converted by the
-nodes' own arithmetic); messages are built only for the recorder.
-- controllers: a ControllerCore per running controller with its own section, every one
-  answering every state as in the graph (an inactive one is started at each state, so
-  a switch is bumpless); each hears the simulator's confirmed selection.
-- recorder: with `record`, an MCAP file through RunWriter with the topics and types the
-  graph's recorder writes for these topics (/clock, /joint_states, /arm/tip_pose,
-  /arm/tip_pose_world, /ship/odom, /ship/accel, /controllers/<name>/joint_torque,
-  /arm/active_controller_state, /robot_description, and /tf derived from them), clean
-  CDR from message_encoding, log time = sim time.
-
-So a scenario run here and through the node graph in lockstep gives the same joint
-trajectory (tests/test_graph_equivalence.py measures it).
+The narrative (what it does and why) is in docs/design.md.
 """
+
 import argparse
 import math
 import sys
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import List, NamedTuple, Optional
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any, List, NamedTuple, Optional
 
 import numpy as np
 from arm_dynamics_pkg.arm import load_arm
 from arm_dynamics_pkg.moving_base_dynamics import points_in_world
-from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS, controller_names
+from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS, controller_names
 from arm_dynamics_pkg.simulation import ArmSimulation, SimulationStopped
 from arm_dynamics_pkg.simulator_messages import clock_message, joint_state_message, tip_pose_messages
 from controllers_pkg.controller_core import ControllerCore, controller_parameters
@@ -60,9 +34,9 @@ from recording_pkg.run_file.tf_synthesis import TfSynthesizer
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from ship_motion_pkg.lookahead import check_lookahead, top_up_end
-from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
+from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
 from shipsim_common import qos
-from shipsim_common.node_main import ConfigurationError
+from shipsim_common.errors import ConfigurationError
 from shipsim_common.parameter_spec import ParameterError, resolve
 from shipsim_common.ros_parameters import near_miss_warnings
 from shipsim_common.stamps import NS_PER_S, ns_to_time, seconds_to_ns
@@ -160,9 +134,20 @@ class _Trajectory:
     def result(self, dynamics, switches, events, stopped):
         n, steps = self.states, self.states - 1
         tip_deck = dynamics.tip_positions_in_deck(self.q[:n])
-        return RunResult(list(dynamics.joint_names), self.t[:n], self.q[:n], self.v[:n], self.effort[:steps],
-                         self.source[:steps].astype(str), self.saturated[:steps], tip_deck,
-                         points_in_world(self.deck_pose[:n], tip_deck), list(switches), events, stopped)
+        return RunResult(
+            list(dynamics.joint_names),
+            self.t[:n],
+            self.q[:n],
+            self.v[:n],
+            self.effort[:steps],
+            self.source[:steps].astype(str),
+            self.saturated[:steps],
+            tip_deck,
+            points_in_world(self.deck_pose[:n], tip_deck),
+            list(switches),
+            events,
+            stopped,
+        )
 
 
 def _schedule(schedule):
@@ -173,9 +158,13 @@ def _schedule(schedule):
             when, name = entry
             when = float(when)
         except (TypeError, ValueError):
-            raise ConfigurationError(f"schedule entry {entry!r} is not (time in s, controller name)") from None
+            raise ConfigurationError(
+                f"schedule entry {entry!r} is not (time in s, controller name)"
+            ) from None
         if not math.isfinite(when) or when < 0:
-            raise ConfigurationError(f"schedule entry {entry!r}: the switch time must be a finite number >= 0 s")
+            raise ConfigurationError(
+                f"schedule entry {entry!r}: the switch time must be a finite number >= 0 s"
+            )
         _check_known(name)
         entries.append((seconds_to_ns(when), name))
     return sorted(entries, key=lambda e: e[0])
@@ -203,8 +192,9 @@ class InProcessGraph:
         self.schedule = _schedule(schedule)
         self.sea = sea_state_feed(self.scenario) if sea is None else sea
         if self.sea.parameters != _node_values(self.scenario, "sea_state", SEA_STATE_PARAMETERS):
-            raise ConfigurationError("the sea state feed given was built for other sea_state parameters "
-                                     "than the scenario's")
+            raise ConfigurationError(
+                "the sea state feed given was built for other sea_state parameters than the scenario's"
+            )
         self.simulator_parameters = _node_values(self.scenario, "simulator", SIMULATOR_PARAMETERS)
         with _section("simulator"):
             self.simulation = ArmSimulation(load_arm(self.simulator_parameters), self.simulator_parameters)
@@ -215,8 +205,10 @@ class InProcessGraph:
             core.on_confirmed(self.simulation.commands.active)  # the latched /arm/active_controller_state
         self.switches = []
         cores = self.controllers.values()
-        self._ship_listeners = ([c for c in cores if c.ship_source == "imu"],
-                                [c for c in cores if c.ship_source != "imu"])
+        self._ship_listeners = (
+            [c for c in cores if c.ship_source == "imu"],
+            [c for c in cores if c.ship_source != "imu"],
+        )
         self._pending = list(self.schedule)
         self._next_sample = 0
         self._lookahead_ns = seconds_to_ns(self.sea.parameters["lookahead"])
@@ -236,8 +228,11 @@ class InProcessGraph:
         """The names of the controllers that run, checked against the schedule and the simulator."""
         scheduled = [name for _, name in self.schedule]
         # Until the first switch the simulator applies its active_controller: it must run then.
-        needed = scheduled if self.schedule and self.schedule[0][0] == 0 else \
-            [self.simulation.commands.active] + scheduled
+        needed = (
+            scheduled
+            if self.schedule and self.schedule[0][0] == 0
+            else [self.simulation.commands.active] + scheduled
+        )
         names = list(dict.fromkeys(needed if controllers is None else controllers))
         if not names:
             raise ConfigurationError("no controller runs: name at least one")
@@ -245,12 +240,16 @@ class InProcessGraph:
         for name in names:
             _check_known(name)
             if name not in listened:
-                raise ConfigurationError(f"controller {name!r} is not in the simulator's parameter 'controllers' "
-                                         f"({', '.join(listened)}), so its commands would not be heard")
+                raise ConfigurationError(
+                    f"controller {name!r} is not in the simulator's parameter 'controllers' "
+                    f"({', '.join(listened)}), so its commands would not be heard"
+                )
         missing = [name for name in needed if name not in names]
         if missing:
-            raise ConfigurationError(f"controller {missing[0]!r} is applied (simulator parameter 'active_controller' "
-                                     f"or the schedule) but is not among the running ones ({', '.join(names)})")
+            raise ConfigurationError(
+                f"controller {missing[0]!r} is applied (simulator parameter 'active_controller' "
+                f"or the schedule) but is not among the running ones ({', '.join(names)})"
+            )
         return names
 
     def _controller(self, name):
@@ -285,7 +284,9 @@ class InProcessGraph:
             return
         # Only to the cores that listen now, as a node subscribes only then (and a
         # DeckSample nobody takes is not worth converting).
-        imu_cores, pose_cores = ([c for c in cores if c.listens_to_deck_motion] for cores in self._ship_listeners)
+        imu_cores, pose_cores = (
+            [c for c in cores if c.listens_to_deck_motion] for cores in self._ship_listeners
+        )
         deck = self.simulation.deck
         for sample in self.sea.samples(self._next_sample, last):
             deck.add_message_fields(sample.stamp_ns, sample.fields)
@@ -353,10 +354,13 @@ class InProcessGraph:
             self._switch(self._pending.pop(0)[1], now, recorder)
 
     def _switch(self, name, now, recorder):
-        """A request on /arm/active_controller: the simulator's arbiter decides, as in the node."""
-        commands = self.simulation.commands
+        """A request on /arm/active_controller, by the simulator core's lockstep rule (the
+        node's): every controller has answered this state, so a pending switch is made now."""
+        sim = self.simulation
+        commands = sim.commands
         before = commands.active
-        accepted, text = commands.select(name, now)
+        decision = sim.request_switch(name)
+        accepted, text = decision if decision is not None else sim.take_pending_switch()
         self.events.append(RunEvent(now / NS_PER_S, "simulator", "info" if accepted else "warning", text))
         if not accepted:
             return
@@ -370,8 +374,11 @@ class InProcessGraph:
     def _drain_simulator_events(self):
         sim = self.simulation
         for text in sim.events:
-            self.events.append(RunEvent(sim.t_ns / NS_PER_S, "simulator",
-                                        "warning" if "watchdog at" in text else "info", text))
+            self.events.append(
+                RunEvent(
+                    sim.t_ns / NS_PER_S, "simulator", "warning" if "watchdog at" in text else "info", text
+                )
+            )
         sim.events.clear()
 
 
@@ -384,21 +391,33 @@ class _Recorder:
 
     def __init__(self, path, overwrite, graph, argv):
         try:
-            self.writer = RunWriter(path, overwrite=overwrite, tf=TfSynthesizer(TF_RATE),
-                                    metadata={RECORD_NAME: describe_run(graph.scenario, argv or [])})
+            self.writer = RunWriter(
+                path,
+                overwrite=overwrite,
+                tf=TfSynthesizer(TF_RATE),
+                metadata={RECORD_NAME: describe_run(graph.scenario, argv or [])},
+            )
         except RunWriteError as error:
             raise ConfigurationError(str(error)) from None
-        topics = [("/robot_description", String, qos.LATCHED), ("/arm/active_controller_state", String, qos.LATCHED),
-                  ("/clock", Clock, qos.CLOCK), ("/joint_states", JointState, qos.STATE),
-                  ("/arm/tip_pose", PoseStamped, qos.STATE), ("/arm/tip_pose_world", PoseStamped, qos.STATE),
-                  ("/ship/odom", Odometry, qos.SHIP_MOTION), ("/ship/accel", AccelStamped, qos.SHIP_MOTION)]
+        topics = [
+            ("/robot_description", String, qos.LATCHED),
+            ("/arm/active_controller_state", String, qos.LATCHED),
+            ("/clock", Clock, qos.CLOCK),
+            ("/joint_states", JointState, qos.STATE),
+            ("/arm/tip_pose", PoseStamped, qos.STATE),
+            ("/arm/tip_pose_world", PoseStamped, qos.STATE),
+            ("/ship/odom", Odometry, qos.SHIP_MOTION),
+            ("/ship/accel", AccelStamped, qos.SHIP_MOTION),
+        ]
         topics += [(f"/controllers/{name}/joint_torque", JointState, qos.STATE) for name in graph.controllers]
         for topic, message_type, profile in topics:
             self.writer.add_topic(topic, type_name_of(message_type), _qos_yaml(profile))
         self.now = 0
 
     def _write(self, topic, message, stamp_ns=None):
-        self.writer.write(topic, serialize_rclpy(message), self.now, self.now if stamp_ns is None else stamp_ns)
+        self.writer.write(
+            topic, serialize_rclpy(message), self.now, self.now if stamp_ns is None else stamp_ns
+        )
 
     def start(self, sim):
         self.now = sim.t_ns
@@ -421,8 +440,11 @@ class _Recorder:
         self._write("/arm/tip_pose_world", tip_world, sim.t_ns)
 
     def command(self, name, joint_names, effort, stamp_ns):
-        self._write(f"/controllers/{name}/joint_torque", torque_message(ns_to_time(stamp_ns), joint_names, effort),
-                    stamp_ns)
+        self._write(
+            f"/controllers/{name}/joint_torque",
+            torque_message(ns_to_time(stamp_ns), joint_names, effort),
+            stamp_ns,
+        )
 
     def active(self, name):
         self._write("/arm/active_controller_state", String(data=name))
@@ -440,8 +462,16 @@ def sea_state_feed(scenario, keep=False):
     return SeaStateFeed(parameters, keep)
 
 
-def run_scenario(scenario, duration, schedule=None, record=None, controllers=None, overwrite=False, argv=None,
-                 sea=None):
+def run_scenario(
+    scenario: Mapping[str, Any] | str | Path,
+    duration: float,
+    schedule: Sequence[tuple[float, str]] | None = None,
+    record: str | Path | None = None,
+    controllers: Sequence[str] | None = None,
+    overwrite: bool = False,
+    argv: Sequence[str] | None = None,
+    sea: SeaStateFeed | None = None,
+) -> RunResult:
     """Run `scenario` for `duration` s of sim time in one process; RunResult (see InProcessGraph, RunResult).
 
     `scenario`: dict from load_scenario, or a packaged name or YAML path; `schedule`
@@ -455,6 +485,7 @@ def run_scenario(scenario, duration, schedule=None, record=None, controllers=Non
 
 
 # --- command line -------------------------------------------------------------------------
+
 
 def _switch_argument(text):
     when, sep, name = text.partition(":")
@@ -481,19 +512,33 @@ def parser():
     result = argparse.ArgumentParser(
         prog="run_inprocess",
         description="Run a scenario in one process without DDS: sea state, simulator, controllers and "
-                    "(with --output) the recorder's MCAP file, from the same scenario YAML the nodes read. "
-                    "Lockstep: the same joint trajectory as the node graph.",
+        "(with --output) the recorder's MCAP file, from the same scenario YAML the nodes read. "
+        "Lockstep: the same joint trajectory as the node graph.",
         epilog="Examples: run_inprocess sea_state_5_irregular --duration 120 --output runs/pd.mcap; "
-               "run_inprocess sea_state_5_regular --duration 120 --switch 0:pd --switch 60:rlc")
+        "run_inprocess sea_state_5_regular --duration 120 --switch 0:pd --switch 60:rlc",
+    )
     result.add_argument("scenario", help="packaged scenario name (e.g. sea_state_5_irregular) or a YAML file")
-    result.add_argument("--duration", type=_positive, default=None,
-                        help="sim seconds to run (default: the scenario's simulator 'duration', if set)")
+    result.add_argument(
+        "--duration",
+        type=_positive,
+        default=None,
+        help="sim seconds to run (default: the scenario's simulator 'duration', if set)",
+    )
     choice = result.add_mutually_exclusive_group()
-    choice.add_argument("--controller", choices=CONTROLLER_NAMES, metavar="NAME",
-                        help=f"the controller active from t = 0 ({', '.join(CONTROLLER_NAMES)}; default: the "
-                             f"scenario's simulator 'active_controller')")
-    choice.add_argument("--switch", type=_switch_argument, action="append", metavar="T:NAME",
-                        help="switch to controller NAME at sim time T s (repeat for a schedule; 0:NAME starts with it)")
+    choice.add_argument(
+        "--controller",
+        choices=CONTROLLER_NAMES,
+        metavar="NAME",
+        help=f"the controller active from t = 0 ({', '.join(CONTROLLER_NAMES)}; default: the "
+        f"scenario's simulator 'active_controller')",
+    )
+    choice.add_argument(
+        "--switch",
+        type=_switch_argument,
+        action="append",
+        metavar="T:NAME",
+        help="switch to controller NAME at sim time T s (repeat for a schedule; 0:NAME starts with it)",
+    )
     result.add_argument("--output", "-o", default=None, help="MCAP file to write (default: none)")
     result.add_argument("--overwrite", action="store_true", help="replace --output if it exists")
     return result
@@ -509,8 +554,12 @@ def main(argv=None):
         if not duration:
             raise ConfigurationError("--duration: needed (the scenario's simulator 'duration' is 0)")
         started = time.perf_counter()
-        result = graph.run(duration, args.output, args.overwrite,
-                           ["run_inprocess", *(sys.argv[1:] if argv is None else argv), "--params-file", str(path)])
+        result = graph.run(
+            duration,
+            args.output,
+            args.overwrite,
+            ["run_inprocess", *(sys.argv[1:] if argv is None else argv), "--params-file", str(path)],
+        )
         wall = time.perf_counter() - started
     except (ConfigurationError, ParameterError) as error:
         print(f"run_inprocess: {error}", file=sys.stderr)
@@ -520,12 +569,14 @@ def main(argv=None):
             print(f"run_inprocess: t = {event.t:.3f} s {event.node}: {event.text}", file=sys.stderr)
     simulated = result.t[-1] - result.t[0]
     watchdog = int(np.sum(result.source == "watchdog"))
-    print(f"{args.scenario}: {simulated:g} s simulated in {wall:.2f} s ({simulated / wall:.0f}x real time, "
-          f"{graph.simulation.stepping_note()}), "
-          f"{len(result.effort)} steps, controllers {', '.join(graph.controllers)}, switches "
-          f"{', '.join(f'{name} at {when:g} s' for when, name in result.switches) or 'none'}, "
-          f"{watchdog} watchdog and {int(result.saturated.sum())} saturated steps"
-          + (f"; wrote {args.output}" if args.output else ""))
+    print(
+        f"{args.scenario}: {simulated:g} s simulated in {wall:.2f} s ({simulated / wall:.0f}x real time, "
+        f"{graph.simulation.stepping_note()}), "
+        f"{len(result.effort)} steps, controllers {', '.join(graph.controllers)}, switches "
+        f"{', '.join(f'{name} at {when:g} s' for when, name in result.switches) or 'none'}, "
+        f"{watchdog} watchdog and {int(result.saturated.sum())} saturated steps"
+        + (f"; wrote {args.output}" if args.output else "")
+    )
     if result.stopped:
         print(f"run_inprocess: simulator stopped: {result.stopped}", file=sys.stderr)
         return 1

@@ -1,69 +1,39 @@
 """What a controller does with each input, free of rclpy: the controller node's core.
 
-The controller node (controller_node) and the in-process runner (bringup_scripts) both
-drive a `ControllerCore`, so a controller answers a state with the same command in the
-graph and in one process.
-
-- Every /joint_states (`answer`; `answer_state` takes the numbers it carries) gets a
-  command stamped with that state's stamp, whether or not the controller is active, so
-  the simulator can switch to it at any step. An inactive controller is held at its
-  start: before each of its updates the law is started at the measured state, so what
-  it answers is what it would command if it became active at that state; whichever
-  step a switch takes effect at, the first applied command is a bumpless start (an
-  RLC's memory is empty then, see learning_laws).
-- Which controller is active: the simulator's confirmed selection
-  (/arm/active_controller_state, `on_confirmed`) once one has come (a switch it refuses
-  leaves the old controller active), else the requested one (/arm/active_controller,
-  `on_request`).
-- Deck motion: /ship/odom + /ship/accel paired by stamp (ship_source odom_accel:
-  `add_odom`, `add_accel` with their serialized bytes, or `add_deck_sample` for a caller that converted the pair
-  with deck_messages' arithmetic already) or /ship/imu through ImuDeckEstimator (imu:
-  `add_imu`, or `add_imu_reading` with the numbers it carries), in a stamp-keyed
-  buffer; a state is answered with the sample stamped at it or the newest before it,
-  never a later one (sea_state runs ahead of /clock).
-- Which controllers use deck motion (`listens_to_deck_motion`): those whose normal
-  command depends on it, i.e. a law that uses it (ship_ff with feedforward,
-  adaptive_rlc, gravity_hold: law.needs_ship) or a world setpoint pending or in force.
-  The others (pd and rlc holding a joint or deck setpoint) take none: the deck samples
-  given are dropped, the law is updated without one, and its safe command on a fault
-  holds gravity on the level deck (safe_hold) instead of in the deck's attitude, a
-  fallback of a few percent of G in sea state 5 rolls. The flag changes with the
-  setpoints (the node subscribes then, and unsubscribes when a world setpoint is
-  replaced); samples kept from a listening spell are forgotten when it ends.
-- Setpoints: the parameters `setpoint_frame`/`setpoint` from the start, then
-  /arm/setpoint (PointStamped, frame deck or world: `offer_point_setpoint`) and
-  /arm/setpoint_joints (JointState: `offer_joint_setpoint`), see controller_messages. A
-  setpoint is resolved against the first state that allows it (a world one needs a deck
-  pose); a refused one is logged and reported, and the previous target stays. A world
-  setpoint moves in deck coordinates with the ship: its joint target is re-solved every
-  state.
-
-What the core tells goes to two callables given by the caller: `log(level, text)` with
-level 'info', 'warning' or 'error', and `report(level, text, stamp_ns)` with a
-DiagnosticStatus level (stamp_ns None when not about a state): each problem (a refused
-input, a safe command on NaN input, a setpoint out of reach) as WARN or ERROR, at every
-occurrence (the caller limits the rate), and one OK "normal operation" at the first
-clean state after a problem.
+The narrative (what it does and why) is in docs/controllers.md.
 """
+
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
 import numpy as np
 from arm_dynamics_pkg.arm import load_arm
-from arm_dynamics_pkg.parameters import ARM_PARAMETERS
+from arm_dynamics_pkg.simulator_parameters import ARM_PARAMETERS
 from diagnostic_msgs.msg import DiagnosticStatus
-from sensor_msgs.msg import JointState
+from geometry_msgs.msg import PointStamped
+from sensor_msgs.msg import Imu, JointState
+from ship_motion_pkg.deck_motion import DeckSample
 from ship_motion_pkg.deck_cdr import cdr_fields, stamp_of
 from ship_motion_pkg.deck_messages import deck_samples
-from shipsim_common.node_main import ConfigurationError
+from ship_motion_pkg.deck_pairs import OdomAccelPairs
+from shipsim_common.errors import ConfigurationError
+from shipsim_common.parameter_spec import ParameterSpec
 from shipsim_common.stamps import NS_PER_S, time_to_ns
 
-from controllers_pkg.controller_messages import joint_setpoint, joint_state_values, point_setpoint, torque_message
+from controllers_pkg.controller_messages import (
+    joint_setpoint,
+    joint_state_values,
+    point_setpoint,
+    torque_message,
+)
 from controllers_pkg.deck_estimation import ImuDeckEstimator
-from controllers_pkg.deck_sample_buffer import DeckSampleBuffer, MessagePairs
+from controllers_pkg.deck_history import DeckSampleHistory
 from controllers_pkg.laws import law_parameters, make_law
-from controllers_pkg.parameters import NODE_PARAMETERS
+from controllers_pkg.controller_parameters import NODE_PARAMETERS
 from controllers_pkg.setpoints import Setpoint, SetpointRefused, SetpointResolver
 
 
-def controller_parameters(law_name):
+def controller_parameters(law_name: str) -> list[ParameterSpec]:
     """The ParameterSpec table of controller `law_name`'s node: the arm's, the law's, the node's."""
     return ARM_PARAMETERS + law_parameters(law_name) + NODE_PARAMETERS
 
@@ -80,11 +50,19 @@ class ControllerCore:
     cannot be used.
     """
 
-    def __init__(self, law_name, values, log=_quiet, report=_quiet):
+    def __init__(
+        self,
+        law_name: str,
+        values: Mapping[str, Any],
+        log: Callable[[str, str], None] = _quiet,
+        report: Callable[[int, str, int | None], None] = _quiet,
+    ) -> None:
         self.law_name = law_name
         self._log, self._report = log, report
         self.arm = load_arm({spec.name: values[spec.name] for spec in ARM_PARAMETERS})
-        self.law = make_law(law_name, {spec.name: values[spec.name] for spec in law_parameters(law_name)}, self.arm)
+        self.law = make_law(
+            law_name, {spec.name: values[spec.name] for spec in law_parameters(law_name)}, self.arm
+        )
         self.joint_names = list(self.arm.joint_names)
         self._command_message = JointState(name=self.joint_names)  # what `answer` refills
         self.resolver = SetpointResolver(self.arm)
@@ -97,7 +75,7 @@ class ControllerCore:
         self.active = False
         self._confirmed_selection = False
         self.states = 0
-        self._last_state = None  # (q, ship) of the newest state
+        self._last_state: tuple[Sequence[float], Any] | None = None  # (q, ship) of the newest state
         self._said_no_ship = False
         self._in_trouble = False  # a problem was reported and no clean state has followed
 
@@ -113,24 +91,28 @@ class ControllerCore:
             return None
         setpoint = Setpoint(frame, np.array(numbers, dtype=float))
         if frame == "world" and self.ship_source == "imu":
-            raise ConfigurationError("parameter 'setpoint_frame': a world setpoint needs the deck pose, which "
-                                     "ship_source 'imu' does not give (use odom_accel)")
+            raise ConfigurationError(
+                "parameter 'setpoint_frame': a world setpoint needs the deck pose, which "
+                "ship_source 'imu' does not give (use odom_accel)"
+            )
         try:
             if frame == "world":
                 self.resolver.check_form(setpoint)
             else:
-                SetpointResolver(self.arm).request(setpoint, 0.5 * (self.resolver.lower + self.resolver.upper))
+                SetpointResolver(self.arm).request(
+                    setpoint, 0.5 * (self.resolver.lower + self.resolver.upper)
+                )
         except SetpointRefused as error:
             raise ConfigurationError(f"parameter 'setpoint': {error}") from None
         return setpoint
 
     # Selection -------------------------------------------------------------------------
-    def on_request(self, name):
+    def on_request(self, name: str) -> None:
         """A requested selection (/arm/active_controller); ignored once the simulator confirms one."""
         if not self._confirmed_selection:
             self._select(name.strip())
 
-    def on_confirmed(self, name):
+    def on_confirmed(self, name: str) -> None:
         """The simulator's selection in force (/arm/active_controller_state)."""
         self._confirmed_selection = True
         self._select(name.strip())
@@ -144,26 +126,28 @@ class ControllerCore:
     # Deck motion -----------------------------------------------------------------------
     def _listen_if_used(self):
         """Set `listens_to_deck_motion` by the rule of the module doc."""
-        listens = self.law.needs_ship or any(setpoint is not None and setpoint.frame == "world"
-                                             for setpoint in (self._pending_setpoint, self.resolver.setpoint))
+        listens = self.law.needs_ship or any(
+            setpoint is not None and setpoint.frame == "world"
+            for setpoint in (self._pending_setpoint, self.resolver.setpoint)
+        )
         if self.listens_to_deck_motion and not listens:
             self._forget_deck_motion()
         self.listens_to_deck_motion = listens
 
     def _forget_deck_motion(self):
-        self.ships = DeckSampleBuffer()
+        self.ships = DeckSampleHistory()
         if self.ship_source == "imu":
             self.imu = ImuDeckEstimator(self.arm.gravity, self._imu_rate_cutoff)
         else:
-            self.pairs = MessagePairs()
+            self.pairs = OdomAccelPairs()
 
-    def add_odom(self, data):
+    def add_odom(self, data: bytes) -> None:
         """Serialized /ship/odom bytes (a raw subscription: converting an Odometry to Python
         costs more than the law's update, and an inactive controller must keep pace)."""
         if self.listens_to_deck_motion:
             self._add_ship("odom", data)
 
-    def add_accel(self, data):
+    def add_accel(self, data: bytes) -> None:
         """Serialized /ship/accel bytes (see add_odom)."""
         if self.listens_to_deck_motion:
             self._add_ship("accel", data)
@@ -180,7 +164,7 @@ class ControllerCore:
             return
         self.add_deck_sample(stamp, deck_samples(np.array([row]))[0])  # messages_to_sample's arithmetic
 
-    def has_deck_motion_for(self, stamp_ns):
+    def has_deck_motion_for(self, stamp_ns: int) -> bool:
         """False while the core listens to deck motion and holds no sample stamped at or
         after `stamp_ns`: the state's own sample may still be on its way (the node waits
         for it a little, so the answer does not depend on delivery timing)."""
@@ -189,32 +173,42 @@ class ControllerCore:
         newest = self.ships.newest_ns
         return newest is not None and newest >= stamp_ns
 
-    def add_deck_sample(self, stamp_ns, sample):
+    def add_deck_sample(self, stamp_ns: int, sample: DeckSample) -> None:
         """A deck sample (world frame) stamped `stamp_ns`, as messages_to_sample (or
         deck_messages.deck_samples on the same numbers) gives it; dropped when not listening."""
         if self.listens_to_deck_motion:
             self.ships.add(stamp_ns, sample)
 
-    def add_imu(self, message):
+    def add_imu(self, message: Imu) -> None:
         o, w, f = message.orientation, message.angular_velocity, message.linear_acceleration
-        self.add_imu_reading(time_to_ns(message.header.stamp), (o.x, o.y, o.z, o.w), (w.x, w.y, w.z), (f.x, f.y, f.z))
+        self.add_imu_reading(
+            time_to_ns(message.header.stamp), (o.x, o.y, o.z, o.w), (w.x, w.y, w.z), (f.x, f.y, f.z)
+        )
 
-    def add_imu_reading(self, stamp_ns, orientation, angular_velocity, specific_force):
+    def add_imu_reading(
+        self,
+        stamp_ns: int,
+        orientation: Sequence[float],
+        angular_velocity: Sequence[float],
+        specific_force: Sequence[float],
+    ) -> None:
         """The numbers of a /ship/imu message stamped `stamp_ns`: quaternion (x, y, z, w),
         angular velocity [rad/s] and specific force [m/s²] in `deck` axes; dropped when not listening."""
         if self.listens_to_deck_motion:
-            self.ships.add(stamp_ns, self.imu.update(stamp_ns / NS_PER_S, orientation, angular_velocity, specific_force))
+            self.ships.add(
+                stamp_ns, self.imu.update(stamp_ns / NS_PER_S, orientation, angular_velocity, specific_force)
+            )
 
     def _deck_pose_sample(self, ship):
         """The deck sample if it carries the deck's pose (not with an IMU), else None."""
         return ship if self.ship_source == "odom_accel" else None
 
     # Setpoints -------------------------------------------------------------------------
-    def offer_point_setpoint(self, message):
+    def offer_point_setpoint(self, message: PointStamped) -> None:
         """A PointStamped tip setpoint (/arm/setpoint)."""
         self._take_setpoint(lambda: point_setpoint(message))
 
-    def offer_joint_setpoint(self, message):
+    def offer_joint_setpoint(self, message: JointState) -> None:
         """A JointState joint setpoint (/arm/setpoint_joints)."""
         self._take_setpoint(lambda: joint_setpoint(message, self.joint_names))
 
@@ -234,17 +228,22 @@ class ControllerCore:
         try:
             self.resolver.request(setpoint, q, self._deck_pose_sample(ship), self.law.set_target)
         except SetpointRefused as error:
-            self._refuse(f"setpoint {setpoint.frame} {np.asarray(setpoint.value).tolist()} refused: {error}; "
-                         f"keeping the previous target")
+            self._refuse(
+                f"setpoint {setpoint.frame} {np.asarray(setpoint.value).tolist()} refused: {error}; "
+                f"keeping the previous target"
+            )
             return
-        self._log("info", f"{self.law_name}: holding {setpoint.frame} setpoint {np.asarray(setpoint.value).tolist()}")
+        self._log(
+            "info",
+            f"{self.law_name}: holding {setpoint.frame} setpoint {np.asarray(setpoint.value).tolist()}",
+        )
 
     def _refuse(self, text):
         self._log("warning", f"{self.law_name}: {text}")
         self._problem(DiagnosticStatus.WARN, text, None)
 
     # The loop --------------------------------------------------------------------------
-    def answer(self, message):
+    def answer(self, message: JointState) -> JointState | None:
         """The command (JointState name + effort, stamped as the state) answering the
         /joint_states `message`, or None when the state cannot be read (reported). The
         same message object each time, refilled (publish it before the next answer)."""
@@ -256,15 +255,16 @@ class ControllerCore:
             self._count_state(stamp_ns)
             self._problem(DiagnosticStatus.ERROR, f"state not answered: {error}", stamp_ns)
             return None
-        return torque_message(stamp, self.joint_names, self.answer_state(stamp_ns, q, v),
-                              self._command_message)
+        return torque_message(
+            stamp, self.joint_names, self.answer_state(stamp_ns, q, v), self._command_message
+        )
 
     def _count_state(self, stamp):
         if self.states == 0:
             self._log("info", f"{self.law_name}: first /joint_states at t = {stamp / NS_PER_S:.3f} s")
         self.states += 1
 
-    def answer_state(self, stamp_ns, q, v):
+    def answer_state(self, stamp_ns: int, q: Sequence[float], v: Sequence[float]) -> list[float]:
         """The joint torques [N·m] (a new list of floats, in `joint_names` order) answering
         the state stamped `stamp_ns` with positions `q` and velocities `v` (float sequences
         in that order, which the core may keep: not to be modified afterwards): what
@@ -277,8 +277,11 @@ class ControllerCore:
                 ship = found[1]
             elif self.law.needs_ship and not self._said_no_ship:
                 self._said_no_ship = True
-                self._log("warning", f"{self.law_name}: no deck motion at t = {stamp_ns / NS_PER_S:.3f} s yet "
-                                     f"(ship_source {self.ship_source}); running without it until it comes")
+                self._log(
+                    "warning",
+                    f"{self.law_name}: no deck motion at t = {stamp_ns / NS_PER_S:.3f} s yet "
+                    f"(ship_source {self.ship_source}); running without it until it comes",
+                )
         self._last_state = (q, ship)
         if self._pending_setpoint is not None:
             self._resolve_pending(q, ship)
@@ -292,7 +295,9 @@ class ControllerCore:
         torque = law.torques(t, q, v, ship)
         problem = law.last_fault or self.resolver.problem
         if problem is not None:
-            self._problem(DiagnosticStatus.ERROR if law.last_fault else DiagnosticStatus.WARN, problem, stamp_ns)
+            self._problem(
+                DiagnosticStatus.ERROR if law.last_fault else DiagnosticStatus.WARN, problem, stamp_ns
+            )
         elif self._in_trouble:
             self._in_trouble = False
             self._report(DiagnosticStatus.OK, "normal operation", stamp_ns)
@@ -313,7 +318,9 @@ class ControllerCore:
         try:
             self.law.set_target(target, rate)
         except ValueError as error:
-            self._problem(DiagnosticStatus.WARN, f"moving target refused: {error}; keeping the previous one", None)
+            self._problem(
+                DiagnosticStatus.WARN, f"moving target refused: {error}; keeping the previous one", None
+            )
 
     def _problem(self, level, text, stamp):
         self._in_trouble = True

@@ -6,14 +6,15 @@ external shutdown end quietly with status 0; a node ends itself with a status by
 NodeExit (with the default executor) or by setting `node.pending_exit = NodeExit(...)`
 (either).
 """
+
 import sys
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
 
+from shipsim_common.errors import ConfigurationError
 
-class ConfigurationError(Exception):
-    """A start-up problem the user can fix; the message says what and how."""
+__all__ = ["ConfigurationError", "EventsLoop", "NodeExit", "run_node"]
 
 
 class NodeExit(Exception):
