@@ -45,7 +45,8 @@ $(STAMP): $(DEPS_STAMP) $(COMPILED_STAMP) $(SOURCES)
 # The typed public API mypy checks (what it imports is read for its types only).
 TYPED_API := arm_dynamics_pkg/arm_dynamics_pkg/arm.py ship_motion_pkg/ship_motion_pkg/deck_motion.py \
 	controllers_pkg/controllers_pkg/laws/__init__.py controllers_pkg/controllers_pkg/laws/base.py \
-	controllers_pkg/controllers_pkg/controller_core.py bringup_scripts/bringup_scripts/inprocess_runner.py
+	controllers_pkg/controllers_pkg/controller_core.py bringup_scripts/bringup_scripts/inprocess_runner.py \
+	recording_pkg/recording_pkg/run_file/writer.py
 
 # Lint, format and types (settings in pyproject.toml); part of `make test`.
 lint: $(DEPS_STAMP)

@@ -9,6 +9,7 @@ has it), so the cost of the library is a ratio measured on one machine at one ti
 Publishers and the recorder run as separate processes on a DDS domain of their own,
 on loopback; every process started here is killed (by its process group) at the end.
 """
+
 import os
 import signal
 import subprocess
@@ -78,16 +79,19 @@ DEMO_TOPICS = [
 
 def _environment():
     env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join(SOURCES + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
-    env["ROS_DOMAIN_ID"] = str(201 + os.getpid() % 29)   # clear of the test domains (1-200)
+    env["PYTHONPATH"] = os.pathsep.join(
+        SOURCES + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p]
+    )
+    env["ROS_DOMAIN_ID"] = str(201 + os.getpid() % 29)  # clear of the test domains (1-200)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env.setdefault("AMENT_PREFIX_PATH", sys.prefix)
     return env
 
 
 def _start(argv, env):
-    return subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            start_new_session=True)
+    return subprocess.Popen(
+        argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True
+    )
 
 
 def _stop(process, sig=signal.SIGINT, timeout=30):
@@ -128,9 +132,16 @@ def writer_throughput(folder, sources=None, count=200_000):
     new process whose recording_pkg comes from `sources` (default: this tree)."""
     env = _environment()
     if sources:
-        env["PYTHONPATH"] = os.pathsep.join([os.path.join(sources, p) for p in ("shipsim_common", "recording_pkg")])
-    result = subprocess.run([sys.executable, "-c", WRITER_LOOP, os.path.join(folder, "writer.mcap"), str(count)],
-                            env=env, capture_output=True, text=True, check=True)
+        env["PYTHONPATH"] = os.pathsep.join(
+            [os.path.join(sources, p) for p in ("shipsim_common", "recording_pkg")]
+        )
+    result = subprocess.run(
+        [sys.executable, "-c", WRITER_LOOP, os.path.join(folder, "writer.mcap"), str(count)],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     return float(result.stdout.split()[-1])
 
 
@@ -138,8 +149,19 @@ def hand_written_sources(folder):
     """The tree of HAND_WRITTEN_WRITER_COMMIT's packages in `folder`, or None without that history."""
     target = os.path.join(folder, "hand_written")
     try:
-        archive = subprocess.run(["git", "-C", str(ROOT), "archive", HAND_WRITTEN_WRITER_COMMIT, "shipsim_common",
-                                  "recording_pkg"], capture_output=True, check=True).stdout
+        archive = subprocess.run(
+            [
+                "git",
+                "-C",
+                str(ROOT),
+                "archive",
+                HAND_WRITTEN_WRITER_COMMIT,
+                "shipsim_common",
+                "recording_pkg",
+            ],
+            capture_output=True,
+            check=True,
+        ).stdout
         os.makedirs(target)
         subprocess.run(["tar", "-x", "-C", target], input=archive, check=True)
     except (OSError, subprocess.CalledProcessError):
@@ -150,14 +172,38 @@ def hand_written_sources(folder):
 def record_publishers(folder, name, topics, duration, burst):
     """Publish `topics` from another process while the recorder records; (sent, recorded, rate)."""
     import json
+
     env = _environment()
     path = os.path.join(folder, f"{name}.mcap")
-    recorder = _start([sys.executable, "-m", "recording_pkg.recorder.recorder_node", "-o", path, "--overwrite", "--no-tf",
-                       "--queue-depth", "20000", "--topics", *[t[0] for t in topics]], env)
+    recorder = _start(
+        [
+            sys.executable,
+            "-m",
+            "recording_pkg.recorder.recorder_node",
+            "-o",
+            path,
+            "--overwrite",
+            "--no-tf",
+            "--queue-depth",
+            "20000",
+            "--topics",
+            *[t[0] for t in topics],
+        ],
+        env,
+    )
     try:
         time.sleep(1.5)
-        publisher = _start([sys.executable, "-c", PUBLISHER, json.dumps(topics), str(duration),
-                            "burst" if burst else "paced"], env)
+        publisher = _start(
+            [
+                sys.executable,
+                "-c",
+                PUBLISHER,
+                json.dumps(topics),
+                str(duration),
+                "burst" if burst else "paced",
+            ],
+            env,
+        )
         output, _ = publisher.communicate(timeout=duration + 60)
         report = json.loads(output.strip().splitlines()[-1])
     finally:
@@ -180,12 +226,24 @@ def analysis_time(folder, sources=None):
         write_synthetic_run(path, SyntheticRun(duration=120.0, rate=1000.0))
     env = _environment()
     if sources:
-        env["PYTHONPATH"] = os.pathsep.join([os.path.join(sources, p) for p in ("shipsim_common", "recording_pkg")])
+        env["PYTHONPATH"] = os.pathsep.join(
+            [os.path.join(sources, p) for p in ("shipsim_common", "recording_pkg")]
+        )
     start = time.perf_counter()
     module = "recording_pkg.analyze_command" if sources else "recording_pkg.analysis.command"
-    subprocess.run([sys.executable, "-m", module, path, "-o",
-                    os.path.join(folder, "report-old" if sources else "report")],
-                   env=env, check=True, capture_output=True)
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            module,
+            path,
+            "-o",
+            os.path.join(folder, "report-old" if sources else "report"),
+        ],
+        env=env,
+        check=True,
+        capture_output=True,
+    )
     seconds = time.perf_counter() - start
     with open(path, "rb") as handle:
         messages = make_reader(handle).get_summary().statistics.message_count
@@ -201,19 +259,28 @@ def deck_cdr_against_rosbags():
 
     from bench._timing import best_per_call
     from recording_pkg.run_file.message_types import STORE, deserialize, from_rclpy
+
     row = [0.1 * k for k in range(19)]
     odom, accel = (from_rclpy(m) for m in fields_to_messages(0, row))
     ours = best_per_call(lambda k: cdr_fields(*odom_accel_cdr(k, row)), 2000)
 
     def through_rosbags(k):
         odom.header.stamp.nanosec = accel.header.stamp.nanosec = k
-        data = (STORE.serialize_cdr(odom, "nav_msgs/msg/Odometry"), STORE.serialize_cdr(accel, "geometry_msgs/msg/AccelStamped"))
+        data = (
+            STORE.serialize_cdr(odom, "nav_msgs/msg/Odometry"),
+            STORE.serialize_cdr(accel, "geometry_msgs/msg/AccelStamped"),
+        )
         deserialize(data[0], "nav_msgs/msg/Odometry"), deserialize(data[1], "geometry_msgs/msg/AccelStamped")
 
     theirs = best_per_call(through_rosbags, 2000)
-    return {"name": "recording: deck_cdr pair encode+decode vs rosbags", "value": round(theirs / ours, 1), "unit": "x",
-            "target": "> 1 (keeps deck_cdr)", "note": f"deck_cdr {ours * 1e6:.1f} us, rosbags {theirs * 1e6:.1f} us "
-            "per odom+accel pair written and read back"}
+    return {
+        "name": "recording: deck_cdr pair encode+decode vs rosbags",
+        "value": round(theirs / ours, 1),
+        "unit": "x",
+        "target": "> 1 (keeps deck_cdr)",
+        "note": f"deck_cdr {ours * 1e6:.1f} us, rosbags {theirs * 1e6:.1f} us "
+        "per odom+accel pair written and read back",
+    }
 
 
 def run():
@@ -222,33 +289,66 @@ def run():
         library = writer_throughput(folder)
         old_sources = hand_written_sources(folder)
         hand_written = writer_throughput(folder, old_sources) if old_sources else None
-        rows.append({"name": "recording: RunWriter sustained write (mcap library)", "value": round(library),
-                     "unit": "msg/s", "target": ">= 100000",
-                     "note": "120 random bytes each, zstd 1 MiB chunks, best of 3; " + (
-                         f"hand-written writer of {HAND_WRITTEN_WRITER_COMMIT} in this run: {hand_written:.0f} msg/s, "
-                         f"ratio library / hand-written {library / hand_written:.2f}" if hand_written else
-                         f"no git history of {HAND_WRITTEN_WRITER_COMMIT} to time the hand-written writer")})
+        rows.append(
+            {
+                "name": "recording: RunWriter sustained write (mcap library)",
+                "value": round(library),
+                "unit": "msg/s",
+                "target": ">= 100000",
+                "note": "120 random bytes each, zstd 1 MiB chunks, best of 3; "
+                + (
+                    f"hand-written writer of {HAND_WRITTEN_WRITER_COMMIT} in this run: {hand_written:.0f} msg/s, "
+                    f"ratio library / hand-written {library / hand_written:.2f}"
+                    if hand_written
+                    else f"no git history of {HAND_WRITTEN_WRITER_COMMIT} to time the hand-written writer"
+                ),
+            }
+        )
         topics = [(f"/bench/t{i}", "sensor_msgs.msg", "JointState", 1000.0) for i in range(4)]
         sent, recorded, rate, _ = record_publishers(folder, "burst", topics, 5.0, burst=True)
-        rows.append({"name": "recording: recorder node sustained write", "value": round(rate), "unit": "msg/s",
-                     "target": ">= 20000", "note": f"4 topics published as fast as one Python process can; "
-                     f"{sum(sent.values())} sent, {sum(recorded.values())} recorded; 2 cores shared with the publisher"})
+        rows.append(
+            {
+                "name": "recording: recorder node sustained write",
+                "value": round(rate),
+                "unit": "msg/s",
+                "target": ">= 20000",
+                "note": f"4 topics published as fast as one Python process can; "
+                f"{sum(sent.values())} sent, {sum(recorded.values())} recorded; 2 cores shared with the publisher",
+            }
+        )
         sent, recorded, _, _ = record_publishers(folder, "demo", DEMO_TOPICS, 10.0, burst=False)
         drops = {t: sent[t] - recorded.get(t, 0) for t in sent}
-        rows.append({"name": "recording: drops, demo topics at 1 kHz control rate", "value": sum(drops.values()),
-                     "unit": "messages", "target": "0",
-                     "note": f"{sum(sent.values())} published in 10 s; dropped per topic: "
-                     + (", ".join(f"{t} {d}" for t, d in drops.items() if d) or "none")})
+        rows.append(
+            {
+                "name": "recording: drops, demo topics at 1 kHz control rate",
+                "value": sum(drops.values()),
+                "unit": "messages",
+                "target": "0",
+                "note": f"{sum(sent.values())} published in 10 s; dropped per topic: "
+                + (", ".join(f"{t} {d}" for t, d in drops.items() if d) or "none"),
+            }
+        )
         seconds, messages = analysis_time(folder)
         try:
             old = analysis_time(folder, old_sources)[0] if old_sources else None
         except subprocess.CalledProcessError:
             old = None
-        rows.append({"name": "recording: analyze a 120 s, 1 kHz run", "value": round(seconds, 2), "unit": "s",
-                     "target": "< 10", "note": f"{messages} messages; metrics.json, report.md, figures, "
-                     "new process (imports included); " + (
-                         f"the hand-written reader of {HAND_WRITTEN_WRITER_COMMIT} in this run: {old:.2f} s, "
-                         f"ratio {seconds / old:.2f}" if old else "no git history to time the hand-written reader")})
+        rows.append(
+            {
+                "name": "recording: analyze a 120 s, 1 kHz run",
+                "value": round(seconds, 2),
+                "unit": "s",
+                "target": "< 10",
+                "note": f"{messages} messages; metrics.json, report.md, figures, "
+                "new process (imports included); "
+                + (
+                    f"the hand-written reader of {HAND_WRITTEN_WRITER_COMMIT} in this run: {old:.2f} s, "
+                    f"ratio {seconds / old:.2f}"
+                    if old
+                    else "no git history to time the hand-written reader"
+                ),
+            }
+        )
     return rows
 
 

@@ -4,6 +4,7 @@ Executables are launchers installed as data files into lib/recording_pkg/, so a 
 `ros2 run recording_pkg <exe>` finds them after colcon build and after a pip install alike
 (a wheel ignores setup.cfg's install_scripts, so console_scripts would land in bin/).
 """
+
 import os
 
 from setuptools import find_packages, setup
@@ -25,7 +26,9 @@ def launchers():
         module, function = target.split(":")
         path = os.path.join(folder, exe)
         with open(path, "w") as f:
-            f.write(f"#!/usr/bin/env python3\nimport sys\nfrom {module} import {function}\nsys.exit({function}())\n")
+            f.write(
+                f"#!/usr/bin/env python3\nimport sys\nfrom {module} import {function}\nsys.exit({function}())\n"
+            )
         os.chmod(path, 0o755)
         paths.append(path)
     return paths
@@ -48,7 +51,9 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
         ("lib/" + PACKAGE, launchers()),
-    ] + share_files("models") + share_files("scenarios"),
+    ]
+    + share_files("models")
+    + share_files("scenarios"),
     install_requires=["setuptools"],
     zip_safe=True,
     maintainer="Shipboard manipulator simulator maintainers",

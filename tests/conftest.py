@@ -151,12 +151,13 @@ def streamed_counts(path):
     """/counter values the library's non-seeking reader gets before the first unreadable byte."""
     values = []
     from mcap.reader import NonSeekingReader
+
     with open(path, "rb") as handle:
         try:
             for _, channel, message in NonSeekingReader(handle).iter_messages(log_time_order=False):
                 if channel.topic == "/counter":
                     values.append(int.from_bytes(message.data[4:8], "little"))
-        except Exception:   # the cut: whatever the library raises on the open chunk's partial bytes
+        except Exception:  # the cut: whatever the library raises on the open chunk's partial bytes
             pass
     return values
 

@@ -5,8 +5,25 @@
 - `recorder`, `replay`: the nodes;
 - `analysis`: metrics and the report (`analyze`).
 """
-from recording_pkg.run_file import (RunFile, RunFileError, RunWriteError, RunWriter, iter_messages, load_topics,
-                                    open_run, recover)
 
-__all__ = ["RunFile", "RunFileError", "RunWriteError", "RunWriter", "iter_messages", "load_topics", "open_run",
-           "recover"]
+from recording_pkg.run_file import (
+    RunFile,
+    RunFileError,
+    RunWriteError,
+    RunWriter,
+    iter_messages,
+    load_topics,
+    open_run,
+    recover,
+)
+
+__all__ = [
+    "RunFile",
+    "RunFileError",
+    "RunWriteError",
+    "RunWriter",
+    "iter_messages",
+    "load_topics",
+    "open_run",
+    "recover",
+]

@@ -1,4 +1,5 @@
 """The rclpy side of the run format: message classes by type name, QoS to and from rosbag2 dicts."""
+
 import importlib
 
 from rclpy.duration import Duration
@@ -7,8 +8,12 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProf
 from recording_pkg.run_file import rosbag2_layout
 from recording_pkg.run_file.message_types import full_name
 
-_POLICIES = {"history": HistoryPolicy, "reliability": ReliabilityPolicy, "durability": DurabilityPolicy,
-             "liveliness": LivelinessPolicy}
+_POLICIES = {
+    "history": HistoryPolicy,
+    "reliability": ReliabilityPolicy,
+    "durability": DurabilityPolicy,
+    "liveliness": LivelinessPolicy,
+}
 _DURATIONS = ("deadline", "lifespan", "liveliness_lease_duration")
 
 
@@ -24,8 +29,12 @@ def message_class(type_name):
 def offered_profile(qos):
     """A discovered publisher's QoSProfile as a `rosbag2_layout.qos_profile` dict."""
     values = {name: getattr(qos, name).name.lower() for name in _POLICIES}
-    return rosbag2_layout.qos_profile(depth=qos.depth, avoid_ros_namespace_conventions=qos.avoid_ros_namespace_conventions,
-                                   **{f"{name}_ns": getattr(qos, name).nanoseconds for name in _DURATIONS}, **values)
+    return rosbag2_layout.qos_profile(
+        depth=qos.depth,
+        avoid_ros_namespace_conventions=qos.avoid_ros_namespace_conventions,
+        **{f"{name}_ns": getattr(qos, name).nanoseconds for name in _DURATIONS},
+        **values,
+    )
 
 
 def qos_from_profile(profile):

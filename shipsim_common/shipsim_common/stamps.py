@@ -1,4 +1,5 @@
 """Sim time as integer nanoseconds, so lockstep stamps match exactly (no float drift)."""
+
 import struct
 
 from builtin_interfaces.msg import Time

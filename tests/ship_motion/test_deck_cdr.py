@@ -85,16 +85,23 @@ def test_our_bytes_are_byte_for_byte_what_rosbags_serialises_for_the_same_messag
     """rosbags' typestore (independent of rclpy and of us) writes zero padding and no tail,
     as deck_cdr does: the bytes must be identical, and rosbags' strict reader takes ours."""
     from recording_pkg.run_file.message_types import STORE, from_rclpy
+
     for seed in range(10):
         row = _row(seed)
         odom, accel = odom_accel_cdr(STAMP_NS, row)
         odom_message, accel_message = fields_to_messages(STAMP_NS, row)
         assert odom == bytes(STORE.serialize_cdr(from_rclpy(odom_message), "nav_msgs/msg/Odometry"))
-        assert accel == bytes(STORE.serialize_cdr(from_rclpy(accel_message), "geometry_msgs/msg/AccelStamped"))
+        assert accel == bytes(
+            STORE.serialize_cdr(from_rclpy(accel_message), "geometry_msgs/msg/AccelStamped")
+        )
         reading = (row[0:4], row[4:7], row[7:10])
-        assert imu_cdr(STAMP_NS, *reading) == bytes(STORE.serialize_cdr(
-            from_rclpy(imu_message(STAMP_NS, *reading)), "sensor_msgs/msg/Imu"))
-        assert wave_elevation_cdr(STAMP_NS, row[11]) == bytes(STORE.serialize_cdr(
-            from_rclpy(wave_elevation_message(STAMP_NS, row[11])), "geometry_msgs/msg/PointStamped"))
+        assert imu_cdr(STAMP_NS, *reading) == bytes(
+            STORE.serialize_cdr(from_rclpy(imu_message(STAMP_NS, *reading)), "sensor_msgs/msg/Imu")
+        )
+        assert wave_elevation_cdr(STAMP_NS, row[11]) == bytes(
+            STORE.serialize_cdr(
+                from_rclpy(wave_elevation_message(STAMP_NS, row[11])), "geometry_msgs/msg/PointStamped"
+            )
+        )
         STORE.deserialize_cdr(odom, "nav_msgs/msg/Odometry")
         STORE.deserialize_cdr(accel, "geometry_msgs/msg/AccelStamped")

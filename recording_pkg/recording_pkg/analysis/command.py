@@ -6,6 +6,7 @@ metrics.json is {"runs": [one entry per run, see metrics.run_metrics, plus "labe
 A file that is not a run stops with one line naming it (status 2); a truncated file is
 analysed up to its last complete chunk, with a one-line warning.
 """
+
 import argparse
 import os
 import sys
@@ -20,13 +21,23 @@ def command_line_parser():
     parser = argparse.ArgumentParser(
         prog="analyze",
         description="Tip error (deck and world, metres and inches), torques, ship motion statistics, controller "
-                    "switches and watchdog events of MCAP runs, as metrics.json and report.md with figures "
-                    "like the paper's Fig. 1 and Figs. 6-9 (several runs side by side).")
+        "switches and watchdog events of MCAP runs, as metrics.json and report.md with figures "
+        "like the paper's Fig. 1 and Figs. 6-9 (several runs side by side).",
+    )
     parser.add_argument("runs", nargs="+", metavar="RUN.mcap", help="MCAP files recorded from the simulator")
-    parser.add_argument("-o", "--output", required=True, metavar="OUTDIR",
-                        help="folder for metrics.json, report.md and figures/ (created if missing)")
-    parser.add_argument("--labels", nargs="+", metavar="LABEL",
-                        help="one name per run for tables and figures (default: file names)")
+    parser.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        metavar="OUTDIR",
+        help="folder for metrics.json, report.md and figures/ (created if missing)",
+    )
+    parser.add_argument(
+        "--labels",
+        nargs="+",
+        metavar="LABEL",
+        help="one name per run for tables and figures (default: file names)",
+    )
     return parser
 
 
@@ -48,7 +59,10 @@ def analyze(paths, output, labels=None):
         except ValueError as error:
             raise ValueError(f"{run.path}: {error}") from None
         if metrics[-1]["missing_states"]["count"]:
-            print(f"analyze: warning: {run.path}: {missing_states_text(metrics[-1]['missing_states'])}", file=sys.stderr)
+            print(
+                f"analyze: warning: {run.path}: {missing_states_text(metrics[-1]['missing_states'])}",
+                file=sys.stderr,
+            )
     return write_report(runs, metrics, labels, output)
 
 

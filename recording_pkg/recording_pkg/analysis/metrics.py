@@ -21,6 +21,7 @@ pitch, yaw (R = Rz(yaw)·Ry(pitch)·Rx(roll), ARCHITECTURE.md) with mean, standa
 extremes, significant double amplitude 4σ (the narrow-band estimate of H1/3, cf. the
 paper's Table 1) and the period at the spectral peak.
 """
+
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -32,7 +33,7 @@ from recording_pkg.analysis.tip_reference import FRAMES, reference_note, referen
 METRES_PER_INCH = 0.0254
 SHIP_DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 DIAGNOSTIC_LEVELS = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}
-_STILL = 1e-12   # m or rad: a degree of freedom that does not move has no spectral peak
+_STILL = 1e-12  # m or rad: a degree of freedom that does not move has no spectral peak
 
 
 def normalised_quaternion_matrices(quaternions):
@@ -65,10 +66,10 @@ def deck_pose_at(t, deck_position, deck_orientation):
 class TipErrors:
     """The tip error of a run (see the module doc) and what it was measured with."""
 
-    errors: dict                  # frame -> (t (n,), e (n, 3)) for "deck" and "world"
-    pieces: list                  # tip_reference.ReferencePiece in time order
-    tips: dict                    # frame -> where its tip positions come from
-    left_out: dict = field(default_factory=dict)   # frame -> why it (or some of its samples) has no error
+    errors: dict  # frame -> (t (n,), e (n, 3)) for "deck" and "world"
+    pieces: list  # tip_reference.ReferencePiece in time order
+    tips: dict  # frame -> where its tip positions come from
+    left_out: dict = field(default_factory=dict)  # frame -> why it (or some of its samples) has no error
 
 
 def frame_tips(run):
@@ -85,8 +86,11 @@ def frame_tips(run):
                 continue
             t, values = tips[other].t, np.asarray(tips[other].values, dtype=float)
             origin, rotation = deck_pose_at(t, run.deck_position, run.deck_orientation)
-            derived = np.einsum("nji,nj->ni", rotation, values - origin) if frame == "deck" else \
-                origin + np.einsum("nij,nj->ni", rotation, values)
+            derived = (
+                np.einsum("nji,nj->ni", rotation, values - origin)
+                if frame == "deck"
+                else origin + np.einsum("nij,nj->ni", rotation, values)
+            )
             tips[frame], sources[frame] = Series(t, derived), f"{sources[other]} and /ship/odom"
     return tips, sources
 
@@ -123,14 +127,16 @@ def tip_error_analysis(run):
         other = valid & (held_in != "") & (held_in != frame)
         if other.any() and not have_deck_pose:
             piece = pieces[index[np.argmax(other)]]
-            result.left_out[frame] = f"{piece.source} is in {piece.frame}: without /ship/odom it cannot be seen in {frame}"
+            result.left_out[frame] = (
+                f"{piece.source} is in {piece.frame}: without /ship/odom it cannot be seen in {frame}"
+            )
         elif other.any():
             origin, rotation = deck_pose_at(tip.t[other], run.deck_position, run.deck_orientation)
-            if frame == "world":     # deck-held targets seen in world
+            if frame == "world":  # deck-held targets seen in world
                 target[other] = origin + np.einsum("nij,nj->ni", rotation, target[other])
-            else:                    # world-held targets seen from the deck
+            else:  # world-held targets seen from the deck
                 target[other] = np.einsum("nji,nj->ni", rotation, target[other] - origin)
-            other[:] = False         # carried over: compared like the rest
+            other[:] = False  # carried over: compared like the rest
         valid &= ~unknown & ~other
         if valid.any():
             result.errors[frame] = (tip.t[valid], (np.asarray(tip.values, dtype=float) - target)[valid])
@@ -151,23 +157,29 @@ def tip_errors(run):
 
 def _magnitude_stats(values):
     magnitude = np.abs(values)
-    rms = float(np.sqrt(np.mean(magnitude ** 2)))
+    rms = float(np.sqrt(np.mean(magnitude**2)))
     peak = float(np.max(magnitude))
     return {"rms_m": rms, "max_m": peak, "rms_in": rms / METRES_PER_INCH, "max_in": peak / METRES_PER_INCH}
 
 
-REFERENCE_PIECES_LISTED = 20   # metrics.json lists this many pieces (a streamed setpoint has thousands)
+REFERENCE_PIECES_LISTED = 20  # metrics.json lists this many pieces (a streamed setpoint has thousands)
 
 
 def tip_error_metrics(run):
     analysis = tip_error_analysis(run)
     pieces = analysis.pieces
-    result = {"setpoint": _note(analysis),
-              "reference": [piece.as_dict() for piece in pieces[:REFERENCE_PIECES_LISTED]],
-              "reference_pieces": len(pieces), "tip_source": analysis.tips}
+    result = {
+        "setpoint": _note(analysis),
+        "reference": [piece.as_dict() for piece in pieces[:REFERENCE_PIECES_LISTED]],
+        "reference_pieces": len(pieces),
+        "tip_source": analysis.tips,
+    }
     for frame, (t, e) in analysis.errors.items():
-        result[frame] = {"horizontal": _magnitude_stats(np.hypot(e[:, 0], e[:, 1])),
-                         "vertical": _magnitude_stats(e[:, 2]), "samples": int(len(t))}
+        result[frame] = {
+            "horizontal": _magnitude_stats(np.hypot(e[:, 0], e[:, 1])),
+            "vertical": _magnitude_stats(e[:, 2]),
+            "samples": int(len(t)),
+        }
     if analysis.left_out:
         result["left_out"] = analysis.left_out
     return result
@@ -177,10 +189,13 @@ def torque_metrics(series):
     values = np.asarray(series.values, dtype=float)
     if values.ndim != 2 or values.shape[1] == 0:
         return {}
-    rms = np.sqrt(np.mean(values ** 2, axis=0))
+    rms = np.sqrt(np.mean(values**2, axis=0))
     peak = np.max(np.abs(values), axis=0)
-    names = series.names if series.names and len(series.names) == values.shape[1] else \
-        [f"joint{i}" for i in range(values.shape[1])]
+    names = (
+        series.names
+        if series.names and len(series.names) == values.shape[1]
+        else [f"joint{i}" for i in range(values.shape[1])]
+    )
     return {name: {"rms_Nm": float(r), "peak_Nm": float(p)} for name, r, p in zip(names, rms, peak)}
 
 
@@ -192,7 +207,7 @@ def ship_motion(run):
     return run.deck_position.t, np.column_stack([run.deck_position.values, np.unwrap(angles, axis=0)])
 
 
-SPECTRUM_SEGMENT_S = 60.0   # Welch segment: resolves 2π/60 rad/s, ample for wave periods of 3-20 s
+SPECTRUM_SEGMENT_S = 60.0  # Welch segment: resolves 2π/60 rad/s, ample for wave periods of 3-20 s
 
 
 def welch_psd(samples, dt, segment):
@@ -202,11 +217,11 @@ def welch_psd(samples, dt, segment):
     because importing scipy.signal costs a seventh of the analysis time budget)."""
     step = segment - segment // 2
     count = 1 + (len(samples) - segment) // step
-    window = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(segment) / segment)   # periodic Hann
+    window = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(segment) / segment)  # periodic Hann
     frames = np.lib.stride_tricks.sliding_window_view(samples, segment)[::step][:count]
     frames = (frames - frames.mean(axis=1, keepdims=True)) * window
-    power = np.mean(np.abs(np.fft.rfft(frames, axis=1)) ** 2, axis=0) * dt / np.sum(window ** 2)
-    power[1:-1 if segment % 2 == 0 else None] *= 2          # fold the negative frequencies
+    power = np.mean(np.abs(np.fft.rfft(frames, axis=1)) ** 2, axis=0) * dt / np.sum(window**2)
+    power[1 : -1 if segment % 2 == 0 else None] *= 2  # fold the negative frequencies
     return np.fft.rfftfreq(segment, dt), power
 
 
@@ -236,9 +251,15 @@ def ship_motion_metrics(run):
         std = float(np.std(x))
         if std <= _STILL:
             peak = 0
-        result[dof] = {"unit": unit, "mean": float(np.mean(x)), "std": std, "min": float(np.min(x)),
-                       "max": float(np.max(x)), "significant_double_amplitude": 4 * std,
-                       "peak_period_s": float(2 * np.pi / omega[peak]) if peak and omega[peak] > 0 else None}
+        result[dof] = {
+            "unit": unit,
+            "mean": float(np.mean(x)),
+            "std": std,
+            "min": float(np.min(x)),
+            "max": float(np.max(x)),
+            "significant_double_amplitude": 4 * std,
+            "peak_period_s": float(2 * np.pi / omega[peak]) if peak and omega[peak] > 0 else None,
+        }
     return result
 
 
@@ -264,10 +285,16 @@ def diagnostic_events(run):
             level = status["level"]
             if level == 0:
                 continue
-            events.append({"time_s": float(t), "level": DIAGNOSTIC_LEVELS.get(level, str(level)),
-                           "name": status["name"], "message": status["message"],
-                           "hardware_id": status["hardware_id"],
-                           "values": {kv["key"]: kv["value"] for kv in status["values"]}})
+            events.append(
+                {
+                    "time_s": float(t),
+                    "level": DIAGNOSTIC_LEVELS.get(level, str(level)),
+                    "name": status["name"],
+                    "message": status["message"],
+                    "hardware_id": status["hardware_id"],
+                    "values": {kv["key"]: kv["value"] for kv in status["values"]},
+                }
+            )
     return events
 
 
@@ -289,15 +316,21 @@ def missing_states(run):
     step = float(np.median(spacing))
     missing = np.rint(spacing / step).astype(int) - 1
     widest, count = int(np.argmax(spacing)), int(missing[missing > 0].sum())
-    return {"count": count, "largest_gap_s": float(spacing[widest]), "at_s": float(t[widest]) if count else None}
+    return {
+        "count": count,
+        "largest_gap_s": float(spacing[widest]),
+        "at_s": float(t[widest]) if count else None,
+    }
 
 
 def missing_states_text(missing):
     """The `missing_states` entry as a phrase, or '' when none is missing."""
     if not missing["count"]:
         return ""
-    return (f"{missing['count']} states missing from /joint_states (widest gap {missing['largest_gap_s']:.3f} s "
-            f"after t = {missing['at_s']:.3f} s)")
+    return (
+        f"{missing['count']} states missing from /joint_states (widest gap {missing['largest_gap_s']:.3f} s "
+        f"after t = {missing['at_s']:.3f} s)"
+    )
 
 
 def run_metrics(run):
@@ -315,8 +348,10 @@ def run_metrics(run):
         "missing_states": missing_states(run),
         "message_counts": run.counts,
         "tip_error": tip_error_metrics(run),
-        "torque": {"applied": torque_metrics(run.joint_effort) if run.joint_effort is not None else {},
-                   "commands": {name: torque_metrics(s) for name, s in run.controller_torque.items()}},
+        "torque": {
+            "applied": torque_metrics(run.joint_effort) if run.joint_effort is not None else {},
+            "commands": {name: torque_metrics(s) for name, s in run.controller_torque.items()},
+        },
         "ship_motion": ship_motion_metrics(run),
         "controller_switches": controller_switches(run),
         "watchdog_events": [e for e in events if is_watchdog_event(e)],

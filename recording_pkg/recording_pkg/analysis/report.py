@@ -5,16 +5,23 @@ Figs. 6-9 (horizontal and vertical tip response; here the error from the setpoin
 column per run, e.g. without and with RLC), errors in inches with metres on the right
 axis.
 """
+
 import json
 import os
 
 import numpy as np
-from matplotlib.figure import Figure   # without pyplot: no GUI backend, faster to import
+from matplotlib.figure import Figure  # without pyplot: no GUI backend, faster to import
 
-from recording_pkg.analysis.metrics import METRES_PER_INCH, missing_states_text, motion_spectrum, ship_motion, tip_errors
+from recording_pkg.analysis.metrics import (
+    METRES_PER_INCH,
+    missing_states_text,
+    motion_spectrum,
+    ship_motion,
+    tip_errors,
+)
 
 FIGURE_DPI = 110
-PLOT_BUCKETS = 2000   # a line keeps each bucket's min and max: the envelope a figure can show
+PLOT_BUCKETS = 2000  # a line keeps each bucket's min and max: the envelope a figure can show
 
 
 def decimated(t, y):
@@ -30,8 +37,9 @@ def decimated(t, y):
 
 def _inches_with_metres(ax):
     ax.set_ylabel("error [in]")
-    ax.secondary_yaxis("right", functions=(lambda inch: inch * METRES_PER_INCH,
-                                           lambda m: m / METRES_PER_INCH)).set_ylabel("[m]")
+    ax.secondary_yaxis(
+        "right", functions=(lambda inch: inch * METRES_PER_INCH, lambda m: m / METRES_PER_INCH)
+    ).set_ylabel("[m]")
     ax.grid(True, alpha=0.3)
 
 
@@ -84,7 +92,9 @@ def response_figure(errors, labels, path, vertical):
             if row == len(frames) - 1:
                 ax.set_xlabel("t [s]")
     kind = "Vertical" if vertical else "Horizontal"
-    figure.suptitle(f"{kind} tip response: error from the setpoint (cf. paper Figs. {'7, 9' if vertical else '6, 8'})")
+    figure.suptitle(
+        f"{kind} tip response: error from the setpoint (cf. paper Figs. {'7, 9' if vertical else '6, 8'})"
+    )
     figure.savefig(path, dpi=FIGURE_DPI)
     return True
 
@@ -94,8 +104,10 @@ def _number(value, digits=4):
 
 
 def _error_table(metrics, labels):
-    lines = ["| run | frame | horizontal RMS | horizontal max | vertical RMS | vertical max |",
-             "|---|---|---|---|---|---|"]
+    lines = [
+        "| run | frame | horizontal RMS | horizontal max | vertical RMS | vertical max |",
+        "|---|---|---|---|---|---|",
+    ]
     for m, label in zip(metrics, labels):
         for frame in ("deck", "world"):
             entry = m["tip_error"].get(frame)
@@ -104,7 +116,9 @@ def _error_table(metrics, labels):
             cells = []
             for direction in ("horizontal", "vertical"):
                 for stat in ("rms", "max"):
-                    cells.append(f"{_number(entry[direction][stat + '_m'])} m ({_number(entry[direction][stat + '_in'], 3)} in)")
+                    cells.append(
+                        f"{_number(entry[direction][stat + '_m'])} m ({_number(entry[direction][stat + '_in'], 3)} in)"
+                    )
             lines.append(f"| {label} | {frame} | " + " | ".join(cells) + " |")
     return lines
 
@@ -127,23 +141,33 @@ def _torque_table(metrics, labels):
         sources = [("applied", m["torque"]["applied"])] + sorted(m["torque"]["commands"].items())
         for source, joints in sources:
             for joint, stats in joints.items():
-                lines.append(f"| {label} | {source} | {joint} | {_number(stats['rms_Nm'])} | {_number(stats['peak_Nm'])} |")
+                lines.append(
+                    f"| {label} | {source} | {joint} | {_number(stats['rms_Nm'])} | {_number(stats['peak_Nm'])} |"
+                )
     return lines
 
 
 def _ship_table(metrics, labels):
-    lines = ["| run | motion | mean | std | min | max | 4σ | peak period [s] |", "|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "| run | motion | mean | std | min | max | 4σ | peak period [s] |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for m, label in zip(metrics, labels):
         for dof, s in m["ship_motion"].items():
-            lines.append(f"| {label} | {dof} [{s['unit']}] | {_number(s['mean'])} | {_number(s['std'])} | "
-                         f"{_number(s['min'])} | {_number(s['max'])} | {_number(s['significant_double_amplitude'])} | "
-                         f"{_number(s['peak_period_s'], 3)} |")
+            lines.append(
+                f"| {label} | {dof} [{s['unit']}] | {_number(s['mean'])} | {_number(s['std'])} | "
+                f"{_number(s['min'])} | {_number(s['max'])} | {_number(s['significant_double_amplitude'])} | "
+                f"{_number(s['peak_period_s'], 3)} |"
+            )
     return lines
 
 
 def _run_note(m):
     """What a reader of the table must know about the recording itself."""
-    notes = ["truncated: recovered complete chunks" if m["truncated"] else "", missing_states_text(m["missing_states"])]
+    notes = [
+        "truncated: recovered complete chunks" if m["truncated"] else "",
+        missing_states_text(m["missing_states"]),
+    ]
     return "; ".join(note for note in notes if note)
 
 
@@ -155,20 +179,45 @@ def write_report(runs, metrics, labels, folder):
         json.dump({"runs": [dict(m, label=label) for m, label in zip(metrics, labels)]}, handle, indent=2)
     errors = [tip_errors(run)[0] for run in runs]
     drawn = {
-        "ship_motion_spectrum.png": spectrum_figure(runs, labels, os.path.join(figures, "ship_motion_spectrum.png")),
-        "horizontal_response.png": response_figure(errors, labels, os.path.join(figures, "horizontal_response.png"), False),
-        "vertical_response.png": response_figure(errors, labels, os.path.join(figures, "vertical_response.png"), True),
+        "ship_motion_spectrum.png": spectrum_figure(
+            runs, labels, os.path.join(figures, "ship_motion_spectrum.png")
+        ),
+        "horizontal_response.png": response_figure(
+            errors, labels, os.path.join(figures, "horizontal_response.png"), False
+        ),
+        "vertical_response.png": response_figure(
+            errors, labels, os.path.join(figures, "vertical_response.png"), True
+        ),
     }
-    lines = ["# Shipboard manipulator runs", "", "| run | file | duration [s] | seed | git commit | setpoint | note |",
-             "|---|---|---|---|---|---|---|"]
+    lines = [
+        "# Shipboard manipulator runs",
+        "",
+        "| run | file | duration [s] | seed | git commit | setpoint | note |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for m, label in zip(metrics, labels):
-        lines.append(f"| {label} | {os.path.basename(m['file'])} | {m['duration_s']:.3f} | {m['seed'] or '—'} | "
-                     f"{(m['git_commit'] or '—')[:12]} | {m['tip_error'].get('setpoint', '—')} | "
-                     f"{_run_note(m)} |")
-    lines += ["", "## Tip error", "", "Horizontal = |(e_x, e_y)|, vertical = e_z, from the reference; metres "
-              "and inches (the paper's unit).", ""] + _reference_lines(metrics, labels) + [""] \
+        lines.append(
+            f"| {label} | {os.path.basename(m['file'])} | {m['duration_s']:.3f} | {m['seed'] or '—'} | "
+            f"{(m['git_commit'] or '—')[:12]} | {m['tip_error'].get('setpoint', '—')} | "
+            f"{_run_note(m)} |"
+        )
+    lines += (
+        [
+            "",
+            "## Tip error",
+            "",
+            "Horizontal = |(e_x, e_y)|, vertical = e_z, from the reference; metres "
+            "and inches (the paper's unit).",
+            "",
+        ]
+        + _reference_lines(metrics, labels)
+        + [""]
         + _error_table(metrics, labels)
-    for name, title in (("horizontal_response.png", "Horizontal response"), ("vertical_response.png", "Vertical response")):
+    )
+    for name, title in (
+        ("horizontal_response.png", "Horizontal response"),
+        ("vertical_response.png", "Vertical response"),
+    ):
         if drawn[name]:
             lines += ["", f"![{title}](figures/{name})"]
     lines += ["", "## Joint torque", ""] + _torque_table(metrics, labels)
@@ -177,9 +226,14 @@ def write_report(runs, metrics, labels, folder):
         lines += ["", "![Ship motion spectrum](figures/ship_motion_spectrum.png)"]
     lines += ["", "## Controller switches and watchdog events", ""]
     for m, label in zip(metrics, labels):
-        switches = ", ".join(f"{s['controller']} at {s['time_s']:.3f} s" for s in m["controller_switches"]) or "none recorded"
-        lines.append(f"- {label}: controllers {switches}; {len(m['watchdog_events'])} watchdog events, "
-                     f"{len(m['diagnostic_events'])} non-OK diagnostics")
+        switches = (
+            ", ".join(f"{s['controller']} at {s['time_s']:.3f} s" for s in m["controller_switches"])
+            or "none recorded"
+        )
+        lines.append(
+            f"- {label}: controllers {switches}; {len(m['watchdog_events'])} watchdog events, "
+            f"{len(m['diagnostic_events'])} non-OK diagnostics"
+        )
         for event in m["watchdog_events"][:10]:
             lines.append(f"  - {event['time_s']:.3f} s {event['level']} {event['name']}: {event['message']}")
     path = os.path.join(folder, "report.md")

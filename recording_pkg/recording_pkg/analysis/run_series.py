@@ -7,6 +7,7 @@ simulator applies) when recorded, else the requests on /arm/active_controller. T
 URDF on /robot_description is kept (the tip of a joint setpoint, tip_reference). Missing
 topics give None.
 """
+
 import re
 from dataclasses import dataclass, field
 from typing import Dict, Optional
@@ -16,7 +17,12 @@ import numpy as np
 from recording_pkg.run_file.reader import open_run
 from recording_pkg.run_file.columns import load_topics
 
-TIP_DECK, TIP_WORLD, SETPOINT, ODOMETRY = "/arm/tip_pose", "/arm/tip_pose_world", "/arm/setpoint", "/ship/odom"
+TIP_DECK, TIP_WORLD, SETPOINT, ODOMETRY = (
+    "/arm/tip_pose",
+    "/arm/tip_pose_world",
+    "/arm/setpoint",
+    "/ship/odom",
+)
 JOINT_STATES, ACTIVE_CONTROLLER, DIAGNOSTICS = "/joint_states", "/arm/active_controller", "/diagnostics"
 ROBOT_DESCRIPTION = "/robot_description"
 # The simulator's confirmed selection: a refused request on /arm/active_controller is not a switch.
@@ -26,9 +32,9 @@ _TORQUE_TOPIC = re.compile(r"^/controllers/([^/]+)/joint_torque$")
 
 @dataclass
 class Series:
-    t: np.ndarray                  # (n,) s
-    values: np.ndarray             # (n, k) or (n,) object
-    names: Optional[list] = None   # joint names, frame id ... when meaningful
+    t: np.ndarray  # (n,) s
+    values: np.ndarray  # (n, k) or (n,) object
+    names: Optional[list] = None  # joint names, frame id ... when meaningful
 
 
 @dataclass
@@ -39,15 +45,15 @@ class RunSeries:
     counts: Dict[str, int]
     tip_deck: Optional[Series] = None
     tip_world: Optional[Series] = None
-    setpoint: Optional[Series] = None          # values (n, 3); names = [frame_id]
-    deck_position: Optional[Series] = None     # world position of deck (n, 3)
+    setpoint: Optional[Series] = None  # values (n, 3); names = [frame_id]
+    deck_position: Optional[Series] = None  # world position of deck (n, 3)
     deck_orientation: Optional[Series] = None  # quaternion xyzw (n, 4)
     joint_effort: Optional[Series] = None
-    joint_position: Optional[Series] = None    # names = joint names
+    joint_position: Optional[Series] = None  # names = joint names
     controller_torque: Dict[str, Series] = field(default_factory=dict)
     active_controller: Optional[Series] = None
-    diagnostics: Optional[Series] = None       # values: list of DiagnosticStatus dicts per message
-    robot_description: Optional[str] = None    # the first URDF on /robot_description
+    diagnostics: Optional[Series] = None  # values: list of DiagnosticStatus dicts per message
+    robot_description: Optional[str] = None  # the first URDF on /robot_description
 
 
 def _seconds(ns):
@@ -64,10 +70,15 @@ def load_run_series(path):
     """RunSeries of the MCAP run at `path` (RunFileError for a file that is not a run)."""
     run = open_run(path)
     topics = run.topics()
-    request = {TIP_DECK: ["pose.position"], TIP_WORLD: ["pose.position"],
-               ODOMETRY: ["pose.pose.position", "pose.pose.orientation"],
-               JOINT_STATES: ["name", "effort", "position"], ACTIVE_CONTROLLER: ["data"],
-               ACTIVE_CONTROLLER_STATE: ["data"], DIAGNOSTICS: ["status"]}
+    request = {
+        TIP_DECK: ["pose.position"],
+        TIP_WORLD: ["pose.position"],
+        ODOMETRY: ["pose.pose.position", "pose.pose.orientation"],
+        JOINT_STATES: ["name", "effort", "position"],
+        ACTIVE_CONTROLLER: ["data"],
+        ACTIVE_CONTROLLER_STATE: ["data"],
+        DIAGNOSTICS: ["status"],
+    }
     if topics.get(ROBOT_DESCRIPTION) == "std_msgs/msg/String":
         request[ROBOT_DESCRIPTION] = ["data"]
     if topics.get(SETPOINT) == "geometry_msgs/msg/PointStamped":
@@ -76,8 +87,12 @@ def load_run_series(path):
     for topic in torque_topics:
         request[topic] = ["name", "effort"]
     data = load_topics(run, {t: f for t, f in request.items() if t in topics})
-    series = RunSeries(path=str(path), truncated=run.truncated, metadata=run.metadata,
-                       counts={t: len(v["log_time"]) for t, v in data.items()})
+    series = RunSeries(
+        path=str(path),
+        truncated=run.truncated,
+        metadata=run.metadata,
+        counts={t: len(v["log_time"]) for t, v in data.items()},
+    )
     if data.get(TIP_DECK) is not None and len(data[TIP_DECK]["log_time"]):
         series.tip_deck = _by_stamp(data[TIP_DECK], "pose.position")
     if data.get(TIP_WORLD) is not None and len(data[TIP_WORLD]["log_time"]):
@@ -85,22 +100,28 @@ def load_run_series(path):
     if data.get(SETPOINT) is not None and len(data[SETPOINT]["log_time"]):
         entry = data[SETPOINT]
         order = np.argsort(entry["publish_time"], kind="stable")
-        series.setpoint = Series(_seconds(entry["publish_time"][order]), entry["point"][order],
-                                 [str(f) for f in entry["header.frame_id"][order]])
+        series.setpoint = Series(
+            _seconds(entry["publish_time"][order]),
+            entry["point"][order],
+            [str(f) for f in entry["header.frame_id"][order]],
+        )
     if data.get(ODOMETRY) is not None and len(data[ODOMETRY]["log_time"]):
         series.deck_position = _by_stamp(data[ODOMETRY], "pose.pose.position")
         series.deck_orientation = _by_stamp(data[ODOMETRY], "pose.pose.orientation")
     if data.get(JOINT_STATES) is not None and len(data[JOINT_STATES]["log_time"]):
         series.joint_effort = _per_joint(data[JOINT_STATES], "effort")
-        try:   # positions only serve to find the URDF's tip link (tip_reference): optional
+        try:  # positions only serve to find the URDF's tip link (tip_reference): optional
             series.joint_position = _per_joint(data[JOINT_STATES], "position")
         except ValueError:
             series.joint_position = None
     for topic, controller in torque_topics.items():
         if len(data[topic]["log_time"]):
             series.controller_torque[controller] = _per_joint(data[topic], "effort")
-    selection = ACTIVE_CONTROLLER_STATE if len(data.get(ACTIVE_CONTROLLER_STATE, {}).get("log_time", [])) else \
-        ACTIVE_CONTROLLER
+    selection = (
+        ACTIVE_CONTROLLER_STATE
+        if len(data.get(ACTIVE_CONTROLLER_STATE, {}).get("log_time", []))
+        else ACTIVE_CONTROLLER
+    )
     if data.get(selection) is not None and len(data[selection]["log_time"]):
         entry = data[selection]
         series.active_controller = Series(_seconds(entry["log_time"]), entry["data"])

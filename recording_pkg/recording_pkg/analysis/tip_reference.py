@@ -26,6 +26,7 @@ started at or before its stamp (samples before the first piece are left out):
 - when the metadata names no controller (no scenario in it): the first recorded tip
   position, held in deck (the paper's "commanded to stay at a specific position", §V).
 """
+
 from dataclasses import dataclass
 from typing import Optional
 
@@ -44,19 +45,23 @@ ACTIVE_CONTROLLER_DEFAULT = "pd"
 FIRST_TIP = "first tip position in deck"
 # The recorded tip and this forward kinematics are the same float64 chain of transforms
 # (agreeing to ~1e-15 m); a link next to the tip is centimetres or more away.
-TIP_LINK_TOLERANCE = 1e-6   # m
+TIP_LINK_TOLERANCE = 1e-6  # m
 
 
 @dataclass(frozen=True)
 class ReferencePiece:
-    start_s: float              # sim time from which it holds (-inf: from the start)
-    frame: Optional[str]        # "deck" or "world"; None: not known (its samples are left out)
+    start_s: float  # sim time from which it holds (-inf: from the start)
+    frame: Optional[str]  # "deck" or "world"; None: not known (its samples are left out)
     point: Optional[np.ndarray]  # (3,) m in `frame`
-    source: str                 # where it comes from, for the report
+    source: str  # where it comes from, for the report
 
     def as_dict(self):
-        return {"start_s": None if np.isinf(self.start_s) else self.start_s, "frame": self.frame,
-                "point_m": None if self.point is None else [float(x) for x in self.point], "source": self.source}
+        return {
+            "start_s": None if np.isinf(self.start_s) else self.start_s,
+            "frame": self.frame,
+            "point_m": None if self.point is None else [float(x) for x in self.point],
+            "source": self.source,
+        }
 
 
 def _point_text(point):
@@ -87,22 +92,39 @@ def controller_piece(start, controller, parameters, tip_deck, joint_tip):
         except (TypeError, ValueError):
             point = np.zeros(0)
         if point.shape != (3,) or not np.all(np.isfinite(point)):
-            return ReferencePiece(start, None, None, f"{controller}: {frame} setpoint {numbers!r} is not a point")
-        return ReferencePiece(start, frame, point, f"{controller}: {frame} setpoint {_point_text(point)} "
-                                                   f"(run metadata)")
+            return ReferencePiece(
+                start, None, None, f"{controller}: {frame} setpoint {numbers!r} is not a point"
+            )
+        return ReferencePiece(
+            start, frame, point, f"{controller}: {frame} setpoint {_point_text(point)} (run metadata)"
+        )
     if frame == "joint":
         point, why = joint_tip(numbers)
         if point is None:
             return _first_tip(start, tip_deck, f"a stand-in: {controller} holds a joint setpoint, and {why}")
-        return ReferencePiece(start, "deck", point, f"{controller}: joint setpoint {numbers!r} rad, tip "
-                                                    f"{_point_text(point)} in deck by the recorded URDF ({why})")
+        return ReferencePiece(
+            start,
+            "deck",
+            point,
+            f"{controller}: joint setpoint {numbers!r} rad, tip "
+            f"{_point_text(point)} in deck by the recorded URDF ({why})",
+        )
     if frame == SETPOINT_FRAME_DEFAULT:
         if tip_deck is None:
-            return ReferencePiece(start, None, None, f"{controller}: holds its position at activation, but no tip "
-                                                     f"position in deck is known")
+            return ReferencePiece(
+                start,
+                None,
+                None,
+                f"{controller}: holds its position at activation, but no tip position in deck is known",
+            )
         point = _tip_at(tip_deck, start)
-        return ReferencePiece(start, "deck", point, f"{controller}: holds its position at activation, "
-                                                    f"{_point_text(point)} in deck (setpoint_frame none)")
+        return ReferencePiece(
+            start,
+            "deck",
+            point,
+            f"{controller}: holds its position at activation, "
+            f"{_point_text(point)} in deck (setpoint_frame none)",
+        )
     return ReferencePiece(start, None, None, f"{controller}: unknown setpoint_frame {frame!r}")
 
 
@@ -112,7 +134,7 @@ class JointTip:
 
     def __init__(self, run, tip_deck):
         self.run, self.tip_deck = run, tip_deck
-        self.found = None   # (kinematics, joint names, link) or a phrase: why there is none
+        self.found = None  # (kinematics, joint names, link) or a phrase: why there is none
 
     def __call__(self, numbers):
         if self.found is None:
@@ -143,8 +165,9 @@ class JointTip:
             return str(error)
         names = list(run.joint_position.names)
         origins = kinematics.link_origins(names, run.joint_position.values[state[0]])
-        distance, link = min((float(np.linalg.norm(origin - tip.values[sample[0]])), link)
-                             for link, origin in origins.items())
+        distance, link = min(
+            (float(np.linalg.norm(origin - tip.values[sample[0]])), link) for link, origin in origins.items()
+        )
         if distance > TIP_LINK_TOLERANCE:
             return f"no link of /robot_description is at the recorded tip (the nearest, {link}, is {distance:.3g} m off)"
         return kinematics, names, link
@@ -153,15 +176,17 @@ class JointTip:
 def _activations(run, sections):
     """[(start s, controller)] at each change of the active controller, the first from -inf."""
     if run.active_controller is not None:
-        changes = [(float(t), str(name).strip()) for t, name in zip(run.active_controller.t,
-                                                                  run.active_controller.values)]
+        changes = [
+            (float(t), str(name).strip())
+            for t, name in zip(run.active_controller.t, run.active_controller.values)
+        ]
     else:
         name = node_section(sections, "simulator").get("active_controller", ACTIVE_CONTROLLER_DEFAULT)
         changes = [(-np.inf, str(name).strip())] if sections else []
     result = []
     for start, name in changes:
         if result and start == result[-1][0]:
-            result.pop()   # switched again at the same instant: the later one holds
+            result.pop()  # switched again at the same instant: the later one holds
         if not result or name != result[-1][1]:
             result.append((start, name))
     return [(-np.inf, name) if k == 0 else (start, name) for k, (start, name) in enumerate(result)]
@@ -177,15 +202,23 @@ def reference_pieces(run, tip_deck):
     for start, controller in _activations(run, sections) if sections else ():
         if start >= first_message:
             break
-        pieces.append(controller_piece(start, controller, node_section(sections, controller), tip_deck, joint_tip))
+        pieces.append(
+            controller_piece(start, controller, node_section(sections, controller), tip_deck, joint_tip)
+        )
     if not pieces and run.setpoint is None:
         why = "a stand-in: no /arm/setpoint recorded and no controller setpoint in the run's metadata"
         pieces.append(_first_tip(-np.inf, tip_deck, why))
     if run.setpoint is not None:
         for t, point, frame in zip(run.setpoint.t, run.setpoint.values, run.setpoint.names):
             known = frame in FRAMES
-            pieces.append(ReferencePiece(float(t), frame if known else None, np.asarray(point, dtype=float),
-                                         "/arm/setpoint" if known else f"/arm/setpoint in unknown frame {frame!r}"))
+            pieces.append(
+                ReferencePiece(
+                    float(t),
+                    frame if known else None,
+                    np.asarray(point, dtype=float),
+                    "/arm/setpoint" if known else f"/arm/setpoint in unknown frame {frame!r}",
+                )
+            )
     return pieces
 
 
@@ -197,4 +230,6 @@ def reference_note(pieces):
             sources.append((piece.start_s, piece.source))
     if len(sources) == 1:
         return sources[0][1]
-    return "; ".join(source if np.isinf(start) else f"from {start:.3f} s: {source}" for start, source in sources)
+    return "; ".join(
+        source if np.isinf(start) else f"from {start:.3f} s: {source}" for start, source in sources
+    )

@@ -8,6 +8,7 @@ finalise the file; see run_file.writer for what a SIGKILL can lose. A write that
 (disk full) stops the recorder with status 1 and a one-line error; the chunks written
 stay readable.
 """
+
 import sys
 import time
 
@@ -21,7 +22,12 @@ from shipsim_common.stamps import header_stamp_ns
 
 from recording_pkg.run_file import rosbag2_layout
 from recording_pkg.run_file import message_types
-from recording_pkg.recorder.settings import RECORDER_PARAMETERS, TopicSelection, recorder_ros_arguments, subscription_qos
+from recording_pkg.recorder.settings import (
+    RECORDER_PARAMETERS,
+    TopicSelection,
+    recorder_ros_arguments,
+    subscription_qos,
+)
 from recording_pkg.ros_bridge import message_class, offered_profile, qos_from_profile
 from recording_pkg.run_file.run_metadata import RECORD_NAME, describe_run
 from recording_pkg.run_file.writer import RunWriteError, RunWriter
@@ -37,15 +43,23 @@ class RecorderNode(Node):
         super().__init__("recorder")
         self.settings = declare_parameters(self, RECORDER_PARAMETERS)
         if not self.settings["output"]:
-            raise ConfigurationError("parameter 'output': required, the MCAP file to write (recorder -o run.mcap)")
-        self.selection = TopicSelection(self.settings["topics"], self.settings["regex"], self.settings["exclude"])
+            raise ConfigurationError(
+                "parameter 'output': required, the MCAP file to write (recorder -o run.mcap)"
+            )
+        self.selection = TopicSelection(
+            self.settings["topics"], self.settings["regex"], self.settings["exclude"]
+        )
         self.sim_time = self.get_parameter("use_sim_time").value
         self.tf = TfSynthesizer(self.settings["tf_rate"]) if self.settings["synthesize_tf"] else None
         try:
-            self.writer = RunWriter(self.settings["output"], overwrite=self.settings["overwrite"],
-                                    metadata={RECORD_NAME: describe_run(self.settings, sys.argv)},
-                                    chunk_size=self.settings["chunk_size"],
-                                    compression=self.settings["compression"], tf=self.tf)
+            self.writer = RunWriter(
+                self.settings["output"],
+                overwrite=self.settings["overwrite"],
+                metadata={RECORD_NAME: describe_run(self.settings, sys.argv)},
+                chunk_size=self.settings["chunk_size"],
+                compression=self.settings["compression"],
+                tf=self.tf,
+            )
         except RunWriteError as error:
             raise ConfigurationError(str(error)) from None
         self.now_ns = 0
@@ -73,14 +87,16 @@ class RecorderNode(Node):
                 continue
             publishers = self.get_publishers_info_by_topic(topic)
             if not publishers:
-                continue   # QoS is not known before a publisher exists
+                continue  # QoS is not known before a publisher exists
             self.subscribe(topic, types[0], publishers, record)
 
     def records(self, topic):
         return self.selection.wants(topic) or (self.tf is not None and topic == self.tf.description_topic)
 
     def feeds_timing_or_tf(self, topic):
-        return (self.sim_time and topic == CLOCK_TOPIC) or (self.tf is not None and topic in self.tf.source_topics)
+        return (self.sim_time and topic == CLOCK_TOPIC) or (
+            self.tf is not None and topic in self.tf.source_topics
+        )
 
     def subscribe(self, topic, type_name, publishers, record):
         message_type = message_class(type_name)
@@ -94,9 +110,13 @@ class RecorderNode(Node):
             return
         offered = [offered_profile(p.qos_profile) for p in publishers]
         if record:
-            announced = publishers[0].topic_type_hash     # version -1: the publisher did not say
-            self.writer.add_topic(topic, type_name, rosbag2_layout.qos_profiles_yaml(offered),
-                                  str(announced) if announced.version >= 0 else None)
+            announced = publishers[0].topic_type_hash  # version -1: the publisher did not say
+            self.writer.add_topic(
+                topic,
+                type_name,
+                rosbag2_layout.qos_profiles_yaml(offered),
+                str(announced) if announced.version >= 0 else None,
+            )
         tick = topic == CLOCK_TOPIC and self.sim_time
         source = self.tf is not None and topic in self.tf.source_topics and not record
         callback = self.make_callback(topic, stamped, record, tick, source)
@@ -123,15 +143,18 @@ class RecorderNode(Node):
                     writer.offer_tf_source(topic, data, log_time)
             except RunWriteError as error:
                 self._fail(str(error))
-            except ValueError as error:   # a stamped message too short to hold its stamp
+            except ValueError as error:  # a stamped message too short to hold its stamp
                 self.count_malformed(topic, error)
+
         return on_message
 
     def count_malformed(self, topic, error):
         count = self.malformed.get(topic, 0) + 1
         self.malformed[topic] = count
         if count == 1:
-            self.get_logger().warning(f"{topic}: malformed message not recorded ({error}); further ones are counted")
+            self.get_logger().warning(
+                f"{topic}: malformed message not recorded ({error}); further ones are counted"
+            )
 
     def close_old_chunk(self):
         if self.failure is None and self.writer.chunk_age >= self.settings["chunk_period"]:
@@ -158,7 +181,9 @@ class RecorderNode(Node):
 
 
 def main(args=None):
-    return run_node(RecorderNode, recorder_ros_arguments(sys.argv if args is None else args), executor=EventsLoop())
+    return run_node(
+        RecorderNode, recorder_ros_arguments(sys.argv if args is None else args), executor=EventsLoop()
+    )
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ window has been played (never with `loop`), with status 0; a start offset past t
 of the file is refused (status 2); a failure while playing ends it with one line and
 status 1.
 """
+
 import sys
 import threading
 import time
@@ -22,13 +23,20 @@ from shipsim_common.ros_parameters import declare_parameters
 from shipsim_common.stamps import header_stamp_ns, ns_to_time
 
 from recording_pkg.run_file import rosbag2_layout
-from recording_pkg.replay.settings import (REPLAY_PARAMETERS, check_combination, due_wall_time, log_position,
-                                           replay_ros_arguments, selected_topics, window)
+from recording_pkg.replay.settings import (
+    REPLAY_PARAMETERS,
+    check_combination,
+    due_wall_time,
+    log_position,
+    replay_ros_arguments,
+    selected_topics,
+    window,
+)
 from recording_pkg.ros_bridge import message_class, qos_from_profile
 from recording_pkg.run_file.reader import RunFileError, iter_messages, open_run
 
 CLOCK_TOPIC = "/clock"
-ACK_TIMEOUT_S = 2.0   # per publisher, after the window: long enough on a loaded machine
+ACK_TIMEOUT_S = 2.0  # per publisher, after the window: long enough on a loaded machine
 
 
 class ReplayNode(Node):
@@ -45,7 +53,9 @@ class ReplayNode(Node):
         if self.run.truncated:
             self.get_logger().warning(self.run.truncated)
         file_topics = self.run.topics()
-        self.topics = selected_topics(list(file_topics), settings["topics"], settings["exclude"], settings["clock"] > 0)
+        self.topics = selected_topics(
+            list(file_topics), settings["topics"], settings["exclude"], settings["clock"] > 0
+        )
         self.publishers_by_channel = {}
         for channel in self.run.channels.values():
             if channel.topic in self.topics:
@@ -54,7 +64,9 @@ class ReplayNode(Node):
         if first is None:
             raise ConfigurationError(f"{settings['file']}: holds no messages to replay")
         self.window = window(first, last, settings["start_offset"], settings["duration"])
-        self.clock_publisher = self.create_publisher(Clock, CLOCK_TOPIC, CLOCK) if settings["clock"] > 0 else None
+        self.clock_publisher = (
+            self.create_publisher(Clock, CLOCK_TOPIC, CLOCK) if settings["clock"] > 0 else None
+        )
         self.live_clock_ns = -1
         if settings["follow_clock"]:
             self.create_subscription(Clock, CLOCK_TOPIC, self.on_live_clock, CLOCK, raw=True)
@@ -77,14 +89,15 @@ class ReplayNode(Node):
             offered = []
         profile = dict(offered[0]) if offered else {"reliability": "reliable", "durability": "volatile"}
         profile.update(history="keep_last", depth=self.settings["queue_depth"])
-        self.publishers_by_channel[channel.id] = self.create_publisher(message_type, channel.topic,
-                                                                       qos_from_profile(profile))
+        self.publishers_by_channel[channel.id] = self.create_publisher(
+            message_type, channel.topic, qos_from_profile(profile)
+        )
 
     def on_live_clock(self, data):
         try:
             self.live_clock_ns = header_stamp_ns(data)
         except ValueError:
-            pass   # a malformed /clock from another publisher: keep the last good one
+            pass  # a malformed /clock from another publisher: keep the last good one
 
     # ---- worker thread ------------------------------------------------------------------
 
@@ -93,10 +106,13 @@ class ReplayNode(Node):
         and one line (raised in the executor by `on_failure`), never a silent exit 0."""
         try:
             self.play_all()
-        except Exception as error:   # whatever stops the playback must reach the exit status
+        except Exception as error:  # whatever stops the playback must reach the exit status
             played = sum(self.counts.values())
-            self.failure = NodeExit(1, f"{self.settings['file']}: replay stopped after {played} messages: "
-                                       f"{type(error).__name__}: {error}")
+            self.failure = NodeExit(
+                1,
+                f"{self.settings['file']}: replay stopped after {played} messages: "
+                f"{type(error).__name__}: {error}",
+            )
             self.failed.trigger()
             return
         if not self.stopping.is_set():
@@ -110,7 +126,7 @@ class ReplayNode(Node):
             self.play_window()
             if not self.settings["loop"]:
                 break
-        if self.run.truncated != noted:    # damage found while reading the chunks
+        if self.run.truncated != noted:  # damage found while reading the chunks
             self.get_logger().warning(self.run.truncated)
         total = ", ".join(f"{t} {n}" for t, n in self.counts.items())
         print(f"replay: published {total or 'nothing'}", file=sys.stderr, flush=True)

@@ -7,10 +7,19 @@ rosbag2's MCAP storage adds: QoS metadata, the rosbag2 record), message_types
 state), run_metadata (the run's parameters and versions), synthetic_run (closed-form
 runs for checks and benchmarks).
 """
+
 from recording_pkg.run_file.columns import load_topics
 from recording_pkg.run_file.reader import RunFile, RunFileError, iter_messages, open_run
 from recording_pkg.run_file.recovery import recover
 from recording_pkg.run_file.writer import RunWriteError, RunWriter
 
-__all__ = ["RunFile", "RunFileError", "RunWriteError", "RunWriter", "iter_messages", "load_topics", "open_run",
-           "recover"]
+__all__ = [
+    "RunFile",
+    "RunFileError",
+    "RunWriteError",
+    "RunWriter",
+    "iter_messages",
+    "load_topics",
+    "open_run",
+    "recover",
+]

@@ -23,6 +23,7 @@ serialiser where each numeric field's bytes go (two serialisations with differen
 values of the field differ exactly there). Messages that fit no layout (more than
 _MAX_LAYOUTS shapes) are decoded one by one by rosbags.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -34,15 +35,15 @@ from rosbags.typesys.base import Nodetype
 from recording_pkg.run_file import message_types
 from recording_pkg.run_file.reader import RunFile, open_run
 
-_MAX_LAYOUTS = 32   # per topic and message length
+_MAX_LAYOUTS = 32  # per topic and message length
 
 
 @dataclass
 class _Leaf:
     path: str
-    base: str               # primitive type name
+    base: str  # primitive type name
     dtype: np.dtype
-    count: int              # elements (1 for a scalar)
+    count: int  # elements (1 for a scalar)
     is_array: bool
     start: int = 0
     end: int = 0
@@ -50,8 +51,8 @@ class _Leaf:
 
 @dataclass
 class _Layout:
-    reference: np.ndarray    # the bytes of the message the layout was found on
-    structure: np.ndarray    # positions that must equal `reference` for a message to share it
+    reference: np.ndarray  # the bytes of the message the layout was found on
+    structure: np.ndarray  # positions that must equal `reference` for a message to share it
     leaves: Dict[str, _Leaf]
     constant: Dict[str, Any]  # decoded values of paths with no numeric leaf inside
 
@@ -71,7 +72,9 @@ def _leaves(type_name: str, value: Any, prefix: str = "") -> List[_Leaf]:
         elif kind in (Nodetype.ARRAY, Nodetype.SEQUENCE):
             (inner_kind, inner), _ = detail
             if inner_kind == Nodetype.BASE and inner[0] in message_types.NUMPY_TYPES and len(field):
-                found.append(_Leaf(path, inner[0], np.dtype(message_types.NUMPY_TYPES[inner[0]]), len(field), True))
+                found.append(
+                    _Leaf(path, inner[0], np.dtype(message_types.NUMPY_TYPES[inner[0]]), len(field), True)
+                )
     return found
 
 
@@ -112,8 +115,12 @@ def _find_layout(type_name: str, data: bytes, little_endian: bool) -> _Layout:
         probes = []
         for fill in (0x11, 0x22):
             _set(message, leaf.path, _sentinel(leaf, fill))
-            probes.append(np.frombuffer(message_types.STORE.serialize_cdr(message, type_name,
-                                                                            little_endian=little_endian), np.uint8))
+            probes.append(
+                np.frombuffer(
+                    message_types.STORE.serialize_cdr(message, type_name, little_endian=little_endian),
+                    np.uint8,
+                )
+            )
         _set(message, leaf.path, original)
         differ = np.flatnonzero(probes[0] != probes[1])
         width = leaf.dtype.itemsize * leaf.count
@@ -124,11 +131,12 @@ def _find_layout(type_name: str, data: bytes, little_endian: bool) -> _Layout:
         leaf.start, leaf.end = int(differ[0]), int(differ[-1]) + 1
         leaves[leaf.path] = leaf
     reference = np.frombuffer(data, np.uint8)
-    canonical = np.frombuffer(message_types.STORE.serialize_cdr(message, type_name, little_endian=little_endian),
-                              np.uint8)
+    canonical = np.frombuffer(
+        message_types.STORE.serialize_cdr(message, type_name, little_endian=little_endian), np.uint8
+    )
     variable = np.zeros(len(reference), bool)
     for leaf in leaves.values():
-        variable[leaf.start:leaf.end] = True
+        variable[leaf.start : leaf.end] = True
     # Bytes the serialiser writes as zero padding but the file holds otherwise are padding
     # an rmw left uninitialised: not part of the shape.
     span = min(len(canonical), len(reference))
@@ -153,8 +161,10 @@ class _TopicReader:
 
     def result(self) -> Dict[str, np.ndarray]:
         n = len(self.data)
-        out = {"log_time": np.asarray(self.log_time, dtype=np.uint64).astype(np.int64),
-               "publish_time": np.asarray(self.publish_time, dtype=np.uint64).astype(np.int64)}
+        out = {
+            "log_time": np.asarray(self.log_time, dtype=np.uint64).astype(np.int64),
+            "publish_time": np.asarray(self.publish_time, dtype=np.uint64).astype(np.int64),
+        }
         if n == 0:
             return {**out, **{path: np.zeros(0) for path in self.paths}}
         columns = self._columns(n) if self.paths else {}
@@ -206,13 +216,21 @@ class _TopicReader:
         type_name = _type_at(self.type_name, path)
         if type_name in message_types.TIME_TYPES and f"{path}.sec" in leaves:
             sec = _numbers(raw, starts, leaves[f"{path}.sec"], layout).astype(np.int64)
-            return sec * 1_000_000_000 + _numbers(raw, starts, leaves[f"{path}.nanosec"], layout).astype(np.int64)
-        if type_name is not None and inside and all(not leaf.is_array for leaf in inside) \
-                and len(inside) == _scalar_count(type_name):
-            return np.column_stack([_numbers(raw, starts, leaf, layout).astype(np.float64) for leaf in inside])
+            return sec * 1_000_000_000 + _numbers(raw, starts, leaves[f"{path}.nanosec"], layout).astype(
+                np.int64
+            )
+        if (
+            type_name is not None
+            and inside
+            and all(not leaf.is_array for leaf in inside)
+            and len(inside) == _scalar_count(type_name)
+        ):
+            return np.column_stack(
+                [_numbers(raw, starts, leaf, layout).astype(np.float64) for leaf in inside]
+            )
         if not inside and _is_number_array(self.type_name, path):
             dtype = np.dtype(message_types.NUMPY_TYPES[_base_at(self.type_name, path)])
-            return np.zeros((len(starts), 0), dtype=dtype)   # empty in every message of this layout
+            return np.zeros((len(starts), 0), dtype=dtype)  # empty in every message of this layout
         if not inside:
             # Nothing in it varies among the messages of this layout: decode it once.
             value = _pick(layout.constant["__message__"], path)
@@ -268,8 +286,11 @@ def _field_def(type_name: str, path: str):
 
 def _is_number_array(type_name: str, path: str) -> bool:
     kind, detail = _field_def(type_name, path)
-    return kind in (Nodetype.ARRAY, Nodetype.SEQUENCE) and detail[0][0] == Nodetype.BASE \
+    return (
+        kind in (Nodetype.ARRAY, Nodetype.SEQUENCE)
+        and detail[0][0] == Nodetype.BASE
         and detail[0][1][0] in message_types.NUMPY_TYPES
+    )
 
 
 def _base_at(type_name: str, path: str) -> str:

@@ -7,6 +7,7 @@ installed (a user's own package) is added from its `.msg` files on AMENT_PREFIX_
 parsed by rosbags. `from_rclpy` turns an rclpy message into the typestore's class, so
 the in-process runner writes the same canonical bytes whatever rclpy leaves in padding.
 """
+
 from __future__ import annotations
 
 import functools
@@ -21,9 +22,21 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.base import Nodetype
 
 TIME_TYPES = ("builtin_interfaces/msg/Time", "builtin_interfaces/msg/Duration")
-NUMPY_TYPES = {"bool": np.bool_, "byte": np.uint8, "char": np.uint8, "int8": np.int8, "uint8": np.uint8,
-               "int16": np.int16, "uint16": np.uint16, "int32": np.int32, "uint32": np.uint32,
-               "int64": np.int64, "uint64": np.uint64, "float32": np.float32, "float64": np.float64}
+NUMPY_TYPES = {
+    "bool": np.bool_,
+    "byte": np.uint8,
+    "char": np.uint8,
+    "int8": np.int8,
+    "uint8": np.uint8,
+    "int16": np.int16,
+    "uint16": np.uint16,
+    "int32": np.int32,
+    "uint32": np.uint32,
+    "int64": np.int64,
+    "uint64": np.uint64,
+    "float32": np.float32,
+    "float64": np.float64,
+}
 
 STORE = get_typestore(Stores.ROS2_JAZZY)
 
@@ -72,8 +85,10 @@ def ensure_known(type_name: str) -> str:
         seen.add(current)
         path = _installed_msg(current)
         if path is None:
-            raise DefinitionError(f"no definition of '{current}': not in rosbags' ROS 2 Jazzy typestore and "
-                                  f"not under share/<pkg>/msg of AMENT_PREFIX_PATH")
+            raise DefinitionError(
+                f"no definition of '{current}': not in rosbags' ROS 2 Jazzy typestore and "
+                f"not under share/<pkg>/msg of AMENT_PREFIX_PATH"
+            )
         types = get_types_from_msg(path.read_text(), current)
         pending += [dep for dep in _dependencies(types[current]) if dep not in types]
         try:
@@ -110,8 +125,9 @@ def register_schema(type_name: str, text: str) -> str:
     name = full_name(type_name)
     if name not in STORE.fielddefs:
         try:
-            STORE.register(get_types_from_msg(text, name) if "\nMSG: " not in text
-                           else _types_of_schema(name, text))
+            STORE.register(
+                get_types_from_msg(text, name) if "\nMSG: " not in text else _types_of_schema(name, text)
+            )
         except Exception as error:
             raise DefinitionError(f"schema of '{name}' cannot be parsed: {error}") from None
     return name
@@ -170,8 +186,11 @@ def stamp(ns: int, type_name: str = "builtin_interfaces/msg/Time") -> Any:
 def to_plain(value: Any) -> Any:
     """Nested dicts, lists and Python numbers of a typestore message (for analysis tables)."""
     if hasattr(value, "__msgtype__"):
-        return {name: to_plain(getattr(value, name)) for name, _ in STORE.fielddefs[value.__msgtype__][1]
-                if name != "structure_needs_at_least_one_member"}
+        return {
+            name: to_plain(getattr(value, name))
+            for name, _ in STORE.fielddefs[value.__msgtype__][1]
+            if name != "structure_needs_at_least_one_member"
+        }
     if isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, list):
@@ -206,6 +225,7 @@ def _converter(type_name: str) -> Callable[[Any], Any]:
 
     def convert(value):
         return cls(**{field: make(getattr(value, field)) for field, make in fields})
+
     return convert
 
 
@@ -216,7 +236,7 @@ def _signed_octet(value: int) -> int:
 def _field_converter(kind, detail) -> Callable[[Any], Any]:
     if kind == Nodetype.BASE:
         base = detail[0]
-        if base == "byte":   # rosbags packs a byte as int8, rclpy holds it as one unsigned octet
+        if base == "byte":  # rosbags packs a byte as int8, rclpy holds it as one unsigned octet
             return lambda v: _signed_octet(v[0] if isinstance(v, (bytes, bytearray)) else int(v))
         if base == "char":
             return lambda v: v[0] if isinstance(v, (bytes, bytearray)) else int(v)
@@ -227,8 +247,11 @@ def _field_converter(kind, detail) -> Callable[[Any], Any]:
     if inner_kind == Nodetype.BASE and inner[0] in NUMPY_TYPES:
         dtype = NUMPY_TYPES[inner[0]]
         if inner[0] in ("byte", "char", "uint8"):
-            return lambda v: np.frombuffer(bytes(v), dtype=np.uint8).copy() if isinstance(v, (bytes, bytearray)) \
+            return lambda v: (
+                np.frombuffer(bytes(v), dtype=np.uint8).copy()
+                if isinstance(v, (bytes, bytearray))
                 else np.asarray([x[0] if isinstance(x, bytes) else x for x in v], dtype=np.uint8)
+            )
         return lambda v: np.asarray(v, dtype=dtype)
     if inner_kind == Nodetype.BASE:
         return list
@@ -249,7 +272,15 @@ def build(type_name: str, values: dict | None = None) -> Any:
         value = values.get(field)
         if kind == Nodetype.BASE:
             base = detail[0]
-            default = "" if base == "string" else False if base == "bool" else 0.0 if base.startswith("float") else 0
+            default = (
+                ""
+                if base == "string"
+                else False
+                if base == "bool"
+                else 0.0
+                if base.startswith("float")
+                else 0
+            )
             fields[field] = value if given else default
         elif kind == Nodetype.NAME:
             fields[field] = build(detail, value if given else None)

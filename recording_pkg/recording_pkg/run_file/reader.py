@@ -13,6 +13,7 @@ records is read by the library's record walk (`breakup_chunk`).
 messages of the wanted channels, located by the chunk's message index and parsed by the
 library's Message record reader.
 """
+
 from __future__ import annotations
 
 import io
@@ -32,10 +33,21 @@ from mcap.stream_reader import MAGIC_SIZE, StreamReader, breakup_chunk, get_chun
 MAGIC = b"\x89MCAP0\r\n"
 _UNREADABLE = "unreadable ({detail}); skipped"
 _BAD_INDEX = "with a damaged message index ({detail}); read by walking its records"
-_LISTED = 5   # chunk offsets named in a note of damage; the rest are counted
+_LISTED = 5  # chunk offsets named in a note of damage; the rest are counted
 # What the library raises on bytes that break the format (it has no one error type for it).
-_FORMAT_ERRORS = (McapError, struct.error, ValueError, KeyError, IndexError, UnicodeDecodeError, RuntimeError,
-                  MemoryError, OverflowError, EOFError, zstandard.ZstdError)
+_FORMAT_ERRORS = (
+    McapError,
+    struct.error,
+    ValueError,
+    KeyError,
+    IndexError,
+    UnicodeDecodeError,
+    RuntimeError,
+    MemoryError,
+    OverflowError,
+    EOFError,
+    zstandard.ZstdError,
+)
 
 
 _U16, _U32, _U64 = struct.Struct("<H"), struct.Struct("<I"), struct.Struct("<Q")
@@ -85,7 +97,7 @@ class _ByteSource:
         self.count = start + length
         if self.count > self.size:
             raise EndOfFile()
-        return self.data[start:self.count]
+        return self.data[start : self.count]
 
     def read_prefixed_string(self) -> str:
         return str(self.read(self.read4()), "utf-8")
@@ -97,12 +109,12 @@ class RunFileError(ValueError):
 
 @dataclass
 class ChunkRef:
-    offset: int                                   # of the chunk record in the file
+    offset: int  # of the chunk record in the file
     start_time: int
     end_time: int
-    index_offsets: Dict[int, int] = field(default_factory=dict)   # channel -> MessageIndex offset (summary)
-    indexes: Optional[Dict[int, MessageIndex]] = None             # found by a scan; None: walk the chunk
-    record: Optional[Chunk] = None                                # kept by a scan
+    index_offsets: Dict[int, int] = field(default_factory=dict)  # channel -> MessageIndex offset (summary)
+    indexes: Optional[Dict[int, MessageIndex]] = None  # found by a scan; None: walk the chunk
+    record: Optional[Chunk] = None  # kept by a scan
 
 
 @dataclass
@@ -120,12 +132,14 @@ class RunFile:
     complete: bool
     _file: io.BufferedReader = None
     _scan_note: Optional[str] = None
-    _damage: Dict[str, Dict[int, str]] = field(default_factory=dict)   # kind -> {chunk offset: detail}
+    _damage: Dict[str, Dict[int, str]] = field(default_factory=dict)  # kind -> {chunk offset: detail}
 
     def topics(self) -> Dict[str, str]:
         """{topic: type name} of every channel."""
-        return {c.topic: self.schemas[c.schema_id].name if c.schema_id in self.schemas else ""
-                for c in self.channels.values()}
+        return {
+            c.topic: self.schemas[c.schema_id].name if c.schema_id in self.schemas else ""
+            for c in self.channels.values()
+        }
 
     def channel_ids(self, topics: Optional[Iterable[str]] = None) -> List[int]:
         wanted = None if topics is None else set(topics)
@@ -157,8 +171,11 @@ class RunFile:
             self._note(_UNREADABLE, chunk.offset, str(error) or type(error).__name__)
             return None
         if len(data) != record.uncompressed_size:
-            self._note(_UNREADABLE, chunk.offset, f"decompressed to {len(data)} bytes, "
-                                                  f"expected {record.uncompressed_size}")
+            self._note(
+                _UNREADABLE,
+                chunk.offset,
+                f"decompressed to {len(data)} bytes, expected {record.uncompressed_size}",
+            )
             return None
         return data
 
@@ -176,23 +193,31 @@ class RunFile:
                 self._file.seek(offset)
                 prefix = self._file.read(9)
                 opcode, length = prefix[0], _U64.unpack_from(prefix, 1)[0]
-                record = MessageIndex.read(_ByteSource(self._file.read(length))) \
-                    if opcode == Opcode.MESSAGE_INDEX else None
+                record = (
+                    MessageIndex.read(_ByteSource(self._file.read(length)))
+                    if opcode == Opcode.MESSAGE_INDEX
+                    else None
+                )
             except (IndexError, *_FORMAT_ERRORS):
                 record = None
             if not isinstance(record, MessageIndex) or record.channel_id != channel_id:
-                self._note(_BAD_INDEX, chunk.offset, f"no message index record of channel {channel_id} "
-                                                     f"at byte {offset}")
+                self._note(
+                    _BAD_INDEX,
+                    chunk.offset,
+                    f"no message index record of channel {channel_id} at byte {offset}",
+                )
                 return None
             found[channel_id] = record
         return found
 
-    def chunk_messages(self, channel_ids: Optional[Iterable[int]] = None) -> Iterator[Dict[int, List[Message]]]:
+    def chunk_messages(
+        self, channel_ids: Optional[Iterable[int]] = None
+    ) -> Iterator[Dict[int, List[Message]]]:
         """Per readable chunk, {channel id: its messages in file order} of `channel_ids` (all when None)."""
         wanted = None if channel_ids is None else set(channel_ids)
         for chunk in self.chunks:
             if wanted is not None and chunk.index_offsets and not wanted & chunk.index_offsets.keys():
-                continue   # the summary says the chunk holds none of them
+                continue  # the summary says the chunk holds none of them
             data = self._chunk_data(chunk)
             if data is None:
                 continue
@@ -224,8 +249,14 @@ class RunFile:
         return messages
 
     def _walk_records(self, chunk: ChunkRef, data: bytes, wanted: Optional[set]) -> List[Message]:
-        record = Chunk(compression="", data=data, message_start_time=chunk.start_time,
-                       message_end_time=chunk.end_time, uncompressed_crc=0, uncompressed_size=len(data))
+        record = Chunk(
+            compression="",
+            data=data,
+            message_start_time=chunk.start_time,
+            message_end_time=chunk.end_time,
+            uncompressed_crc=0,
+            uncompressed_size=len(data),
+        )
         try:
             records = breakup_chunk(record)
         except _FORMAT_ERRORS as error:
@@ -260,7 +291,9 @@ def _damage_phrase(kind: str, chunks: Dict[int, str]) -> str:
     (first, detail), *rest = chunks.items()
     if not rest:
         return f"chunk at byte {first} {kind.format(detail=detail)}"
-    shown = ", ".join(str(offset) for offset in list(chunks)[:_LISTED]) + (", ..." if len(chunks) > _LISTED else "")
+    shown = ", ".join(str(offset) for offset in list(chunks)[:_LISTED]) + (
+        ", ..." if len(chunks) > _LISTED else ""
+    )
     return f"{len(chunks)} chunks at bytes {shown} {kind.format(detail=f'first: {detail}')}"
 
 
@@ -327,19 +360,34 @@ def _from_summary(path: str, handle, size: int) -> Optional[RunFile]:
         handle.seek(0)
         reader = SeekingReader(handle)
         summary = reader.get_summary()
-        if summary is None or (summary.statistics is not None and summary.statistics.chunk_count
-                               and not summary.chunk_indexes):
+        if summary is None or (
+            summary.statistics is not None and summary.statistics.chunk_count and not summary.chunk_indexes
+        ):
             return None
         header = reader.get_header()
         metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
     except (StopIteration, *_FORMAT_ERRORS):
         return None
-    chunks = [ChunkRef(i.chunk_start_offset, i.message_start_time, i.message_end_time, dict(i.message_index_offsets))
-              for i in summary.chunk_indexes]
+    chunks = [
+        ChunkRef(
+            i.chunk_start_offset, i.message_start_time, i.message_end_time, dict(i.message_index_offsets)
+        )
+        for i in summary.chunk_indexes
+    ]
     if any(c.offset + 9 > size for c in chunks):
         return None
-    return RunFile(path, header.profile, header.library, dict(summary.schemas), dict(summary.channels), metadata,
-                   chunks, None, True, handle)
+    return RunFile(
+        path,
+        header.profile,
+        header.library,
+        dict(summary.schemas),
+        dict(summary.channels),
+        metadata,
+        chunks,
+        None,
+        True,
+        handle,
+    )
 
 
 def _scan(path: str, handle, size: int) -> RunFile:
@@ -360,8 +408,11 @@ def _scan(path: str, handle, size: int) -> RunFile:
             elif isinstance(record, Channel):
                 run.channels[record.id] = record
             elif isinstance(record, Chunk):
-                run.chunks.append(ChunkRef(start, record.message_start_time, record.message_end_time,
-                                           indexes={}, record=record))
+                run.chunks.append(
+                    ChunkRef(
+                        start, record.message_start_time, record.message_end_time, indexes={}, record=record
+                    )
+                )
             elif isinstance(record, MessageIndex) and run.chunks:
                 run.chunks[-1].indexes[record.channel_id] = record
             elif isinstance(record, Metadata):
@@ -376,22 +427,31 @@ def _scan(path: str, handle, size: int) -> RunFile:
     if header is None:
         raise RunFileError(f"{path}: truncated before the MCAP header record")
     run.profile, run.library = header.profile, header.library
-    cut = f"truncated at byte {position} of {size}" if reason in (None, "cut") \
+    cut = (
+        f"truncated at byte {position} of {size}"
+        if reason in (None, "cut")
         else f"unreadable at byte {position} of {size} ({reason})"
+    )
     if not ended:
         run.truncated = f"{path}: {cut} (no summary); reading the {len(run.chunks)} complete chunks"
         if run.chunks:
             # The cut may have fallen among the last chunk's message indexes: walk that chunk.
             run.chunks[-1].indexes = None
     else:
-        run.truncated = f"{path}: truncated in its summary (every message is there; seeking readers need recover)"
+        run.truncated = (
+            f"{path}: truncated in its summary (every message is there; seeking readers need recover)"
+        )
     run._scan_note = run.truncated
     run.discover_channels()
     return run
 
 
-def iter_messages(run: RunFile, topics: Optional[Iterable[str]] = None, start_ns: Optional[int] = None,
-                  end_ns: Optional[int] = None) -> Iterator[Tuple[Channel, int, int, bytes]]:
+def iter_messages(
+    run: RunFile,
+    topics: Optional[Iterable[str]] = None,
+    start_ns: Optional[int] = None,
+    end_ns: Optional[int] = None,
+) -> Iterator[Tuple[Channel, int, int, bytes]]:
     """Yield (channel, log_time_ns, publish_time_ns, data) in log-time order, `start_ns <=
     log time < end_ns`. A complete file is read by the library's `iter_messages`; a
     scanned one chunk by chunk (log-time order within each chunk)."""
@@ -403,8 +463,9 @@ def iter_messages(run: RunFile, topics: Optional[Iterable[str]] = None, start_ns
         reader = SeekingReader(run._file)
         last = None
         try:
-            for _, channel, message in reader.iter_messages(topics=topics, starting_at=start_ns,
-                                                            ending_before=end_ns, log_time_order=True):
+            for _, channel, message in reader.iter_messages(
+                topics=topics, starting_at=start_ns, ending_before=end_ns, log_time_order=True
+            ):
                 yield channel, message.log_time, message.publish_time, message.data
                 last = message.log_time
             return

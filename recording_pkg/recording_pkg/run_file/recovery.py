@@ -5,6 +5,7 @@ such as a recording ended by SIGKILL or a full disk; `recover` copies its schema
 channels (with their QoS metadata), messages and metadata records, read with the
 library's records (reader), into a new file written by the library (writer).
 """
+
 import argparse
 import sys
 
@@ -21,15 +22,23 @@ def recover(path, output, overwrite=False, notes=None):
     run = open_run(path)
     try:
         run.discover_channels()
-        metadata = {name: entries for name, entries in run.metadata.items()
-                    if name != rosbag2_layout.ROSBAG2_METADATA_NAME}
+        metadata = {
+            name: entries
+            for name, entries in run.metadata.items()
+            if name != rosbag2_layout.ROSBAG2_METADATA_NAME
+        }
         with RunWriter(output, overwrite=overwrite, metadata=metadata) as writer:
             for channel in run.channels.values():
                 schema = run.schemas.get(channel.schema_id)
                 if schema is None:
                     continue
-                writer.add_topic(channel.topic, schema.name, channel.metadata.get("offered_qos_profiles", ""),
-                                 channel.metadata.get("topic_type_hash", ""), definition=schema.data.decode("utf-8"))
+                writer.add_topic(
+                    channel.topic,
+                    schema.name,
+                    channel.metadata.get("offered_qos_profiles", ""),
+                    channel.metadata.get("topic_type_hash", ""),
+                    definition=schema.data.decode("utf-8"),
+                )
             for channel, log_time, publish_time, data in iter_messages(run):
                 if channel.schema_id in run.schemas:
                     writer.write(channel.topic, data, log_time, publish_time)
@@ -45,9 +54,10 @@ def parser():
     result = argparse.ArgumentParser(
         prog="recover",
         description="Rewrite a run file that was cut short (SIGKILL, full disk) or damaged into a complete MCAP "
-                    "file with a summary, keeping every complete chunk: schemas, channels with their QoS, "
-                    "messages and the run's metadata.",
-        epilog="Example: recover runs/killed.mcap -o runs/killed_fixed.mcap")
+        "file with a summary, keeping every complete chunk: schemas, channels with their QoS, "
+        "messages and the run's metadata.",
+        epilog="Example: recover runs/killed.mcap -o runs/killed_fixed.mcap",
+    )
     result.add_argument("run", help="the damaged MCAP run file")
     result.add_argument("-o", "--output", required=True, help="the complete MCAP file to write")
     result.add_argument("--overwrite", action="store_true", help="replace --output if it exists")
@@ -65,8 +75,10 @@ def main(argv=None):
     for note in notes:
         print(f"recover: {note}", file=sys.stderr)
     total = sum(counts.values())
-    print(f"recover: wrote {args.output}: {total} messages on {len(counts)} topics"
-          + "".join(f"\n  {topic}: {n}" for topic, n in sorted(counts.items())))
+    print(
+        f"recover: wrote {args.output}: {total} messages on {len(counts)} topics"
+        + "".join(f"\n  {topic}: {n}" for topic, n in sorted(counts.items()))
+    )
     return 0
 
 

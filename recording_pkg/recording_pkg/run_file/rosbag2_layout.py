@@ -8,6 +8,7 @@
 - a metadata record `rosbag2` whose `serialized_metadata` is the bag's metadata.yaml
   content (version 9) for the one file.
 """
+
 import yaml
 
 PROFILE = "ros2"
@@ -22,27 +23,54 @@ _POLICY_NAMES = {
     "history": ["system_default", "keep_last", "keep_all", "unknown"],
     "reliability": ["system_default", "reliable", "best_effort", "unknown", "best_available"],
     "durability": ["system_default", "transient_local", "volatile", "unknown", "best_available"],
-    "liveliness": ["system_default", "automatic", "manual_by_node", "manual_by_topic", "unknown", "best_available"],
+    "liveliness": [
+        "system_default",
+        "automatic",
+        "manual_by_node",
+        "manual_by_topic",
+        "unknown",
+        "best_available",
+    ],
 }
-INFINITE_NS = 2**63 - 1       # RMW_DURATION_INFINITE
+INFINITE_NS = 2**63 - 1  # RMW_DURATION_INFINITE
 _DURATIONS = ("deadline", "lifespan", "liveliness_lease_duration")
 
 
-def qos_profile(history="keep_last", depth=0, reliability="reliable", durability="volatile",
-                deadline_ns=INFINITE_NS, lifespan_ns=INFINITE_NS, liveliness="automatic",
-                liveliness_lease_duration_ns=INFINITE_NS, avoid_ros_namespace_conventions=False):
+def qos_profile(
+    history="keep_last",
+    depth=0,
+    reliability="reliable",
+    durability="volatile",
+    deadline_ns=INFINITE_NS,
+    lifespan_ns=INFINITE_NS,
+    liveliness="automatic",
+    liveliness_lease_duration_ns=INFINITE_NS,
+    avoid_ros_namespace_conventions=False,
+):
     """One offered QoS profile as rosbag2 writes it (policy names, durations as sec/nsec)."""
+
     def duration(ns):
         return {"sec": int(ns) // 1_000_000_000, "nsec": int(ns) % 1_000_000_000}
 
-    for policy, value in (("history", history), ("reliability", reliability),
-                          ("durability", durability), ("liveliness", liveliness)):
+    for policy, value in (
+        ("history", history),
+        ("reliability", reliability),
+        ("durability", durability),
+        ("liveliness", liveliness),
+    ):
         if value not in _POLICY_NAMES[policy]:
             raise ValueError(f"QoS {policy} {value!r} is not one of {', '.join(_POLICY_NAMES[policy])}")
-    return {"history": history, "depth": int(depth), "reliability": reliability, "durability": durability,
-            "deadline": duration(deadline_ns), "lifespan": duration(lifespan_ns), "liveliness": liveliness,
-            "liveliness_lease_duration": duration(liveliness_lease_duration_ns),
-            "avoid_ros_namespace_conventions": bool(avoid_ros_namespace_conventions)}
+    return {
+        "history": history,
+        "depth": int(depth),
+        "reliability": reliability,
+        "durability": durability,
+        "deadline": duration(deadline_ns),
+        "lifespan": duration(lifespan_ns),
+        "liveliness": liveliness,
+        "liveliness_lease_duration": duration(liveliness_lease_duration_ns),
+        "avoid_ros_namespace_conventions": bool(avoid_ros_namespace_conventions),
+    }
 
 
 def qos_profiles_yaml(profiles):
@@ -77,7 +105,9 @@ def parse_qos_profiles(text):
             for name in _DURATIONS:
                 value = item[name]
                 profile[name + "_ns"] = int(value["sec"]) * 1_000_000_000 + int(value["nsec"])
-            profile["avoid_ros_namespace_conventions"] = bool(item.get("avoid_ros_namespace_conventions", False))
+            profile["avoid_ros_namespace_conventions"] = bool(
+                item.get("avoid_ros_namespace_conventions", False)
+            )
         except (KeyError, TypeError, IndexError, ValueError) as error:
             raise ValueError(f"offered_qos_profiles entry {item!r} is malformed ({error})") from None
         profiles.append(profile)
@@ -100,17 +130,30 @@ def rosbag2_metadata(file_name, topics, start_ns, end_ns, compression):
         "starting_time": {"nanoseconds_since_epoch": start},
         "message_count": count,
         "topics_with_message_count": [
-            {"topic_metadata": {"name": name, "type": type_name, "serialization_format": MESSAGE_ENCODING,
-                                "offered_qos_profiles": yaml.safe_load(qos_yaml) if qos_yaml else [],
-                                "type_description_hash": type_hash},
-             "message_count": n}
-            for name, type_name, qos_yaml, type_hash, n in topics],
+            {
+                "topic_metadata": {
+                    "name": name,
+                    "type": type_name,
+                    "serialization_format": MESSAGE_ENCODING,
+                    "offered_qos_profiles": yaml.safe_load(qos_yaml) if qos_yaml else [],
+                    "type_description_hash": type_hash,
+                },
+                "message_count": n,
+            }
+            for name, type_name, qos_yaml, type_hash, n in topics
+        ],
         # Chunk compression is MCAP's own, invisible to rosbag2 (its "storage" compression).
         "compression_format": "",
         "compression_mode": "",
         "relative_file_paths": [file_name],
-        "files": [{"path": file_name, "starting_time": {"nanoseconds_since_epoch": start},
-                   "duration": {"nanoseconds": duration}, "message_count": count}],
+        "files": [
+            {
+                "path": file_name,
+                "starting_time": {"nanoseconds_since_epoch": start},
+                "duration": {"nanoseconds": duration},
+                "message_count": count,
+            }
+        ],
         "custom_data": {"chunk_compression": compression},
         "ros_distro": ROS_DISTRO,
     }

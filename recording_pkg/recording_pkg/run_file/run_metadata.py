@@ -7,6 +7,7 @@ params file names one), `command_line`, `package_versions` (YAML), `git_commit` 
 `git_dirty` (of the working tree the packages come from; "unknown" outside git),
 `start_time_utc`. `scenario_sections` reads the parameters back from these entries.
 """
+
 import datetime
 import importlib.metadata
 import os
@@ -17,9 +18,21 @@ from pathlib import Path
 import yaml
 
 RECORD_NAME = "shipsim_run"
-SHARED_SECTION = "/**"   # a parameter file's keys for every node
-PACKAGES = ("shipsim_common", "ship_motion_pkg", "arm_dynamics_pkg", "controllers_pkg", "recording_pkg",
-            "bringup_scripts", "rclpy", "mcap", "mcap-ros2-support", "numpy", "scipy", "pin")
+SHARED_SECTION = "/**"  # a parameter file's keys for every node
+PACKAGES = (
+    "shipsim_common",
+    "ship_motion_pkg",
+    "arm_dynamics_pkg",
+    "controllers_pkg",
+    "recording_pkg",
+    "bringup_scripts",
+    "rclpy",
+    "mcap",
+    "mcap-ros2-support",
+    "numpy",
+    "scipy",
+    "pin",
+)
 
 
 def package_versions():
@@ -36,10 +49,20 @@ def git_state(folder=None):
     """(commit, dirty) of the git work tree holding `folder` (this package by default)."""
     folder = folder or Path(__file__).resolve().parent
     try:
-        commit = subprocess.run(["git", "-C", str(folder), "rev-parse", "HEAD"], capture_output=True,
-                                text=True, timeout=5, check=True).stdout.strip()
-        status = subprocess.run(["git", "-C", str(folder), "status", "--porcelain", "--untracked-files=no"],
-                                capture_output=True, text=True, timeout=5, check=True).stdout
+        commit = subprocess.run(
+            ["git", "-C", str(folder), "rev-parse", "HEAD"],
+            capture_output=True,
+            text=True,
+            timeout=5,
+            check=True,
+        ).stdout.strip()
+        status = subprocess.run(
+            ["git", "-C", str(folder), "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True,
+            text=True,
+            timeout=5,
+            check=True,
+        ).stdout
         return commit, "true" if status.strip() else "false"
     except (OSError, subprocess.SubprocessError):
         return "unknown", "unknown"

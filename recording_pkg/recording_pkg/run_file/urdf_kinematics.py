@@ -5,6 +5,7 @@ The transforms are what /tf carries for a robot: one per URDF joint, from its pa
 link's frame to its child link's frame, computed from Pinocchio's forward kinematics
 of the links (placement of parent)^-1 * (placement of child).
 """
+
 import xml.etree.ElementTree as ElementTree
 
 import numpy as np
@@ -19,6 +20,7 @@ class UrdfKinematics:
 
     def __init__(self, urdf_text):
         import pinocchio
+
         self._pin = pinocchio
         try:
             root = ElementTree.fromstring(urdf_text)
@@ -26,8 +28,10 @@ class UrdfKinematics:
         except (ElementTree.ParseError, ValueError, RuntimeError) as error:
             raise UrdfError(f"robot description is not a usable URDF: {error}") from None
         self.data = self.model.createData()
-        self.joints = [(j.get("name"), j.find("parent").get("link"), j.find("child").get("link"))
-                       for j in root.findall("joint")]
+        self.joints = [
+            (j.get("name"), j.find("parent").get("link"), j.find("child").get("link"))
+            for j in root.findall("joint")
+        ]
         children = {child for _, _, child in self.joints}
         links = [link.get("name") for link in root.findall("link")]
         roots = [name for name in links if name not in children]
@@ -54,7 +58,10 @@ class UrdfKinematics:
         """{link: origin (3,) in the root link's frame} for the joint positions given."""
         self._pin.framesForwardKinematics(self.model, self.data, self.configuration(names, positions))
         root = self.data.oMf[self._frame[self.root_link]]
-        return {link: np.array(root.actInv(self.data.oMf[frame]).translation) for link, frame in self._frame.items()}
+        return {
+            link: np.array(root.actInv(self.data.oMf[frame]).translation)
+            for link, frame in self._frame.items()
+        }
 
     def joint_transforms(self, names, positions):
         """[(parent link, child link, translation (3,), quaternion xyzw (4,))] per URDF joint."""
@@ -64,6 +71,12 @@ class UrdfKinematics:
         for _, parent, child in self.joints:
             relative = placements[self._frame[parent]].actInv(placements[self._frame[child]])
             rotation = self._pin.Quaternion(relative.rotation)
-            transforms.append((parent, child, np.array(relative.translation),
-                               np.array([rotation.x, rotation.y, rotation.z, rotation.w])))
+            transforms.append(
+                (
+                    parent,
+                    child,
+                    np.array(relative.translation),
+                    np.array([rotation.x, rotation.y, rotation.z, rotation.w]),
+                )
+            )
         return transforms

@@ -10,20 +10,27 @@ one `close_chunk` period when the owner closes chunks on a timer, are lost).
 A write that fails (disk full, file too large) raises RunWriteError once; the writer
 then stops, and the chunks written before stay in the file (`recover` finalises it).
 """
+
 from __future__ import annotations
 
 import os
 import time
-from typing import Any
+from typing import IO, TYPE_CHECKING, Any, Callable, cast
 
 from mcap.writer import LIBRARY_IDENTIFIER, CompressionType, Writer
 
-from recording_pkg.run_file import rosbag2_layout
-from recording_pkg.run_file import message_types
+from recording_pkg.run_file import message_types, rosbag2_layout
+
+if TYPE_CHECKING:
+    from recording_pkg.run_file.tf_synthesis import TfSynthesizer
 
 LIBRARY = f"shipsim recording_pkg RunWriter ({LIBRARY_IDENTIFIER})"
 COMPRESSIONS = ("zstd", "lz4", "none")
-_LIBRARY_COMPRESSION = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
+_LIBRARY_COMPRESSION = {
+    "zstd": CompressionType.ZSTD,
+    "lz4": CompressionType.LZ4,
+    "none": CompressionType.NONE,
+}
 _CHUNK_OPCODE = 0x06
 
 
@@ -34,12 +41,12 @@ class RunWriteError(OSError):
 class _DirectFile:
     """The file object the library writes to: every write goes to the OS at once."""
 
-    def __init__(self, fd: int, path: str, on_chunk) -> None:
+    def __init__(self, fd: int, path: str, on_chunk: Callable[[], None]) -> None:
         self.fd, self.path, self.on_chunk = fd, path, on_chunk
         self.offset = 0
         self.failure: str | None = None
 
-    def write(self, data) -> int:
+    def write(self, data: bytes | bytearray | memoryview) -> int:
         if self.failure:
             raise RunWriteError(self.failure)
         view = memoryview(data)
@@ -83,8 +90,15 @@ class RunWriter:
     uncompressed bytes; `close_chunk` (on the owner's timer) bounds its age.
     """
 
-    def __init__(self, path, overwrite: bool = False, metadata: dict[str, dict[str, Any]] | None = None,
-                 chunk_size: int = 1 << 20, compression: str = "zstd", tf=None) -> None:
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        overwrite: bool = False,
+        metadata: dict[str, dict[str, Any]] | None = None,
+        chunk_size: int = 1 << 20,
+        compression: str = "zstd",
+        tf: TfSynthesizer | None = None,
+    ) -> None:
         self.path = os.fspath(path)
         if chunk_size <= 0:
             raise ValueError(f"chunk_size {chunk_size} must be a positive number of bytes")
@@ -93,13 +107,17 @@ class RunWriter:
         self.compression = "" if compression == "none" else compression
         self.chunk_size = int(chunk_size)
         self._file = _DirectFile(self._open(overwrite), self.path, self._chunk_written)
-        self._writer = Writer(self._file, chunk_size=self.chunk_size, compression=_LIBRARY_COMPRESSION[compression])
+        self._writer = Writer(
+            cast(
+                IO[Any], self._file
+            ),  # the file interface the library uses: write, tell, flush chunk_size=self.chunk_size, compression=_LIBRARY_COMPRESSION[compression]
+        )
         self._closed = False
         self._schemas: dict[str, int] = {}
         self._topics: dict[str, _Topic] = {}
         self._chunks = 0
-        self._pending = 0              # messages in the open chunk
-        self._written_messages = 0     # in chunks already on disk
+        self._pending = 0  # messages in the open chunk
+        self._written_messages = 0  # in chunks already on disk
         self._chunk_opened = 0.0
         self._start_time: int | None = None
         self._end_time = 0
@@ -111,7 +129,9 @@ class RunWriter:
     def _open(self, overwrite: bool) -> int:
         folder = os.path.dirname(os.path.abspath(self.path))
         if os.path.exists(self.path) and not overwrite:
-            raise RunWriteError(f"{self.path} exists; give --overwrite (overwrite=True from Python) to replace it")
+            raise RunWriteError(
+                f"{self.path} exists; give --overwrite (overwrite=True from Python) to replace it"
+            )
         try:
             if not os.path.isdir(folder):
                 os.makedirs(folder)
@@ -138,8 +158,14 @@ class RunWriter:
 
     # ---- topics and messages --------------------------------------------------------
 
-    def add_topic(self, name: str, type_name: str, qos_yaml: str = "", type_hash: str | None = None,
-                  definition: str | None = None) -> int:
+    def add_topic(
+        self,
+        name: str,
+        type_name: str,
+        qos_yaml: str = "",
+        type_hash: str | None = None,
+        definition: str | None = None,
+    ) -> int:
         """Register a topic (again with the same type is a no-op) and return its channel id.
 
         `qos_yaml` is the offered_qos_profiles YAML (rosbag2_layout.qos_profiles_yaml);
@@ -153,11 +179,17 @@ class RunWriter:
             return known.channel_id
         if type_name not in self._schemas:
             text = message_types.schema_text(type_name) if definition is None else definition
-            self._schemas[type_name] = self._guard(self._writer.register_schema, type_name,
-                                                   rosbag2_layout.SCHEMA_ENCODING, text.encode("utf-8"))
+            self._schemas[type_name] = self._guard(
+                self._writer.register_schema, type_name, rosbag2_layout.SCHEMA_ENCODING, text.encode("utf-8")
+            )
         digest = message_types.type_hash(type_name) if type_hash is None else type_hash
-        channel_id = self._guard(self._writer.register_channel, name, rosbag2_layout.MESSAGE_ENCODING,
-                                 self._schemas[type_name], rosbag2_layout.channel_metadata(qos_yaml, digest))
+        channel_id = self._guard(
+            self._writer.register_channel,
+            name,
+            rosbag2_layout.MESSAGE_ENCODING,
+            self._schemas[type_name],
+            rosbag2_layout.channel_metadata(qos_yaml, digest),
+        )
         self._topics[name] = _Topic(name, type_name, qos_yaml or "", digest, channel_id)
         return channel_id
 
@@ -175,15 +207,15 @@ class RunWriter:
 
     def offer_tf_source(self, topic: str, data: bytes, log_time_ns: int) -> None:
         """Write the /tf messages a source message gives, without writing the message itself."""
-        for tf_data, tf_stamp in self._tf.offer(topic, data):
-            self._append(self._tf_topic(), tf_data, int(log_time_ns), tf_stamp)
-
-    def _tf_topic(self) -> _Topic:
-        entry = self._topics.get(self._tf.topic)
-        if entry is None:
-            self.add_topic(self._tf.topic, self._tf.type_name, self._tf.qos_yaml, self._tf.type_hash)
-            entry = self._topics[self._tf.topic]
-        return entry
+        tf = self._tf
+        if tf is None:
+            raise ValueError("this RunWriter has no TfSynthesizer (tf=...)")
+        for tf_data, tf_stamp in tf.offer(topic, data):
+            entry = self._topics.get(tf.topic)
+            if entry is None:
+                self.add_topic(tf.topic, tf.type_name, tf.qos_yaml, tf.type_hash)
+                entry = self._topics[tf.topic]
+            self._append(entry, tf_data, int(log_time_ns), tf_stamp)
 
     def _append(self, entry: _Topic, data: bytes, log_time: int, publish_time: int) -> None:
         if self._file.failure:
@@ -229,8 +261,10 @@ class RunWriter:
         """The error message after a failed write, else None."""
         if not self._file.failure:
             return None
-        return (f"{self._file.failure}; the file keeps the {self._chunks} chunks "
-                f"({self._written_messages} messages) written before")
+        return (
+            f"{self._file.failure}; the file keeps the {self._chunks} chunks "
+            f"({self._written_messages} messages) written before"
+        )
 
     def close(self) -> None:
         """Write the last chunk, the rosbag2 metadata and the summary; close the file.
@@ -244,12 +278,22 @@ class RunWriter:
         try:
             if not self._file.failure:
                 self.close_chunk()
-                topics = [(t.name, t.type_name, t.qos_yaml, t.type_hash, t.count) for t in self._topics.values()]
-                self.add_metadata(rosbag2_layout.ROSBAG2_METADATA_NAME, {
-                    "serialized_metadata": rosbag2_layout.rosbag2_metadata(
-                        os.path.basename(self.path), topics, self._start_time or 0, self._end_time,
-                        self.compression or "none"),
-                    "ROS_DISTRO": rosbag2_layout.ROS_DISTRO})
+                topics = [
+                    (t.name, t.type_name, t.qos_yaml, t.type_hash, t.count) for t in self._topics.values()
+                ]
+                self.add_metadata(
+                    rosbag2_layout.ROSBAG2_METADATA_NAME,
+                    {
+                        "serialized_metadata": rosbag2_layout.rosbag2_metadata(
+                            os.path.basename(self.path),
+                            topics,
+                            self._start_time or 0,
+                            self._end_time,
+                            self.compression or "none",
+                        ),
+                        "ROS_DISTRO": rosbag2_layout.ROS_DISTRO,
+                    },
+                )
                 self._guard(self._writer.finish)
         finally:
             os.close(self._file.fd)
@@ -257,5 +301,5 @@ class RunWriter:
     def __enter__(self) -> RunWriter:
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()

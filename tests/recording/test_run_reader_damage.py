@@ -1,5 +1,6 @@
 """Damaged message indexes: the reader checks them against the chunk's records and walks
 the chunk instead; analyze and load_topics then give what the undamaged file gives."""
+
 import io
 import json
 import struct
@@ -17,8 +18,8 @@ from recording_pkg.run_file.writer import RunWriter
 from recording_pkg.run_file.synthetic_run import SyntheticRun, write_synthetic_run
 from recording_pkg.run_file.columns import load_topics
 
-_PAIR = struct.Struct("<QQ")   # (log time, offset) of one message index entry
-_PAIRS_AT = 9 + 2 + 4          # record prefix, channel id, byte length of the pairs
+_PAIR = struct.Struct("<QQ")  # (log time, offset) of one message index entry
+_PAIRS_AT = 9 + 2 + 4  # record prefix, channel id, byte length of the pairs
 
 
 def message_indexes(data):
@@ -45,7 +46,7 @@ def counter_run(path, chunks=8, per_chunk=40):
         for k in range(chunks * per_chunk):
             topic = "/a" if k % 3 else "/b"
             data = b"\x00\x01\x00\x00" + k.to_bytes(4, "little")
-            writer.write(topic, data, (k // 2) * 1000)    # pairs share a log time: file order must hold
+            writer.write(topic, data, (k // 2) * 1000)  # pairs share a log time: file order must hold
             written.append((topic, (k // 2) * 1000, data))
     return written
 
@@ -66,28 +67,38 @@ def read_all(path):
 def set_entry(data, index_position, entry, offset=None, log_time=None):
     at = index_position + _PAIRS_AT + entry * _PAIR.size
     old_time, old_offset = _PAIR.unpack_from(data, at)
-    _PAIR.pack_into(data, at, old_time if log_time is None else log_time, old_offset if offset is None else offset)
+    _PAIR.pack_into(
+        data, at, old_time if log_time is None else log_time, old_offset if offset is None else offset
+    )
     return old_offset
 
 
-@pytest.mark.parametrize("damage", ["offset past the chunk", "offset at another channel's record",
-                                    "offset inside a record", "wrong log time", "index record cut short"])
+@pytest.mark.parametrize(
+    "damage",
+    [
+        "offset past the chunk",
+        "offset at another channel's record",
+        "offset inside a record",
+        "wrong log time",
+        "index record cut short",
+    ],
+)
 def test_a_damaged_message_index_is_read_by_walking_the_chunk(tmp_path, damage):
     path = tmp_path / "run.mcap"
     written = counter_run(path)
     data = bytearray(path.read_bytes())
     indexes = message_indexes(data)
-    position, channel, count = indexes[2]                 # first chunk, /a or /b
+    position, channel, count = indexes[2]  # first chunk, /a or /b
     other = next(p for p, c, _ in indexes if c != channel)
     if damage == "offset past the chunk":
-        set_entry(data, position, 1, offset=0xB7F3_0000_0000_1234)     # what XORed bytes look like
+        set_entry(data, position, 1, offset=0xB7F3_0000_0000_1234)  # what XORed bytes look like
     elif damage == "offset at another channel's record":
         set_entry(data, position, 1, offset=_PAIR.unpack_from(data, other + _PAIRS_AT)[1])
     elif damage == "offset inside a record":
         set_entry(data, position, 1, offset=set_entry(data, position, 1) + 5)
     elif damage == "wrong log time":
         set_entry(data, position, 1, log_time=10**12)
-    else:   # the pairs' byte length claims more than the record holds: the record cannot be parsed
+    else:  # the pairs' byte length claims more than the record holds: the record cannot be parsed
         struct.pack_into("<I", data, position + 9 + 2, count * _PAIR.size + 16)
     path.write_bytes(bytes(data))
     got, run = read_all(path)
@@ -103,7 +114,7 @@ def test_damaged_chunks_are_counted_in_one_note(tmp_path):
     data = bytearray(path.read_bytes())
     damaged = set()
     for position, _, _ in message_indexes(data):
-        chunk = max(s for s in starts if s < position)      # the chunk an index record follows
+        chunk = max(s for s in starts if s < position)  # the chunk an index record follows
         if chunk not in damaged:
             set_entry(data, position, 0, offset=2**40)
             damaged.add(chunk)
@@ -111,8 +122,10 @@ def test_damaged_chunks_are_counted_in_one_note(tmp_path):
     got, run = read_all(path)
     assert got == written and len(damaged) == len(starts) > 5
     # One phrase for all of them: the count, the first five offsets, the first reason.
-    assert f"{path}: {len(starts)} chunks at bytes {', '.join(map(str, starts[:5]))}, ... with a damaged message " \
-           f"index (first: channel" in run.truncated
+    assert (
+        f"{path}: {len(starts)} chunks at bytes {', '.join(map(str, starts[:5]))}, ... with a damaged message "
+        f"index (first: channel" in run.truncated
+    )
     assert run.truncated.count("damaged message index") == 1
 
 
@@ -123,11 +136,15 @@ def test_xored_bytes_in_the_index_of_a_recorded_run(tmp_path, capsys):
     write_synthetic_run(path, SyntheticRun(duration=4.0, rate=1000.0))
     data = bytearray(path.read_bytes())
     first = message_indexes(data)[:12]
-    start = first[4][0] + _PAIRS_AT + 8                  # inside the entries of the fifth index
+    start = first[4][0] + _PAIRS_AT + 8  # inside the entries of the fifth index
     for k in range(start, start + 400):
         data[k] ^= 0xFF
     damaged.write_bytes(bytes(data))
-    request = {"/arm/tip_pose": ["pose.position"], "/joint_states": ["effort"], "/ship/odom": ["pose.pose.position"]}
+    request = {
+        "/arm/tip_pose": ["pose.position"],
+        "/joint_states": ["effort"],
+        "/ship/odom": ["pose.pose.position"],
+    }
     intact, broken = load_topics(path, request), load_topics(damaged, request)
     for topic in request:
         for key, values in intact[topic].items():

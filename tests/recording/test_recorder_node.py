@@ -5,6 +5,7 @@ The recorded file is checked with the `mcap` + `mcap-ros2-support` readers and w
 equal, with its offered QoS; /tf is compared with closed-form transforms of a two-link
 URDF; SIGINT and SIGTERM both finalise the file.
 """
+
 import signal
 import threading
 import time
@@ -29,7 +30,7 @@ from shipsim_common.stamps import ns_to_time
 from std_msgs.msg import String
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
-STEP_NS = 5_000_000          # 200 Hz
+STEP_NS = 5_000_000  # 200 Hz
 URDF = """<?xml version="1.0"?>
 <robot name="two_link">
   <link name="base_link"/>
@@ -43,9 +44,15 @@ URDF = """<?xml version="1.0"?>
     <origin xyz="1 0 0"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="100" velocity="1"/></joint>
 </robot>
 """
-TOPICS = {"/clock": (Clock, CLOCK), "/joint_states": (JointState, STATE), "/arm/tip_pose": (PoseStamped, STATE),
-          "/ship/odom": (Odometry, SHIP_MOTION), "/arm/active_controller": (String, LATCHED),
-          "/robot_description": (String, LATCHED), "/diagnostics": (DiagnosticArray, STATE)}
+TOPICS = {
+    "/clock": (Clock, CLOCK),
+    "/joint_states": (JointState, STATE),
+    "/arm/tip_pose": (PoseStamped, STATE),
+    "/ship/odom": (Odometry, SHIP_MOTION),
+    "/arm/active_controller": (String, LATCHED),
+    "/robot_description": (String, LATCHED),
+    "/diagnostics": (DiagnosticArray, STATE),
+}
 
 
 class GraphStub:
@@ -71,8 +78,12 @@ class GraphStub:
         """One 200 Hz step: /clock first, then the state stamped with it."""
         stamp = ns_to_time(k * STEP_NS)
         self.publish("/clock", Clock(clock=stamp))
-        state = JointState(name=["shoulder", "elbow"], position=[0.01 * k, -0.02 * k], velocity=[0.1, 0.2],
-                           effort=[float(k), 1.0])
+        state = JointState(
+            name=["shoulder", "elbow"],
+            position=[0.01 * k, -0.02 * k],
+            velocity=[0.1, 0.2],
+            effort=[float(k), 1.0],
+        )
         state.header.stamp = stamp
         self.publish("/joint_states", state)
         pose = PoseStamped()
@@ -85,7 +96,9 @@ class GraphStub:
         odom.pose.pose.orientation.w = 1.0
         self.publish("/ship/odom", odom)
         if k % 20 == 0:
-            diagnostics = DiagnosticArray(status=[DiagnosticStatus(level=b"\x01", name="watchdog", message=f"step {k}")])
+            diagnostics = DiagnosticArray(
+                status=[DiagnosticStatus(level=b"\x01", name="watchdog", message=f"step {k}")]
+            )
             diagnostics.header.stamp = stamp
             self.publish("/diagnostics", diagnostics)
 
@@ -117,7 +130,10 @@ def graph(ros):
 
 
 def start_recorder(spawn, path, *args, ros_args=("-p", "use_sim_time:=true")):
-    return spawn(python_module("recording_pkg.recorder.recorder_node", "-o", path, *args, "--ros-args", *ros_args), name="recorder")
+    return spawn(
+        python_module("recording_pkg.recorder.recorder_node", "-o", path, *args, "--ros-args", *ros_args),
+        name="recorder",
+    )
 
 
 def record(spawn, graph, path, steps, stop=signal.SIGINT, *args):
@@ -137,7 +153,7 @@ def decoded_messages(path):
         reader = make_reader(handle, decoder_factories=[DecoderFactory()])
         summary = reader.get_summary()
         messages = {}
-        for schema, channel, message, ros_message in reader.iter_decoded_messages():
+        for _schema, channel, message, ros_message in reader.iter_decoded_messages():
             messages.setdefault(channel.topic, []).append((message, ros_message))
         metadata = {m.name: m.metadata for m in reader.iter_metadata()}
     return summary, messages, metadata
@@ -145,18 +161,32 @@ def decoded_messages(path):
 
 def test_recording_is_complete_and_read_by_mcap_and_rosbags(spawn, graph, tmp_path):
     path = tmp_path / "run.mcap"
-    steps = 600                                  # 3 s at 200 Hz, four state topics
+    steps = 600  # 3 s at 200 Hz, four state topics
     recorder = record(spawn, graph, path, steps)
     summary, messages, metadata = decoded_messages(path)
     assert summary is not None and summary.statistics.message_count > 4 * steps
     published = graph.published
-    for topic in ("/clock", "/joint_states", "/arm/tip_pose", "/ship/odom", "/diagnostics", "/arm/active_controller"):
+    for topic in (
+        "/clock",
+        "/joint_states",
+        "/arm/tip_pose",
+        "/ship/odom",
+        "/diagnostics",
+        "/arm/active_controller",
+    ):
         assert len(messages[topic]) == len(published[topic]), (topic, recorder.output())
-    assert [list(m.position) for _, m in messages["/joint_states"]] == [list(p.position) for p in published["/joint_states"]]
-    assert [m.pose.position.x for _, m in messages["/arm/tip_pose"]] == [p.pose.position.x for p in published["/arm/tip_pose"]]
+    assert [list(m.position) for _, m in messages["/joint_states"]] == [
+        list(p.position) for p in published["/joint_states"]
+    ]
+    assert [m.pose.position.x for _, m in messages["/arm/tip_pose"]] == [
+        p.pose.position.x for p in published["/arm/tip_pose"]
+    ]
     assert [m.pose.pose.position.z for _, m in messages["/ship/odom"]] == [
-        p.pose.pose.position.z for p in published["/ship/odom"]]
-    assert [m.status[0].message for _, m in messages["/diagnostics"]] == [p.status[0].message for p in published["/diagnostics"]]
+        p.pose.pose.position.z for p in published["/ship/odom"]
+    ]
+    assert [m.status[0].message for _, m in messages["/diagnostics"]] == [
+        p.status[0].message for p in published["/diagnostics"]
+    ]
     assert [m.data for _, m in messages["/arm/active_controller"]] == ["pd", "rlc"]
     assert messages["/robot_description"][0][1].data == URDF
     # publish time = header stamp; log time = the recorder's latest /clock when it arrived.
@@ -168,7 +198,9 @@ def test_recording_is_complete_and_read_by_mcap_and_rosbags(spawn, graph, tmp_pa
     assert clock_logs == [c.clock.sec * 10**9 + c.clock.nanosec for c in published["/clock"]]
     channels = {c.topic: c for c in summary.channels.values()}
     assert "durability: transient_local" in channels["/ship/odom"].metadata["offered_qos_profiles"]
-    assert channels["/ship/odom"].metadata["topic_type_hash"] == TYPESTORE.hash_rihs01("nav_msgs/msg/Odometry")
+    assert channels["/ship/odom"].metadata["topic_type_hash"] == TYPESTORE.hash_rihs01(
+        "nav_msgs/msg/Odometry"
+    )
     run = metadata["shipsim_run"]
     assert str(path) in run["command_line"] and run["package_versions"]
     assert "rosbag2" in metadata
@@ -176,7 +208,9 @@ def test_recording_is_complete_and_read_by_mcap_and_rosbags(spawn, graph, tmp_pa
         connections = {c.topic: c for c in bag.connections}
         assert connections["/ship/odom"].ext.offered_qos_profiles[0].durability.name == "TRANSIENT_LOCAL"
         assert connections["/joint_states"].ext.offered_qos_profiles[0].durability.name == "VOLATILE"
-        assert connections["/arm/active_controller"].ext.offered_qos_profiles[0].reliability.name == "RELIABLE"
+        assert (
+            connections["/arm/active_controller"].ext.offered_qos_profiles[0].reliability.name == "RELIABLE"
+        )
         counts = {}
         for connection, _, raw in bag.messages():
             TYPESTORE.deserialize_cdr(raw, connection.msgtype)
@@ -188,7 +222,9 @@ def test_recording_is_complete_and_read_by_mcap_and_rosbags(spawn, graph, tmp_pa
         for connection, _, raw in any_reader.messages():
             decoded.setdefault(connection.topic, []).append(any_reader.deserialize(raw, connection.msgtype))
     assert {t: len(v) for t, v in decoded.items()} == {t: len(v) for t, v in messages.items()}
-    assert [list(m.position) for m in decoded["/joint_states"]] == [list(p.position) for p in published["/joint_states"]]
+    assert [list(m.position) for m in decoded["/joint_states"]] == [
+        list(p.position) for p in published["/joint_states"]
+    ]
 
 
 def test_tf_from_odometry_and_urdf_forward_kinematics(spawn, graph, tmp_path):
@@ -210,10 +246,14 @@ def test_tf_from_odometry_and_urdf_forward_kinematics(spawn, graph, tmp_path):
                 arm += 1
                 # Revolute about y by q: rotation (0, sin q/2, 0, cos q/2); origin from the URDF.
                 q = states[key].position[0 if pair[1] == "link1" else 1]
-                assert (t.x, t.y, t.z) == pytest.approx((0, 0, 0.3) if pair[1] == "link1" else (1, 0, 0), abs=1e-12)
+                assert (t.x, t.y, t.z) == pytest.approx(
+                    (0, 0, 0.3) if pair[1] == "link1" else (1, 0, 0), abs=1e-12
+                )
                 expected = np.array([0, np.sin(q / 2), 0, np.cos(q / 2)])
                 got = np.array([r.x, r.y, r.z, r.w])
-                assert np.allclose(got, expected * np.sign(got @ expected), atol=1e-12)   # q and -q: one rotation
+                assert np.allclose(
+                    got, expected * np.sign(got @ expected), atol=1e-12
+                )  # q and -q: one rotation
             else:
                 assert pair == ("deck", "base_link") and (t.x, t.y, t.z, r.w) == (0, 0, 0, 1)
     # 200 steps of 5 ms = 1 s of stamps at 20 Hz per source.
@@ -232,8 +272,10 @@ def test_sigterm_finalises_the_file(spawn, graph, tmp_path):
 def test_topic_list_regex_and_topics_that_appear_later(spawn, ros, tmp_path):
     path = tmp_path / "run.mcap"
     recorder = start_recorder(spawn, path, "--topics", "/a", "--regex", "^/ship/", "--no-tf")
-    time.sleep(2.0)                                   # the recorder is up before any of these exist
-    late = GraphStub("late", {"/a": (String, STATE), "/ship/odom": (Odometry, SHIP_MOTION), "/b": (String, STATE)})
+    time.sleep(2.0)  # the recorder is up before any of these exist
+    late = GraphStub(
+        "late", {"/a": (String, STATE), "/ship/odom": (Odometry, SHIP_MOTION), "/b": (String, STATE)}
+    )
     try:
         assert late.wait_subscribed(["/a", "/ship/odom"]), recorder.output()
         for k in range(20):
@@ -247,4 +289,6 @@ def test_topic_list_regex_and_topics_that_appear_later(spawn, ros, tmp_path):
     assert recorder.stop(signal.SIGINT) == 0
     _, messages, _ = decoded_messages(path)
     assert set(messages) == {"/a", "/ship/odom"}
-    assert [m.data for _, m in messages["/a"]] == [str(k) for k in range(20)] and len(messages["/ship/odom"]) == 20
+    assert [m.data for _, m in messages["/a"]] == [str(k) for k in range(20)] and len(
+        messages["/ship/odom"]
+    ) == 20

@@ -1,19 +1,30 @@
 """Recorder and replay settings: topic selection, QoS matching, command line, replay window."""
+
 import pytest
 import rclpy
 from rclpy.context import Context
 from shipsim_common.parameter_spec import ParameterError
 
 from recording_pkg.recorder.settings import TopicSelection, recorder_ros_arguments, subscription_qos
-from recording_pkg.replay.settings import (check_combination, due_wall_time, log_position, replay_ros_arguments,
-                                           selected_topics, window)
+from recording_pkg.replay.settings import (
+    check_combination,
+    due_wall_time,
+    log_position,
+    replay_ros_arguments,
+    selected_topics,
+    window,
+)
 
 
 def test_topic_selection():
     everything = TopicSelection()
     assert everything.wants("/anything") and everything.wants("/rosout")
     chosen = TopicSelection(topics="/a /b", regex="^/ship/", exclude="imu")
-    assert [t for t in ("/a", "/b", "/c", "/ship/odom", "/ship/imu") if chosen.wants(t)] == ["/a", "/b", "/ship/odom"]
+    assert [t for t in ("/a", "/b", "/c", "/ship/odom", "/ship/imu") if chosen.wants(t)] == [
+        "/a",
+        "/b",
+        "/ship/odom",
+    ]
     assert not TopicSelection(exclude="^/tf").wants("/tf") and TopicSelection(exclude="^/tf").wants("/x")
     with pytest.raises(ParameterError, match="parameter 'regex': '\\(' is not a regular expression"):
         TopicSelection(regex="(")
@@ -22,8 +33,12 @@ def test_topic_selection():
 def test_subscription_qos_matches_every_publisher():
     reliable_latched = {"reliability": "reliable", "durability": "transient_local"}
     best_effort = {"reliability": "best_effort", "durability": "volatile"}
-    assert subscription_qos([reliable_latched], 50) == {"history": "keep_last", "depth": 50,
-                                                        "reliability": "reliable", "durability": "transient_local"}
+    assert subscription_qos([reliable_latched], 50) == {
+        "history": "keep_last",
+        "depth": 50,
+        "reliability": "reliable",
+        "durability": "transient_local",
+    }
     # One best-effort volatile publisher forces the weaker policies (else it would not match).
     mixed = subscription_qos([reliable_latched, best_effort], 50)
     assert (mixed["reliability"], mixed["durability"]) == ("best_effort", "volatile")
@@ -45,15 +60,39 @@ def parsed_parameters(argv, defaults):
 def test_command_line_flags_become_parameters_that_win(tmp_path):
     params = tmp_path / "scenario.yaml"
     params.write_text("/**:\n  ros__parameters:\n    chunk_size: 99999\n    regex: from_file\n")
-    argv = recorder_ros_arguments(["recorder", "-o", "runs/it's a run.mcap", "--regex", "^/ship/(odom|imu)$",
-                                   "--topics", "/a", "/b", "--no-tf", "--chunk-size", "8192",
-                                   "--ros-args", "--params-file", str(params)])
-    values = parsed_parameters(argv, {"output": "", "regex": "", "topics": "", "synthesize_tf": True, "chunk_size": 0})
-    assert values == {"output": "runs/it's a run.mcap", "regex": "^/ship/(odom|imu)$", "topics": "/a /b",
-                      "synthesize_tf": False, "chunk_size": 8192}
+    argv = recorder_ros_arguments(
+        [
+            "recorder",
+            "-o",
+            "runs/it's a run.mcap",
+            "--regex",
+            "^/ship/(odom|imu)$",
+            "--topics",
+            "/a",
+            "/b",
+            "--no-tf",
+            "--chunk-size",
+            "8192",
+            "--ros-args",
+            "--params-file",
+            str(params),
+        ]
+    )
+    values = parsed_parameters(
+        argv, {"output": "", "regex": "", "topics": "", "synthesize_tf": True, "chunk_size": 0}
+    )
+    assert values == {
+        "output": "runs/it's a run.mcap",
+        "regex": "^/ship/(odom|imu)$",
+        "topics": "/a /b",
+        "synthesize_tf": False,
+        "chunk_size": 8192,
+    }
     # Without the flag, the params file sets the parameter.
-    values = parsed_parameters(recorder_ros_arguments(["recorder", "--ros-args", "--params-file", str(params)]),
-                               {"regex": "", "chunk_size": 0})
+    values = parsed_parameters(
+        recorder_ros_arguments(["recorder", "--ros-args", "--params-file", str(params)]),
+        {"regex": "", "chunk_size": 0},
+    )
     assert values == {"regex": "from_file", "chunk_size": 99999}
 
 
@@ -68,7 +107,7 @@ def test_replay_selection_and_combinations():
     topics = ["/clock", "/a", "/b"]
     assert selected_topics(topics) == topics
     assert selected_topics(topics, exclude="/b") == ["/clock", "/a"]
-    assert selected_topics(topics, clock=True) == ["/a", "/b"]       # our /clock replaces the recorded one
+    assert selected_topics(topics, clock=True) == ["/a", "/b"]  # our /clock replaces the recorded one
     assert selected_topics(topics, topics="/b /clock", clock=True) == ["/b"]
     with pytest.raises(ParameterError, match="/zzz not in the file"):
         selected_topics(topics, topics="/zzz")

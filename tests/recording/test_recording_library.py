@@ -2,9 +2,10 @@
 
 References: the `mcap` library's own readers (seeking and non-seeking), rosbags'
 rosbag2 Reader and AnyReader, and the in-process runner, which is deterministic, so a
-run recorded by the earlier hand-written writer (tests/fixtures) must hold exactly what
+run recorded by the earlier hand-written writer (tests/recording/fixtures) must hold exactly what
 the runner computes today.
 """
+
 import os
 import signal
 import subprocess
@@ -42,14 +43,22 @@ def counter(k):
 def test_a_legacy_run_reads_as_what_the_runner_computes():
     assert LEGACY.stat().st_size < 1 << 20
     run = open_run(LEGACY)
-    assert run.complete and run.truncated is None and run.library.startswith("shipsim recording_pkg RunWriter")
-    data = load_topics(run, {"/joint_states": ["position", "name"], "/arm/tip_pose": ["pose.position"],
-                             "/arm/active_controller_state": ["data"]})
+    assert (
+        run.complete and run.truncated is None and run.library.startswith("shipsim recording_pkg RunWriter")
+    )
+    data = load_topics(
+        run,
+        {
+            "/joint_states": ["position", "name"],
+            "/arm/tip_pose": ["pose.position"],
+            "/arm/active_controller_state": ["data"],
+        },
+    )
     result = run_scenario(LEGACY_RUN["scenario"], LEGACY_RUN["duration"], schedule=LEGACY_RUN["schedule"])
     states = data["/joint_states"]
     assert list(states["name"][0]) == result.joint_names
     assert np.array_equal(states["publish_time"], np.round(result.t * 1e9).astype(np.int64))
-    assert np.array_equal(states["position"], result.q)                  # bit for bit
+    assert np.array_equal(states["position"], result.q)  # bit for bit
     assert np.array_equal(data["/arm/tip_pose"]["pose.position"], result.tip_deck)
     assert list(data["/arm/active_controller_state"]["data"]) == ["pd", "pd", "rlc"]
 
@@ -59,12 +68,13 @@ def test_a_legacy_run_replays_recovers_and_analyses(tmp_path):
     with open(LEGACY, "rb") as handle:
         reader = make_reader(handle, decoder_factories=[DecoderFactory()])
         assert sum(reader.get_summary().statistics.channel_message_counts.values()) == len(messages)
-        for _, channel, _, decoded in reader.iter_decoded_messages(topics=["/tf"]):
+        for _, _channel, _, decoded in reader.iter_decoded_messages(topics=["/tf"]):
             assert decoded.transforms
     fixed = tmp_path / "fixed.mcap"
     assert recover_main([str(LEGACY), "-o", str(fixed)]) == 0
-    assert [(c.topic, log, data) for c, log, _, data in iter_messages(open_run(fixed))] == \
-        [(c.topic, log, data) for c, log, _, data in messages]
+    assert [(c.topic, log, data) for c, log, _, data in iter_messages(open_run(fixed))] == [
+        (c.topic, log, data) for c, log, _, data in messages
+    ]
     assert analyze_main([str(LEGACY), "-o", str(tmp_path / "report")]) == 0
     assert (tmp_path / "report" / "metrics.json").stat().st_size > 0
 
@@ -94,7 +104,7 @@ def test_after_sigkill_every_closed_chunk_reads_with_the_library(spawn, tmp_path
     assert wait_for(lambda: process.output().count("\n") >= 6, 30), process.output()
     os.killpg(process.popen.pid, signal.SIGKILL)
     process.popen.wait()
-    closed = int(process.output().split()[-1])   # chunks closed before the last line printed
+    closed = int(process.output().split()[-1])  # chunks closed before the last line printed
     streamed = streamed_counts(path)
     assert len(streamed) >= closed and len(streamed) % 500 == 0
     assert streamed == list(range(len(streamed)))
@@ -102,8 +112,12 @@ def test_after_sigkill_every_closed_chunk_reads_with_the_library(spawn, tmp_path
     assert not run.complete and "no summary" in run.truncated
     assert [int.from_bytes(d[4:8], "little") for _, _, _, d in iter_messages(run)] == streamed
     fixed = tmp_path / "fixed.mcap"
-    result = subprocess.run(python_module("recording_pkg.run_file.recovery", str(path), "-o", str(fixed)),
-                            capture_output=True, text=True, timeout=60)
+    result = subprocess.run(
+        python_module("recording_pkg.run_file.recovery", str(path), "-o", str(fixed)),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert result.returncode == 0, result.stderr
     assert f"wrote {fixed}: {len(streamed)} messages" in result.stdout and "no summary" in result.stderr
     with RosbagsReader(fixed) as bag:
@@ -129,7 +143,7 @@ def test_recover_help_and_bad_input(tmp_path, capsys):
     assert error.startswith(f"recover: {existing} exists") and "\n" not in error
     assert existing.read_bytes() == b"keep"
     with pytest.raises(SystemExit) as done:
-        recover_main([str(LEGACY)])                        # -o is required
+        recover_main([str(LEGACY)])  # -o is required
     assert done.value.code == 2
 
 

@@ -1,4 +1,5 @@
 """Recorder faults: SIGKILL, existing output, unwritable folder, full disk, bad parameters."""
+
 import os
 import signal
 import subprocess
@@ -39,9 +40,11 @@ class Counter:
 
     def wait_subscribed(self, process, timeout=15.0):
         """Until the recorder named after `process` subscribes (a killed one lingers in the graph)."""
+
         def subscribed():
             names = {i.node_name for i in self.node.get_subscriptions_info_by_topic("/counter")}
             return process.popen.poll() is not None or process.node_name in names
+
         return wait_for(subscribed, timeout) and process.popen.poll() is None
 
     def publish_for(self, seconds, until=None):
@@ -94,8 +97,18 @@ _names = iter(range(1000))
 def recorder_argv(path, *args):
     """argv of a recorder of /counter with a node name of its own (see Counter.wait_subscribed)."""
     name = f"recorder_{next(_names)}"
-    argv = python_module("recording_pkg.recorder.recorder_node", "-o", path, "--topics", "/counter", "--no-tf", *args,
-                         "--ros-args", "-r", f"__node:={name}")
+    argv = python_module(
+        "recording_pkg.recorder.recorder_node",
+        "-o",
+        path,
+        "--topics",
+        "/counter",
+        "--no-tf",
+        *args,
+        "--ros-args",
+        "-r",
+        f"__node:={name}",
+    )
     return argv, name
 
 
@@ -112,7 +125,10 @@ def test_existing_output_refused_unless_overwrite(spawn, counter, tmp_path):
     refused = start(spawn, path, name="refused")
     assert refused.wait(30) == 2
     lines = refused.output().strip().splitlines()
-    assert lines[-1] == f"recorder_node.py: {path} exists; give --overwrite (overwrite=True from Python) to replace it"
+    assert (
+        lines[-1]
+        == f"recorder_node.py: {path} exists; give --overwrite (overwrite=True from Python) to replace it"
+    )
     assert path.read_bytes() == b"precious"
     recorder = start(spawn, path, "--overwrite")
     assert counter.wait_subscribed(recorder), recorder.output()
@@ -137,14 +153,19 @@ def test_unwritable_folder_is_a_clear_error(spawn, tmp_path):
     path = os.path.join(unwritable_folder(tmp_path), "run.mcap")
     process = start(spawn, path)
     assert process.wait(30) == 2
-    assert process.output().strip().splitlines()[-1] == f"recorder_node.py: cannot create {path}: Permission denied"
+    assert (
+        process.output().strip().splitlines()[-1]
+        == f"recorder_node.py: cannot create {path}: Permission denied"
+    )
 
 
 def test_full_disk_stops_with_one_line_and_keeps_the_chunks(spawn, counter, tmp_path):
     """RLIMIT_FSIZE makes writes past 40 kB fail as a full disk would (EFBIG instead of ENOSPC)."""
     path = tmp_path / "run.mcap"
-    launcher = ("import resource, runpy, sys; resource.setrlimit(resource.RLIMIT_FSIZE, (40000, 40000)); "
-                "sys.argv = sys.argv[1:]; runpy.run_module('recording_pkg.recorder.recorder_node', run_name='__main__')")
+    launcher = (
+        "import resource, runpy, sys; resource.setrlimit(resource.RLIMIT_FSIZE, (40000, 40000)); "
+        "sys.argv = sys.argv[1:]; runpy.run_module('recording_pkg.recorder.recorder_node', run_name='__main__')"
+    )
     argv, name = recorder_argv(path, "--chunk-size", "4096", "--compression", "none")
     recorder = spawn([sys.executable, "-c", launcher, "recorder", *argv[3:]], name="recorder")
     recorder.node_name = name
@@ -153,29 +174,42 @@ def test_full_disk_stops_with_one_line_and_keeps_the_chunks(spawn, counter, tmp_
     counter.publish_for(20.0, until=lambda: recorder.popen.poll() is not None)
     assert recorder.wait(15) == 1, recorder.output()
     last = recorder.output().strip().splitlines()[-1]
-    assert last.startswith(f"recorder: cannot write {path}: File too large; the file keeps ") and "chunks" in last, \
-        recorder.output()
+    assert (
+        last.startswith(f"recorder: cannot write {path}: File too large; the file keeps ")
+        and "chunks" in last
+    ), recorder.output()
     values = recorded_counts(path)
     assert len(values) > 100 and values == list(range(first, first + len(values)))
 
 
-@pytest.mark.parametrize("args, message", [
-    (["--chunk-size", "10"], "parameter 'chunk_size': 10 outside the allowed range"),
-    (["--regex", "[unclosed"], "parameter 'regex': '[unclosed' is not a regular expression"),
-    (["--compression", "gzip"], "argument --compression: invalid choice: 'gzip'"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--chunk-size", "10"], "parameter 'chunk_size': 10 outside the allowed range"),
+        (["--regex", "[unclosed"], "parameter 'regex': '[unclosed' is not a regular expression"),
+        (["--compression", "gzip"], "argument --compression: invalid choice: 'gzip'"),
+    ],
+)
 def test_bad_settings_are_refused_with_one_line(tmp_path, args, message):
-    result = subprocess.run(recorder_argv(tmp_path / "run.mcap", *args)[0], capture_output=True, text=True, timeout=60)
+    result = subprocess.run(
+        recorder_argv(tmp_path / "run.mcap", *args)[0], capture_output=True, text=True, timeout=60
+    )
     assert result.returncode == 2
     assert message in result.stderr.strip().splitlines()[-1]
     assert not (tmp_path / "run.mcap").exists()
 
 
 def test_missing_output_and_help(tmp_path):
-    result = subprocess.run(python_module("recording_pkg.recorder.recorder_node"), capture_output=True, text=True, timeout=60)
+    result = subprocess.run(
+        python_module("recording_pkg.recorder.recorder_node"), capture_output=True, text=True, timeout=60
+    )
     assert result.returncode == 2 and "parameter 'output': required" in result.stderr
-    result = subprocess.run(python_module("recording_pkg.recorder.recorder_node", "--help"), capture_output=True, text=True,
-                            timeout=60)
+    result = subprocess.run(
+        python_module("recording_pkg.recorder.recorder_node", "--help"),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert result.returncode == 0 and "--overwrite" in result.stdout and "--ros-args" in result.stdout
 
 
@@ -183,8 +217,15 @@ def test_sigkill_keeps_every_closed_chunk(spawn, counter_elsewhere, tmp_path):
     counter = counter_elsewhere
     path = tmp_path / "run.mcap"
     # chunk_period 0.2 s: a chunk closes at least every 0.2 s (plus its 0.1 s check).
-    recorder = start(spawn, path, "--chunk-size", "4096", "--chunk-period", "0.2",
-                     env={"ROS_DOMAIN_ID": str(counter.domain)})
+    recorder = start(
+        spawn,
+        path,
+        "--chunk-size",
+        "4096",
+        "--chunk-period",
+        "0.2",
+        env={"ROS_DOMAIN_ID": str(counter.domain)},
+    )
     assert counter.wait_subscribed(recorder), recorder.output()
     first = counter.sent
     times = counter.publish_for(2.0)
@@ -194,7 +235,7 @@ def test_sigkill_keeps_every_closed_chunk(spawn, counter_elsewhere, tmp_path):
     run = open_run(path)
     assert run.truncated and str(path) in run.truncated
     values = recorded_counts(path)
-    assert values == list(range(first, first + len(values)))          # nothing lost before the cut
+    assert values == list(range(first, first + len(values)))  # nothing lost before the cut
     # Everything published more than one second before the kill was in a closed chunk
     # (the bound is chunk_period + its check; one second leaves room for a loaded machine).
     assert len(values) >= sum(1 for t in times if t < killed_at - 1.0) > 0

@@ -6,6 +6,7 @@ for every type the runner writes and for types that exercise every field kind (b
 char, bool, fixed and bounded arrays, nested sequences, empty messages). rclpy's own
 serialize_message (junk in its gaps and tail) decodes to the same values.
 """
+
 import math
 import random
 
@@ -18,11 +19,28 @@ from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState, NavSatFix
-from std_msgs.msg import (Bool, Byte, ByteMultiArray, Char, Empty, Float32MultiArray, Int64MultiArray,
-                          MultiArrayDimension, String, UInt8MultiArray)
+from std_msgs.msg import (
+    Bool,
+    Byte,
+    ByteMultiArray,
+    Char,
+    Empty,
+    Float32MultiArray,
+    Int64MultiArray,
+    MultiArrayDimension,
+    String,
+    UInt8MultiArray,
+)
 from visualization_msgs.msg import Marker, MarkerArray, UVCoordinate
 
-from recording_pkg.run_file.message_types import STORE, DecodeError, deserialize, serialize_rclpy, to_plain, type_name_of
+from recording_pkg.run_file.message_types import (
+    STORE,
+    DecodeError,
+    deserialize,
+    serialize_rclpy,
+    to_plain,
+    type_name_of,
+)
 
 rng = random.Random(7)
 
@@ -73,9 +91,22 @@ def messages():
     """(label, message) pairs: what the runner writes, then every field kind."""
     return [
         ("clock", Clock(clock=stamp())),
-        ("joint state", header_of(JointState(name=["slew", "shoulder", "elbow"], position=[number()] * 3,
-                                             velocity=[number(), -0.0, 1e-300], effort=[number(), 0.0, 5e8]), "")),
-        ("torque command", header_of(JointState(name=["slew", "shoulder", "elbow"], effort=[1.0, 2.0, 3.0]), "")),
+        (
+            "joint state",
+            header_of(
+                JointState(
+                    name=["slew", "shoulder", "elbow"],
+                    position=[number()] * 3,
+                    velocity=[number(), -0.0, 1e-300],
+                    effort=[number(), 0.0, 5e8],
+                ),
+                "",
+            ),
+        ),
+        (
+            "torque command",
+            header_of(JointState(name=["slew", "shoulder", "elbow"], effort=[1.0, 2.0, 3.0]), ""),
+        ),
         ("empty joint state", JointState()),
         ("tip pose", header_of(PoseStamped(), "deck")),
         ("odometry", odometry()),
@@ -83,10 +114,21 @@ def messages():
         ("robot description", String(data="<robot name='ärm'>" + "x" * 10001 + "</robot>")),
         ("empty string", String()),
         ("imu", header_of(Imu())),
-        ("diagnostics", DiagnosticArray(status=[DiagnosticStatus(level=DiagnosticStatus.WARN, name="sim",
-                                                                 message="watchdog", hardware_id="arm",
-                                                                 values=[KeyValue(key="k", value="v")] * 3),
-                                                DiagnosticStatus()])),
+        (
+            "diagnostics",
+            DiagnosticArray(
+                status=[
+                    DiagnosticStatus(
+                        level=DiagnosticStatus.WARN,
+                        name="sim",
+                        message="watchdog",
+                        hardware_id="arm",
+                        values=[KeyValue(key="k", value="v")] * 3,
+                    ),
+                    DiagnosticStatus(),
+                ]
+            ),
+        ),
         ("markers", marker_array()),
         ("byte", Byte(data=b"\xfe")),
         ("char", Char(data=200)),
@@ -94,16 +136,22 @@ def messages():
         ("empty", Empty()),
         ("byte sequence", ByteMultiArray(data=[b"\x00", b"\xff", b"a"])),
         ("uint8 sequence", UInt8MultiArray(data=bytes([9, 0, 255]))),
-        ("int64 sequence", Int64MultiArray(data=[-2**63, 2**63 - 1, 0])),
+        ("int64 sequence", Int64MultiArray(data=[-(2**63), 2**63 - 1, 0])),
         ("float32 sequence with layout", float32_with_layout()),
-        ("fixed float64 array", NavSatFix(position_covariance=np.linspace(0.0, 1.0, 9), position_covariance_type=2)),
+        (
+            "fixed float64 array",
+            NavSatFix(position_covariance=np.linspace(0.0, 1.0, 9), position_covariance_type=2),
+        ),
         ("float32 nested sequence", polygon()),
     ]
 
 
 def float32_with_layout():
     m = Float32MultiArray(data=[1.5, -2.25, 3.0])
-    m.layout.dim = [MultiArrayDimension(label="rows", size=1, stride=3), MultiArrayDimension(label="", size=3)]
+    m.layout.dim = [
+        MultiArrayDimension(label="rows", size=1, stride=3),
+        MultiArrayDimension(label="", size=3),
+    ]
     m.layout.data_offset = 4
     return m
 
@@ -136,7 +184,7 @@ def test_rclpy_reads_back_exactly_the_message_serialized(label, message):
 @pytest.mark.parametrize("label, message", messages(), ids=[label for label, _ in messages()])
 def test_rosbags_reads_rclpys_bytes_as_ours_and_ours_have_no_tail(label, message):
     ours = serialize_rclpy(message)
-    theirs = serialize_message(message)   # junk in its alignment gaps and after the last field
+    theirs = serialize_message(message)  # junk in its alignment gaps and after the last field
     name = type_name_of(message)
     assert len(theirs) >= len(ours)
     assert to_plain(deserialize(theirs, name)) == to_plain(deserialize(ours, name))

@@ -4,6 +4,7 @@ References are independent of this package: the installed .msg files, rclpy's ow
 (de)serialisation, the `mcap` + `mcap-ros2-support` readers and `rosbags` (its reader,
 CDR deserialiser and RIHS01 hasher).
 """
+
 import json
 import os
 import subprocess
@@ -18,6 +19,7 @@ from mcap_ros2.decoder import DecoderFactory
 from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Reader as RosbagsReader
+from rosbags.rosbag2 import ReaderError
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from recording_pkg.run_file import rosbag2_layout
@@ -40,9 +42,13 @@ def time_value(ns):
 
 
 def joint_state(k, names=("shoulder", "elbow")):
-    return {"header": {"stamp": time_value(k * 1_000_000), "frame_id": "deck"}, "name": list(names),
-            "position": [0.1 * k, -0.2 * k][:len(names)] + [0.0] * (len(names) - 2),
-            "velocity": [float(k)] * len(names), "effort": []}
+    return {
+        "header": {"stamp": time_value(k * 1_000_000), "frame_id": "deck"},
+        "name": list(names),
+        "position": [0.1 * k, -0.2 * k][: len(names)] + [0.0] * (len(names) - 2),
+        "velocity": [float(k)] * len(names),
+        "effort": [],
+    }
 
 
 # ---- schemas and hashes ------------------------------------------------------------------
@@ -57,14 +63,23 @@ def test_schema_text_holds_each_installed_definition_once_after_80_equals():
     text = message_types.schema_text("nav_msgs/msg/Odometry")
     blocks = text.split("\n" + "=" * 80 + "\n")
     assert _fields(blocks[0], "nav_msgs/msg/Odometry") == _fields(
-        (SHARE / "nav_msgs/msg/Odometry.msg").read_text(), "nav_msgs/msg/Odometry")
+        (SHARE / "nav_msgs/msg/Odometry.msg").read_text(), "nav_msgs/msg/Odometry"
+    )
     names = [b.split("\n", 1)[0] for b in blocks[1:]]
     assert all(n.startswith("MSG: ") for n in names)
     dependencies = [n[5:] for n in names]
     assert len(dependencies) == len(set(dependencies))
-    expected = {"std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/PoseWithCovariance", "geometry_msgs/Pose",
-                "geometry_msgs/Point", "geometry_msgs/Quaternion", "geometry_msgs/TwistWithCovariance",
-                "geometry_msgs/Twist", "geometry_msgs/Vector3"}
+    expected = {
+        "std_msgs/Header",
+        "builtin_interfaces/Time",
+        "geometry_msgs/PoseWithCovariance",
+        "geometry_msgs/Pose",
+        "geometry_msgs/Point",
+        "geometry_msgs/Quaternion",
+        "geometry_msgs/TwistWithCovariance",
+        "geometry_msgs/Twist",
+        "geometry_msgs/Vector3",
+    }
     assert set(dependencies) == expected
     for block in blocks[1:]:
         name, body = block.split("\n", 1)
@@ -76,23 +91,44 @@ def test_schema_text_holds_each_installed_definition_once_after_80_equals():
 def _rosidl_tf_message_hash():
     """RIHS01 of tf2_msgs/TFMessage by rosidl's own hasher, from geometry_msgs' installed description."""
     from rosidl_generator_type_description import calculate_type_hash
-    stamped = json.loads((SHARE / "geometry_msgs/msg/TransformStamped.json").read_text())["type_description_msg"]
+
+    stamped = json.loads((SHARE / "geometry_msgs/msg/TransformStamped.json").read_text())[
+        "type_description_msg"
+    ]
     referenced = [stamped["type_description"], *stamped["referenced_type_descriptions"]]
-    return calculate_type_hash({
-        "type_description": {"type_name": "tf2_msgs/msg/TFMessage", "fields": [{
-            "name": "transforms",
-            "type": {"type_id": 145, "capacity": 0, "string_capacity": 0,   # unbounded sequence of nested
-                     "nested_type_name": "geometry_msgs/msg/TransformStamped"},
-            "default_value": ""}]},
-        "referenced_type_descriptions": sorted(referenced, key=lambda t: t["type_name"])})
+    return calculate_type_hash(
+        {
+            "type_description": {
+                "type_name": "tf2_msgs/msg/TFMessage",
+                "fields": [
+                    {
+                        "name": "transforms",
+                        "type": {
+                            "type_id": 145,
+                            "capacity": 0,
+                            "string_capacity": 0,  # unbounded sequence of nested
+                            "nested_type_name": "geometry_msgs/msg/TransformStamped",
+                        },
+                        "default_value": "",
+                    }
+                ],
+            },
+            "referenced_type_descriptions": sorted(referenced, key=lambda t: t["type_name"]),
+        }
+    )
 
 
 def test_type_hashes_equal_the_installed_rosidl_hashes():
-    for type_name in ("nav_msgs/msg/Odometry", "sensor_msgs/msg/JointState", "diagnostic_msgs/msg/DiagnosticArray"):
+    for type_name in (
+        "nav_msgs/msg/Odometry",
+        "sensor_msgs/msg/JointState",
+        "diagnostic_msgs/msg/DiagnosticArray",
+    ):
         package, _, name = type_name.split("/")
         installed = json.loads((SHARE / package / "msg" / f"{name}.json").read_text())["type_hashes"]
-        assert message_types.type_hash(type_name) == next(h["hash_string"] for h in installed
-                                                          if h["type_name"] == type_name)
+        assert message_types.type_hash(type_name) == next(
+            h["hash_string"] for h in installed if h["type_name"] == type_name
+        )
     # tf2_msgs has no wheel: its hash from rosbags equals rosidl's for the same description.
     assert message_types.type_hash("tf2_msgs/msg/TFMessage") == _rosidl_tf_message_hash()
 
@@ -106,7 +142,11 @@ def test_qos_yaml_round_trip_and_rosbags_reads_it():
     profile = rosbag2_layout.qos_profile(depth=0, durability="transient_local", reliability="reliable")
     text = rosbag2_layout.qos_profiles_yaml([profile])
     parsed = rosbag2_layout.parse_qos_profiles(text)[0]
-    assert (parsed["durability"], parsed["reliability"], parsed["history"]) == ("transient_local", "reliable", "keep_last")
+    assert (parsed["durability"], parsed["reliability"], parsed["history"]) == (
+        "transient_local",
+        "reliable",
+        "keep_last",
+    )
     assert parsed["deadline_ns"] == rosbag2_layout.INFINITE_NS
     # rosbag2 before version 9 wrote numbers: 1 = keep_last / reliable / transient_local.
     legacy = yaml.safe_dump([{**profile, "history": 1, "reliability": 1, "durability": 1, "liveliness": 1}])
@@ -121,13 +161,22 @@ def test_qos_yaml_round_trip_and_rosbags_reads_it():
 def test_cdr_of_rclpy_decodes_and_built_messages_are_what_rclpy_reads():
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
     from sensor_msgs.msg import JointState
+
     message = DiagnosticArray()
     message.header.stamp.sec, message.header.frame_id = 12, "base"
-    message.status = [DiagnosticStatus(level=b"\x01", name="watchdog", message="late", hardware_id="sim",
-                                       values=[KeyValue(key="step", value="3"), KeyValue(key="a", value="")]),
-                      DiagnosticStatus(level=b"\x00", name="rtf")]
-    decoded = message_types.to_plain(message_types.deserialize(serialize_message(message),
-                                                               "diagnostic_msgs/msg/DiagnosticArray"))
+    message.status = [
+        DiagnosticStatus(
+            level=b"\x01",
+            name="watchdog",
+            message="late",
+            hardware_id="sim",
+            values=[KeyValue(key="step", value="3"), KeyValue(key="a", value="")],
+        ),
+        DiagnosticStatus(level=b"\x00", name="rtf"),
+    ]
+    decoded = message_types.to_plain(
+        message_types.deserialize(serialize_message(message), "diagnostic_msgs/msg/DiagnosticArray")
+    )
     assert decoded["header"] == {"stamp": {"sec": 12, "nanosec": 0}, "frame_id": "base"}
     assert [s["name"] for s in decoded["status"]] == ["watchdog", "rtf"]
     assert decoded["status"][0]["level"] == 1
@@ -148,8 +197,13 @@ def write_run(path, messages, chunk_size=1 << 20, **kwargs):
     written = {}
     with RunWriter(path, chunk_size=chunk_size, metadata={"shipsim_run": {"seed": "42"}}, **kwargs) as writer:
         for topic, type_name, _, _ in messages:
-            writer.add_topic(topic, type_name, rosbag2_layout.qos_profiles_yaml(
-                [rosbag2_layout.qos_profile(depth=0, durability="transient_local")]))
+            writer.add_topic(
+                topic,
+                type_name,
+                rosbag2_layout.qos_profiles_yaml(
+                    [rosbag2_layout.qos_profile(depth=0, durability="transient_local")]
+                ),
+            )
         for topic, type_name, message, log_ns in messages:
             data = encode(type_name, message)
             writer.write(topic, data, log_ns, log_ns + 7)
@@ -162,7 +216,9 @@ def sample_messages(n=300):
     for k in range(n):
         messages.append(("/joint_states", "sensor_msgs/msg/JointState", joint_state(k), k * 1000))
         if k % 3 == 0:
-            messages.append(("/arm/active_controller", "std_msgs/msg/String", {"data": f"pd{k}"}, k * 1000 + 1))
+            messages.append(
+                ("/arm/active_controller", "std_msgs/msg/String", {"data": f"pd{k}"}, k * 1000 + 1)
+            )
     return messages
 
 
@@ -180,12 +236,14 @@ def test_run_file_read_by_mcap_ros2_and_rosbags(tmp_path, compression):
         schemas = {s.name: s for s in summary.schemas.values()}
         assert schemas["sensor_msgs/msg/JointState"].encoding == "ros2msg"
         decoded = {}
-        for schema, channel, message, ros in reader.iter_decoded_messages():
+        for _schema, channel, message, ros in reader.iter_decoded_messages():
             assert channel.message_encoding == "cdr"
             assert message.publish_time == message.log_time + 7
             decoded.setdefault(channel.topic, []).append(ros)
-        assert np.array_equal([list(m.position) for m in decoded["/joint_states"]],
-                              [joint_state(k)["position"] for k in range(300)])
+        assert np.array_equal(
+            [list(m.position) for m in decoded["/joint_states"]],
+            [joint_state(k)["position"] for k in range(300)],
+        )
         assert [m.data for m in decoded["/arm/active_controller"]] == [f"pd{k}" for k in range(0, 300, 3)]
         channel = next(c for c in summary.channels.values() if c.topic == "/joint_states")
         assert channel.metadata["topic_type_hash"] == TYPESTORE.hash_rihs01("sensor_msgs/msg/JointState")
@@ -200,21 +258,25 @@ def test_run_file_read_by_mcap_ros2_and_rosbags(tmp_path, compression):
         qos = connections["/joint_states"].ext.offered_qos_profiles[0]
         assert qos.durability.name == "TRANSIENT_LOCAL" and qos.reliability.name == "RELIABLE"
         got = {}
-        for connection, timestamp, raw in bag_reader.messages():
+        for connection, _timestamp, raw in bag_reader.messages():
             got.setdefault(connection.topic, []).append(raw)
-            TYPESTORE.deserialize_cdr(raw, connection.msgtype)   # strict about sizes
+            TYPESTORE.deserialize_cdr(raw, connection.msgtype)  # strict about sizes
     assert got == written
     # rosbags' high-level reader takes the bare file too (no bag directory or metadata.yaml).
     with AnyReader([path]) as any_reader:
         assert any_reader.message_count == len(messages)
-        assert [any_reader.deserialize(raw, c.msgtype).data for c, _, raw in any_reader.messages()
-                if c.topic == "/arm/active_controller"] == [f"pd{k}" for k in range(0, 300, 3)]
+        assert [
+            any_reader.deserialize(raw, c.msgtype).data
+            for c, _, raw in any_reader.messages()
+            if c.topic == "/arm/active_controller"
+        ] == [f"pd{k}" for k in range(0, 300, 3)]
 
 
 def test_a_write_interrupted_by_ctrl_c_leaves_a_consistent_file(tmp_path, monkeypatch):
     # A recorder stopped by Ctrl-C can take the KeyboardInterrupt inside RunWriter.write
     # (seen at the end of a demo run): the file must not count or index a message it lacks.
     import mcap.writer
+
     path = tmp_path / "run.mcap"
     writer = RunWriter(path)
     writer.add_topic("/clock", "rosgraph_msgs/msg/Clock")
@@ -239,7 +301,9 @@ def test_a_write_interrupted_by_ctrl_c_leaves_a_consistent_file(tmp_path, monkey
     with open(path, "rb") as handle:
         reader = make_reader(handle)
         assert [m.log_time for _, _, m in reader.iter_messages()] == list(range(10)) + [11]
-        bag = yaml.safe_load({m.name: m.metadata for m in reader.iter_metadata()}["rosbag2"]["serialized_metadata"])
+        bag = yaml.safe_load(
+            {m.name: m.metadata for m in reader.iter_metadata()}["rosbag2"]["serialized_metadata"]
+        )
     assert bag["message_count"] == 11
 
 
@@ -280,7 +344,9 @@ except RunWriteError:
     pass
 """
     result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
-    assert "cannot write" in result.stdout and "File too large" in result.stdout and str(path) in result.stdout
+    assert (
+        "cannot write" in result.stdout and "File too large" in result.stdout and str(path) in result.stdout
+    )
     run = open_run(path)
     assert run.truncated is not None
     values = [int.from_bytes(d[4:8], "little") for _, _, _, d in iter_messages(run)]
@@ -299,23 +365,23 @@ def test_truncated_file_yields_every_complete_chunk(tmp_path):
     previous = -1
     for fraction in (0.2, 0.5, 0.8, 0.97):
         cut = tmp_path / f"cut{fraction}.mcap"
-        cut.write_bytes(data[:int(len(data) * fraction)])
+        cut.write_bytes(data[: int(len(data) * fraction)])
         run = open_run(cut)
         assert run.truncated.startswith(f"{cut}: truncated")
         got = [(c.topic, d) for c, _, _, d in iter_messages(run)]
         # A prefix (in chunk order) of what was written, no shorter the later the cut.
-        assert got == full[:len(got)] and len(got) >= previous
+        assert got == full[: len(got)] and len(got) >= previous
         if fraction == 0.2:
             assert 0 < len(got) < len(full)
         previous = len(got)
-    assert previous == len(full)   # the last cut falls in the summary: every message is there
+    assert previous == len(full)  # the last cut falls in the summary: every message is there
 
 
 def test_recover_makes_a_truncated_file_readable_by_rosbags(tmp_path):
     path, cut, fixed = tmp_path / "run.mcap", tmp_path / "cut.mcap", tmp_path / "fixed.mcap"
     write_run(path, sample_messages(), chunk_size=2048)
-    cut.write_bytes(path.read_bytes()[:len(path.read_bytes()) * 2 // 3])
-    with pytest.raises(Exception):
+    cut.write_bytes(path.read_bytes()[: len(path.read_bytes()) * 2 // 3])
+    with pytest.raises(ReaderError):  # rosbags needs the summary
         with RosbagsReader(cut):
             pass
     counts = recover(cut, fixed)
@@ -325,8 +391,14 @@ def test_recover_makes_a_truncated_file_readable_by_rosbags(tmp_path):
     assert open_run(fixed).metadata["shipsim_run"]["seed"] == "42"
 
 
-@pytest.mark.parametrize("content, message", [
-    (b"", "empty file"), (b"this is not a run\n" * 10, "not an MCAP file"), (b"\x89MCAP0\r\n\x01\x10", "truncated before")])
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        (b"", "empty file"),
+        (b"this is not a run\n" * 10, "not an MCAP file"),
+        (b"\x89MCAP0\r\n\x01\x10", "truncated before"),
+    ],
+)
 def test_unusable_file_is_one_line_naming_it(tmp_path, content, message):
     path = tmp_path / "bad.mcap"
     path.write_bytes(content)
@@ -354,8 +426,13 @@ def test_load_topics_equals_per_message_decoding_across_layouts(tmp_path):
         message["header"]["frame_id"] = "deck" if k % 5 else "world_frame"
         messages.append(("/joint_states", "sensor_msgs/msg/JointState", message, k * 1000))
     write_run(path, messages, chunk_size=3000)
-    data = load_topics(path, {"/joint_states": ["position", "velocity", "header.stamp", "header.frame_id", "name"],
-                              "/absent": ["x"]})
+    data = load_topics(
+        path,
+        {
+            "/joint_states": ["position", "velocity", "header.stamp", "header.frame_id", "name"],
+            "/absent": ["x"],
+        },
+    )
     assert "/absent" not in data
     entry = data["/joint_states"]
     assert list(entry["log_time"]) == [k * 1000 for k in range(500)]
@@ -373,7 +450,9 @@ def test_load_topics_struct_of_numbers_is_a_column_block(tmp_path):
     path = tmp_path / "run.mcap"
     poses = []
     for k in range(50):
-        pose = {"pose": {"position": {"x": float(k), "y": 2.0 * k, "z": float(-k)}, "orientation": {"w": 1.0}}}
+        pose = {
+            "pose": {"position": {"x": float(k), "y": 2.0 * k, "z": float(-k)}, "orientation": {"w": 1.0}}
+        }
         poses.append(("/arm/tip_pose", "geometry_msgs/msg/PoseStamped", pose, k))
     write_run(path, poses)
     position = load_topics(path, {"/arm/tip_pose": ["pose.position"]})["/arm/tip_pose"]["pose.position"]
@@ -384,31 +463,42 @@ def test_load_topics_struct_of_numbers_is_a_column_block(tmp_path):
 def test_tf_synthesis_through_run_writer_without_ros(tmp_path):
     """The in-process path: RunWriter(tf=TfSynthesizer) derives /tf, decimated on the stamps."""
     from recording_pkg.run_file.tf_synthesis import TfSynthesizer
-    urdf = ('<robot name="r"><link name="base"/><link name="arm"/><joint name="slide" type="prismatic">'
-            '<parent link="base"/><child link="arm"/><origin xyz="0 0 1"/><axis xyz="1 0 0"/>'
-            '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>')
+
+    urdf = (
+        '<robot name="r"><link name="base"/><link name="arm"/><joint name="slide" type="prismatic">'
+        '<parent link="base"/><child link="arm"/><origin xyz="0 0 1"/><axis xyz="1 0 0"/>'
+        '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>'
+    )
     path = tmp_path / "run.mcap"
     with RunWriter(path, tf=TfSynthesizer(rate_hz=10.0)) as writer:
-        for topic, type_name in (("/robot_description", "std_msgs/msg/String"), ("/joint_states", "sensor_msgs/msg/JointState")):
+        for topic, type_name in (
+            ("/robot_description", "std_msgs/msg/String"),
+            ("/joint_states", "sensor_msgs/msg/JointState"),
+        ):
             writer.add_topic(topic, type_name)
         writer.write("/robot_description", encode("std_msgs/msg/String", {"data": urdf}), 0)
-        for k in range(100):                   # 1 s at 100 Hz
+        for k in range(100):  # 1 s at 100 Hz
             state = joint_state(k * 10, names=("slide",))
             state["position"] = [0.001 * k]
             writer.write("/joint_states", encode("sensor_msgs/msg/JointState", state), k * 10_000_000)
     with open(path, "rb") as handle:
         reader = make_reader(handle, decoder_factories=[DecoderFactory()])
         transforms = [m.transforms for _, c, _, m in reader.iter_decoded_messages(topics=["/tf"])]
-    assert len(transforms) == 10                # one per 0.1 s of stamps
+    assert len(transforms) == 10  # one per 0.1 s of stamps
     for k, tf in enumerate(transforms):
         mount, slide = tf
-        assert (mount.header.frame_id, mount.child_frame_id) == ("deck", "base")   # URDF root at the deck origin
+        assert (mount.header.frame_id, mount.child_frame_id) == (
+            "deck",
+            "base",
+        )  # URDF root at the deck origin
         assert (slide.header.frame_id, slide.child_frame_id) == ("base", "arm")
         assert slide.header.stamp.sec * 10**9 + slide.header.stamp.nanosec == k * 100_000_000
         # Prismatic along x by q from an origin 1 m up: translation (q, 0, 1), no rotation.
         q = 0.001 * 10 * k
         t = slide.transform.translation
-        assert (t.x, t.y, t.z) == pytest.approx((q, 0.0, 1.0), abs=1e-15) and slide.transform.rotation.w == 1.0
+        assert (t.x, t.y, t.z) == pytest.approx(
+            (q, 0.0, 1.0), abs=1e-15
+        ) and slide.transform.rotation.w == 1.0
 
 
 def test_a_corrupt_chunk_is_skipped_and_said(tmp_path):
@@ -417,7 +507,7 @@ def test_a_corrupt_chunk_is_skipped_and_said(tmp_path):
     run = open_run(path)
     data = bytearray(path.read_bytes())
     middle = run.chunks[len(run.chunks) // 2]
-    data[middle.offset + 60] ^= 0xFF          # inside the compressed records
+    data[middle.offset + 60] ^= 0xFF  # inside the compressed records
     path.write_bytes(bytes(data))
     damaged = open_run(path)
     got = list(iter_messages(damaged))
