@@ -12,6 +12,8 @@ PACKAGE = "bringup_scripts"
 EXECUTABLES = {
     "run_inprocess": "bringup_scripts.inprocess_runner:main",
     "demo": "bringup_scripts.demo_command:main",
+    "bringup": "bringup_scripts.bringup_command:main",
+    "ctl": "bringup_scripts.ctl_command:main",
 }
 
 
@@ -53,6 +55,9 @@ setup(
     maintainer_email="maintainers@shipsim.dev",
     description="Scenarios, the in-process runner, the demo and the venv launcher.",
     license="MIT",
-    # The one console script: the venv stand-in for `ros2 run` (ros2cli is not on PyPI).
-    entry_points={"console_scripts": ["shipsim-run = bringup_scripts.run_command:main"]},
+    # Console scripts: the venv stand-in for `ros2 run` (ros2cli is not on PyPI), and
+    # short names for the bringup and the control command.
+    entry_points={"console_scripts": ["shipsim-run = bringup_scripts.run_command:main",
+                                      "shipsim-bringup = bringup_scripts.bringup_command:main",
+                                      "shipsim-ctl = bringup_scripts.ctl_command:main"]},
 )

@@ -6,7 +6,7 @@ from conftest import PACKAGES, ROOT
 
 # Executables that are commands (they print and exit) rather than long-running nodes.
 # `replay` is a node but needs a recording to start; tests/test_replay*.py start it with one.
-COMMANDS = {"sea_stats", "pd_design", "analyze", "run_inprocess", "demo", "replay"}
+COMMANDS = {"sea_stats", "pd_design", "analyze", "run_inprocess", "demo", "replay", "bringup", "ctl"}
 
 
 # Arguments a node needs before --ros-args to start at all.

@@ -1,0 +1,304 @@
+"""`shipsim-ctl`: control a running graph from a terminal, without ros2cli.
+
+Each subcommand does what one stock `ros2` line does (docs/running.md lists them side
+by side), with the QoS the topics need:
+
+  switch NAME                 /arm/active_controller (std_msgs/String, reliable, transient-local,
+                              depth 1), then waits for the simulator's confirmation on
+                              /arm/active_controller_state
+  setpoint --deck X Y Z       /arm/setpoint (geometry_msgs/PointStamped, frame_id deck | world)
+  setpoint --world X Y Z
+  setpoint --joints Q1 Q2 ..  /arm/setpoint_joints (sensor_msgs/JointState, positions)
+  wrench FX FY FZ [--torque TX TY TZ] [--frame world|deck] [--duration S]
+                              /arm/tip_wrench (geometry_msgs/WrenchStamped) stamped with the
+                              latest /clock (the simulator refuses later stamps); with
+                              --duration a zero wrench S simulated seconds later
+  pause | resume | reset      /simulator/<service> (std_srvs/Trigger)
+  step N                      /simulator/step N times (paused only)
+  status                      the simulator's /diagnostics and the nodes in the graph
+
+Exit status 0 on success, 1 when the graph did not answer (no simulator, a refused
+switch), 2 for bad input.
+"""
+import argparse
+import math
+import sys
+import time
+
+USAGE_ERROR = 2
+FAILED = 1
+
+
+class Failure(Exception):
+    pass
+
+
+class Ctl:
+    """A short-lived rclpy node in a context of its own."""
+
+    def __init__(self, name="shipsim_ctl"):
+        import rclpy
+        from rclpy.signals import SignalHandlerOptions
+
+        self.rclpy = rclpy
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
+        self.node = rclpy.create_node(name, context=self.context)
+        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+
+    def close(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self.rclpy.try_shutdown(context=self.context)
+
+    def spin_until(self, predicate, timeout):
+        deadline = time.monotonic() + timeout
+        while not predicate():
+            if time.monotonic() > deadline:
+                return False
+            self.executor.spin_once(timeout_sec=0.05)
+        return True
+
+    def publish_to_subscribers(self, kind, topic, message, qos, timeout, who="a subscriber"):
+        """Publish `message` once a subscriber matched; wait until the reliable readers have it."""
+        from rclpy.duration import Duration
+
+        publisher = self.node.create_publisher(kind, topic, qos)
+        if not self.spin_until(lambda: publisher.get_subscription_count() > 0, timeout):
+            raise Failure(f"no subscriber on {topic} in {timeout:g} s ({who}: is the graph running, "
+                          f"on ROS_DOMAIN_ID this shell has?)")
+        self.spin_until(lambda: False, 0.3)  # the match is seen here before it is complete there
+        publisher.publish(message if not callable(message) else message())
+        publisher.wait_for_all_acked(Duration(seconds=5.0))
+        return publisher
+
+    def latest_clock(self, timeout):
+        from rosgraph_msgs.msg import Clock
+        from shipsim_common import qos
+
+        seen = []
+        subscription = self.node.create_subscription(Clock, "/clock", lambda m: seen.append(m.clock), qos.CLOCK)
+        try:
+            if not self.spin_until(lambda: seen, timeout):
+                raise Failure(f"no /clock in {timeout:g} s: is the simulator running (and not paused before t = 0)?")
+            self.spin_until(lambda: False, 0.05)
+            return seen[-1]
+        finally:
+            self.node.destroy_subscription(subscription)
+
+    def trigger(self, service, timeout):
+        from std_srvs.srv import Trigger
+
+        client = self.node.create_client(Trigger, service)
+        try:
+            if not client.wait_for_service(timeout_sec=timeout):
+                raise Failure(f"service {service} not available in {timeout:g} s: is the simulator running?")
+            future = client.call_async(Trigger.Request())
+            self.executor.spin_until_future_complete(future, timeout_sec=timeout)
+            result = future.result()
+            if result is None:
+                raise Failure(f"{service}: no answer in {timeout:g} s")
+            return result
+        finally:
+            self.node.destroy_client(client)
+
+
+def switch(ctl, args):
+    from shipsim_common import qos
+    from std_msgs.msg import String
+
+    confirmed = []
+    ctl.node.create_subscription(String, "/arm/active_controller_state", lambda m: confirmed.append(m.data),
+                                 qos.LATCHED)
+    ctl.publish_to_subscribers(String, "/arm/active_controller", String(data=args.name), qos.LATCHED, args.timeout,
+                               "the simulator")
+    if not ctl.spin_until(lambda: confirmed and confirmed[-1] == args.name, args.timeout):
+        now = confirmed[-1] if confirmed else "unknown"
+        raise Failure(f"switch to {args.name} not confirmed in {args.timeout:g} s (active: {now}; the simulator's "
+                      "log says why: an unknown controller, or one that is not running)")
+    print(f"active controller: {args.name}")
+
+
+def setpoint(ctl, args):
+    from shipsim_common import qos
+
+    if args.joints is not None:
+        from sensor_msgs.msg import JointState
+
+        message = JointState(position=[float(v) for v in args.joints])
+        if args.names:
+            if len(args.names) != len(args.joints):
+                raise ValueError(f"--names has {len(args.names)} names for {len(args.joints)} positions")
+            message.name = list(args.names)
+        ctl.publish_to_subscribers(JointState, "/arm/setpoint_joints", message, qos.STATE, args.timeout,
+                                   "a controller")
+        print(f"joint setpoint {list(message.position)} sent (each controller logs whether it holds it)")
+        return
+    from geometry_msgs.msg import PointStamped
+
+    frame, values = ("deck", args.deck) if args.deck is not None else ("world", args.world)
+    message = PointStamped()
+    message.header.frame_id = frame
+    message.point.x, message.point.y, message.point.z = (float(v) for v in values)
+    ctl.publish_to_subscribers(PointStamped, "/arm/setpoint", message, qos.STATE, args.timeout, "a controller")
+    print(f"{frame} setpoint {[float(v) for v in values]} sent (each controller logs whether it holds it)")
+
+
+def wrench(ctl, args):
+    from geometry_msgs.msg import WrenchStamped
+    from shipsim_common import qos
+
+    def message(force, torque, stamp):
+        m = WrenchStamped()
+        m.header.frame_id = args.frame
+        m.header.stamp = stamp
+        m.wrench.force.x, m.wrench.force.y, m.wrench.force.z = (float(v) for v in force)
+        m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z = (float(v) for v in torque)
+        return m
+
+    start = ctl.latest_clock(args.timeout)
+    publisher = ctl.publish_to_subscribers(WrenchStamped, "/arm/tip_wrench", message(args.force, args.torque, start),
+                                           qos.STATE, args.timeout, "the simulator")
+    t0 = start.sec + start.nanosec * 1e-9
+    print(f"tip wrench force {args.force} N, torque {args.torque} N m ({args.frame}) from t = {t0:.3f} s")
+    if args.duration is None:
+        return
+    from rclpy.duration import Duration
+    from rosgraph_msgs.msg import Clock
+
+    now = [start]
+    ctl.node.create_subscription(Clock, "/clock", lambda m: now.append(m.clock), qos.CLOCK)
+    end = t0 + args.duration
+    if not ctl.spin_until(lambda: now[-1].sec + now[-1].nanosec * 1e-9 >= end, args.duration * 1000 + args.timeout):
+        raise Failure("the clock stopped before the wrench's end; it stays applied (send wrench 0 0 0)")
+    publisher.publish(message((0, 0, 0), (0, 0, 0), now[-1]))
+    publisher.wait_for_all_acked(Duration(seconds=5.0))
+    t1 = now[-1].sec + now[-1].nanosec * 1e-9
+    print(f"tip wrench removed at t = {t1:.3f} s")
+
+
+def service(name):
+    def call(ctl, args):
+        result = ctl.trigger(f"/{args.simulator}/{name}", args.timeout)
+        print(result.message)
+        if not result.success:
+            raise Failure(f"{name} refused: {result.message}")
+    return call
+
+
+def step(ctl, args):
+    for _ in range(args.count):
+        result = ctl.trigger(f"/{args.simulator}/step", args.timeout)
+        if not result.success:
+            raise Failure(f"step refused: {result.message}")
+    print(result.message)
+
+
+def status(ctl, args):
+    from diagnostic_msgs.msg import DiagnosticArray
+    from shipsim_common import qos
+    from std_msgs.msg import String
+
+    found, active = {}, []
+    ctl.node.create_subscription(DiagnosticArray, "/diagnostics", lambda m: found.update(
+        {s.name: s for s in m.status}), qos.STATE)
+    ctl.node.create_subscription(String, "/arm/active_controller_state", lambda m: active.append(m.data), qos.LATCHED)
+    if not ctl.spin_until(lambda: "simulator" in found, args.timeout):
+        raise Failure(f"no /diagnostics from the simulator in {args.timeout:g} s: is it running?")
+    ctl.spin_until(lambda: active, 1.0)
+    values = {kv.key: kv.value for kv in found["simulator"].values}
+    nodes = sorted(f"{ns.rstrip('/')}/{n}" for n, ns in ctl.node.get_node_names_and_namespaces() if n != ctl.node.get_name())
+    print(f"sim time: {values.get('t')} s ({values.get('mode')}, {values.get('real_time_factor')}x real time"
+          f"{', paused' if values.get('paused') == 'True' else ''})")
+    print(f"active controller: {active[-1] if active else values.get('active_controller')}")
+    print(f"watchdog: {values.get('watchdog_events')} event(s), {values.get('watchdog_steps')} step(s), "
+          f"policy {values.get('watchdog_policy')}{', ACTIVE' if values.get('watchdog_active') == 'True' else ''}")
+    print(f"rejected commands: {values.get('rejected_commands')}, tip wrenches: {values.get('rejected_tip_wrenches')}")
+    print(f"simulator says: {found['simulator'].message}")
+    print(f"nodes: {' '.join(nodes)}")
+
+
+def _finite(text):
+    value = float(text)
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
+    return value
+
+
+def _positive(text):
+    value = _finite(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
+    return value
+
+
+def _count(text):
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 1, got {text!r}")
+    return value
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(
+        prog="shipsim-ctl", description="Control a running simulator graph (started by bringup or by hand) "
+                                        "from a terminal, without the ros2 command.",
+        epilog="Examples: shipsim-ctl switch ship_ff; shipsim-ctl setpoint --deck 2.0 0.0 1.5; "
+               "shipsim-ctl wrench 0 0 -500 --duration 2; shipsim-ctl pause; shipsim-ctl step 10; shipsim-ctl status")
+    parser.add_argument("--timeout", type=_positive, default=10.0, help="wall seconds to wait for the graph (default 10)")
+    parser.add_argument("--simulator", default="simulator", help="the simulator's node name (default simulator)")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    p = commands.add_parser("switch", help="make NAME the active controller (confirmed by the simulator)")
+    p.add_argument("name", metavar="NAME")
+    p.set_defaults(run=switch)
+    p = commands.add_parser("setpoint", help="a tip target in the deck or world frame, or joint positions")
+    group = p.add_mutually_exclusive_group(required=True)
+    group.add_argument("--deck", nargs=3, type=_finite, metavar=("X", "Y", "Z"), help="tip target in m, deck frame")
+    group.add_argument("--world", nargs=3, type=_finite, metavar=("X", "Y", "Z"), help="tip target in m, world frame")
+    group.add_argument("--joints", nargs="+", type=_finite, metavar="Q", help="joint positions in rad (m), in the "
+                                                                             "arm's joint order")
+    p.add_argument("--names", nargs="+", metavar="JOINT", help="with --joints: the joint names, in that order")
+    p.set_defaults(run=setpoint)
+    p = commands.add_parser("wrench", help="an external force (and torque) on the tip")
+    p.add_argument("force", nargs=3, type=_finite, metavar=("FX", "FY", "FZ"), help="force in N")
+    p.add_argument("--torque", nargs=3, type=_finite, default=[0.0, 0.0, 0.0], metavar=("TX", "TY", "TZ"),
+                   help="moment in N m (default 0 0 0)")
+    p.add_argument("--frame", choices=("world", "deck"), default="world", help="frame of the vectors (default world)")
+    p.add_argument("--duration", type=_positive, metavar="S", help="remove it after S simulated seconds "
+                                                                   "(default: it stays until the next wrench)")
+    p.set_defaults(run=wrench)
+    for name, text in (("pause", "pause the simulator"), ("resume", "resume the simulator"),
+                       ("reset", "reset the arm to its initial joint state")):
+        commands.add_parser(name, help=text).set_defaults(run=service(name))
+    p = commands.add_parser("step", help="N steps while paused")
+    p.add_argument("count", type=_count, metavar="N")
+    p.set_defaults(run=step)
+    commands.add_parser("status", help="sim time, real-time factor, active controller, watchdog, nodes").set_defaults(
+        run=status)
+    return parser
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
+    ctl = Ctl()
+    try:
+        args.run(ctl, args)
+    except ValueError as error:
+        print(f"shipsim-ctl: {error}", file=sys.stderr)
+        return USAGE_ERROR
+    except Failure as error:
+        print(f"shipsim-ctl: {error}", file=sys.stderr)
+        return FAILED
+    except KeyboardInterrupt:
+        return FAILED
+    finally:
+        ctl.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,45 @@
+"""What the bringup tests share: how to run `bringup` and `shipsim-ctl`, and how to read a recording."""
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from conftest import python_module, wait_for
+
+
+def bringup_argv(*args):
+    return python_module("bringup_scripts.bringup_command", *map(str, args))
+
+
+def ctl(*args, timeout=60, env=None):
+    """Run shipsim-ctl; CompletedProcess (text)."""
+    return subprocess.run([sys.executable, "-m", "bringup_scripts.ctl_command", *map(str, args)], capture_output=True,
+                          text=True, timeout=timeout, env=env)
+
+
+def status_times(output):
+    """Sim times of the bringup's status lines, in order."""
+    return [float(t) for t in re.findall(r"\[bringup\] sim t = ([0-9.]+) s", output)]
+
+
+def wait_for_sim_time(proc, seconds, timeout):
+    """Wait until a status line of the bringup `proc` shows sim time >= seconds."""
+    return wait_for(lambda: proc.popen.poll() is not None or any(t >= seconds for t in status_times(proc.output())),
+                    timeout, interval=0.2) and proc.popen.poll() is None
+
+
+def recording_summary(path):
+    """(topics -> message count, last /joint_states log time [s]) from the MCAP summary."""
+    from mcap.reader import make_reader
+
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        assert summary is not None and summary.statistics is not None, f"{path} has no summary: not finalised"
+        counts = {summary.channels[cid].topic: n for cid, n in summary.statistics.channel_message_counts.items()}
+    return counts
+
+
+def node_logs(log_dir):
+    return {p.stem: p.read_text(errors="replace") for p in Path(log_dir).glob("*.log")}
