@@ -30,7 +30,7 @@ def wait_for_sim_time(proc, seconds, timeout):
 
 
 def recording_summary(path):
-    """(topics -> message count, last /joint_states log time [s]) from the MCAP summary."""
+    """{topic: message count} from the MCAP summary (which a finalised file has)."""
     from mcap.reader import make_reader
 
     with open(path, "rb") as f:
@@ -39,6 +39,14 @@ def recording_summary(path):
         assert summary is not None and summary.statistics is not None, f"{path} has no summary: not finalised"
         counts = {summary.channels[cid].topic: n for cid, n in summary.statistics.channel_message_counts.items()}
     return counts
+
+
+def last_stamp(path, topic="/joint_states"):
+    """The latest publish time (= header stamp) of `topic` in the recording, in s."""
+    from mcap.reader import make_reader
+
+    with open(path, "rb") as f:
+        return max(message.publish_time for _, _, message in make_reader(f).iter_messages(topics=[topic])) * 1e-9
 
 
 def node_logs(log_dir):
