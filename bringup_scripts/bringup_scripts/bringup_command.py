@@ -242,12 +242,25 @@ def start_node(spec, params_file, log_dir, printer):
     path = find_executable(spec.package, spec.executable, env)
     log_path = log_dir / f"{spec.name}.log"
     popen = subprocess.Popen([path, *spec.argv(params_file)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                             stdin=subprocess.DEVNULL, env=env, start_new_session=True)
+                             stdin=subprocess.DEVNULL, env=env, start_new_session=True, preexec_fn=_die_with_parent)
     running = Running(spec, popen, log_path)
     running.thread = threading.Thread(target=_echo, args=(popen.stdout, log_path, f"[{spec.name}] ", printer),
                                       daemon=True)
     running.thread.start()
     return running
+
+
+def _die_with_parent():
+    """In the child: SIGINT when the bringup dies (even by SIGKILL), so no node outlives it.
+
+    The nodes have process groups of their own (a terminal's Ctrl-C reaches only the
+    bringup, which stops them in order), so nothing else would end them."""
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGINT)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass  # not Linux: a killed bringup leaves its nodes running
 
 
 def _echo(stream, log_path, prefix, printer):

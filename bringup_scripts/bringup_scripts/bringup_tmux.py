@@ -47,7 +47,7 @@ def control_commands(plan, runner, stop="bringup --tmux-stop"):
     return [
         ("swap the active controller (the simulator confirms it)", f"shipsim-ctl switch {other}"),
         ("the same with the stock ros2 command", ros2_swap),
-        ("tip target relative to the deck, in m", "shipsim-ctl setpoint --deck 2.0 0.0 1.5"),
+        ("tip target relative to the deck, in m", "shipsim-ctl setpoint --deck 0.8 0.0 2.7"),
         ("joint target in rad", "shipsim-ctl setpoint --joints 0.0 0.3 0.2"),
         ("push the tip down with 500 N for 2 s of sim time", "shipsim-ctl wrench 0 0 -500 --duration 2"),
         ("pause, step, resume", "shipsim-ctl pause; shipsim-ctl step 10; shipsim-ctl resume"),

@@ -247,7 +247,7 @@ def build_parser():
     parser = argparse.ArgumentParser(
         prog="shipsim-ctl", description="Control a running simulator graph (started by bringup or by hand) "
                                         "from a terminal, without the ros2 command.",
-        epilog="Examples: shipsim-ctl switch ship_ff; shipsim-ctl setpoint --deck 2.0 0.0 1.5; "
+        epilog="Examples: shipsim-ctl switch ship_ff; shipsim-ctl setpoint --deck 0.8 0.0 2.7; "
                "shipsim-ctl wrench 0 0 -500 --duration 2; shipsim-ctl pause; shipsim-ctl step 10; shipsim-ctl status")
     parser.add_argument("--timeout", type=_positive, default=10.0, help="wall seconds to wait for the graph (default 10)")
     parser.add_argument("--simulator", default="simulator", help="the simulator's node name (default simulator)")

@@ -132,3 +132,23 @@ def test_installed_bringup_is_an_executable_of_bringup_scripts():
     path = __import__("pathlib").Path(sys.prefix) / "lib" / "bringup_scripts" / "bringup"
     assert path.is_file() and os.access(path, os.X_OK)
     assert (__import__("pathlib").Path(sys.prefix) / "bin" / "shipsim-ctl").is_file()
+
+
+def test_nodes_do_not_outlive_a_killed_bringup(spawn, tmp_path):
+    import time
+
+    from conftest import wait_for
+
+    proc = spawn(bringup_argv("calm", "--status-period", 1, "--log-dir", tmp_path / "logs"), name="bringup", cwd=tmp_path)
+    assert wait_for_sim_time(proc, 0.5, 120), proc.output()[-3000:]
+    children = [int(p) for p in subprocess.run(["pgrep", "-P", str(proc.popen.pid)], capture_output=True,
+                                               text=True).stdout.split()]
+    assert len(children) == 3  # sea_state, pd, simulator
+    os.kill(proc.popen.pid, signal.SIGKILL)
+    proc.wait(timeout=10)
+
+    def gone():
+        return not [pid for pid in children if os.path.exists(f"/proc/{pid}") and
+                    "zombie" not in open(f"/proc/{pid}/status").read()]
+    assert wait_for(gone, 30), "nodes outlived their bringup"
+    time.sleep(0.1)
