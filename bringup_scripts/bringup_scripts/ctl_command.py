@@ -27,6 +27,7 @@ import time
 
 USAGE_ERROR = 2
 FAILED = 1
+SETTLE = 1.0  # [s] wall the matched subscribers must stay the same before a volatile publish
 
 
 class Failure(Exception):
@@ -68,7 +69,16 @@ class Ctl:
         if not self.spin_until(lambda: publisher.get_subscription_count() > 0, timeout):
             raise Failure(f"no subscriber on {topic} in {timeout:g} s ({who}: is the graph running, "
                           f"on ROS_DOMAIN_ID this shell has?)")
-        self.spin_until(lambda: False, 0.3)  # the match is seen here before it is complete there
+        # Every subscriber matched, which a new participant learns over about a second (a
+        # volatile topic's late match misses the message): the count steady for SETTLE s.
+        seen = {"count": -1, "since": time.monotonic()}
+
+        def settled():
+            count = min(publisher.get_subscription_count(), len(self.node.get_subscriptions_info_by_topic(topic)))
+            if count != seen["count"]:
+                seen.update(count=count, since=time.monotonic())
+            return time.monotonic() - seen["since"] >= SETTLE
+        self.spin_until(settled, timeout)
         publisher.publish(message if not callable(message) else message())
         publisher.wait_for_all_acked(Duration(seconds=5.0))
         return publisher
@@ -207,8 +217,17 @@ def status(ctl, args):
     if not ctl.spin_until(lambda: "simulator" in found, args.timeout):
         raise Failure(f"no /diagnostics from the simulator in {args.timeout:g} s: is it running?")
     ctl.spin_until(lambda: active, 1.0)
+    seen = {"nodes": None, "since": time.monotonic()}
+
+    def nodes_settled():  # a new participant learns the graph over about a second
+        names = sorted(f"{ns.rstrip('/')}/{n}" for n, ns in ctl.node.get_node_names_and_namespaces()
+                       if n != ctl.node.get_name())
+        if names != seen["nodes"]:
+            seen.update(nodes=names, since=time.monotonic())
+        return time.monotonic() - seen["since"] >= SETTLE
+    ctl.spin_until(nodes_settled, args.timeout)
+    nodes = seen["nodes"]
     values = {kv.key: kv.value for kv in found["simulator"].values}
-    nodes = sorted(f"{ns.rstrip('/')}/{n}" for n, ns in ctl.node.get_node_names_and_namespaces() if n != ctl.node.get_name())
     print(f"sim time: {values.get('t')} s ({values.get('mode')}, {values.get('real_time_factor')}x real time"
           f"{', paused' if values.get('paused') == 'True' else ''})")
     print(f"active controller: {active[-1] if active else values.get('active_controller')}")

@@ -46,7 +46,7 @@ def test_ctl_drives_a_running_graph(spawn, tmp_path):
     assert wait_for(lambda: "holding deck setpoint [0.8, 0.0, 2.7]" in (logs / "ship_ff.log").read_text(), 20)
     joints = ctl("setpoint", "--joints", "0.0", "0.3", "0.2")
     assert joints.returncode == 0, joints.stderr
-    assert wait_for(lambda: "holding joint setpoint" in (logs / "pd.log").read_text().split("deck setpoint")[-1], 20)
+    assert wait_for(lambda: "holding joint setpoint" in (logs / "ship_ff.log").read_text().split("deck setpoint")[-1], 20)
 
     pushed = ctl("wrench", "0", "0", "-200", "--duration", "0.3")
     assert pushed.returncode == 0 and "tip wrench removed at" in pushed.stdout, pushed.stdout + pushed.stderr
