@@ -41,6 +41,7 @@ USAGE_ERROR = 2
 STATUS_PERIOD = 5.0  # [s] wall between status lines
 RECORDER_QUIET = 2.5  # [s] wall the recording must not grow before the recorder is stopped
 TMUX_SESSION = "shipsim"
+JAZZY_ROS2CLI = "0.32."  # ros2cli's version series on the jazzy branch
 # The nodes of the graph besides the controllers: (package, executable, node name).
 SEA_STATE = ("ship_motion_pkg", "sea_state", "sea_state")
 SIMULATOR = ("arm_dynamics_pkg", "simulator", "simulator")
@@ -201,11 +202,19 @@ def ros2_problem(environ=None):
     distro = environ.get("ROS_DISTRO", "")
     if distro and distro != "jazzy":
         return f"the ros2 on PATH ({ros2}) is ROS 2 {distro} (ROS_DISTRO); this project needs Jazzy"
+    if distro == "jazzy":
+        return None
+    # No ROS_DISTRO (a ros2 not from a sourced setup.bash): ask its ros2cli's version.
+    try:
+        result = subprocess.run([ros2, "pkg", "xml", "ros2cli", "--tag", "version"], capture_output=True, text=True,
+                                timeout=30, env=dict(environ))
+    except (OSError, subprocess.TimeoutExpired) as error:
+        return f"the ros2 on PATH ({ros2}) does not run ({error}); this project needs ROS 2 Jazzy's"
+    version = result.stdout.strip()
+    if result.returncode != 0 or not version.startswith(JAZZY_ROS2CLI):
+        return (f"the ros2 on PATH ({ros2}) has ros2cli {version or 'of unknown version'}, not Jazzy's "
+                f"{JAZZY_ROS2CLI}x; source Jazzy's setup.bash or take that ros2 off PATH")
     return None
-
-
-def _ros2_command():
-    return shutil.which("ros2")
 
 
 # --- foreground -------------------------------------------------------------------------------

@@ -42,7 +42,7 @@ def control_commands(plan, runner, stop="bringup --tmux-stop"):
     """The lines the control window lists: (comment, command) pairs."""
     other = next((name for name in ("ship_ff", "pd", "rlc") if name != plan.active and name in plan.controllers),
                  plan.active)
-    ros2_swap = ("ros2 topic pub --times 3 -r 2 --qos-durability transient_local --qos-reliability reliable "
+    ros2_swap = ("ros2 topic pub --times 4 -r 1 --qos-durability transient_local --qos-reliability reliable "
                  f"/arm/active_controller std_msgs/msg/String \"{{data: {other}}}\"")
     return [
         ("swap the active controller (the simulator confirms it)", f"shipsim-ctl switch {other}"),

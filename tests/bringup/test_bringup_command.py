@@ -28,7 +28,7 @@ def test_help_names_every_option():
 def _fake_ros2(tmp_path):
     folder = tmp_path / "fakebin"
     folder.mkdir()
-    (folder / "ros2").write_text("#!/bin/sh\necho humble\n")
+    (folder / "ros2").write_text("#!/bin/sh\necho 0.18.9\n")  # what Humble's `ros2 pkg xml ros2cli --tag version` says
     (folder / "ros2").chmod(0o755)
     return folder
 
@@ -45,6 +45,7 @@ def _fake_ros2(tmp_path):
     ([], {}, "a scenario is needed"),
     (["calm", "--tmux"], {"PATH": "EMPTY"}, "--tmux needs tmux, which is not on PATH"),
     (["calm"], {"PATH": "FAKE_ROS2", "ROS_DISTRO": "humble"}, "is ROS 2 humble (ROS_DISTRO); this project needs Jazzy"),
+    (["calm"], {"PATH": "FAKE_ROS2", "ROS_DISTRO": ""}, "has ros2cli 0.18.9, not Jazzy's 0.32.x"),
 ])
 def test_bad_input_is_one_line_exit_2_and_nothing_started(tmp_path, args, env, message):
     existing = tmp_path / "existing.mcap"
