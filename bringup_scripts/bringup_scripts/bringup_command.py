@@ -610,4 +610,6 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # The module's own copy, not __main__'s: bringup_tmux raises its UsageError.
+    from bringup_scripts.bringup_command import main as package_main
+    sys.exit(package_main())

@@ -58,19 +58,27 @@ def control_commands(plan, runner, stop="bringup --tmux-stop"):
 
 
 def _stop_command(session, socket):
-    return ("bringup --tmux-stop" + ("" if session == "shipsim" else f" --session {session}")
+    """How a user ends the session: the bringup executable, as the windows run the nodes."""
+    command = "ros2 run bringup_scripts bringup" if shutil.which("ros2") else "shipsim-bringup"
+    return (command + " --tmux-stop" + ("" if session == "shipsim" else f" --session {session}")
             + (f" --socket {socket}" if socket else ""))
 
 
-def _window_env():
+def _window_shell(log_dir):
+    """The shell command of every window: bash reading the user's ~/.bashrc, then this
+    environment (a login shell's /etc/profile would reset PATH); else tmux's default."""
     env = ament_environment(os.environ)
     env["PATH"] = os.pathsep.join([os.path.dirname(sys.executable), env.get("PATH", "")])
     env["PYTHONUNBUFFERED"] = "1"
-    flags = []
-    for key, value in sorted(env.items()):
-        if key in PASSED or key.startswith(PASSED_PREFIXES):
-            flags += ["-e", f"{key}={value}"]
-    return flags
+    exports = [f"export {key}={shlex.quote(value)}" for key, value in sorted(env.items())
+               if key in PASSED or key.startswith(PASSED_PREFIXES)]
+    bash = shutil.which("bash")
+    if bash is None:
+        return []
+    rc = (log_dir / "shell.rc").resolve()
+    rc.write_text("# Each bringup tmux window's shell: your ~/.bashrc, then the graph's environment.\n"
+                  "[ -f ~/.bashrc ] && . ~/.bashrc\n" + "\n".join(exports) + "\n")
+    return [f"{shlex.quote(bash)} --rcfile {shlex.quote(str(rc))} -i"]
 
 
 def tmux_start(plan, log_dir, session, paused=False, socket=None):
@@ -80,31 +88,31 @@ def tmux_start(plan, log_dir, session, paused=False, socket=None):
     log_dir.mkdir(parents=True, exist_ok=True)
     params = write_params(plan, (log_dir / "params.yaml").resolve(), start_paused=paused)
     runner = "ros2 run" if shutil.which("ros2") else "shipsim-run"
-    env_flags = _window_env()
+    shell = _window_shell(log_dir)
     cwd = os.getcwd()
     first = True
     for spec in plan.nodes:
         if first:
             tmux(socket, "new-session", "-d", "-s", session, "-n", spec.name, "-c", cwd, "-x", "220", "-y", "50",
-                 *env_flags)
+                 *shell)
             first = False
         else:
-            tmux(socket, "new-window", "-d", "-t", f"={session}:", "-n", spec.name, "-c", cwd, *env_flags)
+            tmux(socket, "new-window", "-d", "-t", f"={session}:", "-n", spec.name, "-c", cwd, *shell)
         target = f"={session}:{spec.name}"
         log = (log_dir / f"{spec.name}.log").resolve()
         tmux(socket, "pipe-pane", "-t", target, f"cat >> {shlex.quote(str(log))}")
         tmux(socket, "send-keys", "-t", target, node_command(spec, params, runner), "Enter")
         if spec.name == "recorder":
             time.sleep(1.0)  # the recorder listens before the others publish
-    tmux(socket, "new-window", "-d", "-t", f"={session}:", "-n", "control", "-c", cwd, *env_flags)
+    tmux(socket, "new-window", "-d", "-t", f"={session}:", "-n", "control", "-c", cwd, *shell)
     lines, ready = control_commands(plan, runner, _stop_command(session, socket))
     listing = (log_dir / "control.txt").resolve()
     listing.write_text("".join(f"# {comment}\n{command}\n" for comment, command in lines))
     target = f"={session}:control"
     tmux(socket, "send-keys", "-t", target, f"cat {shlex.quote(str(listing))}", "Enter")
     tmux(socket, "send-keys", "-t", target, ready)  # typed out, not run
-    tmux(socket, "set-option", "-t", f"={session}", "@shipsim_record", str(plan.record.resolve()) if plan.record else "")
-    tmux(socket, "set-option", "-t", f"={session}", "@shipsim_nodes", " ".join(spec.name for spec in plan.nodes))
+    tmux(socket, "set-option", "-t", f"={session}:", "@shipsim_record", str(plan.record.resolve()) if plan.record else "")
+    tmux(socket, "set-option", "-t", f"={session}:", "@shipsim_nodes", " ".join(spec.name for spec in plan.nodes))
     tmux(socket, "select-window", "-t", target)
     attach = f"tmux {'-L ' + socket + ' ' if socket else ''}attach -t {session}"
     print(f"bringup: tmux session {session!r}: windows {', '.join(spec.name for spec in plan.nodes)}, control; "
@@ -128,9 +136,9 @@ def tmux_stop(session, socket=None, grace=15.0):
         raise UsageError("--tmux-stop needs tmux, which is not on PATH")
     if tmux(socket, "has-session", "-t", f"={session}", check=False).returncode != 0:
         raise UsageError(f"no tmux session {session!r} (bringup --tmux starts one)")
-    option = tmux(socket, "show-options", "-v", "-t", f"={session}", "@shipsim_nodes", check=False).stdout.split()
+    option = tmux(socket, "show-options", "-v", "-t", f"={session}:", "@shipsim_nodes", check=False).stdout.split()
     nodes = option or tmux(socket, "list-windows", "-t", f"={session}", "-F", "#{window_name}").stdout.split()
-    record = tmux(socket, "show-options", "-v", "-t", f"={session}", "@shipsim_record", check=False).stdout.strip()
+    record = tmux(socket, "show-options", "-v", "-t", f"={session}:", "@shipsim_record", check=False).stdout.strip()
     groups = [[n for n in nodes if n == "simulator"], [n for n in nodes if n not in ("simulator", "recorder", "control")],
               [n for n in nodes if n == "recorder"]]
     for group in groups:
