@@ -48,6 +48,7 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
         ("lib/" + PACKAGE, launchers()),
+        ("share/" + PACKAGE + "/launch", ["launch/shipsim.launch.py"]),
     ] + share_files("models") + share_files("scenarios"),
     install_requires=["setuptools"],
     zip_safe=True,

@@ -51,3 +51,27 @@ def last_stamp(path, topic="/joint_states"):
 
 def node_logs(log_dir):
     return {p.stem: p.read_text(errors="replace") for p in Path(log_dir).glob("*.log")}
+
+
+KIT = Path(__file__).resolve().parents[2].parent / "shared" / "vendor" / "ros2-cli-kit"
+
+
+def install_kit(tmp_path_factory):
+    """Path of a `ros2` installed from the kit into a scratch folder; skips without the kit."""
+    import pytest
+
+    if not (KIT / "install.sh").is_file():
+        pytest.skip(f"no ros2-cli-kit at {KIT} (the stock ros2 command, installed offline by its install.sh)")
+    target = tmp_path_factory.mktemp("ros2_kit")
+    result = subprocess.run([str(KIT / "install.sh"), str(target), sys.executable], capture_output=True, text=True,
+                            timeout=300)
+    assert result.returncode == 0, result.stderr[-2000:]
+    return target / "bin" / "ros2"
+
+
+def ros2_env():
+    """A user's shell after `source env.sh`: the venv's bin first (ros2 run's launchers use python3)."""
+    import os
+
+    return {**os.environ, "PATH": os.pathsep.join([str(Path(sys.prefix) / "bin"), os.environ.get("PATH", "")]),
+            "AMENT_PREFIX_PATH": os.environ.get("AMENT_PREFIX_PATH", sys.prefix)}

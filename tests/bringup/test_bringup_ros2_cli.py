@@ -7,33 +7,17 @@ import shlex
 import signal
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
-from bringup_helpers import bringup_argv, wait_for_sim_time
+from bringup_helpers import bringup_argv, install_kit, ros2_env, wait_for_sim_time
 from conftest import PACKAGES, ROOT, wait_for
 from workspace_layout import NODE_ARGUMENTS, executables, node_executables
-
-KIT = ROOT.parent / "shared" / "vendor" / "ros2-cli-kit"
 
 
 @pytest.fixture(scope="module")
 def ros2(tmp_path_factory):
-    """Path of a `ros2` installed from the kit into a scratch folder."""
-    if not (KIT / "install.sh").is_file():
-        pytest.skip(f"no ros2-cli-kit at {KIT} (the stock ros2 command, installed offline by its install.sh)")
-    target = tmp_path_factory.mktemp("ros2_kit")
-    result = subprocess.run([str(KIT / "install.sh"), str(target), sys.executable], capture_output=True, text=True,
-                            timeout=300)
-    assert result.returncode == 0, result.stderr[-2000:]
-    return target / "bin" / "ros2"
-
-
-def ros2_env():
-    """A user's shell after `source env.sh`: the venv's bin first (ros2 run's launchers use python3)."""
-    return {**os.environ, "PATH": os.pathsep.join([str(Path(sys.prefix) / "bin"), os.environ.get("PATH", "")]),
-            "AMENT_PREFIX_PATH": os.environ.get("AMENT_PREFIX_PATH", sys.prefix)}
+    return install_kit(tmp_path_factory)
 
 
 def run(ros2, *args, timeout=60):
