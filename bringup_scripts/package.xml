@@ -13,6 +13,9 @@
   <exec_depend>controllers_pkg</exec_depend>
   <exec_depend>recording_pkg</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -8,6 +8,8 @@ from conftest import PACKAGES, ROOT
 from workspace_layout import executables
 
 ROSDEP_KEYS = re.compile(r"^(python3-[a-z0-9-]+|pinocchio)$")
+# Jazzy packages the venv lacks (ros2 launch is not on PyPI; the launch file needs them).
+ROS_ONLY = {"launch", "launch_ros"}
 
 
 @pytest.mark.parametrize("package", PACKAGES)
@@ -30,7 +32,7 @@ def test_exec_depends_are_real(package):
     prefix = os.environ["AMENT_PREFIX_PATH"].split(os.pathsep)[0]
     manifest = parse_package(str(ROOT / package / "package.xml"))
     for dep in manifest.exec_depends:
-        known = (dep.name in PACKAGES or ROSDEP_KEYS.match(dep.name)
+        known = (dep.name in PACKAGES or ROSDEP_KEYS.match(dep.name) or dep.name in ROS_ONLY
                  or os.path.exists(os.path.join(prefix, "share", "ament_index", "resource_index", "packages", dep.name)))
         assert known, f"{package}: exec_depend {dep.name} is neither ours, in {prefix}, nor a rosdep key"
 
