@@ -13,7 +13,9 @@ ROSDEP = {"numpy": "python3-numpy", "scipy": "python3-scipy", "yaml": "python3-y
 # lz4 and zstandard (MCAP chunk compression) are dependencies of mcap, installed with it.
 PIP_ONLY = {"mcap": "mcap", "mcap_ros2": "mcap-ros2-support", "rosbags": "rosbags", "lz4": "mcap", "zstandard": "mcap"}
 ROS_MODULES = {"rclpy", "std_msgs", "std_srvs", "geometry_msgs", "nav_msgs", "sensor_msgs", "rosgraph_msgs",
-               "diagnostic_msgs", "visualization_msgs", "builtin_interfaces", "rcl_interfaces", "ament_index_python"}
+               "diagnostic_msgs", "visualization_msgs", "builtin_interfaces", "rcl_interfaces", "ament_index_python",
+               "rosidl_generator_type_description", "rosidl_runtime_py", "rosidl_parser", "rosidl_adapter", "rclpy_message_converter",
+               "tf2_msgs", "action_msgs", "unique_identifier_msgs", "lifecycle_msgs", "type_description_interfaces", "service_msgs"}
 
 
 def requirements(path):
