@@ -49,6 +49,7 @@ setup(
         ("share/" + PACKAGE, ["package.xml"]),
         ("lib/" + PACKAGE, launchers()),
         ("share/" + PACKAGE + "/launch", ["launch/shipsim.launch.py"]),
+        ("share/" + PACKAGE + "/foxglove", ["foxglove/shipsim.json"]),
     ] + share_files("models") + share_files("scenarios"),
     install_requires=["setuptools"],
     zip_safe=True,
