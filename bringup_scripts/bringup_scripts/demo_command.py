@@ -18,6 +18,7 @@ from pathlib import Path
 
 from bringup_scripts.experiments import EXPERIMENTS
 from bringup_scripts.graph_bringup import GraphProcesses
+from bringup_scripts.progress import Progress
 from bringup_scripts.scenario import write_scenario_with
 from bringup_scripts.supervisor import Supervisor
 
@@ -37,8 +38,9 @@ class Outcome:
     failure: str = ""
 
 
-def run_experiment(experiment, output, wall_timeout):
-    """Run one experiment through the graph; return its Outcome."""
+def run_experiment(experiment, output, wall_timeout, progress=None):
+    """Run one experiment through the graph; return its Outcome. `progress(clock,
+    duration)` is called as the clock advances (default: a progress line on a terminal)."""
     recording = output / f"{experiment.name}.mcap"
     graph = GraphProcesses(output / "logs" / experiment.name)
     scenario = _experiment_scenario(experiment, graph.log_dir)
@@ -59,7 +61,7 @@ def run_experiment(experiment, output, wall_timeout):
         failure = supervisor.wait_for_subscribers(_listeners(experiment), 60.0)
         time.sleep(MATCH_SETTLE)
         failure = failure or supervisor.trigger("/simulator/resume")
-        failure = failure or supervisor.run_until(experiment.duration, wall_timeout, graph.dead, progress=_progress(experiment))
+        failure = failure or supervisor.run_until(experiment.duration, wall_timeout, graph.dead, progress=progress or Progress(1, 1, experiment.name))
         if not failure and graph.wait_for_exit("simulator", SIMULATOR_EXIT_WAIT) is None:
             failure = f"the simulator had not exited {SIMULATOR_EXIT_WAIT:g} s after reaching the duration"
     finally:
@@ -117,17 +119,6 @@ def _listeners(experiment):
     return wanted
 
 
-def _progress(experiment):
-    last = [0.0]
-
-    def show(clock, duration):
-        now = time.monotonic()
-        if now - last[0] > 1.0 or clock >= duration:
-            last[0] = now
-            print(f"\r  {experiment.name}: sim time {clock:6.1f} / {duration:.1f} s", end="", flush=True)
-    return show
-
-
 def _positive_seconds(text):
     """argparse type: a finite number of seconds > 0 (nan and inf refused with the rest)."""
     try:
@@ -166,9 +157,10 @@ def main(argv=None):
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     print(f"demo: {len(selected)} experiment(s), ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']}, output {output}/")
     outcomes = []
-    for experiment in selected:
-        outcome = run_experiment(experiment, output, args.wall_timeout)
-        print()
+    for k, experiment in enumerate(selected, 1):
+        later = sum(e.duration for e in selected[k:])
+        outcome = run_experiment(experiment, output, args.wall_timeout,
+                                 Progress(k, len(selected), experiment.name, remaining_after=later))
         if outcome.failure:
             print(f"demo: {experiment.name} failed: {outcome.failure}", file=sys.stderr)
             return 1

@@ -1,0 +1,53 @@
+"""A progress line for long runs: `[k/N] name: sim t / T s, x.x× real time, ETA ...`.
+
+Shown on a terminal only (rewritten in place at most once a second); in a pipe or a
+file it stays quiet, so logs get no carriage-return noise.
+"""
+import sys
+import time
+
+
+def format_eta(seconds):
+    if seconds != seconds or seconds == float("inf"):  # nan or inf: not known yet
+        return "?"
+    seconds = int(round(seconds))
+    minutes, seconds = divmod(seconds, 60)
+    hours, minutes = divmod(minutes, 60)
+    if hours:
+        return f"{hours} h {minutes:02d} min"
+    return f"{minutes} min {seconds:02d} s" if minutes else f"{seconds} s"
+
+
+class Progress:
+    """Progress of experiment k of n; `show(clock, duration)` after each clock update."""
+
+    def __init__(self, index, count, name, remaining_after=0.0, stream=None, period=1.0, clock=time.monotonic):
+        self.index, self.count, self.name = index, count, name
+        self.remaining_after = remaining_after  # sim seconds of the experiments after this one
+        self.stream = stream if stream is not None else sys.stdout
+        self.enabled = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.period, self.clock = period, clock
+        self.started = None  # (wall, sim) at the first clock seen
+        self.last_shown = -float("inf")
+
+    def line(self, t, duration):
+        now = self.clock()
+        if self.started is None:
+            self.started = (now, t)
+        wall, sim = now - self.started[0], t - self.started[1]
+        factor = sim / wall if wall > 0 and sim > 0 else float("nan")
+        eta = (duration - t + self.remaining_after) / factor if factor == factor and factor > 0 else float("nan")
+        factor_text = f"{factor:.1f}× real time" if factor == factor else "…× real time"
+        return (f"[{self.index}/{self.count}] {self.name}: sim {t:.1f} / {duration:.1f} s, {factor_text}, "
+                f"ETA {format_eta(eta)}")
+
+    def show(self, t, duration):
+        text = self.line(t, duration)
+        now = self.clock()
+        if not self.enabled or (now - self.last_shown < self.period and t < duration):
+            return
+        self.last_shown = now
+        self.stream.write("\r" + text.ljust(78) + ("\n" if t >= duration else ""))
+        self.stream.flush()
+
+    __call__ = show
