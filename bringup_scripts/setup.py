@@ -13,6 +13,8 @@ PACKAGE = "bringup_scripts"
 EXECUTABLES = {
     "run_inprocess": "bringup_scripts.inprocess_runner:main",
     "demo": "bringup_scripts.demo_command:main",
+    "bringup": "bringup_scripts.bringup_command:main",
+    "ctl": "bringup_scripts.ctl_command:main",
 }
 
 
@@ -49,6 +51,8 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
         ("lib/" + PACKAGE, launchers()),
+        ("share/" + PACKAGE + "/launch", ["launch/shipsim.launch.py"]),
+        ("share/" + PACKAGE + "/foxglove", ["foxglove/shipsim.json"]),
     ]
     + share_files("models")
     + share_files("scenarios"),
@@ -58,6 +62,13 @@ setup(
     maintainer_email="maintainers@shipsim.dev",
     description="Scenarios, the in-process runner, the demo and the venv launcher.",
     license="MIT",
-    # The one console script: the venv stand-in for `ros2 run` (ros2cli is not on PyPI).
-    entry_points={"console_scripts": ["shipsim-run = bringup_scripts.run_command:main"]},
+    # Console scripts: the venv stand-in for `ros2 run` (ros2cli is not on PyPI), and
+    # short names for the bringup and the control command.
+    entry_points={
+        "console_scripts": [
+            "shipsim-run = bringup_scripts.run_command:main",
+            "shipsim-bringup = bringup_scripts.bringup_command:main",
+            "shipsim-ctl = bringup_scripts.ctl_command:main",
+        ]
+    },
 )

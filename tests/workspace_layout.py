@@ -7,7 +7,17 @@ from conftest import PACKAGES, ROOT
 
 # Executables that are commands (they print and exit) rather than long-running nodes.
 # `replay` is a node but needs a recording to start; tests/test_replay*.py start it with one.
-COMMANDS = {"sea_stats", "pd_design", "analyze", "run_inprocess", "demo", "replay", "recover"}
+COMMANDS = {
+    "sea_stats",
+    "pd_design",
+    "analyze",
+    "run_inprocess",
+    "demo",
+    "replay",
+    "recover",
+    "bringup",
+    "ctl",
+}
 
 
 # Arguments a node needs before --ros-args to start at all.
