@@ -233,6 +233,10 @@ def test_run_file_read_by_mcap_ros2_and_rosbags(tmp_path, compression):
         assert reader.get_header().profile == "ros2"
         assert summary.statistics.message_count == len(messages)
         assert summary.statistics.chunk_count > 3
+        assert {c.compression for c in summary.chunk_indexes} == {
+            "" if compression == "none" else compression
+        }
+        assert max(c.uncompressed_size for c in summary.chunk_indexes) < 4096 + 1024  # the size asked for
         schemas = {s.name: s for s in summary.schemas.values()}
         assert schemas["sensor_msgs/msg/JointState"].encoding == "ros2msg"
         decoded = {}

@@ -165,3 +165,37 @@ def test_topic_selection_and_time_window(tmp_path):
     assert list(columns["data"]) == list(range(0, 400, 2))
     # Chunks holding no /b message are not even decompressed (the summary's index says so).
     assert all(set(c.index_offsets) for c in run.chunks)
+
+
+def test_reading_in_several_processes_gives_what_one_gives(tmp_path, monkeypatch):
+    from recording_pkg.run_file.synthetic_run import SyntheticRun, write_synthetic_run
+
+    path = tmp_path / "run.mcap"
+    write_synthetic_run(path, SyntheticRun(duration=2.0, rate=500.0), chunk_size=4096)
+    run = open_run(path)
+    assert len(run.chunks) >= 64  # enough for the parallel reader to take it
+    request = {
+        "/joint_states": ["position", "effort", "name"],
+        "/ship/odom": ["pose.pose.position"],
+        "/diagnostics": ["status"],
+    }
+    from recording_pkg.run_file import columns
+
+    parallel = []
+    monkeypatch.setattr(
+        columns,
+        "_read_in_parallel",
+        lambda *a, _read=columns._read_in_parallel: (parallel.append(a[2]), _read(*a)),
+    )
+    results = []
+    for workers in ("1", "3"):
+        monkeypatch.setenv("SHIPSIM_READ_WORKERS", workers)
+        results.append(load_topics(path, request))
+    assert parallel == [3]
+    for topic, columns in results[0].items():
+        for key, values in columns.items():
+            other = results[1][topic][key]
+            assert len(values) == len(other) > 0, (topic, key)
+            assert all(
+                np.array_equal(a, b) if isinstance(a, np.ndarray) else a == b for a, b in zip(values, other)
+            ), (topic, key)

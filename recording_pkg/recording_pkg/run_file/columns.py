@@ -26,6 +26,10 @@ _MAX_LAYOUTS shapes) are decoded one by one by rosbags.
 
 from __future__ import annotations
 
+import multiprocessing
+import os
+import threading
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any, Dict, List
 
@@ -158,6 +162,11 @@ class _TopicReader:
         self.data += [m.data for m in messages]
         self.log_time += [m.log_time for m in messages]
         self.publish_time += [m.publish_time for m in messages]
+
+    def add_lists(self, data: List[bytes], log_time: List[int], publish_time: List[int]) -> None:
+        self.data += data
+        self.log_time += log_time
+        self.publish_time += publish_time
 
     def result(self) -> Dict[str, np.ndarray]:
         n = len(self.data)
@@ -338,6 +347,55 @@ def _concatenate(parts):
     return rows
 
 
+_PARALLEL_CHUNKS = 64  # a file of fewer chunks is read in this process
+
+
+def _workers(run: RunFile) -> int:
+    """Processes to read `run` with: one per core (up to 4; SHIPSIM_READ_WORKERS sets it), for
+    a complete file of many chunks, and only where forking is safe (no other thread)."""
+    wanted = os.environ.get("SHIPSIM_READ_WORKERS")
+    count = int(wanted) if wanted and wanted.isdigit() else min(4, os.cpu_count() or 1)
+    if count < 2 or not run.complete or len(run.chunks) < _PARALLEL_CHUNKS or threading.active_count() > 1:
+        return 1
+    if "fork" not in multiprocessing.get_all_start_methods():
+        return 1
+    return count
+
+
+def _read_slice(path: str, first: int, last: int, channel_ids: List[int]):
+    """({channel: (data, log times, publish times)}, damage notes) of chunks [first, last)."""
+    run = open_run(path)
+    run.chunks = run.chunks[first:last]
+    found: Dict[int, tuple] = {}
+    for by_channel in run.chunk_messages(channel_ids):
+        for channel_id, group in by_channel.items():
+            data, log_time, publish_time = found.setdefault(channel_id, ([], [], []))
+            data += [m.data for m in group]
+            log_time += [m.log_time for m in group]
+            publish_time += [m.publish_time for m in group]
+    run.close()
+    return found, run._damage
+
+
+def _read_in_parallel(run: RunFile, readers: Dict[int, "_TopicReader"], workers: int) -> None:
+    """The chunks in `workers` contiguous slices, each read by the library in a process of
+    its own (the per-message parse is Python: one core reads about as fast as another)."""
+    bounds = np.linspace(0, len(run.chunks), workers + 1).astype(int)
+    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork")) as pool:
+        slices = [
+            pool.submit(_read_slice, run.path, int(a), int(b), list(readers))
+            for a, b in zip(bounds[:-1], bounds[1:])
+            if b > a
+        ]
+        for future in slices:  # in file order
+            found, damage = future.result()
+            for channel_id, lists in found.items():
+                readers[channel_id].add_lists(*lists)
+            for kind, chunks in damage.items():
+                for offset, detail in chunks.items():
+                    run._note(kind, offset, detail)
+
+
 def load_topics(run, request: Dict[str, List[str]]) -> Dict[str, Dict[str, np.ndarray]]:
     """{topic: {"log_time", "publish_time", path: array}} for `request` {topic: [paths]}.
 
@@ -354,9 +412,13 @@ def load_topics(run, request: Dict[str, List[str]]) -> Dict[str, Dict[str, np.nd
             reader = _TopicReader(channel.topic, type_name, request[channel.topic] or [])
             readers[channel.id] = reader
             by_topic.setdefault(channel.topic, []).append(reader)
-    for by_channel in run.chunk_messages(list(readers)):
-        for channel_id, group in by_channel.items():
-            readers[channel_id].add(group)
+    workers = _workers(run)
+    if workers > 1:
+        _read_in_parallel(run, readers, workers)
+    else:
+        for by_channel in run.chunk_messages(list(readers)):
+            for channel_id, group in by_channel.items():
+                readers[channel_id].add(group)
     result = {}
     for topic, topic_readers in by_topic.items():
         parts = [r.result() for r in topic_readers]

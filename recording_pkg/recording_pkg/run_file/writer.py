@@ -107,10 +107,10 @@ class RunWriter:
         self.compression = "" if compression == "none" else compression
         self.chunk_size = int(chunk_size)
         self._file = _DirectFile(self._open(overwrite), self.path, self._chunk_written)
+        # The library takes any object with write, tell and flush as its output.
+        output = cast(IO[Any], self._file)
         self._writer = Writer(
-            cast(
-                IO[Any], self._file
-            ),  # the file interface the library uses: write, tell, flush chunk_size=self.chunk_size, compression=_LIBRARY_COMPRESSION[compression]
+            output, chunk_size=self.chunk_size, compression=_LIBRARY_COMPRESSION[compression]
         )
         self._closed = False
         self._schemas: dict[str, int] = {}
