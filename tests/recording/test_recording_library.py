@@ -192,8 +192,8 @@ def test_reading_in_several_processes_gives_what_one_gives(tmp_path, monkeypatch
         monkeypatch.setenv("SHIPSIM_READ_WORKERS", workers)
         results.append(load_topics(path, request))
     assert parallel == [3]
-    for topic, columns in results[0].items():
-        for key, values in columns.items():
+    for topic, table in results[0].items():
+        for key, values in table.items():
             other = results[1][topic][key]
             assert len(values) == len(other) > 0, (topic, key)
             assert all(
