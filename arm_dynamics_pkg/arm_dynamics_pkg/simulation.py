@@ -224,6 +224,32 @@ class ArmSimulation:
             ("tip wrench(es)", self.rejected_wrenches, self.last_wrench_rejection),
         ]
 
+    def status(self):
+        """What the simulator reports on /diagnostics about itself, by key (strings and
+        numbers): time, steps, the controller applied, the watchdog and every count of
+        refused or limited input."""
+        newest = self.deck.newest_ns
+        return {
+            "t": f"{self.t_ns * 1e-9:.6f}",
+            "steps": self.steps,
+            "active_controller": self.commands.active,
+            "watchdog_active": self.watchdog_active,
+            "watchdog_policy": self.watchdog_policy,
+            "watchdog_events": self.watchdog_events,
+            "watchdog_steps": self.watchdog_steps,
+            "rejected_commands": sum(self.commands.rejected.values()),
+            **{
+                f"rejected_commands.{reason}": count
+                for reason, count in sorted(self.commands.rejected.items())
+            },
+            "last_rejection": self.commands.last_rejection,
+            "saturated_steps": self.saturated_steps,
+            "limit_stops": self.limit_stops,
+            "rejected_tip_wrenches": self.rejected_wrenches,
+            "rejected_ship_motion": self.rejected_ship_motion,
+            "ship_motion_newest": "none" if newest is None else f"{newest * 1e-9:.6f}",
+        }
+
     # Switches in lockstep ----------------------------------------------------------------
     def request_switch(self, name):
         """A lockstep request on /arm/active_controller: (accepted, text), or None when pending.

@@ -436,32 +436,16 @@ class SimulatorNode(Node):
 
     def _publish_diagnostics(self, level, summary):
         sim = self.sim
+        counters = sim.status()
         values = {
-            "t": f"{sim.t_ns * 1e-9:.6f}",
-            "steps": sim.steps,
+            "t": counters.pop("t"),
+            "steps": counters.pop("steps"),
             "mode": self.params["mode"],
             "real_time_factor": f"{self._real_time_factor:.3f}"
             if math.isfinite(self._real_time_factor)
             else "n/a",
             "paused": self._paused,
-            "active_controller": sim.commands.active,
-            "watchdog_active": sim.watchdog_active,
-            "watchdog_policy": self.params["watchdog_policy"],
-            "watchdog_events": sim.watchdog_events,
-            "watchdog_steps": sim.watchdog_steps,
-            "rejected_commands": sum(sim.commands.rejected.values()),
-            **{
-                f"rejected_commands.{reason}": count
-                for reason, count in sorted(sim.commands.rejected.items())
-            },
-            "last_rejection": sim.commands.last_rejection,
-            "saturated_steps": sim.saturated_steps,
-            "limit_stops": sim.limit_stops,
-            "rejected_tip_wrenches": sim.rejected_wrenches,
-            "rejected_ship_motion": sim.rejected_ship_motion,
-            "ship_motion_newest": "none"
-            if sim.deck.newest_ns is None
-            else f"{sim.deck.newest_ns * 1e-9:.6f}",
+            **counters,
         }
         self.diagnostics_pub.publish(
             diagnostics_message(sim.t_ns, level, summary, values, self.params["model"])

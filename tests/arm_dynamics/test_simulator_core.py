@@ -306,3 +306,12 @@ def test_a_lockstep_switch_is_made_at_the_first_state_the_new_controller_answere
     assert accepted and simulation.commands.active == "rlc" and simulation.take_pending_switch() is None
     accepted, _ = simulation.request_switch("unknown")  # decided at once: refused
     assert not accepted and simulation.commands.active == "rlc"
+
+
+def test_refused_ship_motion_is_counted_in_the_status_and_the_rejections():
+    simulation = _simulation()
+    taken, reason = simulation.offer_ship_motion("odom", b"\x00\x01")
+    assert not taken and reason.startswith("ship motion rejected:")
+    status = simulation.status()
+    assert status["rejected_ship_motion"] == 1 and status["t"] == "0.000000" and status["steps"] == 0
+    assert ("ship motion message(s)", 1, reason) in simulation.rejections()
