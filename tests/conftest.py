@@ -6,15 +6,16 @@
   nodes, so tests exercise the sources; the installed launchers are tested separately.
 - `spawn` starts a process in its own process group and kills the group at teardown;
   at the end of the session nothing this run started may still be alive.
-- Tests are grouped by package (tests/ship_motion, arm_dynamics, controllers, bringup,
-  common; the recording tests at the top level for now); helpers shared between them
+- Tests are grouped by package (tests/ship_motion, arm_dynamics, controllers, recording,
+  bringup, common); helpers shared between them
   (arm_deck_samples, ros_graph, workspace_layout) sit here beside this file, which
   puts this folder on sys.path.
 - Markers: `graph` for a test that starts processes (set here for every test that uses
   `spawn` or calls subprocess), `slow` for a long one; `make test-fast` leaves both out.
 - Fixture data from outside the repository: the MSS vessel files (`MSS_DATA`, the
-  `shared/data/mss` folder beside the repository); the tests that read them skip,
-  saying why, when it is absent.
+  `shared/data/mss` folder beside the repository) and the offline stock `ros2` command
+  (`shared/vendor/ros2-cli-kit`, tests/bringup/bringup_helpers.KIT); the tests that use
+  them skip, saying why, when they are absent.
 """
 
 import inspect

@@ -39,18 +39,15 @@ def test_readme_and_docs_have_no_template_placeholders_left():
 
 
 def test_project_files_point_at_nothing_outside_the_repository():
-    # tests/conftest.py names the one outside fixture folder; recording_pkg is being
-    # rewritten in a branch of its own and is held to this once that lands.
+    # tests/conftest.py names the one outside fixture folder.
     files = subprocess.run(
         ["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True
     ).stdout.split()
     pattern = re.compile(r"\.\./shared|ARCHITECTURE\.md|ROADMAP|\bissues?\b", re.IGNORECASE)
     found = []
     for name in files:
-        if (
-            name.startswith("recording_pkg/")
-            or name in (CONFTEST, THIS)
-            or not name.endswith((".py", ".md", ".yaml", ".toml", ".ini", ".txt", ".in"))
+        if name in (CONFTEST, THIS) or not name.endswith(
+            (".py", ".md", ".yaml", ".toml", ".ini", ".txt", ".in")
         ):
             continue
         path = ROOT / name

@@ -17,7 +17,7 @@ Tip error is the tip position minus the reference, in `deck` and in `world`:
   in metres and inches (the paper reports inches, Figs. 6-9).
 Torque: RMS and peak |τ| per joint of the applied effort (/joint_states) and of each
 controller's command. Ship motion: surge, sway, heave (deck origin in world) and roll,
-pitch, yaw (R = Rz(yaw)·Ry(pitch)·Rx(roll), ARCHITECTURE.md) with mean, standard deviation,
+pitch, yaw (R = Rz(yaw)·Ry(pitch)·Rx(roll), docs/interfaces.md) with mean, standard deviation,
 extremes, significant double amplitude 4σ (the narrow-band estimate of H1/3, cf. the
 paper's Table 1) and the period at the spectral peak.
 """
