@@ -120,7 +120,7 @@ def _parameter_table(node, controllers):
 
             return SIMULATOR_PARAMETERS
         if node == "recorder":
-            from recording_pkg.recorder_settings import RECORDER_PARAMETERS
+            from recording_pkg.recorder.settings import RECORDER_PARAMETERS
 
             return RECORDER_PARAMETERS
         if node in controllers:
