@@ -105,14 +105,14 @@ def _stop(process, sig=signal.SIGINT, timeout=30):
     return process.stdout.read()
 
 
-# The last commit with the hand-written writer (recording_pkg/run_file/writer.py, before the mcap library).
+# The last commit with the hand-written writer (recording_pkg/run_writer.py, before the mcap library).
 HAND_WRITTEN_WRITER_COMMIT = "d3f9a3b"
 WRITER_LOOP = r"""
 import os, sys, time
 try:
     from recording_pkg.run_file.writer import RunWriter
 except ImportError:   # the hand-written writer's tree
-    from recording_pkg.run_file.writer import RunWriter
+    from recording_pkg.run_writer import RunWriter
 messages = [os.urandom(120) for _ in range(1000)]
 count, best = int(sys.argv[2]), 0.0
 for _ in range(3):
@@ -230,7 +230,7 @@ def analysis_time(folder, sources=None):
             [os.path.join(sources, p) for p in ("shipsim_common", "recording_pkg")]
         )
     start = time.perf_counter()
-    module = "recording_pkg.analysis.command" if sources else "recording_pkg.analysis.command"
+    module = "recording_pkg.analyze_command" if sources else "recording_pkg.analysis.command"
     subprocess.run(
         [
             sys.executable,
