@@ -517,3 +517,38 @@ def test_a_corrupt_chunk_is_skipped_and_said(tmp_path):
     got = list(iter_messages(damaged))
     assert 0 < len(got) < len(sample_messages())
     assert f"chunk at byte {middle.offset} unreadable" in damaged.truncated
+
+
+def test_a_ctrl_c_after_the_library_took_the_message_keeps_the_counts_true(tmp_path, monkeypatch):
+    """Interrupted inside the library, after it counted the message: the rosbag2 record,
+    the library's statistics and the messages in the file agree."""
+    import mcap._chunk_builder
+
+    path = tmp_path / "run.mcap"
+    writer = RunWriter(path)
+    writer.add_topic("/clock", "rosgraph_msgs/msg/Clock")
+    clock = encode("rosgraph_msgs/msg/Clock", {"clock": {"sec": 0, "nanosec": 0}})
+    for k in range(5):
+        writer.write("/clock", clock, k)
+    add = mcap._chunk_builder.ChunkBuilder.add_message
+
+    def taken_then_interrupted(self, message):
+        add(self, message)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(mcap._chunk_builder.ChunkBuilder, "add_message", taken_then_interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        writer.write("/clock", clock, 5)
+    monkeypatch.setattr(mcap._chunk_builder.ChunkBuilder, "add_message", add)
+    writer.write("/clock", clock, 6)
+    writer.close()
+    with open(path, "rb") as handle:
+        reader = make_reader(handle)
+        messages = [m for _, _, m in reader.iter_messages()]
+        statistics = reader.get_summary().statistics
+        bag = yaml.safe_load(
+            {m.name: m.metadata for m in reader.iter_metadata()}["rosbag2"]["serialized_metadata"]
+        )
+    assert [m.log_time for m in messages] == list(range(7))
+    assert statistics.message_count == bag["message_count"] == 7
+    assert [m.sequence for m in messages] == list(range(7))  # no sequence number used twice

@@ -199,3 +199,46 @@ def test_reading_in_several_processes_gives_what_one_gives(tmp_path, monkeypatch
             assert all(
                 np.array_equal(a, b) if isinstance(a, np.ndarray) else a == b for a, b in zip(values, other)
             ), (topic, key)
+
+
+def test_recover_refuses_to_write_onto_the_file_it_reads(tmp_path, capsys):
+    copy = tmp_path / "run.mcap"
+    copy.write_bytes(LEGACY.read_bytes())
+    assert recover_main([str(copy), "-o", str(copy), "--overwrite"]) == 2
+    assert "is the file being recovered" in capsys.readouterr().err
+    assert copy.read_bytes() == LEGACY.read_bytes()
+
+
+def test_columns_take_the_same_shapes_when_messages_are_decoded_one_by_one(tmp_path, monkeypatch):
+    """Past the layout limit messages are decoded by rosbags: the columns keep the layout
+    path's shapes (Time as int ns, numbers as arrays) and values."""
+    from recording_pkg.run_file import columns, message_types
+
+    path = tmp_path / "run.mcap"
+    expected = []
+    with RunWriter(path) as writer:
+        writer.add_topic("/joint_states", "sensor_msgs/msg/JointState")
+        for k in range(60):
+            names = [f"j{i}" * (1 + (k + i) % 4) for i in range(3)]  # many shapes of one length class
+            message = {
+                "header": {"stamp": {"sec": k, "nanosec": 7 * k}, "frame_id": "deck" * (1 + k % 3)},
+                "name": names,
+                "position": [0.5 * k, -1.0, 2.0],
+                "effort": [float(k)] * 3,
+            }
+            writer.write(
+                "/joint_states",
+                message_types.serialize(message_types.build("sensor_msgs/msg/JointState", message)),
+                k,
+            )
+            expected.append(message)
+    request = {"/joint_states": ["header.stamp", "position", "name", "header.frame_id"]}
+    fast = load_topics(path, request)["/joint_states"]
+    monkeypatch.setattr(columns, "_MAX_LAYOUTS", 1)
+    decoded = load_topics(path, request)["/joint_states"]
+    for result in (fast, decoded):
+        assert result["header.stamp"].dtype == np.int64 and result["position"].shape == (60, 3)
+        assert list(result["header.stamp"]) == [k * 1_000_000_000 + 7 * k for k in range(60)]
+        assert np.array_equal(result["position"], np.array([m["position"] for m in expected]))
+        assert [list(n) for n in result["name"]] == [m["name"] for m in expected]
+        assert list(result["header.frame_id"]) == [m["header"]["frame_id"] for m in expected]

@@ -15,7 +15,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from shipsim_common.qos import CLOCK, SHIP_MOTION, STATE
-from shipsim_common.stamps import header_stamp_ns, ns_to_time
+from shipsim_common.stamps import ns_to_time
 from std_msgs.msg import UInt32
 
 from recording_pkg.run_file import rosbag2_layout
@@ -146,7 +146,7 @@ def test_transient_local_history_reaches_a_late_subscriber(spawn, listener, tmp_
     joined = time.monotonic()
     listener.listen("/ship/odom", Odometry, SHIP_MOTION)
     assert wait_for(lambda: len(listener.received.get("/ship/odom", [])) > 150, 5), process.output()
-    stamps = [header_stamp_ns(d) for t, d in listener.received["/ship/odom"] if t < joined + 1.0]
+    stamps = [message_types.stamp_ns(d) for t, d in listener.received["/ship/odom"] if t < joined + 1.0]
     assert stamps[0] == 0  # published before this subscription existed
     assert stamps == sorted(stamps)
     assert process.stop(signal.SIGINT) == 0

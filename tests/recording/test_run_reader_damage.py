@@ -156,3 +156,17 @@ def test_xored_bytes_in_the_index_of_a_recorded_run(tmp_path, capsys):
     assert "with a damaged message index" in capsys.readouterr().err
     assert results[1]["tip_error"] == results[0]["tip_error"] and results[1]["torque"] == results[0]["torque"]
     assert results[1]["truncated"] and not results[0]["truncated"]
+
+
+def test_an_index_that_leaves_a_message_out_is_caught_by_the_statistics(tmp_path):
+    """Every entry of a shortened index checks out; the summary's per-channel count does not."""
+    path = tmp_path / "run.mcap"
+    written = counter_run(path)
+    data = bytearray(path.read_bytes())
+    position, channel, count = message_indexes(data)[2]
+    # One entry fewer: the byte length of the pairs says so, the last pair is left unread.
+    struct.pack_into("<I", data, position + 9 + 2, (count - 1) * _PAIR.size)
+    path.write_bytes(bytes(data))
+    got, run = read_all(path)
+    assert got == written
+    assert "read by walking the chunks" in run.truncated

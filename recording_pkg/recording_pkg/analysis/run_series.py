@@ -87,6 +87,7 @@ def load_run_series(path):
     for topic in torque_topics:
         request[topic] = ["name", "effort"]
     data = load_topics(run, {t: f for t, f in request.items() if t in topics})
+    run.close()  # what follows uses the arrays, the metadata and the note
     series = RunSeries(
         path=str(path),
         truncated=run.truncated,

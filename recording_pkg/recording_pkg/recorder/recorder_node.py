@@ -18,7 +18,6 @@ from rclpy.node import Node
 from shipsim_common.node_main import ConfigurationError, EventsLoop, NodeExit, run_node
 from shipsim_common.ros_parameters import declare_parameters
 
-from shipsim_common.stamps import header_stamp_ns
 
 from recording_pkg.run_file import rosbag2_layout
 from recording_pkg.run_file import message_types
@@ -111,12 +110,16 @@ class RecorderNode(Node):
         offered = [offered_profile(p.qos_profile) for p in publishers]
         if record:
             announced = publishers[0].topic_type_hash  # version -1: the publisher did not say
-            self.writer.add_topic(
-                topic,
-                type_name,
-                rosbag2_layout.qos_profiles_yaml(offered),
-                str(announced) if announced.version >= 0 else None,
-            )
+            try:
+                self.writer.add_topic(
+                    topic,
+                    type_name,
+                    rosbag2_layout.qos_profiles_yaml(offered),
+                    str(announced) if announced.version >= 0 else None,
+                )
+            except RunWriteError as error:  # the channel record can close a full chunk
+                self._fail(str(error))
+                return
         tick = topic == CLOCK_TOPIC and self.sim_time
         source = self.tf is not None and topic in self.tf.source_topics and not record
         callback = self.make_callback(topic, stamped, record, tick, source)
@@ -135,10 +138,10 @@ class RecorderNode(Node):
         def on_message(data):
             try:
                 if tick:
-                    self.now_ns = header_stamp_ns(data)
+                    self.now_ns = message_types.stamp_ns(data)
                 log_time = time.time_ns() if wall else self.now_ns
                 if record:
-                    writer.write(topic, data, log_time, header_stamp_ns(data) if stamped else log_time)
+                    writer.write(topic, data, log_time, message_types.stamp_ns(data) if stamped else log_time)
                 elif source:
                     writer.offer_tf_source(topic, data, log_time)
             except RunWriteError as error:

@@ -20,9 +20,9 @@ from rosgraph_msgs.msg import Clock
 from shipsim_common.node_main import ConfigurationError, NodeExit, run_node
 from shipsim_common.qos import CLOCK
 from shipsim_common.ros_parameters import declare_parameters
-from shipsim_common.stamps import header_stamp_ns, ns_to_time
+from shipsim_common.stamps import ns_to_time
 
-from recording_pkg.run_file import rosbag2_layout
+from recording_pkg.run_file import message_types, rosbag2_layout
 from recording_pkg.replay.settings import (
     REPLAY_PARAMETERS,
     check_combination,
@@ -95,7 +95,7 @@ class ReplayNode(Node):
 
     def on_live_clock(self, data):
         try:
-            self.live_clock_ns = header_stamp_ns(data)
+            self.live_clock_ns = message_types.stamp_ns(data)
         except ValueError:
             pass  # a malformed /clock from another publisher: keep the last good one
 

@@ -163,6 +163,9 @@ class _TopicReader:
         self.log_time += [m.log_time for m in messages]
         self.publish_time += [m.publish_time for m in messages]
 
+    def clear(self) -> None:
+        self.data, self.log_time, self.publish_time = [], [], []
+
     def add_lists(self, data: List[bytes], log_time: List[int], publish_time: List[int]) -> None:
         self.data += data
         self.log_time += log_time
@@ -193,19 +196,19 @@ class _TopicReader:
             while len(remaining):
                 first = remaining[0]
                 data = self.data[first]
-                layout = None
-                if layouts < _MAX_LAYOUTS:
-                    try:
-                        layout = _find_layout(self.type_name, data, bool(data[1] & 1))
-                    except (ValueError, message_types.DecodeError):
-                        layout = None
-                    layouts += 1
-                if layout is None:
-                    rows = remaining
-                    for path in self.paths:
-                        parts[path].append(self._decoded(rows, path))
-                    rows_of_parts.append(rows)
+                if layouts >= _MAX_LAYOUTS:
+                    # Too many shapes (sequences of messages, varying padding): decode the rest.
+                    self._add_decoded(remaining, parts, rows_of_parts)
                     break
+                layouts += 1
+                try:
+                    layout = _find_layout(self.type_name, data, bool(data[1] & 1)) if len(data) >= 4 else None
+                except (ValueError, message_types.DecodeError):
+                    layout = None
+                if layout is None:  # this message alone: rosbags says what it holds, or None
+                    self._add_decoded(remaining[:1], parts, rows_of_parts)
+                    remaining = remaining[1:]
+                    continue
                 cells = raw[starts[remaining, None] + layout.structure[None, :]]
                 same = np.all(cells == layout.reference[layout.structure][None, :], axis=1)
                 same[0] = True
@@ -247,16 +250,52 @@ class _TopicReader:
             for k in range(len(starts)):
                 column[k] = value
             return column
-        return self._decoded(rows, path)
+        return self._decoded(rows, [path])[path]
 
-    def _decoded(self, rows, path: str) -> np.ndarray:
-        column = np.empty(len(rows), dtype=object)
-        for k, row in enumerate(rows):
+    def _add_decoded(self, rows, parts, rows_of_parts) -> None:
+        for path, column in self._decoded(rows, self.paths).items():
+            parts[path].append(column)
+        rows_of_parts.append(rows)
+
+    def _decoded(self, rows, paths: List[str]) -> Dict[str, np.ndarray]:
+        """Columns of `paths` for `rows`, each message decoded once by rosbags, in the shapes
+        the layout path gives (Time as int ns, numbers as arrays); None for a message that
+        does not decode."""
+        values: Dict[str, list] = {path: [] for path in paths}
+        for row in rows:
             try:
-                column[k] = _pick(message_types.deserialize(self.data[row], self.type_name), path)
+                message = message_types.deserialize(self.data[row], self.type_name)
             except message_types.DecodeError:
-                column[k] = None
-        return column
+                message = None
+            for path in paths:
+                values[path].append(None if message is None else _pick(message, path))
+        return {path: _shaped(self.type_name, path, column) for path, column in values.items()}
+
+
+def _shaped(type_name: str, path: str, values: list) -> np.ndarray:
+    """Decoded plain values of one path as the layout path shapes them."""
+    if all(v is not None for v in values):
+        kind, detail = _field_def(type_name, path)
+        inner = _type_at(type_name, path)
+        if kind == Nodetype.BASE and detail[0] in message_types.NUMPY_TYPES:
+            return np.asarray(values, dtype=message_types.NUMPY_TYPES[detail[0]])
+        if inner in message_types.TIME_TYPES:
+            return np.asarray([v["sec"] * 1_000_000_000 + v["nanosec"] for v in values], dtype=np.int64)
+        if inner is not None and _scalar_count(inner) > 0:
+            return np.asarray([_flat_numbers(v) for v in values], dtype=np.float64)
+        if _is_number_array(type_name, path) and len({len(v) for v in values}) == 1:
+            dtype = message_types.NUMPY_TYPES[_base_at(type_name, path)]
+            return np.asarray(values, dtype=dtype).reshape(len(values), -1)
+    column = np.empty(len(values), dtype=object)
+    for k, value in enumerate(values):
+        column[k] = value
+    return column
+
+
+def _flat_numbers(value) -> list:
+    if isinstance(value, dict):
+        return [x for v in value.values() for x in _flat_numbers(v)]
+    return [value]
 
 
 def _numbers(raw, starts, leaf: _Leaf, layout: _Layout) -> np.ndarray:
@@ -402,7 +441,8 @@ def load_topics(run, request: Dict[str, List[str]]) -> Dict[str, Dict[str, np.nd
     `run` is a path or an open RunFile (see the module docstring for the array shapes).
     """
     if not isinstance(run, RunFile):
-        run = open_run(run)
+        with open_run(run) as opened:
+            return load_topics(opened, request)
     readers: Dict[int, _TopicReader] = {}
     by_topic: Dict[str, List[_TopicReader]] = {}
     for channel in run.channels.values():
@@ -412,13 +452,22 @@ def load_topics(run, request: Dict[str, List[str]]) -> Dict[str, Dict[str, np.nd
             reader = _TopicReader(channel.topic, type_name, request[channel.topic] or [])
             readers[channel.id] = reader
             by_topic.setdefault(channel.topic, []).append(reader)
-    workers = _workers(run)
+    workers = _workers(run) if readers else 1
     if workers > 1:
         _read_in_parallel(run, readers, workers)
     else:
         for by_channel in run.chunk_messages(list(readers)):
             for channel_id, group in by_channel.items():
                 readers[channel_id].add(group)
+    # An index that leaves messages out passes every check of its entries: hold the totals
+    # to the summary's statistics, and walk the chunks for a channel that falls short.
+    short = run.check_index_totals({c: len(r.data) for c, r in readers.items()})
+    if short:
+        for channel_id in short:
+            readers[channel_id].clear()
+        for messages in run.walked_messages(short):
+            for channel_id in short:
+                readers[channel_id].add([m for m in messages if m.channel_id == channel_id])
     result = {}
     for topic, topic_readers in by_topic.items():
         parts = [r.result() for r in topic_readers]

@@ -24,7 +24,7 @@ from rosbags.typesys.base import Nodetype
 TIME_TYPES = ("builtin_interfaces/msg/Time", "builtin_interfaces/msg/Duration")
 NUMPY_TYPES = {
     "bool": np.bool_,
-    "byte": np.uint8,
+    "byte": np.int8,  # as rosbags reads a byte, so both paths of columns agree
     "char": np.uint8,
     "int8": np.int8,
     "uint8": np.uint8,
@@ -121,25 +121,15 @@ def type_hash(type_name: str) -> str:
 
 
 def register_schema(type_name: str, text: str) -> str:
-    """Make the type of a recorded `ros2msg` schema known (for files of types not installed)."""
+    """Make the type of a recorded `ros2msg` schema known (for files of types not installed):
+    rosbags parses the whole text, the root definition and every `MSG:` block after it."""
     name = full_name(type_name)
     if name not in STORE.fielddefs:
         try:
-            STORE.register(
-                get_types_from_msg(text, name) if "\nMSG: " not in text else _types_of_schema(name, text)
-            )
-        except Exception as error:
+            STORE.register(get_types_from_msg(text, name))
+        except Exception as error:  # rosbags raises its own parse and type errors
             raise DefinitionError(f"schema of '{name}' cannot be parsed: {error}") from None
     return name
-
-
-def _types_of_schema(name, text):
-    blocks = text.split("\n" + "=" * 80 + "\n")
-    types = dict(get_types_from_msg(blocks[0], name))
-    for block in blocks[1:]:
-        header, _, body = block.partition("\n")
-        types.update(get_types_from_msg(body, full_name(header.removeprefix("MSG:").strip())))
-    return types
 
 
 def has_header(type_name: str) -> bool:
@@ -166,6 +156,14 @@ def deserialize(data: bytes | memoryview, type_name: str) -> Any:
     if end + 4 > len(data):
         raise DecodeError(f"not a {name}: {len(data)} bytes end inside the message")
     return value
+
+
+def stamp_ns(data: bytes | memoryview) -> int:
+    """The stamp [int ns] a serialized stamped message starts with (a std_msgs/Header's
+    stamp, or a rosgraph_msgs/Clock): the message read as the builtin_interfaces Time it
+    begins with (DecodeError when it is too short)."""
+    time = deserialize(data, "builtin_interfaces/msg/Time")
+    return time.sec * 1_000_000_000 + time.nanosec
 
 
 def serialize(message: Any, type_name: str | None = None) -> bytes:

@@ -33,6 +33,9 @@ from mcap.stream_reader import MAGIC_SIZE, StreamReader, breakup_chunk, get_chun
 MAGIC = b"\x89MCAP0\r\n"
 _UNREADABLE = "unreadable ({detail}); skipped"
 _BAD_INDEX = "with a damaged message index ({detail}); read by walking its records"
+_SHORT_INDEX = (
+    "message indexes of {topic} list {listed} of its {counted} messages; read by walking the chunks"
+)
 _LISTED = 5  # chunk offsets named in a note of damage; the rest are counted
 # What the library raises on bytes that break the format (it has no one error type for it).
 _FORMAT_ERRORS = (
@@ -132,6 +135,8 @@ class RunFile:
     complete: bool
     _file: io.BufferedReader = None
     _scan_note: Optional[str] = None
+    _discovered: bool = False
+    message_counts: Dict[int, int] = field(default_factory=dict)  # per channel, from the summary
     _damage: Dict[str, Dict[int, str]] = field(default_factory=dict)  # kind -> {chunk offset: detail}
 
     def topics(self) -> Dict[str, str]:
@@ -149,6 +154,12 @@ class RunFile:
         """(first, last) log time in ns of the messages, (None, None) when there are none."""
         bounds = [t for c in self.chunks for t in (c.start_time, c.end_time)]
         return (min(bounds), max(bounds)) if bounds else (None, None)
+
+    def __enter__(self) -> "RunFile":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
     def close(self) -> None:
         if self._file is not None:
@@ -242,6 +253,19 @@ class RunFile:
                 if messages:
                     yield messages
 
+    def check_index_totals(self, found: Dict[int, int]) -> List[int]:
+        """Channels whose messages found through the indexes (`found`: channel -> count, for
+        every channel read) differ from the summary's statistics; each is noted."""
+        short = []
+        for channel_id, listed in found.items():
+            counted = self.message_counts.get(channel_id)
+            if counted is not None and counted != listed:
+                short.append(channel_id)
+                topic = self.channels[channel_id].topic
+                note = _SHORT_INDEX.format(topic=topic, listed=listed, counted=counted)
+                self.truncated = f"{self.truncated}; {note}" if self.truncated else f"{self.path}: {note}"
+        return short
+
     def _walk(self, chunk: ChunkRef, data: bytes, wanted: Optional[set]) -> Dict[int, List[Message]]:
         messages: Dict[int, List[Message]] = {}
         for message in self._walk_records(chunk, data, wanted):
@@ -273,6 +297,9 @@ class RunFile:
         return messages
 
     def discover_channels(self) -> None:
+        if self._discovered:
+            return
+        self._discovered = True
         """Walk the chunks of a scanned file, so channels defined only inside chunks are known."""
         if self.complete:
             return
@@ -334,6 +361,8 @@ def open_run(path) -> RunFile:
         raise RunFileError(f"{path}: is a directory, not an MCAP file") from None
     except PermissionError:
         raise RunFileError(f"{path}: permission denied") from None
+    except OSError as error:
+        raise RunFileError(f"{path}: cannot open ({error.strerror})") from None
     size = os.fstat(handle.fileno()).st_size
     if size == 0:
         handle.close()
@@ -346,7 +375,7 @@ def open_run(path) -> RunFile:
         run = _from_summary(path, handle, size)
         if run is None:
             run = _scan(path, handle, size)
-    except RunFileError:
+    except BaseException:
         handle.close()
         raise
     return run
@@ -376,6 +405,7 @@ def _from_summary(path: str, handle, size: int) -> Optional[RunFile]:
     ]
     if any(c.offset + 9 > size for c in chunks):
         return None
+    counts = dict(summary.statistics.channel_message_counts) if summary.statistics is not None else {}
     return RunFile(
         path,
         header.profile,
@@ -387,6 +417,7 @@ def _from_summary(path: str, handle, size: int) -> Optional[RunFile]:
         None,
         True,
         handle,
+        message_counts=counts,
     )
 
 
@@ -409,9 +440,7 @@ def _scan(path: str, handle, size: int) -> RunFile:
                 run.channels[record.id] = record
             elif isinstance(record, Chunk):
                 run.chunks.append(
-                    ChunkRef(
-                        start, record.message_start_time, record.message_end_time, indexes={}, record=record
-                    )
+                    ChunkRef(start, record.message_start_time, record.message_end_time, indexes={})
                 )
             elif isinstance(record, MessageIndex) and run.chunks:
                 run.chunks[-1].indexes[record.channel_id] = record
@@ -456,26 +485,31 @@ def iter_messages(
     log time < end_ns`. A complete file is read by the library's `iter_messages`; a
     scanned one chunk by chunk (log-time order within each chunk)."""
     topics = None if topics is None else list(topics)
+    if start_ns is not None and end_ns is not None and start_ns > end_ns:
+        raise ValueError(f"the window ends ({end_ns} ns) before it starts ({start_ns} ns)")
     low = -1 if start_ns is None else start_ns
     high = 2**64 if end_ns is None else end_ns
+    given = set()  # (channel, sequence) of the messages given at the last log time
     if run.complete:
         run._file.seek(0)
-        reader = SeekingReader(run._file)
+        reader = SeekingReader(run._file, validate_crcs=True)
         last = None
         try:
             for _, channel, message in reader.iter_messages(
                 topics=topics, starting_at=start_ns, ending_before=end_ns, log_time_order=True
             ):
                 yield channel, message.log_time, message.publish_time, message.data
-                last = message.log_time
+                if message.log_time != last:
+                    last, given = message.log_time, set()
+                given.add((message.channel_id, message.sequence))
             return
         except _FORMAT_ERRORS:
             # A damaged chunk: go on chunk by chunk past what was given (the chunk reader
             # names the damage in `run.truncated`).
             if last is not None:
-                low = last + 1
+                low = last
     for messages in run.walked_messages(run.channel_ids(topics)):
         # Log-time order within the chunk; equal log times in file order (a stable sort).
         for message in sorted(messages, key=lambda m: m.log_time):
-            if low <= message.log_time < high:
+            if low <= message.log_time < high and (message.channel_id, message.sequence) not in given:
                 yield run.channels[message.channel_id], message.log_time, message.publish_time, message.data

@@ -14,7 +14,6 @@ after each multiple of 1/rate_hz; 0 keeps every message).
 from recording_pkg.run_file import rosbag2_layout
 from recording_pkg.run_file import message_types
 from recording_pkg.run_file.urdf_kinematics import UrdfError, UrdfKinematics
-from shipsim_common.stamps import header_stamp_ns
 
 TF_TYPE = "tf2_msgs/msg/TFMessage"
 _IDENTITY = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
@@ -92,7 +91,7 @@ class TfSynthesizer:
         """The TFMessages (CDR, stamp ns) that the source message `data` on `topic` gives."""
         try:
             return self._offer(topic, data)
-        except (message_types.DecodeError, ValueError) as error:
+        except Exception as error:  # a malformed message or URDF must not stop the recording
             self.problem = f"no {self.topic} from a malformed {topic} message: {error}"
             return []
 
@@ -105,7 +104,7 @@ class TfSynthesizer:
                 self.kinematics, self.problem = None, f"no arm transforms on {self.topic}: {error}"
             return []
         if topic == self.odometry_topic:
-            stamp = header_stamp_ns(data)
+            stamp = message_types.stamp_ns(data)
             if not self._odometry_due.due(stamp):
                 return []
             odometry = message_types.deserialize(data, "nav_msgs/msg/Odometry")
@@ -121,7 +120,7 @@ class TfSynthesizer:
                 )
             ]
         if topic == self.joint_states_topic and self.kinematics is not None:
-            stamp = header_stamp_ns(data)
+            stamp = message_types.stamp_ns(data)
             if not self._joints_due.due(stamp):
                 return []
             state = message_types.deserialize(data, "sensor_msgs/msg/JointState")

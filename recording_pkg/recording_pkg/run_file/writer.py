@@ -7,8 +7,9 @@ chunk is on disk as soon as the library closes it (after SIGKILL every closed ch
 reads with the library's non-seeking reader; at most `chunk_size` bytes of messages, or
 one `close_chunk` period when the owner closes chunks on a timer, are lost).
 
-A write that fails (disk full, file too large) raises RunWriteError once; the writer
-then stops, and the chunks written before stay in the file (`recover` finalises it).
+A write that fails (disk full, file too large) raises RunWriteError, and so does every
+call after it: the writer stops, and the chunks written before stay in the file
+(`recover` finalises it).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import os
 import time
 from typing import IO, TYPE_CHECKING, Any, Callable, cast
 
+from mcap.opcode import Opcode
 from mcap.writer import LIBRARY_IDENTIFIER, CompressionType, Writer
 
 from recording_pkg.run_file import message_types, rosbag2_layout
@@ -31,7 +33,7 @@ _LIBRARY_COMPRESSION = {
     "lz4": CompressionType.LZ4,
     "none": CompressionType.NONE,
 }
-_CHUNK_OPCODE = 0x06
+_CHUNK_OPCODE = Opcode.CHUNK
 
 
 class RunWriteError(OSError):
@@ -43,7 +45,6 @@ class _DirectFile:
 
     def __init__(self, fd: int, path: str, on_chunk: Callable[[], None]) -> None:
         self.fd, self.path, self.on_chunk = fd, path, on_chunk
-        self.offset = 0
         self.failure: str | None = None
 
     def write(self, data: bytes | bytearray | memoryview) -> int:
@@ -54,17 +55,22 @@ class _DirectFile:
         try:
             while view:
                 written = os.write(self.fd, view)
-                self.offset += written
                 view = view[written:]
         except OSError as error:
             self.failure = f"cannot write {self.path}: {error.strerror}"
             raise RunWriteError(self.failure) from None
+        except BaseException:
+            # A Ctrl-C between a partial write and the rest: what follows would not line up
+            # with the records before it, so nothing more is written (recover keeps the chunks).
+            self.failure = f"cannot write {self.path}: interrupted in the middle of a record"
+            raise
         if chunk:
             self.on_chunk()
         return len(data)
 
     def tell(self) -> int:
-        return self.offset
+        # The file's own offset: right even after an interrupted write.
+        return os.lseek(self.fd, 0, os.SEEK_CUR)
 
     def flush(self) -> None:
         pass
@@ -136,8 +142,16 @@ class RunWriter:
             if not os.path.isdir(folder):
                 os.makedirs(folder)
             flags = os.O_WRONLY | os.O_CREAT | os.O_TRUNC | getattr(os, "O_CLOEXEC", 0)
+            if not overwrite:
+                flags |= os.O_EXCL  # no race between the check above and the creation
             return os.open(self.path, flags, 0o644)
-        except (FileExistsError, NotADirectoryError):
+        except FileExistsError:
+            if os.path.isdir(folder):
+                raise RunWriteError(
+                    f"{self.path} exists; give --overwrite (overwrite=True from Python) to replace it"
+                ) from None
+            raise RunWriteError(f"cannot create {self.path}: {folder} is not a directory") from None
+        except NotADirectoryError:
             raise RunWriteError(f"cannot create {self.path}: {folder} is not a directory") from None
         except OSError as error:
             raise RunWriteError(f"cannot create {self.path}: {error.strerror}") from None
@@ -172,6 +186,7 @@ class RunWriter:
         `type_hash` defaults to the type's RIHS01 hash, `definition` to its schema text.
         """
         type_name = message_types.full_name(type_name)
+        rosbag2_layout.parse_qos_profiles(qos_yaml)  # ValueError now, not when the file is finalised
         known = self._topics.get(name)
         if known is not None:
             if known.type_name != type_name:
@@ -195,7 +210,15 @@ class RunWriter:
 
     def topics(self) -> dict[str, tuple[str, int]]:
         """{topic: (type name, message count)} written so far."""
-        return {t.name: (t.type_name, t.count) for t in self._topics.values()}
+        counts = self._library_counts()
+        return {t.name: (t.type_name, counts.get(t.channel_id, t.count)) for t in self._topics.values()}
+
+    def _library_counts(self) -> dict[int, int]:
+        """{channel id: messages} as the library counts them for the file's statistics record
+        (mcap 1.6 keeps them in its private statistics; our own counts where it does not)."""
+        statistics = getattr(self._writer, "_Writer__statistics", None)
+        counts = getattr(statistics, "channel_message_counts", None)
+        return dict(counts) if counts is not None else {}
 
     def write(self, topic: str, data: bytes, log_time_ns: int, publish_time_ns: int | None = None) -> None:
         """Append one CDR message of an added topic (KeyError for an unknown topic)."""
@@ -222,15 +245,17 @@ class RunWriter:
             raise RunWriteError(self.failed)
         if not self._pending:
             self._chunk_opened = time.monotonic()
-        # Counted before the library call (a chunk it closes includes this message) and
-        # taken back if it raises, e.g. a Ctrl-C between bytecodes: nothing counted is lost.
+        # Counted before the library call (a chunk it closes includes this message). A Ctrl-C
+        # inside the call may come before or after the library took the message: the counts
+        # in the file's metadata are the library's own (_library_counts), whichever it was.
         self._pending += 1
         try:
             self._writer.add_message(entry.channel_id, log_time, data, publish_time, entry.count & 0xFFFFFFFF)
         except RunWriteError:
             raise RunWriteError(self.failed) from None
         except BaseException:
-            self._pending -= 1
+            self._pending = max(0, self._pending - 1)
+            entry.count = self._library_counts().get(entry.channel_id, entry.count)
             raise
         entry.count += 1
         if self._start_time is None or log_time < self._start_time:
