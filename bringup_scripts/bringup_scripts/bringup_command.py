@@ -109,26 +109,23 @@ def parse_setting(text):
 
 
 def _parameter_table(node, controllers):
-    """The ParameterSpec table of `node`, or None where it cannot be had (the node checks)."""
-    try:
-        if node == "sea_state":
-            from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
+    """The ParameterSpec table of `node`, or None for a node without one here (it checks itself)."""
+    if node == "sea_state":
+        from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
 
-            return SEA_STATE_PARAMETERS
-        if node == "simulator":
-            from arm_dynamics_pkg.parameters import SIMULATOR_PARAMETERS
+        return SEA_STATE_PARAMETERS
+    if node == "simulator":
+        from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS
 
-            return SIMULATOR_PARAMETERS
-        if node == "recorder":
-            from recording_pkg.recorder.settings import RECORDER_PARAMETERS
+        return SIMULATOR_PARAMETERS
+    if node == "recorder":
+        from recording_pkg.recorder.settings import RECORDER_PARAMETERS
 
-            return RECORDER_PARAMETERS
-        if node in controllers:
-            from controllers_pkg.controller_core import controller_parameters
+        return RECORDER_PARAMETERS
+    if node in controllers:
+        from controllers_pkg.controller_core import controller_parameters
 
-            return controller_parameters(node)
-    except ImportError:
-        return None
+        return controller_parameters(node)
     return None
 
 

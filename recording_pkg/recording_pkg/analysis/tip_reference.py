@@ -37,7 +37,8 @@ from recording_pkg.run_file.urdf_kinematics import UrdfError, UrdfKinematics
 
 FRAMES = ("deck", "world")
 # Defaults of the nodes' parameters, for a run whose metadata leaves them out
-# (controllers_pkg.parameters NODE_PARAMETERS, arm_dynamics_pkg.parameters SIMULATION_PARAMETERS;
+# (controllers_pkg.controller_parameters NODE_PARAMETERS, arm_dynamics_pkg.simulator_parameters
+# SIMULATION_PARAMETERS;
 # recording_pkg knows message types only, so they are restated here).
 SETPOINT_FRAME_DEFAULT = "none"
 SETPOINT_DEFAULT = (0.0, 0.0, 0.0)
