@@ -138,6 +138,7 @@ def test_run_file_has_the_recorders_topics_and_the_result_numbers(scenario, tmp_
         "/clock": "rosgraph_msgs/msg/Clock", "/joint_states": "sensor_msgs/msg/JointState",
         "/arm/tip_pose": "geometry_msgs/msg/PoseStamped", "/arm/tip_pose_world": "geometry_msgs/msg/PoseStamped",
         "/ship/odom": "nav_msgs/msg/Odometry", "/ship/accel": "geometry_msgs/msg/AccelStamped",
+        "/ship/wave_elevation": "geometry_msgs/msg/PointStamped",
         "/controllers/pd/joint_torque": "sensor_msgs/msg/JointState",
         "/controllers/rlc/joint_torque": "sensor_msgs/msg/JointState", "/tf": "tf2_msgs/msg/TFMessage"}
     states = messages["/joint_states"]

@@ -24,9 +24,10 @@ nodes' own arithmetic); messages are built only for the recorder.
   a switch is bumpless); each hears the simulator's confirmed selection.
 - recorder: with `record`, an MCAP file through RunWriter with the topics and types the
   graph's recorder writes for these topics (/clock, /joint_states, /arm/tip_pose,
-  /arm/tip_pose_world, /ship/odom, /ship/accel, /controllers/<name>/joint_torque,
-  /arm/active_controller_state, /robot_description, and /tf derived from them), clean
-  CDR from message_encoding, log time = sim time.
+  /arm/tip_pose_world, /ship/odom, /ship/accel, /ship/wave_elevation (the bytes
+  sea_state publishes), /controllers/<name>/joint_torque, /arm/active_controller_state,
+  /robot_description, and /tf derived from them), clean CDR from message_encoding, log
+  time = sim time.
 
 So a scenario run here and through the node graph in lockstep gives the same joint
 trajectory (tests/test_graph_equivalence.py measures it).
@@ -49,7 +50,7 @@ from controllers_pkg.controller_core import ControllerCore, controller_parameter
 from controllers_pkg.controller_messages import torque_message
 from controllers_pkg.laws import CONTROLLER_NAMES
 from diagnostic_msgs.msg import DiagnosticStatus
-from geometry_msgs.msg import AccelStamped, PoseStamped
+from geometry_msgs.msg import AccelStamped, PointStamped, PoseStamped
 from nav_msgs.msg import Odometry
 from recording_pkg.run_file import rosbag2_layout
 from recording_pkg.run_file.message_types import serialize_rclpy, type_name_of
@@ -391,7 +392,8 @@ class _Recorder:
         topics = [("/robot_description", String, qos.LATCHED), ("/arm/active_controller_state", String, qos.LATCHED),
                   ("/clock", Clock, qos.CLOCK), ("/joint_states", JointState, qos.STATE),
                   ("/arm/tip_pose", PoseStamped, qos.STATE), ("/arm/tip_pose_world", PoseStamped, qos.STATE),
-                  ("/ship/odom", Odometry, qos.SHIP_MOTION), ("/ship/accel", AccelStamped, qos.SHIP_MOTION)]
+                  ("/ship/odom", Odometry, qos.SHIP_MOTION), ("/ship/accel", AccelStamped, qos.SHIP_MOTION),
+                  ("/ship/wave_elevation", PointStamped, qos.SHIP_MOTION)]
         topics += [(f"/controllers/{name}/joint_torque", JointState, qos.STATE) for name in graph.controllers]
         for topic, message_type, profile in topics:
             self.writer.add_topic(topic, type_name_of(message_type), _qos_yaml(profile))
@@ -409,6 +411,7 @@ class _Recorder:
         odom, accel = sample.odom_accel_cdr()  # the very bytes sea_state publishes
         self.writer.write("/ship/odom", odom, self.now, sample.stamp_ns)
         self.writer.write("/ship/accel", accel, self.now, sample.stamp_ns)
+        self.writer.write("/ship/wave_elevation", sample.wave_elevation_cdr(), self.now, sample.stamp_ns)
 
     def state(self, sim):
         # In the order the simulator publishes: /joint_states just before /clock, so the

@@ -13,7 +13,7 @@ of controllers, say) pay for the sea state once; it then holds about 1 kB per sa
 (a 200 s run at 200 Hz: 40 MB). Without `keep` it streams in O(1) memory and serves
 one run.
 """
-from ship_motion_pkg.deck_cdr import odom_accel_cdr
+from ship_motion_pkg.deck_cdr import odom_accel_cdr, wave_elevation_cdr
 from ship_motion_pkg.deck_messages import deck_samples
 from ship_motion_pkg.deck_motion import DeckMotionModel
 from ship_motion_pkg.grid_sampling import GridSampler
@@ -46,6 +46,10 @@ class FeedSample:
     def odom_accel_cdr(self):
         """The serialized (Odometry, AccelStamped) sea_state publishes for this sample."""
         return odom_accel_cdr(self.stamp_ns, self.fields.tolist())
+
+    def wave_elevation_cdr(self):
+        """The serialized /ship/wave_elevation (PointStamped) sea_state publishes for this sample."""
+        return wave_elevation_cdr(self.stamp_ns, self._block.grid.wave_elevation[self._row])
 
 
 class _FeedBlock:

@@ -15,12 +15,27 @@ Tip error is the tip position minus the reference, in `deck` and in `world`:
   the errors of interest);
 - horizontal error = |(e_x, e_y)|, vertical = e_z; RMS and maximum of their magnitudes,
   in metres and inches (the paper reports inches, Figs. 6-9).
+- the same over the paper's 90-120 s window (§IV on Figs. 8-9: "some benefit to using
+  RLC" there), when the run covers it (`window_90_120`).
 Torque: RMS and peak |τ| per joint of the applied effort (/joint_states) and of each
-controller's command. Ship motion: surge, sway, heave (deck origin in world) and roll,
-pitch, yaw (R = Rz(yaw)·Ry(pitch)·Rx(roll), ARCHITECTURE.md) with mean, standard deviation,
-extremes, significant double amplitude 4σ (the narrow-band estimate of H1/3, cf. the
-paper's Table 1) and the period at the spectral peak.
+controller's command; with the URDF on /robot_description, each joint's effort limit,
+the peak's share of it and the samples at the limit (`saturated_samples`, applied) or
+beyond it (`beyond_limit_samples`, commands: what the simulator clips); `effort_rms_Nm`
+is the RMS of |τ| over the joints (one number per run for effort ratios). Ship motion:
+surge, sway, heave (deck origin in world) and roll, pitch, yaw (R = Rz(yaw)·Ry(pitch)·
+Rx(roll), the paper's Eq. 7 order) with mean, standard deviation, extremes, significant
+double amplitude 4σ (the narrow-band estimate of H1/3, cf. the paper's Table 1) and the
+period at the spectral peak, in SI (m, rad), and under `display` in m and deg:
+significant amplitude 2σ, RMS about the mean (σ) and peak |x − mean|. The deck's
+linear acceleration at the mount (/ship/accel, turned into world with /ship/odom):
+vertical, horizontal and total, RMS and peak in m/s² and g. The wave elevation
+(/ship/wave_elevation): significant height 4σ, RMS and peak in m and ft. `sea`: the
+sea_state parameters of the run's metadata that shape the motion (not the IMU's or
+the publishing's), its motion model and a key shared by runs on one sea.
 """
+import hashlib
+import json
+import xml.etree.ElementTree as ElementTree
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -28,8 +43,14 @@ from shipsim_common.quaternions import quaternion_matrices
 
 from recording_pkg.analysis.run_series import Series
 from recording_pkg.analysis.tip_reference import FRAMES, reference_note, reference_pieces
+from recording_pkg.run_file.run_metadata import RECORD_NAME, SHARED_SECTION, scenario_sections
 
 METRES_PER_INCH = 0.0254
+METRES_PER_FOOT = 0.3048
+STANDARD_GRAVITY = 9.80665   # m/s² per g
+PAPER_WINDOW_S = (90.0, 120.0)   # §IV on Figs. 8-9: RLC seems to help from 90 to 120 s
+# sea_state parameters that do not change the sea or the ship's motion: the IMU's and the publishing's.
+NOT_SEA = ("publish_rate", "lookahead", "dt", "use_sim_time")
 SHIP_DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 DIAGNOSTIC_LEVELS = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}
 _STILL = 1e-12   # m or rad: a degree of freedom that does not move has no spectral peak
@@ -168,12 +189,44 @@ def tip_error_metrics(run):
     for frame, (t, e) in analysis.errors.items():
         result[frame] = {"horizontal": _magnitude_stats(np.hypot(e[:, 0], e[:, 1])),
                          "vertical": _magnitude_stats(e[:, 2]), "samples": int(len(t))}
+        start, end = PAPER_WINDOW_S
+        inside = (t >= start) & (t <= end)
+        if len(t) and t[0] <= start and t[-1] >= end - 1e-6 and inside.any():
+            w = e[inside]
+            result[frame]["window_90_120"] = {"horizontal": _magnitude_stats(np.hypot(w[:, 0], w[:, 1])),
+                                              "vertical": _magnitude_stats(w[:, 2])}
     if analysis.left_out:
         result["left_out"] = analysis.left_out
     return result
 
 
-def torque_metrics(series):
+def effort_limits(urdf):
+    """{joint: effort limit [N·m]} of the URDF text's joints that declare one ({} without a URDF)."""
+    if not urdf:
+        return {}
+    try:
+        root = ElementTree.fromstring(urdf)
+    except ElementTree.ParseError:
+        return {}
+    limits = {}
+    for joint in root.iter("joint"):
+        limit = joint.find("limit")
+        if limit is not None and limit.get("effort") is not None:
+            try:
+                value = float(limit.get("effort"))
+            except ValueError:
+                continue
+            if value > 0:
+                limits[joint.get("name")] = value
+    return limits
+
+
+SATURATION_TOLERANCE = 1e-9   # relative: |τ| this close to the limit is at it (the simulator clips to it)
+
+
+def torque_metrics(series, limits=None, applied=True):
+    """Per joint RMS and peak |τ|; with `limits`, the limit, the peak's share of it and the
+    samples at it (applied effort) or beyond it (a controller's command)."""
     values = np.asarray(series.values, dtype=float)
     if values.ndim != 2 or values.shape[1] == 0:
         return {}
@@ -181,7 +234,28 @@ def torque_metrics(series):
     peak = np.max(np.abs(values), axis=0)
     names = series.names if series.names and len(series.names) == values.shape[1] else \
         [f"joint{i}" for i in range(values.shape[1])]
-    return {name: {"rms_Nm": float(r), "peak_Nm": float(p)} for name, r, p in zip(names, rms, peak)}
+    result = {}
+    for k, (name, r, p) in enumerate(zip(names, rms, peak)):
+        entry = {"rms_Nm": float(r), "peak_Nm": float(p)}
+        limit = (limits or {}).get(name)
+        if limit is not None:
+            magnitude = np.abs(values[:, k])
+            entry["limit_Nm"] = limit
+            entry["peak_share_of_limit"] = float(p / limit)
+            if applied:
+                entry["saturated_samples"] = int(np.count_nonzero(magnitude >= limit * (1 - SATURATION_TOLERANCE)))
+            else:
+                entry["beyond_limit_samples"] = int(np.count_nonzero(magnitude > limit * (1 + SATURATION_TOLERANCE)))
+        result[name] = entry
+    return result
+
+
+def effort_rms(series):
+    """RMS over time of |τ| (the Euclidean norm over the joints) [N·m], or None."""
+    values = np.asarray(series.values, dtype=float) if series is not None else np.empty((0, 0))
+    if values.ndim != 2 or values.size == 0:
+        return None
+    return float(np.sqrt(np.mean(np.sum(values ** 2, axis=1))))
 
 
 def ship_motion(run):
@@ -222,6 +296,50 @@ def motion_spectrum(t, x):
     return 2 * np.pi * f, psd / (2 * np.pi)
 
 
+NORMAL_975 = 1.959963984540054   # the standard normal's 97.5 % quantile
+
+
+def chi2_quantile(nu, z):
+    """Wilson–Hilferty approximation of the χ²_ν quantile at the normal quantile z
+    (within 1 % of the exact one for ν ≥ 3 at z = ±1.96)."""
+    c = 2.0 / (9.0 * nu)
+    return nu * (1.0 - c + z * np.sqrt(c)) ** 3
+
+
+def welch_degrees_of_freedom(count, segment):
+    """Equivalent degrees of freedom of a Welch average of `count` Hann segments of
+    `segment` samples overlapping by half: 2K over 1 + 2 Σ (1 − j/K) ρ_j, ρ_j the squared
+    overlap correlation of the windows j steps apart (Welch 1967)."""
+    window = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(segment) / segment)
+    step = segment - segment // 2
+    total = np.sum(window ** 2)
+    correction = 0.0
+    for j in range(1, count):
+        shift = j * step
+        if shift >= segment:
+            break
+        rho = (np.sum(window[shift:] * window[:segment - shift]) / total) ** 2
+        correction += 2 * (1 - j / count) * rho
+    return 2 * count / (1 + correction)
+
+
+def spectrum_with_band(t, x, segment_s):
+    """(ω [rad/s], S(ω) per rad/s, low, high, ν): Welch with Hann segments of `segment_s`
+    (the whole record at most) and its 95 % confidence band ν·S/χ²_ν(0.975) ..
+    ν·S/χ²_ν(0.025)."""
+    dt = float(np.median(np.diff(t)))
+    grid = np.arange(t[0], t[-1], dt)
+    samples = np.interp(grid, t, x)
+    segment = max(16, min(len(grid), int(round(segment_s / dt))))
+    step = segment - segment // 2
+    count = 1 + (len(grid) - segment) // step
+    f, psd = welch_psd(samples - samples.mean(), dt, segment)
+    nu = welch_degrees_of_freedom(count, segment)
+    omega, density = 2 * np.pi * f, psd / (2 * np.pi)
+    return omega, density, nu * density / chi2_quantile(nu, NORMAL_975), \
+        nu * density / chi2_quantile(nu, -NORMAL_975), nu
+
+
 def ship_motion_metrics(run):
     motion = ship_motion(run)
     if motion is None or len(motion[0]) < 4:
@@ -236,10 +354,85 @@ def ship_motion_metrics(run):
         std = float(np.std(x))
         if std <= _STILL:
             peak = 0
+        scale, shown = (1.0, "m") if k < 3 else (180.0 / np.pi, "deg")
         result[dof] = {"unit": unit, "mean": float(np.mean(x)), "std": std, "min": float(np.min(x)),
                        "max": float(np.max(x)), "significant_double_amplitude": 4 * std,
-                       "peak_period_s": float(2 * np.pi / omega[peak]) if peak and omega[peak] > 0 else None}
+                       "peak_period_s": float(2 * np.pi / omega[peak]) if peak and omega[peak] > 0 else None,
+                       "display": {"unit": shown, "significant_amplitude": 2 * std * scale, "rms": std * scale,
+                                   "peak": float(np.max(np.abs(x - np.mean(x)))) * scale}}
     return result
+
+
+def _acceleration_stats(values):
+    magnitude = np.abs(values)
+    rms, peak = float(np.sqrt(np.mean(magnitude ** 2))), float(np.max(magnitude))
+    return {"rms_mps2": rms, "peak_mps2": peak, "rms_g": rms / STANDARD_GRAVITY, "peak_g": peak / STANDARD_GRAVITY}
+
+
+def deck_acceleration_world(run):
+    """(t, (n, 3) linear acceleration of the deck origin in world [m/s²]) or None: /ship/accel
+    (deck axes) turned with the deck orientation of /ship/odom at its stamps."""
+    if run.deck_acceleration is None or run.deck_orientation is None or run.deck_position is None:
+        return None
+    t = run.deck_acceleration.t
+    _, rotation = deck_pose_at(t, run.deck_position, run.deck_orientation)
+    return t, np.einsum("nij,nj->ni", rotation, np.asarray(run.deck_acceleration.values, dtype=float))
+
+
+def deck_acceleration_metrics(run):
+    """Vertical, horizontal and total deck acceleration at the mount (RMS, peak; m/s² and g)."""
+    accel = deck_acceleration_world(run)
+    if accel is None or len(accel[0]) == 0:
+        return {}
+    a = accel[1]
+    return {"vertical": _acceleration_stats(a[:, 2]), "horizontal": _acceleration_stats(np.hypot(a[:, 0], a[:, 1])),
+            "total": _acceleration_stats(np.linalg.norm(a, axis=1)), "samples": int(len(a))}
+
+
+def wave_elevation_metrics(run):
+    """Significant wave height 4σ, RMS (σ) and peak |ζ| of the recorded wave elevation, m and ft."""
+    if run.wave_elevation is None or len(run.wave_elevation.t) < 2:
+        return {}
+    zeta = np.asarray(run.wave_elevation.values, dtype=float)
+    sigma = float(np.std(zeta))
+    values = {"significant_height": 4 * sigma, "rms": sigma, "peak": float(np.max(np.abs(zeta - np.mean(zeta))))}
+    result = {f"{name}_m": value for name, value in values.items()}
+    result.update({f"{name}_ft": value / METRES_PER_FOOT for name, value in values.items()})
+    result["samples"] = int(len(zeta))
+    return result
+
+
+def sea_parameters(run):
+    """The sea_state parameters of the run's metadata that shape the sea and the motion
+    ({} without a scenario in the metadata), gravity from the shared section included."""
+    sections = scenario_sections(run.metadata.get(RECORD_NAME, {}))
+    own = dict(sections.get("sea_state", {}))
+    shared = sections.get(SHARED_SECTION, {})
+    if own and "gravity" in shared:
+        own.setdefault("gravity", shared["gravity"])
+    return {k: v for k, v in sorted(own.items()) if not k.startswith("imu_") and k not in NOT_SEA}
+
+
+def _motion_fingerprint(run, span_s=10.0):
+    """A key of the recorded deck motion over its first `span_s` (runs on one sea share it)."""
+    if run.deck_position is None or run.deck_orientation is None:
+        return None
+    t = run.deck_position.t
+    first = t <= t[0] + span_s if len(t) else t.astype(bool)
+    rows = np.column_stack([t[first], run.deck_position.values[first], run.deck_orientation.values[first]])
+    return hashlib.sha1(np.round(rows, 9).tobytes()).hexdigest()[:12]
+
+
+def sea_metrics(run):
+    """{'parameters', 'motion_model', 'key'}: the sea of the run (see sea_parameters); the key
+    is a digest of the parameters, or of the recorded deck motion when the metadata has none."""
+    parameters = sea_parameters(run)
+    if parameters:
+        key = hashlib.sha1(json.dumps(parameters, sort_keys=True, default=str).encode()).hexdigest()[:12]
+    else:
+        key = _motion_fingerprint(run)
+    model = parameters.get("motion_model", "irregular" if parameters else None)
+    return {"parameters": parameters, "motion_model": model, "key": key}
 
 
 def controller_switches(run):
@@ -306,6 +499,7 @@ def run_metrics(run):
     timed = [s for s in (run.tip_deck, run.tip_world, run.joint_effort) if s is not None]
     span = timed[0].t if timed else None
     meta = run.metadata.get("shipsim_run", {})
+    limits = effort_limits(run.robot_description)
     return {
         "file": run.path,
         "truncated": run.truncated,
@@ -315,9 +509,14 @@ def run_metrics(run):
         "missing_states": missing_states(run),
         "message_counts": run.counts,
         "tip_error": tip_error_metrics(run),
-        "torque": {"applied": torque_metrics(run.joint_effort) if run.joint_effort is not None else {},
-                   "commands": {name: torque_metrics(s) for name, s in run.controller_torque.items()}},
+        "torque": {"applied": torque_metrics(run.joint_effort, limits) if run.joint_effort is not None else {},
+                   "commands": {name: torque_metrics(s, limits, applied=False)
+                                for name, s in run.controller_torque.items()},
+                   "effort_rms_Nm": effort_rms(run.joint_effort)},
         "ship_motion": ship_motion_metrics(run),
+        "deck_acceleration": deck_acceleration_metrics(run),
+        "wave_elevation": wave_elevation_metrics(run),
+        "sea": sea_metrics(run),
         "controller_switches": controller_switches(run),
         "watchdog_events": [e for e in events if is_watchdog_event(e)],
         "diagnostic_events": events,

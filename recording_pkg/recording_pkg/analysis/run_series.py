@@ -4,8 +4,10 @@ Times are seconds of sim time: header stamps for stamped state (tip poses, ship 
 joint states, torque commands, setpoints, diagnostics) and log time (receive time) for
 the controller selection, which has no stamp: /arm/active_controller_state (what the
 simulator applies) when recorded, else the requests on /arm/active_controller. The first
-URDF on /robot_description is kept (the tip of a joint setpoint, tip_reference). Missing
-topics give None.
+URDF on /robot_description is kept (the tip of a joint setpoint, tip_reference; the
+joints' effort limits). The deck's acceleration is /ship/accel's linear part (deck
+axes, as sea_state publishes it), the wave elevation the z of /ship/wave_elevation.
+Missing topics give None.
 """
 import re
 from dataclasses import dataclass, field
@@ -19,6 +21,7 @@ from recording_pkg.run_file.columns import load_topics
 TIP_DECK, TIP_WORLD, SETPOINT, ODOMETRY = "/arm/tip_pose", "/arm/tip_pose_world", "/arm/setpoint", "/ship/odom"
 JOINT_STATES, ACTIVE_CONTROLLER, DIAGNOSTICS = "/joint_states", "/arm/active_controller", "/diagnostics"
 ROBOT_DESCRIPTION = "/robot_description"
+ACCELERATION, WAVE_ELEVATION = "/ship/accel", "/ship/wave_elevation"
 # The simulator's confirmed selection: a refused request on /arm/active_controller is not a switch.
 ACTIVE_CONTROLLER_STATE = "/arm/active_controller_state"
 _TORQUE_TOPIC = re.compile(r"^/controllers/([^/]+)/joint_torque$")
@@ -42,6 +45,8 @@ class RunSeries:
     setpoint: Optional[Series] = None          # values (n, 3); names = [frame_id]
     deck_position: Optional[Series] = None     # world position of deck (n, 3)
     deck_orientation: Optional[Series] = None  # quaternion xyzw (n, 4)
+    deck_acceleration: Optional[Series] = None  # linear acceleration of the deck origin, deck axes (n, 3) m/s²
+    wave_elevation: Optional[Series] = None    # (n,) m at the ship reference point
     joint_effort: Optional[Series] = None
     joint_position: Optional[Series] = None    # names = joint names
     controller_torque: Dict[str, Series] = field(default_factory=dict)
@@ -68,6 +73,10 @@ def load_run_series(path):
                ODOMETRY: ["pose.pose.position", "pose.pose.orientation"],
                JOINT_STATES: ["name", "effort", "position"], ACTIVE_CONTROLLER: ["data"],
                ACTIVE_CONTROLLER_STATE: ["data"], DIAGNOSTICS: ["status"]}
+    if topics.get(ACCELERATION) == "geometry_msgs/msg/AccelStamped":
+        request[ACCELERATION] = ["accel.linear"]
+    if topics.get(WAVE_ELEVATION) == "geometry_msgs/msg/PointStamped":
+        request[WAVE_ELEVATION] = ["point"]
     if topics.get(ROBOT_DESCRIPTION) == "std_msgs/msg/String":
         request[ROBOT_DESCRIPTION] = ["data"]
     if topics.get(SETPOINT) == "geometry_msgs/msg/PointStamped":
@@ -90,6 +99,11 @@ def load_run_series(path):
     if data.get(ODOMETRY) is not None and len(data[ODOMETRY]["log_time"]):
         series.deck_position = _by_stamp(data[ODOMETRY], "pose.pose.position")
         series.deck_orientation = _by_stamp(data[ODOMETRY], "pose.pose.orientation")
+    if data.get(ACCELERATION) is not None and len(data[ACCELERATION]["log_time"]):
+        series.deck_acceleration = _by_stamp(data[ACCELERATION], "accel.linear")
+    if data.get(WAVE_ELEVATION) is not None and len(data[WAVE_ELEVATION]["log_time"]):
+        elevation = _by_stamp(data[WAVE_ELEVATION], "point")
+        series.wave_elevation = Series(elevation.t, np.asarray(elevation.values, dtype=float)[:, 2])
     if data.get(JOINT_STATES) is not None and len(data[JOINT_STATES]["log_time"]):
         series.joint_effort = _per_joint(data[JOINT_STATES], "effort")
         try:   # positions only serve to find the URDF's tip link (tip_reference): optional

@@ -20,7 +20,7 @@ started at or before its stamp (samples before the first piece are left out):
     not use arm_dynamics_pkg's Arm, docs/design.md: recording knows message types
     only). The tip is the URDF link whose origin, at the first recorded joint state,
     is the recorded deck-frame tip of that stamp (the arm is mounted at the deck
-    origin, ARCHITECTURE.md "Frames"). Without the URDF, the joint states or such a
+    origin: the deck frame is the mount). Without the URDF, the joint states or such a
     link, the first recorded tip position, held in deck, stands in and the piece's
     source says why;
 - when the metadata names no controller (no scenario in it): the first recorded tip
