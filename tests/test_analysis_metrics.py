@@ -161,7 +161,9 @@ def test_analyze_command_report_with_runs_side_by_side(synthetic, tmp_path):
     rms = [r["tip_error"]["deck"]["vertical"]["rms_m"] for r in metrics["runs"]]
     assert rms[1] == pytest.approx(rms[0] / 10, rel=REL)
     report = (out / "report.md").read_text()
-    for figure in ("ship_motion_spectrum.png", "horizontal_response.png", "vertical_response.png"):
+    # Both synthetic runs switch pd -> rlc: each has its own response figures; one sea (S1).
+    for figure in ("fig1_wave_spectra.png", "S1_deck_spectra.png", "PD_horizontal.png", "PD_vertical.png",
+                   "RLC_horizontal.png", "RLC_vertical.png"):
         assert f"figures/{figure}" in report
         assert (out / "figures" / figure).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     inches = SPEC.vertical_rms() / METRES_PER_INCH

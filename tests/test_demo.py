@@ -29,7 +29,8 @@ def test_demo_runs_a_swap_through_the_graph_and_writes_its_outputs(tmp_path):
     assert run["label"] == "irregular_swap_pd_to_ship_ff"
     # The whole run was recorded from t = 0 (the simulator waits paused for the recorder).
     assert run["tip_error"]["deck"]["horizontal"]["rms_m"] > 0
-    assert "figures/horizontal_response.png" in (out / "report.md").read_text()
+    assert "figures/irregular_swap_pd_to_ship_ff_horizontal.png" in (out / "report.md").read_text()
+    assert (out / "report.html").stat().st_size > 0
     # The swap at half time (60 of 120 s, scaled to 1 of 2 s) happened through the topic.
     switches = [(s["controller"], s["time_s"]) for s in run["controller_switches"]]
     assert [name for name, _ in switches] == ["pd", "ship_ff"], switches

@@ -11,7 +11,10 @@ relative to the deck), in inches:
    reproduced when > 1;
 2. regular waves, RLC with T_d = the wave period (Figs. 6-7): "a reduction of the
    vertical and horizontal position error by over an order of magnitude" -> ratio =
-   the smaller of PD's RMS over RLC's RMS (horizontal, vertical); reproduced when > 10;
+   the smaller of PD's RMS over RLC's RMS (horizontal, vertical) once RLC has learnt,
+   over 90-120 s (RLC repeats PD's error in its first period and learns over the next:
+   the whole run's ratio is shown beside it), over the whole run when a run is
+   shorter; reproduced when > 10;
 3. irregular waves, fixed-delay RLC (Figs. 8-9): "the variations in the wave period
    negatively impact the performance of the fixed time delay RLC", with "some benefit"
    from 90 to 120 s -> ratio = the larger of PD's RMS over RLC's RMS; reproduced when
@@ -50,12 +53,29 @@ class Finding:
         if self.reproduced is None:
             return f"not checked: {self.ours}"
         word = "reproduced" if self.reproduced else "not reproduced"
-        return f"{word} (ratio {self.ratio:.3g}; {self.criterion})"
+        return f"{word} (ratio {ratio_text(self.ratio)}; {self.criterion})"
+
+
+def ratio_text(value):
+    """A ratio to three significant digits, without an exponent."""
+    return f"{value:.0f}" if abs(value) >= 1000 else f"{value:.3g}"
+
+
+def effective_switches(switches):
+    """The switches that took effect: of several at one time (a run starting on its
+    controller records the simulator's default first), the last."""
+    kept = []
+    for switch in switches:
+        if kept and switch["time_s"] == kept[-1]["time_s"]:
+            kept[-1] = switch
+        elif not kept or switch["controller"] != kept[-1]["controller"]:
+            kept.append(switch)
+    return kept
 
 
 def controller_of(run):
     """The run's only controller, or None for a run that switched (or names none)."""
-    names = {s["controller"] for s in run.get("controller_switches", [])}
+    names = {s["controller"] for s in effective_switches(run.get("controller_switches", []))}
     return names.pop() if len(names) == 1 else None
 
 
@@ -79,6 +99,14 @@ def error(run, direction, stat="rms", window=False):
         if entry is None:
             return None
     return entry[direction][f"{stat}_in"]
+
+
+def _late_ratios(pd, rlc):
+    """{direction: PD's RMS over RLC's in the 90-120 s window}, or {} when a run lacks it."""
+    late = {d: (error(pd, d, window=True), error(rlc, d, window=True)) for d in DIRECTIONS}
+    if not all(a is not None and b for a, b in late.values()):
+        return {}
+    return {d: a / b for d, (a, b) in late.items()}
 
 
 def _missing(key, title, paper, citation, paper_figure, criterion, what):
@@ -105,15 +133,20 @@ def findings(runs) -> List[Finding]:
     title = "RLC cuts the error by over 10x (regular waves)"
     paper = ("The results in Figures 6 and 7 show a reduction of the vertical and horizontal position error "
              "by over an order of magnitude with the introduction of the RLC.")
-    criterion = f"PD RMS / RLC RMS > {ORDER_OF_MAGNITUDE:g}"
     if regular_pd is None or regular_rlc is None:
+        criterion = f"PD RMS / RLC RMS > {ORDER_OF_MAGNITUDE:g}"
         result.append(_missing("rlc_order_of_magnitude", title, paper, citation, "> 10x", criterion,
                                "regular-wave PD and RLC"))
     else:
         ratios = {d: error(regular_pd, d) / error(regular_rlc, d) for d in DIRECTIONS}
-        ratio = min(ratios.values())
-        ours = (f"{regular_pd['label']} / {regular_rlc['label']} RMS: horizontal {ratios['horizontal']:.3g}x, "
-                f"vertical {ratios['vertical']:.3g}x")
+        ours = (f"{regular_pd['label']} / {regular_rlc['label']} RMS over the run: horizontal "
+                f"{ratio_text(ratios['horizontal'])}x, vertical {ratio_text(ratios['vertical'])}x")
+        late = _late_ratios(regular_pd, regular_rlc)
+        if late:   # the learnt error: RLC repeats PD's first period and learns over the next ones
+            ours += "; once learnt, 90-120 s: " + ", ".join(f"{d} {ratio_text(r)}x" for d, r in late.items())
+            ratio, criterion = min(late.values()), f"PD RMS / RLC RMS over 90-120 s > {ORDER_OF_MAGNITUDE:g}"
+        else:
+            ratio, criterion = min(ratios.values()), f"PD RMS / RLC RMS > {ORDER_OF_MAGNITUDE:g}"
         result.append(Finding("rlc_order_of_magnitude", title, paper, citation, "> 10x", ours, ratio, criterion,
                               ratio > ORDER_OF_MAGNITUDE))
 
@@ -128,11 +161,11 @@ def findings(runs) -> List[Finding]:
     else:
         ratios = {d: error(irregular_pd, d) / error(irregular_rlc, d) for d in DIRECTIONS}
         ratio = max(ratios.values())
-        ours = (f"{irregular_pd['label']} / {irregular_rlc['label']} RMS: horizontal {ratios['horizontal']:.3g}x, "
-                f"vertical {ratios['vertical']:.3g}x")
-        late = {d: (error(irregular_pd, d, window=True), error(irregular_rlc, d, window=True)) for d in DIRECTIONS}
-        if all(a is not None and b for a, b in late.values()):
-            ours += "; 90-120 s: " + ", ".join(f"{d} {a / b:.3g}x" for d, (a, b) in late.items())
+        ours = (f"{irregular_pd['label']} / {irregular_rlc['label']} RMS: horizontal {ratio_text(ratios['horizontal'])}x, "
+                f"vertical {ratio_text(ratios['vertical'])}x")
+        late = _late_ratios(irregular_pd, irregular_rlc)
+        if late:
+            ours += "; 90-120 s: " + ", ".join(f"{d} {ratio_text(r)}x" for d, r in late.items())
         result.append(Finding("rlc_no_gain_irregular", title, paper, citation, "no clear gain", ours, ratio,
                               criterion, ratio < NO_CLEAR_GAIN))
     return result

@@ -39,8 +39,8 @@ from matplotlib.figure import Figure   # without pyplot: no GUI backend, faster 
 
 from recording_pkg.analysis import findings as paper_findings
 from recording_pkg.analysis import sea_model
-from recording_pkg.analysis.metrics import (METRES_PER_FOOT, METRES_PER_INCH, SHIP_DOFS, missing_states_text,
-                                            ship_motion, spectrum_with_band, tip_errors)
+from recording_pkg.analysis.metrics import (METRES_PER_FOOT, METRES_PER_INCH, PAPER_WINDOW_S, SHIP_DOFS,
+                                            missing_states_text, ship_motion, spectrum_with_band, tip_errors)
 
 FIGURE_DPI = 100
 FIGURE_SIZE_PX = (920, 440)         # one plot: ≥ 900 px wide, two per row on a 1920 px screen
@@ -48,6 +48,7 @@ DECK_SPECTRA_SIZE_PX = (920, 760)   # two plots stacked, each the full width
 PLOT_BUCKETS = 2000   # a line keeps each bucket's min and max: the envelope a figure can show
 ELEVATION_SEGMENT_S = 40.0          # Welch segments of Fig. 1: 0.16 rad/s resolution, 5 segments in 120 s
 SPECTRUM_OMEGA = np.linspace(0.05, 4.0, 800)   # rad/s, Fig. 1's axis
+DECK_SPECTRA_OMEGA_MAX = 2.5   # rad/s: ship motion has no energy left above
 DEGREES = 180.0 / np.pi
 
 
@@ -238,12 +239,15 @@ def _component(e, direction):
     return np.hypot(e[:, 0], e[:, 1]) if direction == "horizontal" else e[:, 2]
 
 
-def response_figure(curves, path, direction, title, switches=()):
+def response_figure(curves, path, direction, title, switches=(), window=None):
     """Tip error against time in the deck frame, every (label, t, e) of `curves` on one
     axes: horizontal |(e_x, e_y)| or vertical e_z, inches (metres on the right);
-    `switches`: (time, controller) marked by dashed lines."""
+    `switches`: (time, controller) marked by dashed lines; `window`: (start, end, label)
+    shaded."""
     figure = _figure(FIGURE_SIZE_PX)
     ax = figure.subplots()
+    if window is not None:
+        ax.axvspan(window[0], window[1], color="grey", alpha=0.12, linewidth=0, label=window[2])
     for label, t, e in curves:
         ax.plot(*decimated(t, _component(e, direction) / METRES_PER_INCH), linewidth=0.8, label=label)
     for time_s, controller in switches:
@@ -256,7 +260,7 @@ def response_figure(curves, path, direction, title, switches=()):
     if direction == "horizontal":
         ax.set_ylim(bottom=0)
     if curves:
-        ax.legend(loc="upper right", fontsize="small")
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=3, fontsize="small", frameon=False)
     _save(figure, path)
 
 
@@ -321,7 +325,7 @@ def deck_spectra_figure(path, title, model, records):
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="x-small", loc="upper right", ncol=2)
     axes[1].set_xlabel("ω [rad/s]")
-    axes[0].set_xlim(0, SPECTRUM_OMEGA[-1])
+    axes[0].set_xlim(0, DECK_SPECTRA_OMEGA_MAX)
     axes[0].set_title(f"Deck motion spectra at the mount: {title}", fontsize="medium")
     _save(figure, path)
 
@@ -329,7 +333,12 @@ def deck_spectra_figure(path, title, model, records):
 # ---- tables and text ----------------------------------------------------------------------
 
 def _number(value, digits=4):
-    return "—" if value is None else f"{value:.{digits}g}"
+    """`digits` significant digits, without an exponent for large numbers (torques in N·m)."""
+    if value is None:
+        return "—"
+    if abs(value) >= 10 ** digits:
+        return f"{value:.0f}"
+    return f"{value:.{digits}g}"
 
 
 def _inches(value):
@@ -368,20 +377,47 @@ def sea_groups(metrics):
     return list(groups.items())
 
 
+def switches_of(m):
+    return paper_findings.effective_switches(m["controller_switches"])
+
+
 def controllers_text(m):
-    names = [s["controller"] for s in m["controller_switches"]]
-    if not names:
+    switches = switches_of(m)
+    if not switches:
         return "—"
-    if len(names) == 1:
-        return names[0]
-    return " → ".join(f"{s['controller']} ({s['time_s']:.1f} s)" for s in m["controller_switches"])
+    if len(switches) == 1:
+        return switches[0]["controller"]
+    return " → ".join(f"{s['controller']} ({s['time_s']:.1f} s)" for s in switches)
+
+
+_CONTROLLER_PREFIX = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*: ")
+
+
+def reference_wording(m):
+    """The run's reference in words, each point once: consecutive pieces holding the same
+    point in the same frame merged, the controller that holds it left out (the summary
+    names the controllers)."""
+    error = m["tip_error"]
+    pieces = error.get("reference") or []
+    if not pieces or error.get("reference_pieces", len(pieces)) > len(pieces):
+        return error.get("setpoint", "—")
+    merged = []
+    for piece in pieces:
+        if merged and piece["frame"] == merged[-1]["frame"] and piece["point_m"] == merged[-1]["point_m"] \
+                and piece["point_m"] is not None:
+            continue
+        merged.append(piece)
+    texts = [_CONTROLLER_PREFIX.sub("", piece["source"]) for piece in merged]
+    if len(merged) == 1:
+        return texts[0]
+    return "; ".join(f"from {piece['start_s'] or 0.0:.3f} s: {text}" for piece, text in zip(merged, texts))
 
 
 def reference_letters(metrics):
-    """({setpoint wording: letter}, [letter per run]): each distinct reference once."""
+    """({reference wording: letter}, [letter per run]): each distinct reference once."""
     letters, per_run = {}, []
     for m in metrics:
-        wording = m["tip_error"].get("setpoint", "—")
+        wording = reference_wording(m)
         if wording not in letters:
             letters[wording] = chr(ord("A") + len(letters)) if len(letters) < 26 else f"R{len(letters) + 1}"
         per_run.append(letters[wording])
@@ -454,6 +490,8 @@ def acceleration_table(metrics, groups):
 def elevation_table(metrics, groups, models):
     rows = []
     for number, (key, members) in enumerate(groups, start=1):
+        if (metrics[members[0]].get("sea") or {}).get("motion_model") == "regular":
+            continue   # sinusoids per DOF: no wave
         w = metrics[members[0]].get("wave_elevation") or {}
         model = models.get(key)
         if not w and model is None:
@@ -565,24 +603,26 @@ def write_report_files(runs, metrics, labels, folder):
     errors = [tip_errors(run)[0].get("deck") for run in runs]
     for number, (_, members) in enumerate(groups, start=1):
         title = sea_title(metrics[members[0]].get("sea") or {})
-        single = [i for i in members if len(metrics[i]["controller_switches"]) <= 1 and errors[i] is not None]
-        switched = [i for i in members if len(metrics[i]["controller_switches"]) > 1 and errors[i] is not None]
+        single = [i for i in members if len(switches_of(metrics[i])) <= 1 and errors[i] is not None]
+        switched = [i for i in members if len(switches_of(metrics[i])) > 1 and errors[i] is not None]
         if single:
             page.add(Heading(3, f"S{number}: {title}"))
             row = []
             for direction in ("horizontal", "vertical"):
                 name = f"S{number}_{direction}.png"
                 curves = [(f"{labels[i]} ({controllers_text(metrics[i])})", *errors[i]) for i in single]
+                irregular = (metrics[members[0]].get("sea") or {}).get("motion_model") == "irregular"
                 response_figure(curves, os.path.join(figures, name), direction,
-                                f"{direction.capitalize()} tip error, S{number}: "
-                                + ", ".join(controllers_text(metrics[i]) for i in single))
+                                f"{direction.capitalize()} tip error in the deck frame, S{number}",
+                                window=(*PAPER_WINDOW_S, "90-120 s: RLC's benefit in the paper (§IV)")
+                                if irregular else None)
                 drawn[name] = FIGURE_SIZE_PX
                 row.append((f"S{number} {direction} tip error", name))
             page.add(FigureRow(row))
         for i in switched:
             page.add(Heading(3, f"{labels[i]}: {controllers_text(metrics[i])} (S{number})"))
             row = []
-            switches = [(s["time_s"], s["controller"]) for s in metrics[i]["controller_switches"][1:]]
+            switches = [(s["time_s"], s["controller"]) for s in switches_of(metrics[i])[1:]]
             for direction in ("horizontal", "vertical"):
                 name = f"{_slug(labels[i])}_{direction}.png"
                 response_figure([(labels[i], *errors[i])], os.path.join(figures, name), direction,
@@ -603,7 +643,9 @@ def write_report_files(runs, metrics, labels, folder):
     for number, (key, members) in enumerate(groups, start=1):
         run = runs[members[0]]
         estimate = None
-        if run.wave_elevation is not None and len(run.wave_elevation.t) > 64:
+        regular = (metrics[members[0]].get("sea") or {}).get("motion_model") == "regular"
+        if run.wave_elevation is not None and len(run.wave_elevation.t) > 64 and not regular \
+                and np.std(run.wave_elevation.values) > 0:
             estimate = spectrum_with_band(run.wave_elevation.t, np.asarray(run.wave_elevation.values, dtype=float),
                                           ELEVATION_SEGMENT_S)
         if key in models or estimate is not None:
@@ -617,8 +659,7 @@ def write_report_files(runs, metrics, labels, folder):
                 records[dof] = (omega, density)
         if key in models or (records and (metrics[members[0]].get("sea") or {}).get("motion_model") != "regular"):
             name = f"S{number}_deck_spectra.png"
-            deck_spectra_figure(os.path.join(figures, name), f"S{number}, {sea_title(metrics[members[0]]['sea'])}",
-                                models.get(key), records)
+            deck_spectra_figure(os.path.join(figures, name), f"S{number}", models.get(key), records)
             drawn[name] = DECK_SPECTRA_SIZE_PX
             deck_rows.append((f"S{number} deck-motion spectra", name))
     wave_name = "fig1_wave_spectra.png"
