@@ -175,7 +175,7 @@ def main(argv=None):
         outcomes.append(outcome)
     from recording_pkg.analysis.command import analyze
 
-    report = analyze([str(o.recording) for o in outcomes], str(output), [o.name for o in outcomes])
+    report = analyze([str(o.recording) for o in outcomes], str(output), [o.name for o in outcomes], screenshot=True)
     print("demo: recordings " + ", ".join(str(o.recording) for o in outcomes))
     print(f"demo: wrote {report} and {output / 'metrics.json'}")
     return 0

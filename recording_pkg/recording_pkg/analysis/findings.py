@@ -181,5 +181,5 @@ PAPER_BESIDE = {
 
 
 def paper_beside(run):
-    """The paper's reported figure for this run's role, or '—' (beyond the paper)."""
-    return PAPER_BESIDE.get((motion_model_of(run), controller_of(run)), "—")
+    """The paper's reported figure for this run's role, or 'beyond the paper'."""
+    return PAPER_BESIDE.get((motion_model_of(run), controller_of(run)), "beyond the paper")
