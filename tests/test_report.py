@@ -112,7 +112,8 @@ def test_ship_motion_has_a_row_per_sea_and_dof_with_angles_in_degrees(report):
 def test_deck_acceleration_at_the_mount_in_metres_per_second_squared_and_g(report):
     rows = markdown_table((report / "report.md").read_text(), "sea | deck acceleration")
     runs = metrics_runs(report)
-    assert [(row[0], row[1]) for row in rows] == [(s, c) for s in ("S1", "S2") for c in ("vertical", "horizontal", "total")]
+    components = ("vertical", "horizontal", "total")
+    assert [(row[0], row[1]) for row in rows] == [(s, c) for s in ("S1", "S2") for c in components]
     for row in rows:
         a = (runs[0] if row[0] == "S1" else runs[2])["deck_acceleration"][row[1]]
         assert float(row[2]) == pytest.approx(a["rms_mps2"], rel=1e-3)
@@ -157,7 +158,8 @@ def _synthetic_metrics():
         if late is not None:
             deck["window_90_120"] = {"horizontal": {"rms_in": late[0]}, "vertical": {"rms_in": late[1]}}
         return {"label": label, "sea": {"motion_model": model},
-                "controller_switches": [{"time_s": 0.0, "controller": "pd"}, {"time_s": 0.0, "controller": controller}],
+                "controller_switches": [{"time_s": 0.0, "controller": "pd"},
+                                        {"time_s": 0.0, "controller": controller}],
                 "tip_error": {"deck": deck}}
     return [run("regular_pd", "regular", "pd", 0.9, 0.85, (0.9, 0.85)),
             run("regular_rlc", "regular", "rlc", 0.2, 0.2, (0.001, 0.001)),
@@ -173,7 +175,8 @@ def test_the_verdicts_flip_when_a_runs_numbers_change(tmp_path):
     path = tmp_path / "metrics.json"
     runs = _synthetic_metrics()
     path.write_text(json.dumps({"runs": runs}))
-    assert _verdicts(path) == {"pd_over_an_inch": True, "rlc_order_of_magnitude": True, "rlc_no_gain_irregular": True}
+    assert _verdicts(path) == {"pd_over_an_inch": True, "rlc_order_of_magnitude": True,
+                               "rlc_no_gain_irregular": True}
     altered = copy.deepcopy(runs)
     altered[0]["tip_error"]["deck"]["vertical"]["max_in"] = 0.9                  # PD under an inch
     altered[1]["tip_error"]["deck"]["window_90_120"]["horizontal"]["rms_in"] = 0.2   # RLC only 4.5x
@@ -191,9 +194,11 @@ def test_the_verdicts_flip_when_a_runs_numbers_change(tmp_path):
 def test_the_model_spectra_hold_their_significant_heights():
     omega = np.linspace(0.01, 12.0, 20000)
     for state in table1_spectra(omega, numbers=[3, 4, 5, 6]):
-        assert 4 * np.sqrt(integral(state.density, omega)) == pytest.approx(state.significant_height_m, rel=2e-3)
+        height = 4 * np.sqrt(integral(state.density, omega))
+        assert height == pytest.approx(state.significant_height_m, rel=2e-3)
     sea = run_sea_spectra({"sea_state": -1, "significant_wave_height": 2.1336, "wave_period": 6.0,
                            "vessel": "coastal_patrol", "wave_heading": 2.356194490192345}, omega)
     assert sea.significant_height_m == pytest.approx(2.1336, rel=2e-3)
-    assert all(np.all(density >= 0) for density in sea.dofs.values()) and integral(sea.dofs["heave"], omega) > 0
+    assert all(np.all(density >= 0) for density in sea.dofs.values())
+    assert integral(sea.dofs["heave"], omega) > 0
     assert run_sea_spectra({"motion_model": "regular"}, omega) is None

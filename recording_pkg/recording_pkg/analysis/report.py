@@ -32,7 +32,7 @@ import json
 import os
 import re
 from dataclasses import dataclass, field
-from typing import List, Optional
+from typing import List
 
 import numpy as np
 from matplotlib.figure import Figure   # without pyplot: no GUI backend, faster to import
