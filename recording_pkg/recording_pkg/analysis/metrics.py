@@ -300,8 +300,9 @@ NORMAL_975 = 1.959963984540054   # the standard normal's 97.5 % quantile
 
 
 def chi2_quantile(nu, z):
-    """Wilson–Hilferty approximation of the χ²_ν quantile at the normal quantile z
-    (within 1 % of the exact one for ν ≥ 3 at z = ±1.96)."""
+    """Wilson–Hilferty approximation of the χ²_ν quantile at the normal quantile z: at
+    z = +1.96 within 0.3 % of the exact one for ν ≥ 3; at z = −1.96 within 1 % for ν ≥ 9
+    (Fig. 1's 120 s records in 40 s segments give ν ≈ 9.6), 4 % at ν = 5, 16 % at ν = 3."""
     c = 2.0 / (9.0 * nu)
     return nu * (1.0 - c + z * np.sqrt(c)) ** 3
 
