@@ -17,6 +17,7 @@ from bringup_scripts.inprocess_runner import run_scenario
 from recording_pkg.analysis import browser
 from recording_pkg.analysis.command import analyze
 from recording_pkg.analysis.findings import findings
+from recording_pkg.analysis.metrics import spectrum_with_band
 from recording_pkg.analysis.report import DECK_SPECTRA_SIZE_PX, FIGURE_SIZE_PX, findings_table
 from recording_pkg.analysis.sea_model import integral, run_sea_spectra, table1_spectra
 
@@ -202,3 +203,15 @@ def test_the_model_spectra_hold_their_significant_heights():
     assert all(np.all(density >= 0) for density in sea.dofs.values())
     assert integral(sea.dofs["heave"], omega) > 0
     assert run_sea_spectra({"motion_model": "regular"}, omega) is None
+
+
+def test_the_welch_band_covers_a_known_spectrum_95_percent_of_the_time():
+    # White noise of variance σ² sampled every dt: S(ω) = σ² dt / π per rad/s, one-sided.
+    rng = np.random.default_rng(3)
+    dt, sigma = 0.01, 0.7
+    t = np.arange(24_000) * dt   # 240 s in 80 s segments: 5 of them, half overlapping
+    _, _, low, high, nu = spectrum_with_band(t, sigma * rng.normal(size=len(t)), 80.0)
+    truth = sigma ** 2 * dt / np.pi
+    inside = (low[1:-1] <= truth) & (truth <= high[1:-1])
+    assert nu == pytest.approx(9.57, abs=0.01)
+    assert 0.93 <= inside.mean() <= 0.97
