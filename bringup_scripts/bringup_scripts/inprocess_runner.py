@@ -23,7 +23,7 @@ from controllers_pkg.controller_core import ControllerCore, controller_parameter
 from controllers_pkg.controller_messages import torque_message
 from controllers_pkg.laws import CONTROLLER_NAMES
 from diagnostic_msgs.msg import DiagnosticStatus
-from geometry_msgs.msg import AccelStamped, PoseStamped
+from geometry_msgs.msg import AccelStamped, PointStamped, PoseStamped
 from nav_msgs.msg import Odometry
 from recording_pkg.run_file import rosbag2_layout
 from recording_pkg.run_file.message_types import serialize_rclpy, type_name_of
@@ -408,6 +408,7 @@ class _Recorder:
             ("/arm/tip_pose_world", PoseStamped, qos.STATE),
             ("/ship/odom", Odometry, qos.SHIP_MOTION),
             ("/ship/accel", AccelStamped, qos.SHIP_MOTION),
+            ("/ship/wave_elevation", PointStamped, qos.SHIP_MOTION),
         ]
         topics += [(f"/controllers/{name}/joint_torque", JointState, qos.STATE) for name in graph.controllers]
         for topic, message_type, profile in topics:
@@ -428,6 +429,7 @@ class _Recorder:
         odom, accel = sample.odom_accel_cdr()  # the very bytes sea_state publishes
         self.writer.write("/ship/odom", odom, self.now, sample.stamp_ns)
         self.writer.write("/ship/accel", accel, self.now, sample.stamp_ns)
+        self.writer.write("/ship/wave_elevation", sample.wave_elevation_cdr(), self.now, sample.stamp_ns)
 
     def state(self, sim):
         # In the order the simulator publishes: /joint_states just before /clock, so the
