@@ -40,7 +40,7 @@ import xml.etree.ElementTree as ElementTree
 from dataclasses import dataclass, field
 
 import numpy as np
-from shipsim_common.quaternions import quaternion_matrices
+from shipsim_common.rotations import quaternion_matrices
 
 from recording_pkg.analysis.run_series import Series
 from recording_pkg.analysis.tip_reference import FRAMES, reference_note, reference_pieces

@@ -34,17 +34,11 @@ class ModelUnavailable(RuntimeError):
 
 
 def _api():
-    """ship_motion_pkg's public names, in the package layout (waves/, response/) or the flat one."""
+    """ship_motion_pkg's public names (waves/, response/)."""
     try:
-        try:
-            from ship_motion_pkg.waves import SEA_STATE_NUMBERS, bretschneider_spectrum, sea_state
-            from ship_motion_pkg.response import load_ship_response
-            from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
-        except ImportError:
-            from ship_motion_pkg.sea_states import SEA_STATE_NUMBERS, sea_state
-            from ship_motion_pkg.spectra import bretschneider_spectrum
-            from ship_motion_pkg.ship_response import load_ship_response
-            from ship_motion_pkg.parameters import SEA_STATE_PARAMETERS
+        from ship_motion_pkg.response import load_ship_response
+        from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
+        from ship_motion_pkg.waves import SEA_STATE_NUMBERS, bretschneider_spectrum, sea_state
         from ship_motion_pkg.ship_motion import wave_spectrum
         from shipsim_common.parameter_spec import resolve
     except ImportError as error:
