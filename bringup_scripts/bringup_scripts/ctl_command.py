@@ -126,7 +126,8 @@ def switch(ctl, args):
     if not ctl.spin_until(lambda: confirmed and confirmed[-1] == args.name, args.timeout):
         now = confirmed[-1] if confirmed else "unknown"
         raise Failure(f"switch to {args.name} not confirmed in {args.timeout:g} s (active: {now}; the simulator's "
-                      "log says why: an unknown controller, or one that is not running)")
+                      "log says why: an unknown controller, or one that is not running; a paused lockstep "
+                      "simulator makes a switch at its next step)")
     print(f"active controller: {args.name}")
 
 
