@@ -225,11 +225,18 @@ class Printer:
     def __init__(self, stream=None):
         self.stream = stream or sys.stdout
         self.lock = threading.Lock()
+        self.closed = False
 
     def line(self, text):
         with self.lock:
-            self.stream.write(text + "\n")
-            self.stream.flush()
+            if self.closed:
+                return
+            try:
+                self.stream.write(text + "\n")
+                self.stream.flush()
+            except (BrokenPipeError, ValueError, OSError):
+                # `bringup | tee` and Ctrl-C: tee is gone, the nodes must still be stopped in order.
+                self.closed = True
 
 
 @dataclass

@@ -153,3 +153,19 @@ def test_nodes_do_not_outlive_a_killed_bringup(spawn, tmp_path):
                     "zombie" not in open(f"/proc/{pid}/status").read()]
     assert wait_for(gone, 30), "nodes outlived their bringup"
     time.sleep(0.1)
+
+
+def test_output_to_a_closed_pipe_does_not_stop_the_stopping():
+    """`bringup | tee` and Ctrl-C: tee dies first; writing the status must not raise."""
+    import io
+
+    from bringup_scripts.bringup_command import Printer
+
+    class Gone(io.StringIO):
+        def write(self, text):
+            raise BrokenPipeError(32, "Broken pipe")
+
+    printer = Printer(Gone())
+    printer.line("[bringup] stopping simulator")
+    printer.line("[bringup] stopping recorder")
+    assert printer.closed
