@@ -198,6 +198,20 @@ def service(name):
     return call
 
 
+def resume(ctl, args):
+    """~/resume, with --after: once those nodes subscribe to /joint_states (a graph started
+    paused, so that they and a recorder have every state from t = 0)."""
+    if args.after:
+        def subscribed():
+            return set(args.after) <= {i.node_name for i in ctl.node.get_subscriptions_info_by_topic("/joint_states")}
+        if not ctl.spin_until(subscribed, args.timeout):
+            have = {i.node_name for i in ctl.node.get_subscriptions_info_by_topic("/joint_states")}
+            raise Failure(f"{', '.join(sorted(set(args.after) - have))} not subscribed to /joint_states in "
+                          f"{args.timeout:g} s; not resumed")
+        ctl.spin_until(lambda: False, SETTLE)  # seen here is not yet matched there
+    service("resume")(ctl, args)
+
+
 def step(ctl, args):
     for _ in range(args.count):
         result = ctl.trigger(f"/{args.simulator}/step", args.timeout)
@@ -291,9 +305,12 @@ def build_parser():
     p.add_argument("--duration", type=_positive, metavar="S", help="remove it after S simulated seconds "
                                                                    "(default: it stays until the next wrench)")
     p.set_defaults(run=wrench)
-    for name, text in (("pause", "pause the simulator"), ("resume", "resume the simulator"),
-                       ("reset", "reset the arm to its initial joint state")):
+    for name, text in (("pause", "pause the simulator"), ("reset", "reset the arm to its initial joint state")):
         commands.add_parser(name, help=text).set_defaults(run=service(name))
+    p = commands.add_parser("resume", help="resume the simulator")
+    p.add_argument("--after", nargs="+", metavar="NODE", help="first wait (up to --timeout) until these nodes "
+                                                             "subscribe to /joint_states")
+    p.set_defaults(run=resume)
     p = commands.add_parser("step", help="N steps while paused")
     p.add_argument("count", type=_count, metavar="N")
     p.set_defaults(run=step)

@@ -7,14 +7,16 @@ Arguments as `bringup`'s options (the same plan and merged params file, written 
 temporary folder): scenario a packaged name or a YAML file; controllers separated by
 spaces or commas; record an MCAP file that must not exist (empty: no recorder); duration
 in simulated seconds (0: until Ctrl-C), after which the simulator exits and the launch
-shuts down. Ctrl-C reaches every node at once (the recorder finalises its file on it);
-`bringup` stops them in order instead.
+shuts down. With a recording the simulator starts paused and `shipsim-ctl resume --after
+recorder <controllers>` resumes it once they listen. Ctrl-C reaches every node at once
+(the recorder finalises its file on it); `bringup` stops them in order instead.
 """
+import sys
 import tempfile
 from pathlib import Path
 
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
+from launch.actions import DeclareLaunchArgument, EmitEvent, ExecuteProcess, OpaqueFunction, RegisterEventHandler
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
@@ -50,8 +52,15 @@ def _graph(context):
         plan = make_plan(build_parser().parse_args(argv))
     except UsageError as error:
         raise RuntimeError(f"shipsim.launch.py: {error}") from None
-    params = write_params(plan, Path(tempfile.mkdtemp(prefix="shipsim-launch-")) / "params.yaml", start_paused=False)
+    # With a recorder, the simulator starts paused and is resumed once the recorder and every
+    # controller subscribe (launch starts all at once: a slow recorder missed a short run).
+    paused = plan.record is not None
+    params = write_params(plan, Path(tempfile.mkdtemp(prefix="shipsim-launch-")) / "params.yaml", start_paused=paused)
     actions = []
+    if paused:
+        actions.append(ExecuteProcess(cmd=[sys.executable, "-m", "bringup_scripts.ctl_command", "--timeout", "120",
+                                           "resume", "--after", "recorder", *plan.controllers],
+                                      name="resume", output="screen"))
     for spec in plan.nodes:
         node = Node(package=spec.package, executable=spec.executable, name=spec.name, arguments=spec.arguments,
                     parameters=[str(params)], output="screen", emulate_tty=False)

@@ -126,7 +126,8 @@ def test_a_signal_stops_simulator_first_recorder_last_and_finalises(spawn, tmp_p
                                    "[bringup] stopping recorder"], output[-2000:]
     assert f"stopped (signal {sig.name})" in output
     counts = recording_summary(recording)
-    assert counts["/joint_states"] >= 100 and counts["/clock"] == counts["/joint_states"], counts
+    # the state in flight when the simulator is interrupted may miss one of its two topics
+    assert counts["/joint_states"] >= 100 and abs(counts["/clock"] - counts["/joint_states"]) <= 1, counts
 
 
 def test_installed_bringup_is_an_executable_of_bringup_scripts():

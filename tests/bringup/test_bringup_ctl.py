@@ -72,3 +72,8 @@ def test_ctl_without_a_graph_says_so():
     result = ctl("--timeout", "1", "pause", "--", timeout=60) if False else ctl("--timeout", "1", "--simulator",
                                                                                 "no_simulator_here", "pause")
     assert result.returncode == 1 and "service /no_simulator_here/pause not available" in result.stderr
+
+
+def test_resume_after_waits_for_the_named_subscribers():
+    result = ctl("--timeout", "1", "resume", "--after", "nobody_here")
+    assert result.returncode == 1 and "nobody_here not subscribed to /joint_states in 1 s; not resumed" in result.stderr

@@ -28,9 +28,10 @@ def test_ros2_launch_runs_the_graph_to_its_duration_with_a_recording(ros2, spawn
         assert f"[{name}-" in output, name
     assert "reached duration" in output
     counts = recording_summary(recording)
-    # the active pd answered every state (ship_ff may start after the first few: no paused start here)
+    # paused until the recorder and both controllers listen: every state from t = 0
     assert counts["/joint_states"] >= 301 and counts["/controllers/pd/joint_torque"] >= 301, counts
-    assert counts["/controllers/ship_ff/joint_torque"] > 0
+    assert counts["/controllers/ship_ff/joint_torque"] >= 301, counts
+    assert "[resume-" in output and "resumed at t = 0.000000 s" in output, output[-3000:]
     assert abs(last_stamp(recording) - 3.0) < 1e-9
 
 
