@@ -139,7 +139,8 @@ def switch(ctl, args):
         now = confirmed[-1] if confirmed else "unknown"
         raise Failure(
             f"switch to {args.name} not confirmed in {args.timeout:g} s (active: {now}; the simulator's "
-            "log says why: an unknown controller, or one that is not running)"
+            "log says why: an unknown controller, or one that is not running; a paused lockstep "
+            "simulator makes a switch at its next step)"
         )
     print(f"active controller: {args.name}")
 
@@ -221,6 +222,26 @@ def service(name):
             raise Failure(f"{name} refused: {result.message}")
 
     return call
+
+
+def resume(ctl, args):
+    """~/resume, with --after: once those nodes subscribe to /joint_states (a graph started
+    paused, so that they and a recorder have every state from t = 0)."""
+    if args.after:
+
+        def subscribed():
+            return set(args.after) <= {
+                i.node_name for i in ctl.node.get_subscriptions_info_by_topic("/joint_states")
+            }
+
+        if not ctl.spin_until(subscribed, args.timeout):
+            have = {i.node_name for i in ctl.node.get_subscriptions_info_by_topic("/joint_states")}
+            raise Failure(
+                f"{', '.join(sorted(set(args.after) - have))} not subscribed to /joint_states in "
+                f"{args.timeout:g} s; not resumed"
+            )
+        ctl.spin_until(lambda: False, SETTLE)  # seen here is not yet matched there
+    service("resume")(ctl, args)
 
 
 def step(ctl, args):
@@ -360,10 +381,17 @@ def build_parser():
     p.set_defaults(run=wrench)
     for name, text in (
         ("pause", "pause the simulator"),
-        ("resume", "resume the simulator"),
         ("reset", "reset the arm to its initial joint state"),
     ):
         commands.add_parser(name, help=text).set_defaults(run=service(name))
+    p = commands.add_parser("resume", help="resume the simulator")
+    p.add_argument(
+        "--after",
+        nargs="+",
+        metavar="NODE",
+        help="first wait (up to --timeout) until these nodes subscribe to /joint_states",
+    )
+    p.set_defaults(run=resume)
     p = commands.add_parser("step", help="N steps while paused")
     p.add_argument("count", type=_count, metavar="N")
     p.set_defaults(run=step)

@@ -206,7 +206,8 @@ def test_a_signal_stops_simulator_first_recorder_last_and_finalises(spawn, tmp_p
     ], output[-2000:]
     assert f"stopped (signal {sig.name})" in output
     counts = recording_summary(recording)
-    assert counts["/joint_states"] >= 100 and counts["/clock"] == counts["/joint_states"], counts
+    # the state in flight when the simulator is interrupted may miss one of its two topics
+    assert counts["/joint_states"] >= 100 and abs(counts["/clock"] - counts["/joint_states"]) <= 1, counts
 
 
 def test_installed_bringup_is_an_executable_of_bringup_scripts():
@@ -245,3 +246,19 @@ def test_nodes_do_not_outlive_a_killed_bringup(spawn, tmp_path):
 
     assert wait_for(gone, 30), "nodes outlived their bringup"
     time.sleep(0.1)
+
+
+def test_output_to_a_closed_pipe_does_not_stop_the_stopping():
+    """`bringup | tee` and Ctrl-C: tee dies first; writing the status must not raise."""
+    import io
+
+    from bringup_scripts.bringup_command import Printer
+
+    class Gone(io.StringIO):
+        def write(self, text):
+            raise BrokenPipeError(32, "Broken pipe")
+
+    printer = Printer(Gone())
+    printer.line("[bringup] stopping simulator")
+    printer.line("[bringup] stopping recorder")
+    assert printer.closed
