@@ -8,6 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 from shipsim_common.threshold_search import least_passing
 
+from controllers_pkg.discrete_loop import DESIGN_DELAY_STEPS, DiscreteLoop
+
 
 def loop_delay(dt):
     """Delay [s] the design assumes: zero-order hold (T/2) plus one computation step (T)."""
@@ -156,39 +158,119 @@ def joint_margins(gains, mass, gravity_stiffness, dt):
     return [margins(joint_loop(loop, i), omega) for i in range(loop.shape[-1])]
 
 
-def design_for_margins(
-    mass, gravity_stiffness, dt, crossover, phase_margin_deg, gain_margin_db, integral_time=0.0
-):
-    """(PdGains, [LoopMargins]) whose every joint loop has at least the requested margins.
-
-    The closed form is corrected by re-aiming its phase margin until the smallest
-    loop-at-a-time phase margin of the coupled model meets the request (a few
-    iterations: coupling moves it by about a degree). DesignError when no design at
-    this crossover gives `phase_margin_deg` and `gain_margin_db`.
-    """
-    aim = phase_margin_deg
+def _reaimed(mass, gravity_stiffness, dt, crossover, aim, integral_time):
+    """The closed form re-aimed until the smallest loop-at-a-time phase margin of the
+    coupled continuous model (the delay as e^{−1.5sT}) is `aim` (a few iterations:
+    coupling moves it by about a degree); None when it does not settle."""
+    target = aim
     for _ in range(20):
         gains = design_pd(mass, gravity_stiffness, dt, crossover, aim, integral_time)
-        result = joint_margins(gains, mass, gravity_stiffness, dt)
-        shortfall = phase_margin_deg - min(m.phase_margin for m in result)
+        shortfall = target - min(m.phase_margin for m in joint_margins(gains, mass, gravity_stiffness, dt))
         if -0.05 <= shortfall <= 0.0:
-            break
+            return gains
         aim += shortfall + 0.02
-    else:
-        raise DesignError(
-            f"no PD reaches {phase_margin_deg:g} deg phase margin on every joint at crossover "
-            f"{crossover:g} rad/s; lower crossover_frequency"
-        )
-    worst = min(m.gain_margin for m in result)
-    if worst < gain_margin_db:
-        # Integral action lowers the gain margin at low frequency (the loop is conditionally
-        # stable with it), so a longer T_i is a remedy too.
-        remedy = ", or lengthen integral_time" if integral_time > 0.0 else ""
-        raise DesignError(
-            f"gain margin {worst:.1f} dB < the required {gain_margin_db:g} dB at crossover "
-            f"{crossover:g} rad/s; lower crossover_frequency or dt{remedy}"
-        )
-    return gains, result
+    return None
+
+
+def exact_margins(gains, mass, gravity_stiffness, dt, delay_steps=DESIGN_DELAY_STEPS):
+    """([DiscreteMargins] per joint, DiscreteMargins of the MIMO loop) on the exact discrete loop."""
+    loop = DiscreteLoop(mass, gravity_stiffness, gains, dt, delay_steps)
+    return [loop.joint_margins(i) for i in range(loop.n)], loop.mimo_margins()
+
+
+def missed_bound(joints, mimo, phase_margin_bound, gain_margin_db):
+    """The first bound the margins miss, as a phrase, or None."""
+    for margin in joints + [mimo]:
+        if not margin.spectral_radius < 1.0:
+            return f"the closed loop is unstable (spectral radius {margin.spectral_radius:.4f})"
+    for label, key, bound, unit in (
+        ("phase margin", "phase_margin", phase_margin_bound, "deg"),
+        ("upper gain margin", "upper_gain_margin", gain_margin_db, "dB"),
+        ("lower gain margin", "lower_gain_margin", gain_margin_db, "dB"),
+    ):
+        worst = min(getattr(m, key) for m in joints)
+        if worst < bound:
+            return f"{label} {worst:.2f} {unit} < the required {bound:g} {unit}"
+    return None
+
+
+def design_for_margins(
+    mass,
+    gravity_stiffness,
+    dt,
+    crossover,
+    phase_margin_deg,
+    gain_margin_db,
+    integral_time=0.0,
+    phase_margin_bound=None,
+    delay_steps=DESIGN_DELAY_STEPS,
+    with_mimo=False,
+):
+    """(PdGains, [DiscreteMargins] per joint) meeting every bound on the exact discrete loop.
+
+    The gains are the closed form aimed at `phase_margin_deg` on the continuous model
+    (_reaimed); every margin is then taken on the exact discrete loop (discrete_loop):
+    phase margin >= `phase_margin_bound` (default: the aim less the re-aim's 0.05 deg),
+    upper and lower gain margins >= `gain_margin_db`, a stable closed loop. A phase margin
+    short of its bound raises the aim (1 deg steps). At a given crossover and dt the phase
+    margin fixes both PD gains, and more of it lowers both gain margins, so a missed gain
+    margin is a DesignError naming the bound missed and the crossover_frequency range
+    that meets every bound (or dt when none does). `with_mimo` adds the MIMO
+    loop's DiscreteMargins as a third value.
+    """
+    bound = phase_margin_deg - 0.05 if phase_margin_bound is None else phase_margin_bound
+    first_miss = None
+    for aim in [phase_margin_deg] + list(np.arange(np.ceil(phase_margin_deg) + 1.0, 86.0, 1.0)):
+        try:
+            gains = _reaimed(mass, gravity_stiffness, dt, crossover, aim, integral_time)
+        except DesignError:
+            if first_miss is None:
+                raise
+            break
+        if gains is None:
+            miss = f"no PD reaches {aim:g} deg phase margin on every joint"
+        else:
+            joints, mimo = exact_margins(gains, mass, gravity_stiffness, dt, delay_steps)
+            miss = missed_bound(joints, mimo, bound, gain_margin_db)
+            if miss is None:
+                return (gains, joints, mimo) if with_mimo else (gains, joints)
+        first_miss = first_miss or miss
+        if gains is not None and not miss.startswith("phase margin"):
+            break  # more phase margin lowers both gain margins: only the crossover can help
+    remedy = _working_crossovers(
+        mass, gravity_stiffness, dt, phase_margin_deg, gain_margin_db, integral_time, bound, delay_steps
+    )
+    raise DesignError(f"{first_miss} at crossover_frequency {crossover:g} rad/s and dt {dt:g} s; {remedy}")
+
+
+def _meets(mass, gravity_stiffness, dt, crossover, aim, gain_margin_db, integral_time, bound, delay_steps):
+    try:
+        gains = _reaimed(mass, gravity_stiffness, dt, crossover, aim, integral_time)
+    except DesignError:
+        return False
+    if gains is None:
+        return False
+    joints, mimo = exact_margins(gains, mass, gravity_stiffness, dt, delay_steps)
+    return missed_bound(joints, mimo, bound, gain_margin_db) is None
+
+
+def _working_crossovers(mass, gravity_stiffness, dt, aim, gain_margin_db, integral_time, bound, delay_steps):
+    """What would meet the bounds: the crossover_frequency range (on a log scan), else the
+    largest dt (of a few fractions of this one) that does at this crossover."""
+    case = (aim, gain_margin_db, integral_time, bound, delay_steps)
+    works = [w for w in np.geomspace(0.5, 100.0, 40) if _meets(mass, gravity_stiffness, dt, w, *case)]
+    if works:
+        middle = works[len(works) // 2]
+        return f"use crossover_frequency in [{works[0]:.3g}, {works[-1]:.3g}] rad/s (e.g. {middle:.3g})"
+    for fraction in (0.8, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1):
+        for crossover in np.geomspace(0.5, 100.0, 12):
+            if _meets(mass, gravity_stiffness, fraction * dt, crossover, *case):
+                return (
+                    f"no crossover_frequency in [0.5, 100] rad/s meets them at this dt: use dt <= "
+                    f"{fraction * dt:g} s (with crossover_frequency {crossover:.3g} rad/s) or a lower gain_margin"
+                )
+    extra = ", or lengthen integral_time" if integral_time > 0.0 else ""
+    return f"no crossover_frequency in [0.5, 100] rad/s meets them even at dt/10: lower gain_margin{extra}"
 
 
 def meets_margins_decoupled(dt, crossover, phase_margin_deg, gain_margin_db, integral_time):

@@ -20,13 +20,13 @@ DRIFT_ALLOWANCE = 1.0  # [deg]
 
 
 class SetpointLinearisation:
-    """M(q*), K_g(q*), G(q*) and the PdGains with their per-joint LoopMargins."""
+    """M(q*), K_g(q*), G(q*) and the PdGains with their DiscreteMargins (per joint, MIMO)."""
 
     def __init__(self, arm, params):
         self.arm = arm
         self.params = params
         self.design_point = None
-        self.gains = self.margins = self.mass = self.stiffness = None
+        self.gains = self.margins = self.mimo_margins = self.mass = self.stiffness = None
         self.gravity = None
 
     def design_for(self, target):
@@ -37,7 +37,7 @@ class SetpointLinearisation:
             p = self.params
             mass = self.arm.mass_matrix(target)
             stiffness = gravity_stiffness(self.arm, target)
-            gains, margins = design_for_margins(
+            gains, margins, mimo = design_for_margins(
                 mass,
                 stiffness,
                 p["dt"],
@@ -45,8 +45,10 @@ class SetpointLinearisation:
                 p["phase_margin"] + DRIFT_ALLOWANCE,
                 p["gain_margin"],
                 p["integral_time"],
+                phase_margin_bound=p["phase_margin"],
+                with_mimo=True,
             )
             self.design_point, self.mass, self.stiffness = target.copy(), mass, stiffness
-            self.gains, self.margins = gains, margins
+            self.gains, self.margins, self.mimo_margins = gains, margins, mimo
         self.gravity = gravity_torque(self.arm, target)
         return redesign

@@ -94,10 +94,11 @@ def test_three_dof_design_meets_the_margins_on_every_joint_and_is_stable_when_sa
     q = np.array(target)
     mass, stiffness = arm.mass_matrix(q), gravity_stiffness(arm, q)
     gains, margins = design_for_margins(mass, stiffness, DT, 10.0, 60.0, 10.0)
-    # Re-aimed until the worst joint has the requested margin (the others have more).
-    assert 60.0 <= min(m.phase_margin for m in margins) <= 60.1
+    # Re-aimed until the worst joint has the requested margin (the others have more); the
+    # margins are the exact discrete loop's, within the re-aim's 0.05 deg of the continuous model's.
+    assert 59.95 <= min(m.phase_margin for m in margins) <= 60.1
     assert all(m.gain_margin >= 10.0 for m in margins)
-    worst = min(m.gain_margin for m in margins)
+    worst = min(m.upper_gain_margin for m in margins)
     factor = 10 ** (worst / 20)
     assert sampled_closed_loop_radius(mass, stiffness, gains.stiffness, gains.damping, DT) < 1.0
     assert (

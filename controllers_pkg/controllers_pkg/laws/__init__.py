@@ -9,6 +9,7 @@ ParameterError naming it and its allowed range.
 from collections.abc import Mapping
 from typing import Any
 
+import numpy as np
 from arm_dynamics_pkg.arm import Arm
 from arm_dynamics_pkg.simulator_parameters import check_hold_damping
 from shipsim_common.parameter_spec import ParameterError, ParameterSpec, resolve
@@ -22,6 +23,7 @@ from controllers_pkg.laws.ship_ff import ShipFeedforwardLaw
 from controllers_pkg.controller_parameters import LAW_PARAMETERS
 from controllers_pkg.pd_design import (
     DesignError,
+    design_for_margins,
     loop_delay,
     meets_margins_decoupled,
     minimum_integral_time,
@@ -83,6 +85,22 @@ def _check_design(values):
     except DesignError as error:
         advice = _integral_time_advice(values) if error.parameter == "integral_time" else ""
         raise ParameterError(error.parameter, f"{error}{advice}") from None
+    # Every margin on the exact discrete loop of a decoupled joint (unit mass, no gravity
+    # stiffness): what holds for any arm before its setpoint is known. The arm's own loop
+    # (its gravity stiffness sets the lower gain margin) is checked when the law designs.
+    unit = np.eye(1)
+    try:
+        design_for_margins(
+            unit, 0.0 * unit, dt, crossover, margin, values["gain_margin"], values["integral_time"], margin
+        )
+    except DesignError as error:
+        if values["integral_time"] > 0.0 and not meets_margins_decoupled(
+            dt, crossover, margin, values["gain_margin"], 0.0
+        ):
+            raise ParameterError(error.parameter, str(error)) from None
+        if values["integral_time"] > 0.0:
+            raise ParameterError("integral_time", f"{error}{_integral_time_advice(values)}") from None
+        raise ParameterError(error.parameter, str(error)) from None
 
 
 def _integral_time_advice(values):
