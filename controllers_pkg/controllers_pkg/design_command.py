@@ -16,6 +16,7 @@ from shipsim_common.parameter_spec import ParameterError
 
 from controllers_pkg.laws import resolve_law_parameters
 from controllers_pkg.controller_parameters import PD_DESIGN, SAMPLING
+from controllers_pkg.discrete_loop import DESIGN_DELAY_STEPS
 from controllers_pkg.pd_design import DesignError
 from controllers_pkg.setpoint_linearisation import DRIFT_ALLOWANCE, REDESIGN_DISTANCE, SetpointLinearisation
 from controllers_pkg.setpoints import Setpoint, SetpointRefused, SetpointResolver
@@ -41,8 +42,10 @@ def build_parser():
     parser = argparse.ArgumentParser(
         prog="pd_design",
         description="Design the pd controller's gains from the arm linearised at a setpoint (mass matrix M(q*) and "
-        "gravity stiffness dG/dq at q*) and print each joint's loop margins, including the zero-order "
-        "hold and one step of computation delay.",
+        "gravity stiffness dG/dq at q*) and print every loop margin on the exact discrete loop (zero-order "
+        "hold, one step of computation delay): per joint with the others closed and for the MIMO loop, the "
+        "phase margin, upper and lower gain margins (a gain reduction destabilises an open-loop unstable "
+        "joint), delay margin, the closed-loop spectral radius, and which margin limits each joint.",
         epilog="Example: pd_design --payload-mass 226.8 --joint-target 0 0.3 0.2 --crossover-frequency 10",
     )
     target = parser.add_mutually_exclusive_group()
@@ -72,8 +75,12 @@ def _setpoint(args, arm):
     return SetpointResolver(arm).request(Setpoint("joint", target), target)
 
 
+def _db(value):
+    return f"{value:.2f}" if np.isfinite(value) else "none"
+
+
 def report(arm, target, design, params):
-    """The printed design: setpoint, loop rates, gains, per-joint margins."""
+    """The printed design: setpoint, loop rates, gains, every margin per joint and MIMO."""
     gains = design.gains
     lines = [
         f"pd design at q* = {np.round(target, 4).tolist()} rad, dt = {params['dt']:g} s, "
@@ -82,15 +89,25 @@ def report(arm, target, design, params):
         f"(Kp = M a - dG/dq, Kd = M d), crossover {gains.crossover_frequency:g} rad/s",
         f"aimed at {params['phase_margin'] + DRIFT_ALLOWANCE:g} deg so that {params['phase_margin']:g} deg holds "
         f"while the target stays within {REDESIGN_DISTANCE:g} rad of q* (gains kept there)",
+        f"margins on the exact discrete loop (zero-order hold, {DESIGN_DELAY_STEPS} step of computation "
+        f"delay), each joint's loop broken with the others closed; bounds: phase >= "
+        f"{params['phase_margin']:g} deg, upper and lower gain >= {params['gain_margin']:g} dB",
+        f"closed-loop spectral radius {design.mimo_margins.spectral_radius:.4f} (< 1: stable)",
         "",
-        f"{'joint':<14}{'Kp_ii N m/rad':>15}{'Kd_ii N m s/rad':>17}{'crossover rad/s':>17}"
-        f"{'phase margin deg':>18}{'gain margin dB':>16}{'at rad/s':>10}",
+        f"{'joint':<10}{'Kp_ii N m/rad':>14}{'Kd_ii N m s/rad':>16}{'crossover rad/s':>16}"
+        f"{'phase deg':>10}{'upper dB':>9}{'at rad/s':>10}{'lower dB':>9}{'at rad/s':>10}"
+        f"{'delay ms':>9}  limiting",
     ]
-    for i, (name, margin) in enumerate(zip(arm.joint_names, design.margins)):
+    rows = [(name, margin, i) for i, (name, margin) in enumerate(zip(arm.joint_names, design.margins))]
+    rows.append(("MIMO", design.mimo_margins, None))
+    for name, margin, i in rows:
+        kp = f"{gains.stiffness[i, i]:.5g}" if i is not None else "-"
+        kd = f"{gains.damping[i, i]:.5g}" if i is not None else "-"
         lines.append(
-            f"{name:<14}{gains.stiffness[i, i]:>15.5g}{gains.damping[i, i]:>17.5g}"
-            f"{margin.crossover_frequency:>17.4g}{margin.phase_margin:>18.2f}{margin.gain_margin:>16.2f}"
-            f"{margin.phase_crossover_frequency:>10.4g}"
+            f"{name:<10}{kp:>14}{kd:>16}{margin.crossover_frequency:>16.4g}{margin.phase_margin:>10.2f}"
+            f"{_db(margin.upper_gain_margin):>9}{margin.upper_frequency:>10.4g}"
+            f"{_db(margin.lower_gain_margin):>9}{margin.lower_frequency:>10.4g}"
+            f"{margin.delay_margin * 1e3:>9.1f}  {margin.limiting(params['phase_margin'], params['gain_margin'])}"
         )
     lines += [
         "",

@@ -249,7 +249,7 @@ def _siso_margins(transfer, omega, radius):
     # −180° crossings: Im L changes sign where Re L < 0, and the real end points ω = 0, π/T.
     for end in (0, len(omega) - 1):
         if values[end].real < 0.0 and abs(values[end].imag) < 1e-3 * abs(values[end].real):
-            candidates.append((-1.0 / values[end].real, omega[end]))
+            candidates.append((-1.0 / values[end].real, 0.0 if end == 0 else omega[end]))
     imag = values.imag
     for i in np.nonzero(np.sign(imag[:-1]) * np.sign(imag[1:]) < 0)[0]:
         w = brentq(lambda x: transfer(x)[0].imag, omega[i], omega[i + 1], xtol=1e-12)
@@ -266,3 +266,60 @@ def _siso_margins(transfer, omega, radius):
             phase_margin, w_c = pm, w
         delay = min(delay, theta)
     return DiscreteMargins(phase_margin, w_c, upper, upper_w, lower, lower_w, delay, radius)
+
+
+def learning_filter_response(loop, learning_gain, omega):
+    """B(e^{jωT}) (m, n, n) of the RLC memory: k_r [M (z − 2 + z⁻¹)/T² + K_d (z − z⁻¹)/(2T) + K_p + K_g]
+    (repetitive_learning.RepetitiveMemory.set_learning_filter)."""
+    z = np.exp(1j * np.asarray(omega, dtype=float) * loop.dt)[:, None, None]
+    dt, gains = loop.dt, loop.gains
+    return learning_gain * (
+        loop.mass[None] * (z - 2.0 + 1.0 / z) / dt**2
+        + gains.damping[None] * (z - 1.0 / z) / (2.0 * dt)
+        + (gains.stiffness + loop.gravity_stiffness)[None]
+    )
+
+
+def q_filter_response(q_cutoff_hz, dt, omega):
+    """The zero-phase q filter's (real) response at ω [rad/s]."""
+    from controllers_pkg.repetitive_learning import q_filter_weights
+
+    weights = q_filter_weights(q_cutoff_hz, dt)
+    j = np.arange(len(weights)) - (len(weights) - 1) // 2
+    return np.cos(np.outer(np.asarray(omega, dtype=float), j) * dt) @ weights
+
+
+def learning_frequencies(dt, points=2000):
+    """0 … π/T [rad/s]."""
+    return np.linspace(0.0, np.pi / dt, points)
+
+
+def learning_spectrum(loop, q_cutoff_hz, learning_gain, omega=None):
+    """(ω, σ_max[Q(I − B·H)](ω)): the factor the learned error's spectrum is multiplied by
+    each period (Srinivasan & Shaw's regeneration spectrum, MIMO)."""
+    omega = learning_frequencies(loop.dt) if omega is None else np.asarray(omega, dtype=float)
+    if loop._pole_at_one:
+        omega = np.where(omega == 0.0, np.pi / loop.dt * 1e-7, omega)
+    response = learning_filter_response(loop, learning_gain, omega) @ loop.error_response(omega)
+    sigma = np.linalg.svd(np.eye(loop.n)[None] - response, compute_uv=False)[:, 0]
+    return omega, np.abs(q_filter_response(q_cutoff_hz, loop.dt, omega)) * sigma
+
+
+def learning_condition(loop, q_cutoff_hz, learning_gain):
+    """max over ω of σ_max[Q(I − B·H)]: < 1 is the condition for the learning to converge."""
+    return float(learning_spectrum(loop, q_cutoff_hz, learning_gain)[1].max())
+
+
+def largest_converging(condition, value, smallest, resolution=1e-3):
+    """The largest x in [smallest, value] with condition(x) < 1 (bisection, taken as
+    monotone; rounded down to 2 significant digits, which leaves room for the arm's own loop
+    when the condition was taken on a decoupled joint), None when not even `smallest` converges."""
+    if condition(smallest) >= 1.0:
+        return None
+    low, high = smallest, value
+    while high - low > resolution * high:
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if condition(middle) < 1.0 else (low, middle)
+    digits = 1 - int(np.floor(np.log10(low)))
+    rounded = np.floor(low * 10**digits) / 10**digits
+    return float(rounded if rounded > 0 else low)

@@ -9,6 +9,53 @@ from operator import mul
 import numpy as np
 
 from controllers_pkg.delay_line import DelayLine
+from controllers_pkg.discrete_loop import DiscreteLoop, largest_converging, learning_condition
+
+# The smallest q_filter_cutoff [Hz] searched for one that converges.
+_SMALLEST_CUTOFF = 0.05
+
+
+def decoupled_loop(values):
+    """The exact discrete loop of a decoupled joint (unit mass, no gravity stiffness) with
+    the gains of the pd design for `values` (the law's parameters): the loop the learning
+    condition is checked on before the arm's setpoint is known."""
+    from controllers_pkg.pd_design import design_pd
+    from controllers_pkg.setpoint_linearisation import DRIFT_ALLOWANCE
+
+    unit = np.eye(1)
+    gains = design_pd(
+        unit,
+        0.0 * unit,
+        values["dt"],
+        values["crossover_frequency"],
+        values["phase_margin"] + DRIFT_ALLOWANCE,
+        values["integral_time"],
+    )
+    return DiscreteLoop(unit, 0.0 * unit, gains, values["dt"])
+
+
+def learning_refusal(loop, cutoff_hz, learning_gain):
+    """None when the learning converges on `loop` (max over ω of σ_max[Q(I − B·H)] < 1),
+    else (parameter, one-line reason with the largest q_filter_cutoff that converges)."""
+    condition = learning_condition(loop, cutoff_hz, learning_gain)
+    if condition < 1.0:
+        return None
+    reason = (
+        f"{cutoff_hz:g} Hz makes the learning diverge: max over frequency of sigma_max[Q(I - B H)] = "
+        f"{condition:.3f} >= 1 on the discrete closed loop (learning_gain {learning_gain:g}, dt {loop.dt:g} s)"
+    )
+    largest = largest_converging(
+        lambda c: learning_condition(loop, c, learning_gain), cutoff_hz, _SMALLEST_CUTOFF
+    )
+    if largest is not None:
+        return "q_filter_cutoff", f"{reason}; the largest q_filter_cutoff that converges is {largest:g} Hz"
+    gain = largest_converging(lambda k: learning_condition(loop, cutoff_hz, k), learning_gain, 1e-3)
+    if gain is not None:
+        return "learning_gain", f"{reason}; the largest learning_gain that converges is {gain:g}"
+    return (
+        "q_filter_cutoff",
+        f"{reason}; no q_filter_cutoff or learning_gain converges: lower crossover_frequency",
+    )
 
 
 def q_filter_weights(cutoff_hz, dt):

@@ -195,11 +195,15 @@ def test_design_command_prints_margins_per_joint_and_refuses_bad_input():
     rows = {
         line.split()[0]: line.split()
         for line in done.stdout.splitlines()
-        if line.split()[:1] in (["slew"], ["shoulder"], ["elbow"])
+        if line.split()[:1] in (["slew"], ["shoulder"], ["elbow"], ["MIMO"])
     }
-    assert set(rows) == {"slew", "shoulder", "elbow"}
+    assert set(rows) == {"slew", "shoulder", "elbow", "MIMO"}
     for row in rows.values():
-        assert float(row[4]) >= 60.0 and float(row[5]) >= 10.0  # phase margin, gain margin columns
+        assert float(row[4]) >= 60.0 and float(row[5]) >= 10.0  # phase margin, upper gain margin columns
+        assert row[7] == "none" or float(row[7]) >= 10.0  # lower gain margin
+        assert row[-1] in ("phase", "gain")  # "upper gain" / "lower gain" / "phase"
+    assert float(rows["shoulder"][7]) == pytest.approx(14.4, abs=0.1)  # a gain reduction limits it
+    assert "spectral radius" in done.stdout
     bad = _design_command("--crossover-frequency", "50")
     assert bad.returncode == 2 and "crossover_frequency" in bad.stderr and "34.9" in bad.stderr
     assert len(bad.stderr.strip().splitlines()) == 1

@@ -29,7 +29,7 @@ from controllers_pkg.pd_design import (
     minimum_integral_time,
     rate_gains,
 )
-from controllers_pkg.repetitive_learning import shortest_delay
+from controllers_pkg.repetitive_learning import decoupled_loop, learning_refusal, shortest_delay
 from controllers_pkg.setpoint_linearisation import DRIFT_ALLOWANCE
 
 __all__ = [
@@ -128,6 +128,9 @@ def _check_learning(values):
             "q_filter_cutoff",
             f"{cutoff:g} Hz is above the Nyquist frequency {0.5 / dt:g} Hz of dt = {dt:g} s",
         )
+    problem = learning_refusal(decoupled_loop(values), cutoff, values["learning_gain"])
+    if problem is not None:
+        raise ParameterError(*problem)
     shortest = shortest_delay(cutoff, dt)
     low, high = values.get("period_min", shortest), values.get("period_max", float("inf"))
     if "period_min" in values and low < shortest:

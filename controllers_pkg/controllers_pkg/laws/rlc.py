@@ -8,8 +8,9 @@ memory: what was learned compensates the deck's disturbance, which changes littl
 a small move, and is relearned within a few periods after a large one.
 """
 
+from controllers_pkg.discrete_loop import DiscreteLoop, learning_condition
 from controllers_pkg.laws.pd import PdLaw
-from controllers_pkg.repetitive_learning import RepetitiveMemory
+from controllers_pkg.repetitive_learning import RepetitiveMemory, learning_refusal
 
 
 class RepetitiveLearningLaw(PdLaw):
@@ -21,6 +22,7 @@ class RepetitiveLearningLaw(PdLaw):
         super().__init__(arm, params)
         self.delay = params["delay_period"]
         self.retention = 1.0
+        self.learning_condition = None  # max σ_max[Q(I − B·H)] at the design point, < 1
         self.memory = RepetitiveMemory(
             self.joint_count,
             params["dt"],
@@ -35,6 +37,15 @@ class RepetitiveLearningLaw(PdLaw):
     def _target_changed(self, target):
         if super()._target_changed(target):
             design = self.linearisation
+            # The learning condition on the arm's own discrete loop at this setpoint (MIMO).
+            loop = DiscreteLoop(design.mass, design.stiffness, design.gains, self.params["dt"])
+            problem = learning_refusal(loop, self.params["q_filter_cutoff"], self.params["learning_gain"])
+            if problem is not None:
+                design.design_point = None  # redesign at the next target
+                raise ValueError(f"{problem[0]}: {problem[1]}")
+            self.learning_condition = learning_condition(
+                loop, self.params["q_filter_cutoff"], self.params["learning_gain"]
+            )
             # Kp + K_g = M·a: the closed loop's stiffness, what b(s) inverts along with M s² and Kd s.
             self.memory.set_learning_filter(
                 design.mass, design.gains.damping, design.gains.stiffness + design.stiffness
