@@ -17,6 +17,7 @@ EXECUTABLES = {
     "ship_ff": "controllers_pkg.ship_ff_node:main",
     "gravity_hold": "controllers_pkg.gravity_hold_node:main",
     "pd_design": "controllers_pkg.design_command:main",
+    "rlc_design": "controllers_pkg.rlc_design_command:main",
 }
 
 

@@ -10,6 +10,7 @@ from conftest import PACKAGES, ROOT
 COMMANDS = {
     "sea_stats",
     "pd_design",
+    "rlc_design",
     "analyze",
     "run_inprocess",
     "demo",

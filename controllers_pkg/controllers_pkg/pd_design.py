@@ -240,7 +240,16 @@ def design_for_margins(
     remedy = _working_crossovers(
         mass, gravity_stiffness, dt, phase_margin_deg, gain_margin_db, integral_time, bound, delay_steps
     )
-    raise DesignError(f"{first_miss} at crossover_frequency {crossover:g} rad/s and dt {dt:g} s; {remedy}")
+    parameter = (
+        "crossover_frequency"
+        if remedy.startswith("use crossover")
+        else "dt"
+        if "use dt" in remedy
+        else "gain_margin"
+    )
+    raise DesignError(
+        f"{first_miss} at crossover_frequency {crossover:g} rad/s and dt {dt:g} s; {remedy}", parameter
+    )
 
 
 def _meets(mass, gravity_stiffness, dt, crossover, aim, gain_margin_db, integral_time, bound, delay_steps):

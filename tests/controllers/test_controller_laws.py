@@ -208,7 +208,7 @@ def test_time_going_back_restarts_the_law(arm, deck):
 
 
 def test_a_law_that_cannot_be_designed_at_the_arm_position_falls_back_to_the_safe_command(arm):
-    law = make_law("pd", {"gain_margin": 40.0}, arm)  # no PD at 10 rad/s has 40 dB
+    law = make_law("pd", {"gain_margin": 16.0}, arm)  # the shoulder's lower gain margin at Q is 14.4 dB
     tau = law.update(0.0, Q, V, None)
     assert "gain margin" in law.last_fault and "safe command" in law.last_fault
     assert np.allclose(tau, gravity_hold_torque(arm, Q, V))

@@ -179,8 +179,11 @@ def test_a_law_whose_design_misses_a_bound_does_not_start():
         law.set_target(np.array(TARGETS[0]))
     with pytest.raises(ParameterError) as refused:
         make_law("pd", {"gain_margin": 25.0}, arm)  # not even the decoupled loop has 25 dB
-    assert refused.value.name == "gain_margin" or "crossover_frequency" in str(refused.value)
-    assert "\n" not in str(refused.value)
+    text = str(refused.value)
+    assert refused.value.name == "crossover_frequency" and "\n" not in text
+    suggested = float(re.search(r"\(e\.g\. ([0-9.]+)\)", text).group(1))
+    assert suggested < 10.0  # a lower crossover has less delay phase at the phase crossover
+    make_law("pd", {"gain_margin": 25.0, "crossover_frequency": suggested}, arm)
 
 
 def test_exact_margins_of_delay_zero_are_the_simulated_loops():

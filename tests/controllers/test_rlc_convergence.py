@@ -90,3 +90,21 @@ def test_the_learned_error_decays_per_period_as_the_condition_predicts(tone_hz):
     ratios = change[4:] / change[3:-1]
     assert np.all(ratios <= condition + 0.01)
     assert np.median(ratios) == pytest.approx(predicted, abs=0.03)
+
+
+def test_rlc_design_prints_the_condition_and_plots_it(tmp_path, capsys):
+    from controllers_pkg import rlc_design_command
+
+    assert rlc_design_command.main(["--joint-target", "0", "0.3", "0.2", "--output", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert re.search(r"max sigma_max\[Q\(I - B H\)\] = 0\.500\d at .* converges \(margin \+0\.49", out)
+    assert "largest q_filter_cutoff that converges: 24 Hz" in out
+    assert (tmp_path / "rlc_condition.png").stat().st_size > 10_000
+    assert rlc_design_command.main(["--joint-target", "0", "0.3", "0.2", "--q-filter-cutoff", "30"]) == 1
+    assert "DIVERGES" in capsys.readouterr().out
+    assert rlc_design_command.main(["--learning-gain", "2"]) == 2
+    err = capsys.readouterr().err
+    assert "learning_gain" in err and len(err.strip().splitlines()) == 1
+    with pytest.raises(SystemExit):
+        rlc_design_command.main(["--help"])
+    assert "Srinivasan" in capsys.readouterr().out
