@@ -289,7 +289,7 @@ def q_filter_response(q_cutoff_hz, dt, omega):
     return np.cos(np.outer(np.asarray(omega, dtype=float), j) * dt) @ weights
 
 
-def learning_frequencies(dt, points=2000):
+def learning_frequencies(dt, points=1000):
     """0 … π/T [rad/s]."""
     return np.linspace(0.0, np.pi / dt, points)
 

@@ -34,10 +34,12 @@ def decoupled_loop(values):
     return DiscreteLoop(unit, 0.0 * unit, gains, values["dt"])
 
 
-def learning_refusal(loop, cutoff_hz, learning_gain):
-    """None when the learning converges on `loop` (max over ω of σ_max[Q(I − B·H)] < 1),
-    else (parameter, one-line reason with the largest q_filter_cutoff that converges)."""
-    condition = learning_condition(loop, cutoff_hz, learning_gain)
+def learning_refusal(loop, cutoff_hz, learning_gain, condition=None):
+    """None when the learning converges on `loop` (max over ω of σ_max[Q(I − B·H)] < 1,
+    `condition` when already computed), else (parameter, one-line reason with the largest
+    q_filter_cutoff that converges)."""
+    if condition is None:
+        condition = learning_condition(loop, cutoff_hz, learning_gain)
     if condition < 1.0:
         return None
     reason = (

@@ -1,6 +1,7 @@
 """The arm linearised at the joint target, and the PD designed on it (pd_design).
 
-Redesigning costs milliseconds, so the gains are kept while the target stays within
+Redesigning costs about 0.1 s (every margin of the exact discrete loop is checked,
+pd_design.design_for_margins), so the gains are kept while the target stays within
 REDESIGN_DISTANCE of where they were designed (a target that swings with the deck, or
 the position an inactive controller holds, keeps its gains); the gravity torque G(q*)
 fed forward is recomputed for every target. So that the requested phase margin holds

@@ -39,13 +39,13 @@ class RepetitiveLearningLaw(PdLaw):
             design = self.linearisation
             # The learning condition on the arm's own discrete loop at this setpoint (MIMO).
             loop = DiscreteLoop(design.mass, design.stiffness, design.gains, self.params["dt"])
-            problem = learning_refusal(loop, self.params["q_filter_cutoff"], self.params["learning_gain"])
+            cutoff, gain = self.params["q_filter_cutoff"], self.params["learning_gain"]
+            condition = learning_condition(loop, cutoff, gain)
+            problem = learning_refusal(loop, cutoff, gain, condition)
             if problem is not None:
                 design.design_point = None  # redesign at the next target
                 raise ValueError(f"{problem[0]}: {problem[1]}")
-            self.learning_condition = learning_condition(
-                loop, self.params["q_filter_cutoff"], self.params["learning_gain"]
-            )
+            self.learning_condition = condition
             # Kp + K_g = M·a: the closed loop's stiffness, what b(s) inverts along with M s² and Kd s.
             self.memory.set_learning_filter(
                 design.mass, design.gains.damping, design.gains.stiffness + design.stiffness
