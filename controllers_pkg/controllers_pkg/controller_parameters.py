@@ -52,7 +52,9 @@ PD_DESIGN = [
     ParameterSpec(
         "gain_margin",
         10.0,
-        "smallest gain margin [dB] accepted (the paper: 10 dB); a design below it is refused",
+        "smallest gain margin [dB] accepted, upper and lower (a gain reduction that destabilises a joint "
+        "the gravity stiffness makes open-loop unstable), on the exact discrete loop (the paper: 10 dB); "
+        "a design below it is refused, naming the crossover_frequency or dt that meets it",
         minimum=0.0,
         maximum=60.0,
     ),
