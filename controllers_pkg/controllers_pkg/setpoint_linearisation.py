@@ -1,6 +1,7 @@
 """The arm linearised at the joint target, and the PD designed on it (pd_design).
 
-Redesigning costs milliseconds, so the gains are kept while the target stays within
+Redesigning costs about 0.1 s (every margin of the exact discrete loop is checked,
+pd_design.design_for_margins), so the gains are kept while the target stays within
 REDESIGN_DISTANCE of where they were designed (a target that swings with the deck, or
 the position an inactive controller holds, keeps its gains); the gravity torque G(q*)
 fed forward is recomputed for every target. So that the requested phase margin holds
@@ -20,13 +21,13 @@ DRIFT_ALLOWANCE = 1.0  # [deg]
 
 
 class SetpointLinearisation:
-    """M(q*), K_g(q*), G(q*) and the PdGains with their per-joint LoopMargins."""
+    """M(q*), K_g(q*), G(q*) and the PdGains with their DiscreteMargins (per joint, MIMO)."""
 
     def __init__(self, arm, params):
         self.arm = arm
         self.params = params
         self.design_point = None
-        self.gains = self.margins = self.mass = self.stiffness = None
+        self.gains = self.margins = self.mimo_margins = self.mass = self.stiffness = None
         self.gravity = None
 
     def design_for(self, target):
@@ -37,7 +38,7 @@ class SetpointLinearisation:
             p = self.params
             mass = self.arm.mass_matrix(target)
             stiffness = gravity_stiffness(self.arm, target)
-            gains, margins = design_for_margins(
+            gains, margins, mimo = design_for_margins(
                 mass,
                 stiffness,
                 p["dt"],
@@ -45,8 +46,10 @@ class SetpointLinearisation:
                 p["phase_margin"] + DRIFT_ALLOWANCE,
                 p["gain_margin"],
                 p["integral_time"],
+                phase_margin_bound=p["phase_margin"],
+                with_mimo=True,
             )
             self.design_point, self.mass, self.stiffness = target.copy(), mass, stiffness
-            self.gains, self.margins = gains, margins
+            self.gains, self.margins, self.mimo_margins = gains, margins, mimo
         self.gravity = gravity_torque(self.arm, target)
         return redesign

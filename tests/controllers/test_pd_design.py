@@ -94,10 +94,11 @@ def test_three_dof_design_meets_the_margins_on_every_joint_and_is_stable_when_sa
     q = np.array(target)
     mass, stiffness = arm.mass_matrix(q), gravity_stiffness(arm, q)
     gains, margins = design_for_margins(mass, stiffness, DT, 10.0, 60.0, 10.0)
-    # Re-aimed until the worst joint has the requested margin (the others have more).
-    assert 60.0 <= min(m.phase_margin for m in margins) <= 60.1
+    # Re-aimed until the worst joint has the requested margin (the others have more); the
+    # margins are the exact discrete loop's, within the re-aim's 0.05 deg of the continuous model's.
+    assert 59.95 <= min(m.phase_margin for m in margins) <= 60.1
     assert all(m.gain_margin >= 10.0 for m in margins)
-    worst = min(m.gain_margin for m in margins)
+    worst = min(m.upper_gain_margin for m in margins)
     factor = 10 ** (worst / 20)
     assert sampled_closed_loop_radius(mass, stiffness, gains.stiffness, gains.damping, DT) < 1.0
     assert (
@@ -194,11 +195,15 @@ def test_design_command_prints_margins_per_joint_and_refuses_bad_input():
     rows = {
         line.split()[0]: line.split()
         for line in done.stdout.splitlines()
-        if line.split()[:1] in (["slew"], ["shoulder"], ["elbow"])
+        if line.split()[:1] in (["slew"], ["shoulder"], ["elbow"], ["MIMO"])
     }
-    assert set(rows) == {"slew", "shoulder", "elbow"}
+    assert set(rows) == {"slew", "shoulder", "elbow", "MIMO"}
     for row in rows.values():
-        assert float(row[4]) >= 60.0 and float(row[5]) >= 10.0  # phase margin, gain margin columns
+        assert float(row[4]) >= 60.0 and float(row[5]) >= 10.0  # phase margin, upper gain margin columns
+        assert row[7] == "none" or float(row[7]) >= 10.0  # lower gain margin
+        assert row[-1] in ("phase", "gain")  # "upper gain" / "lower gain" / "phase"
+    assert float(rows["shoulder"][7]) == pytest.approx(14.4, abs=0.1)  # a gain reduction limits it
+    assert "spectral radius" in done.stdout
     bad = _design_command("--crossover-frequency", "50")
     assert bad.returncode == 2 and "crossover_frequency" in bad.stderr and "34.9" in bad.stderr
     assert len(bad.stderr.strip().splitlines()) == 1
