@@ -101,6 +101,7 @@ def tmux_start(plan, log_dir, session, paused=False, socket=None):
         target = f"={session}:{spec.name}"
         log = (log_dir / f"{spec.name}.log").resolve()
         tmux(socket, "pipe-pane", "-t", target, f"cat >> {shlex.quote(str(log))}")
+        _wait_for_prompt(socket, target)
         tmux(socket, "send-keys", "-t", target, node_command(spec, params, runner), "Enter")
         if spec.name == "recorder":
             time.sleep(1.0)  # the recorder listens before the others publish
@@ -109,7 +110,13 @@ def tmux_start(plan, log_dir, session, paused=False, socket=None):
     listing = (log_dir / "control.txt").resolve()
     listing.write_text("".join(f"# {comment}\n{command}\n" for comment, command in lines))
     target = f"={session}:control"
+    _wait_for_prompt(socket, target)
     tmux(socket, "send-keys", "-t", target, f"cat {shlex.quote(str(listing))}", "Enter")
+    deadline = time.monotonic() + 10.0  # the listing printed and the prompt back, then type
+    while "end this session" not in tmux(socket, "capture-pane", "-p", "-t", target, check=False).stdout \
+            and time.monotonic() < deadline:
+        time.sleep(0.1)
+    time.sleep(0.2)
     tmux(socket, "send-keys", "-t", target, ready)  # typed out, not run
     tmux(socket, "set-option", "-t", f"={session}:", "@shipsim_record", str(plan.record.resolve()) if plan.record else "")
     tmux(socket, "set-option", "-t", f"={session}:", "@shipsim_nodes", " ".join(spec.name for spec in plan.nodes))
@@ -121,6 +128,15 @@ def tmux_start(plan, log_dir, session, paused=False, socket=None):
     if paused:
         print("bringup: the simulator starts paused: `shipsim-ctl resume` in the control window")
     return 0
+
+
+def _wait_for_prompt(socket, target, timeout=10.0):
+    """Keys sent before the shell has drawn its prompt are echoed ahead of it, garbled."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if tmux(socket, "capture-pane", "-p", "-t", target, check=False).stdout.strip():
+            return
+        time.sleep(0.1)
 
 
 def _busy(socket, target):

@@ -69,6 +69,8 @@ def test_tmux_session_runs_the_graph_and_the_control_window_drives_it(socket, tm
     assert control.rstrip().endswith("shipsim-ctl switch ship_ff"), control  # typed out at the prompt, not run
     assert "active controller: ship_ff" not in control
 
+    # a switch is refused until ship_ff answers states (it may start after the simulator)
+    assert wait_for(lambda: "first /joint_states" in pane(socket, "ship_ff"), 90), pane(socket, "ship_ff")
     tmux(socket, "send-keys", "-t", "=t:control", "Enter")  # run the swap typed out
     assert wait_for(lambda: "active controller: ship_ff" in pane(socket, "control"), 60), pane(socket, "control")
     tmux(socket, "send-keys", "-t", "=t:control", "shipsim-ctl pause", "Enter")
