@@ -14,7 +14,6 @@ from recording_pkg.run_file import (
     iter_messages,
     load_topics,
     open_run,
-    recover,
 )
 
 __all__ = [
@@ -25,5 +24,4 @@ __all__ = [
     "iter_messages",
     "load_topics",
     "open_run",
-    "recover",
 ]

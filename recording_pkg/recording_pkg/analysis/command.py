@@ -59,11 +59,23 @@ def analyze(paths, output, labels=None, screenshot=False):
         raise ValueError(f"--labels: {len(labels)} labels for {len(paths)} runs")
     labels = labels or [os.path.splitext(os.path.basename(p))[0] for p in paths]
     runs = []
-    for path in paths:
+    # Progress on a terminal only, rewritten in place: a pipe or a log gets the warnings
+    # and nothing else.
+    terminal = sys.stderr.isatty()
+    for k, path in enumerate(paths, 1):
+        if terminal:
+            print(
+                f"\ranalyze: reading run {k}/{len(paths)}: {os.path.basename(path)}\033[K",
+                end="",
+                file=sys.stderr,
+                flush=True,
+            )
         series = load_run_series(path)
         if series.truncated:
-            print(f"analyze: warning: {series.truncated}", file=sys.stderr)
+            print(("\n" if terminal else "") + f"analyze: warning: {series.truncated}", file=sys.stderr)
         runs.append(series)
+    if terminal and paths:
+        print(f"\ranalyze: read {len(paths)} run(s)\033[K", file=sys.stderr, flush=True)
     metrics = []
     for run in runs:
         try:
