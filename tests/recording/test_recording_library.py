@@ -40,7 +40,7 @@ def counter(k):
 # ---- files written by the earlier writer -----------------------------------------------------
 
 
-def test_a_legacy_run_reads_as_what_the_runner_computes():
+def test_a_legacy_run_reads_as_what_was_written_and_what_the_runner_computes():
     assert LEGACY.stat().st_size < 1 << 20
     run = open_run(LEGACY)
     assert (
@@ -54,12 +54,20 @@ def test_a_legacy_run_reads_as_what_the_runner_computes():
             "/arm/active_controller_state": ["data"],
         },
     )
-    result = run_scenario(LEGACY_RUN["scenario"], LEGACY_RUN["duration"], schedule=LEGACY_RUN["schedule"])
+    # What was written, bit for bit, as the mcap + mcap_ros2 readers (independent of ours) decode it.
+    with open(LEGACY, "rb") as handle:
+        reader = make_reader(handle, decoder_factories=[DecoderFactory()])
+        decoded = [m for _, _, _, m in reader.iter_decoded_messages(topics=["/joint_states"])]
     states = data["/joint_states"]
+    assert np.array_equal(states["position"], np.array([list(m.position) for m in decoded]))
+    # And what the runner computes today from the same scenario: to the last bits where the
+    # dynamics build is the one that wrote the file (Python 3.11 here), within 1e-9 rad
+    # elsewhere (another Pinocchio wheel rounds differently).
+    result = run_scenario(LEGACY_RUN["scenario"], LEGACY_RUN["duration"], schedule=LEGACY_RUN["schedule"])
     assert list(states["name"][0]) == result.joint_names
     assert np.array_equal(states["publish_time"], np.round(result.t * 1e9).astype(np.int64))
-    assert np.array_equal(states["position"], result.q)  # bit for bit
-    assert np.array_equal(data["/arm/tip_pose"]["pose.position"], result.tip_deck)
+    assert np.allclose(states["position"], result.q, rtol=0, atol=1e-9)
+    assert np.allclose(data["/arm/tip_pose"]["pose.position"], result.tip_deck, rtol=0, atol=1e-9)
     assert list(data["/arm/active_controller_state"]["data"]) == ["pd", "pd", "rlc"]
 
 
