@@ -35,12 +35,12 @@ from pathlib import Path
 
 import yaml
 
+from bringup_scripts.graph_bringup import wait_until_unchanged
 from bringup_scripts.run_command import ament_environment, find_executable
 from bringup_scripts.scenario import load_scenario, scenario_path, write_scenario_with
 
 USAGE_ERROR = 2
 STATUS_PERIOD = 5.0  # [s] wall between status lines
-RECORDER_QUIET = 2.5  # [s] wall the recording must not grow before the recorder is stopped
 TMUX_SESSION = "shipsim"
 JAZZY_ROS2CLI = "0.32."  # ros2cli's version series on the jazzy branch
 # The nodes of the graph besides the controllers: (package, executable, node name).
@@ -586,19 +586,6 @@ def stop_nodes(running, record, printer, grace=10.0):
         if proc.thread is not None:
             proc.thread.join(timeout=2.0)
     return {proc.name: proc.popen.returncode for proc in running}
-
-
-def wait_until_unchanged(path, quiet=RECORDER_QUIET, limit=30.0):
-    """Return once `path` has not grown for `quiet` s wall, or after `limit` s."""
-    deadline = time.monotonic() + limit
-    size, since = -1, time.monotonic()
-    while time.monotonic() < deadline:
-        now_size = path.stat().st_size if path.exists() else 0
-        if now_size != size:
-            size, since = now_size, time.monotonic()
-        elif time.monotonic() - since >= quiet:
-            return
-        time.sleep(0.1)
 
 
 def _signal_group(popen, sig):

@@ -17,7 +17,8 @@ import sys
 import time
 from pathlib import Path
 
-from bringup_scripts.bringup_command import UsageError, wait_until_unchanged, write_params
+from bringup_scripts.bringup_command import UsageError, write_params
+from bringup_scripts.graph_bringup import wait_until_unchanged
 from bringup_scripts.run_command import ament_environment
 
 SHELLS = {"bash", "sh", "dash", "zsh", "fish", "ksh", "tcsh", "csh"}

@@ -18,7 +18,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from bringup_scripts.experiments import EXPERIMENTS
-from bringup_scripts.graph_bringup import GraphProcesses
+from bringup_scripts.graph_bringup import GraphProcesses, wait_until_unchanged
 from bringup_scripts.progress import Progress
 from bringup_scripts.scenario import write_scenario_with
 from bringup_scripts.supervisor import Supervisor
@@ -80,25 +80,11 @@ def run_experiment(experiment, output, wall_timeout, progress=None):
         supervisor.close()
         # The recorder last, once it has written what was sent: stopped with the rest, it
         # lost the states still queued for it (a busy recorder runs behind the clock).
-        statuses = graph.stop(last=("recorder",), drained=lambda: _wait_until_written(recording))
+        statuses = graph.stop(last=("recorder",), drained=lambda: wait_until_unchanged(recording))
     bad = {name: status for name, status in statuses.items() if status not in (0, -2)}
     if bad and not failure:
         failure = f"nodes exited with {bad}; logs in {graph.log_dir}"
     return Outcome(experiment.name, recording, reached, failure)
-
-
-def _wait_until_written(recording, quiet=2.5, limit=30.0):
-    """Return once `recording` has not grown for `quiet` s wall (the recorder closes a
-    chunk at least every chunk_period, 1 s, while messages come), or after `limit` s."""
-    deadline = time.monotonic() + limit
-    size, since = -1, time.monotonic()
-    while time.monotonic() < deadline:
-        now_size = recording.stat().st_size if recording.exists() else 0
-        if now_size != size:
-            size, since = now_size, time.monotonic()
-        elif time.monotonic() - since >= quiet:
-            return
-        time.sleep(0.1)
 
 
 def _experiment_scenario(experiment, folder):

@@ -106,3 +106,21 @@ def _tail(path, lines=5):
         return "\n".join(Path(path).read_text(errors="replace").splitlines()[-lines:])
     except OSError:
         return ""
+
+
+RECORDER_QUIET = 2.5  # [s] wall the recording must not grow before the recorder is stopped
+
+
+def wait_until_unchanged(path, quiet=RECORDER_QUIET, limit=30.0):
+    """Return once `path` has not grown for `quiet` s wall, or after `limit` s (the recorder
+    closes a chunk at least every chunk_period, 1 s, while messages come: a still file
+    means it has written what it was sent)."""
+    deadline = time.monotonic() + limit
+    size, since = -1, time.monotonic()
+    while time.monotonic() < deadline:
+        now_size = path.stat().st_size if path.exists() else 0
+        if now_size != size:
+            size, since = now_size, time.monotonic()
+        elif time.monotonic() - since >= quiet:
+            return
+        time.sleep(0.1)
