@@ -136,6 +136,7 @@ class RunFile:
     _file: io.BufferedReader = None
     _scan_note: Optional[str] = None
     _discovered: bool = False
+    _reader: Optional[SeekingReader] = None  # the library's reader of a complete file, summary read
     message_counts: Dict[int, int] = field(default_factory=dict)  # per channel, from the summary
     _damage: Dict[str, Dict[int, str]] = field(default_factory=dict)  # kind -> {chunk offset: detail}
 
@@ -387,7 +388,7 @@ def _from_summary(path: str, handle, size: int) -> Optional[RunFile]:
         return None
     try:
         handle.seek(0)
-        reader = SeekingReader(handle)
+        reader = SeekingReader(handle, validate_crcs=True)
         summary = reader.get_summary()
         if summary is None or (
             summary.statistics is not None and summary.statistics.chunk_count and not summary.chunk_indexes
@@ -418,6 +419,7 @@ def _from_summary(path: str, handle, size: int) -> Optional[RunFile]:
         True,
         handle,
         message_counts=counts,
+        _reader=reader,
     )
 
 
@@ -491,8 +493,7 @@ def iter_messages(
     high = 2**64 if end_ns is None else end_ns
     given = set()  # (channel, sequence) of the messages given at the last log time
     if run.complete:
-        run._file.seek(0)
-        reader = SeekingReader(run._file, validate_crcs=True)
+        reader = run._reader
         last = None
         try:
             for _, channel, message in reader.iter_messages(
