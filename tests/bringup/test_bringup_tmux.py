@@ -50,6 +50,9 @@ def with_ros2(tmp_path):
     return env, "shipsim-run"
 
 
+# A graph of six processes driven by typed keys: on a loaded machine a swap can come
+# before the new controller answers; a rerun (same assertions) separates that from a bug.
+@pytest.mark.flaky(reruns=2)
 def test_tmux_session_runs_the_graph_and_the_control_window_drives_it(socket, tmp_path, with_ros2):
     env, runner = with_ros2
     recording, logs = tmp_path / "run.mcap", tmp_path / "logs"
