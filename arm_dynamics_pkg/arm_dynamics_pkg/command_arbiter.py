@@ -99,6 +99,13 @@ class CommandArbiter:
             return None
         return latest[1]
 
+    def stamp_for(self, t_ns):
+        """The stamp of the command `command_for(t_ns)` returns, or None."""
+        latest = self._latest.get(self.active)
+        if latest is None or latest[0] > t_ns or t_ns - latest[0] > self.timeout_ns:
+            return None
+        return latest[0]
+
     def publishing(self, controller, t_ns):
         """True when `controller` has a valid command no older than the timeout at `t_ns`."""
         latest = self._latest.get(controller)

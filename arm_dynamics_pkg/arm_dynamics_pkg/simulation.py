@@ -8,6 +8,7 @@ from typing import NamedTuple
 
 import numpy as np
 from ship_motion_pkg.deck_cdr import cdr_fields, stamp_of
+from ship_motion_pkg.deck_motion import DeckSample
 from ship_motion_pkg.deck_pairs import OdomAccelPairs
 from shipsim_common.errors import ConfigurationError
 from shipsim_common.stamps import seconds_to_ns
@@ -15,8 +16,9 @@ from shipsim_common.threshold_search import least_passing
 
 from arm_dynamics_pkg.command_arbiter import CommandArbiter
 from arm_dynamics_pkg.deck_trajectory import DeckTrajectory
+from arm_dynamics_pkg.hydraulics import HydraulicArm, actuator_kinds, build_actuator, check_linkage
 from arm_dynamics_pkg.integrators import DECAY_STABILITY_LIMIT, INTEGRATORS, STAGES
-from arm_dynamics_pkg.moving_base_dynamics import ship_motion_problem
+from arm_dynamics_pkg.moving_base_dynamics import base_motion, ship_motion_problem
 from arm_dynamics_pkg.simulator_parameters import check_simulator_parameters, controller_names, joint_values
 
 WATCHDOG = "watchdog"
@@ -76,6 +78,38 @@ def _check_friction_stiffness(arm, q, dt, integrator):
     )
 
 
+def _still_level_deck():
+    zero = np.zeros(3)
+    return base_motion(DeckSample(zero, zero, zero, zero, zero, zero))
+
+
+def hydraulic_arm(arm, params, dt_ns, initial_positions):
+    """The HydraulicArm of the joints whose `actuator` is hydraulic, or None when every
+    joint is ideal_torque. Its sub-steps are measured here, on a still level deck at the
+    initial state with its chambers holding the arm against gravity."""
+    kinds = actuator_kinds({"actuator": params.get("actuator", "")}, arm.joint_names)
+    if "hydraulic" not in kinds:
+        return None
+    actuators = {}
+    for i, (joint, kind) in enumerate(zip(arm.joint_names, kinds)):
+        if kind != "hydraulic":
+            continue
+        actuator = build_actuator(params, joint, arm.joint_names, params["model"])
+        low, high = check_linkage(actuator, float(arm.lower_limits[i]), float(arm.upper_limits[i]))
+        if not low <= initial_positions[i] <= high:
+            raise ConfigurationError(
+                f"parameter 'initial_positions': joint {joint!r} starts at {initial_positions[i]:g} rad, outside "
+                f"its cylinder's stroke [{low:.4g}, {high:.4g}] rad"
+            )
+        actuators[i] = actuator
+    hydraulics = HydraulicArm(arm, actuators, dt_ns, params["hydraulic_substeps"])
+    still = _still_level_deck()
+    holding = arm.dynamics.gravity_torque(initial_positions, still)
+    hydraulics.hold(initial_positions, holding)
+    hydraulics.measure(initial_positions, np.zeros(arm.dof), holding.tolist(), still)
+    return hydraulics
+
+
 class ArmSimulation:
     """The arm's state and the lockstep bookkeeping around `Arm` (see module doc).
 
@@ -129,6 +163,24 @@ class ArmSimulation:
                 f"its URDF speed limit {limit:g}"
             )
         _check_friction_stiffness(arm, self.initial_positions, self.dt, params["integrator"])
+        self._valve_in_force = False
+        self.hydraulics = hydraulic_arm(arm, params, self.dt_ns, self.initial_positions)
+        if self.hydraulics is not None and self.integrator != "rk4":
+            raise ConfigurationError(
+                "parameter 'integrator': hydraulic actuators are integrated with rk4 only"
+            )
+        self._initial_hydraulics = None if self.hydraulics is None else list(self.hydraulics.state)
+        # Valve currents (mA) for hydraulic joints, torques for the others: /controllers/<name>/valve_command.
+        self.valve_commands = (
+            None
+            if self.hydraulics is None
+            else CommandArbiter(
+                arm.joint_names,
+                controller_names(params["controllers"]),
+                params["active_controller"],
+                seconds_to_ns(params["command_timeout"]),
+            )
+        )
         self.t_ns = 0
         self.q = self.initial_positions.copy()
         self.v = self.initial_velocities.copy()
@@ -158,6 +210,8 @@ class ArmSimulation:
     def stepping_note(self):
         """How a step without a tip wrench runs here, for a start-up line: 'compiled RK4
         step', or the Python path and why."""
+        if self.hydraulics is not None:
+            return f"Python RK4 of the arm with its hydraulics, {self.hydraulics.substeps} sub-steps"
         if not self._rk4:
             return f"Python {self.integrator} step"
         if self.arm.friction.active:
@@ -181,6 +235,13 @@ class ArmSimulation:
     def offer_command(self, controller, stamp_ns, names, efforts):
         """A controller's torque command; None when accepted, else the rejection reason."""
         return self.commands.offer(controller, stamp_ns, names, efforts, self.t_ns)
+
+    def offer_valve_command(self, controller, stamp_ns, names, values):
+        """A controller's valve command (mA for hydraulic joints, N m for the others); None
+        when accepted, else the rejection reason. Refused without hydraulic joints."""
+        if self.valve_commands is None:
+            return "valve commands need a hydraulic joint (parameter 'actuator')"
+        return self.valve_commands.offer(controller, stamp_ns, names, values, self.t_ns)
 
     def offer_ship_motion(self, kind, data):
         """A serialized /ship/odom (`kind` 'odom') or /ship/accel ('accel') message.
@@ -222,7 +283,17 @@ class ArmSimulation:
             ("command(s)", sum(self.commands.rejected.values()), self.commands.last_rejection),
             ("ship motion message(s)", self.rejected_ship_motion, self.last_ship_motion_rejection),
             ("tip wrench(es)", self.rejected_wrenches, self.last_wrench_rejection),
-        ]
+        ] + (
+            []
+            if self.valve_commands is None
+            else [
+                (
+                    "valve command(s)",
+                    sum(self.valve_commands.rejected.values()),
+                    self.valve_commands.last_rejection,
+                )
+            ]
+        )
 
     def status(self):
         """What the simulator reports on /diagnostics about itself, by key (strings and
@@ -248,6 +319,15 @@ class ArmSimulation:
             "rejected_tip_wrenches": self.rejected_wrenches,
             "rejected_ship_motion": self.rejected_ship_motion,
             "ship_motion_newest": "none" if newest is None else f"{newest * 1e-9:.6f}",
+            **(
+                {}
+                if self.hydraulics is None
+                else {
+                    "rejected_valve_commands": sum(self.valve_commands.rejected.values()),
+                    "hydraulic_substeps": self.hydraulics.substeps,
+                    "cavitation_clamps": self.hydraulics.cavitation_clamps,
+                }
+            ),
         }
 
     # Switches in lockstep ----------------------------------------------------------------
@@ -266,8 +346,13 @@ class ArmSimulation:
 
     def answered(self):
         """The active controller, and the one a pending switch goes to, have answered the present state."""
-        return self.commands.answered(self.t_ns) and (
-            self.pending_switch is None or self.commands.answered(self.t_ns, self.pending_switch)
+        return self._answered(self.commands.active) and (
+            self.pending_switch is None or self._answered(self.pending_switch)
+        )
+
+    def _answered(self, name):
+        return self.commands.answered(self.t_ns, name) or (
+            self.valve_commands is not None and self.valve_commands.answered(self.t_ns, name)
         )
 
     def take_pending_switch(self):
@@ -323,8 +408,24 @@ class ArmSimulation:
         damping = self.arm.mass_matrix(self.q) @ (self.hold_damping * self.v)
         return self.arm.dynamics.gravity_torque(self.q, start) - damping
 
+    def _valve_command(self):
+        """The active controller's valve command in force, when newer than (or as new as)
+        its torque command in force; else None."""
+        valves = self.valve_commands
+        valves.active = self.commands.active
+        stamp = valves.stamp_for(self.t_ns)
+        if stamp is None:
+            return None
+        torque_stamp = self.commands.stamp_for(self.t_ns)
+        return None if torque_stamp is not None and torque_stamp > stamp else valves.command_for(self.t_ns)
+
     def _command(self, timed_out, start):
         effort = None if timed_out else self.commands.command_for(self.t_ns)
+        self._valve_in_force = False
+        if self.valve_commands is not None and not timed_out:
+            currents = self._valve_command()
+            if currents is not None:
+                effort, self._valve_in_force = currents, True
         if effort is not None:
             if self.watchdog_active:
                 self.watchdog_active = False
@@ -350,14 +451,28 @@ class ArmSimulation:
         bases = [self._base(t) for t in times]
         start = bases[0]
         effort, source = self._command(timed_out, start)
-        saturated = any(map(gt, map(abs, effort.tolist()), self._effort_limits))
+        currents = None
+        if self._valve_in_force:
+            currents = [float(effort[i]) for i in self.hydraulics.joints]
+        limits = self._effort_limits
+        if currents is not None:  # the hydraulic joints' entries are currents (the valve saturates them)
+            limits = [limit if i not in self.hydraulics.joints else np.inf for i, limit in enumerate(limits)]
+        saturated = any(map(gt, map(abs, effort.tolist()), limits))
         if saturated:
-            limits = self.arm.effort_limits
+            limits = np.array(limits)
             effort = np.clip(effort, -limits, limits)
             self.saturated_steps += 1
         wrench = self._tip_wrench(start)
         arm = self.arm
-        if wrench is None and not arm.friction.active:
+        if self.hydraulics is not None:
+            q, v, effort = self.hydraulics.step(
+                self.q.tolist(), self.v.tolist(), effort.tolist(), currents, self._base, self.t_ns, wrench
+            )
+            if not all(np.isfinite(self.hydraulics.state)):
+                raise SimulationStopped(
+                    f"non-finite hydraulic state at t = {(self.t_ns + self.dt_ns) * 1e-9:.6f} s; stopped"
+                )
+        elif wrench is None and not arm.friction.active:
             compiled = arm.dynamics.compiled_rk4() if self._rk4 else None
             if compiled is not None:
                 q, v = compiled.step(
@@ -448,6 +563,8 @@ class ArmSimulation:
         self.q = self.initial_positions.copy()
         self.v = self.initial_velocities.copy()
         self.effort = np.zeros(self.arm.dof)
+        if self.hydraulics is not None:
+            self.hydraulics.state = list(self._initial_hydraulics)
         self.watchdog_active = False
         self._resets += 1
         self.events.append(f"reset to the initial joint state at t = {self.t_ns * 1e-9:.6f} s")

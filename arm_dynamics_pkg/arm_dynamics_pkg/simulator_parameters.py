@@ -1,12 +1,14 @@
 """The simulator's parameters: one table read by the node and by `load_arm(params)`, and
 `resolve_simulator_parameters`, the checks between them (as `resolve_law_parameters`).
 
-`ARM_PARAMETERS` describe the mechanism (URDF, payload, gravity, friction); the rest
-describe the simulation (step, integrator, initial state, timing, controllers).
+`ARM_PARAMETERS` describe the mechanism (URDF, payload, gravity, friction), then the
+simulation (step, integrator, initial state, timing, controllers) and the actuators
+(`actuator` per joint, `hydraulic_*`).
 Joint-indexed settings are named, `"shoulder=-0.6, elbow=0.4"`, so a typo in a joint
 name is refused instead of shifting every value by one joint.
 """
 
+from arm_dynamics_pkg.hydraulics.actuator import HYDRAULIC_PARAMETERS
 from arm_dynamics_pkg.integrators import INTEGRATORS
 from shipsim_common.errors import ConfigurationError
 from shipsim_common.parameter_spec import ParameterError, ParameterSpec, resolve
@@ -185,7 +187,8 @@ SIMULATION_PARAMETERS = [
     ),
 ]
 
-SIMULATOR_PARAMETERS = ARM_PARAMETERS + SIMULATION_PARAMETERS
+# The actuators of the joints (arm_dynamics_pkg.hydraulics, docs/hydraulics.md).
+SIMULATOR_PARAMETERS = ARM_PARAMETERS + SIMULATION_PARAMETERS + HYDRAULIC_PARAMETERS
 
 
 def joint_values(name, text, joint_names):

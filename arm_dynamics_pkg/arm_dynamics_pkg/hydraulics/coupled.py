@@ -1,0 +1,271 @@
+"""The arm and its hydraulic actuators integrated as one system by RK4, sub-stepped.
+
+State: joint positions q and rates v of the arm, and per hydraulic joint (spool, spool
+rate, p_A, p_B). Every sub-step is a classical RK4 step of the whole coupled system (the
+hydraulic spring and the arm's inertia form an oscillator: the arm is not frozen while
+the pressures move); the deck motion enters each stage at its own time. The number of
+sub-steps is measured: more in docs/hydraulics.md (stiffness and sub-steps).
+"""
+
+import math
+
+import numpy as np
+from shipsim_common.errors import ConfigurationError
+
+# Fraction of the largest stable RK4 step actually used: the linearization holds at one
+# state, and the stiffness changes with chamber volumes and spool opening along a run.
+SAFETY = 0.7
+MAX_SUBSTEPS = 1000
+DECAY_LIMIT = 2.785  # RK4 on the negative real axis (integrators.DECAY_STABILITY_LIMIT)
+
+
+def rk4_amplification(z):
+    """|R(z)| of classical RK4 for the test equation y' = lambda y, z = h lambda."""
+    return abs(1.0 + z * (1.0 + z * (0.5 + z * (1.0 / 6.0 + z / 24.0))))
+
+
+def largest_stable_step(eigenvalues):
+    """The largest h with |R(h lambda)| <= 1 for every eigenvalue (a growing physical mode,
+    Re > 0, is held to its oscillation, its imaginary part)."""
+    best = math.inf
+    for lam in eigenvalues:
+        lam = complex(lam)
+        if lam.real > 0.0:
+            lam = complex(0.0, lam.imag)
+        size = abs(lam)
+        if size == 0.0:
+            continue
+        low, high = 0.0, None
+        for k in range(1, 401):  # RK4's region lies within |z| < 3
+            h = k * 0.01 / size
+            if rk4_amplification(h * lam) > 1.0 + 1e-12:
+                high = h
+                break
+            low = h
+        if high is None:
+            continue  # a neutral mode RK4 keeps (on the imaginary axis up to 2.83)
+        for _ in range(60):
+            mid = 0.5 * (low + high)
+            if rk4_amplification(mid * lam) > 1.0 + 1e-12:
+                high = mid
+            else:
+                low = mid
+        best = min(best, low)
+    return best
+
+
+def allowed_substeps(dt_ns, least):
+    """The least n >= `least` whose RK4 stages (every dt / 2n) fall on the integer-ns grid."""
+    n = max(1, least)
+    while dt_ns % (2 * n):
+        n += 1
+    return n
+
+
+class HydraulicArm:
+    """The coupled arm + actuators. `actuators`: {joint index: HydraulicActuator}."""
+
+    def __init__(self, arm, actuators, dt_ns, substeps=0):
+        self.arm = arm
+        self.dof = arm.dof
+        self.joints = sorted(actuators)
+        self.actuators = [actuators[i] for i in self.joints]
+        self.dt_ns = dt_ns
+        self.requested_substeps = substeps
+        self.state = []
+        for actuator in self.actuators:
+            self.state += [0.0, 0.0, *actuator.equilibrium_pressures()]
+        self._command = ([0.0] * self.dof, None)  # the command of the latest step
+        self.cavitation_clamps = 0
+        self.substeps = None  # measured at the first step (it needs the deck's attitude)
+        self.measured_step = None
+        self.ledger = None  # set to a list of zeros to integrate the flow and energy ledger
+
+    # The right-hand side ---------------------------------------------------------------
+    def rates(self, q, v, h, torque_command, currents, base, wrench):
+        """(q'' list, hydraulic state rates list, joint torques list, valve currents)."""
+        tau = list(torque_command)
+        dh = []
+        used = []
+        for k, (i, actuator) in enumerate(zip(self.joints, self.actuators)):
+            torque, dx, ddx, dpa, dpb, current = actuator.rates(
+                q[i], v[i], h[4 * k : 4 * k + 4], tau[i], None if currents is None else currents[k]
+            )
+            tau[i] = torque
+            dh += (dx, ddx, dpa, dpb)
+            used.append(current)
+        acceleration = self.arm.joint_accelerations(np.array(q), np.array(v), np.array(tau), base, wrench)
+        return acceleration.tolist(), dh, tau, used
+
+    def _ledger_rates(self, q, v, h):
+        out = []
+        for k, (i, actuator) in enumerate(zip(self.joints, self.actuators)):
+            out += actuator.power_ledger(q[i], v[i], h[4 * k : 4 * k + 4])
+        return out
+
+    # Stiffness -------------------------------------------------------------------------
+    def linearized_step(self, q, v, torque_command, base):
+        """The largest stable RK4 step of the coupled system linearized (central
+        differences) at (q, v) and the present hydraulic state, torque command held."""
+        y0 = list(q) + list(v) + list(self.state)
+        n = self.dof
+
+        def f(y):
+            a, dh, _, _ = self.rates(y[:n], y[n : 2 * n], y[2 * n :], torque_command, None, base, None)
+            return np.array(list(y[n : 2 * n]) + a + dh)
+
+        jacobian = np.empty((len(y0), len(y0)))
+        for j, value in enumerate(y0):
+            eps = 1e-6 * max(1.0, abs(value))
+            up, down = list(y0), list(y0)
+            up[j] += eps
+            down[j] -= eps
+            jacobian[:, j] = (f(up) - f(down)) / (2.0 * eps)
+        return largest_stable_step(np.linalg.eigvals(jacobian))
+
+    def pressure_step(self, q, v):
+        """The largest stable step of the chambers' own pressure decay at this state (its
+        rate beta / V dQ/dp grows as the spool opens onto a small drop or a volume shrinks)."""
+        best = math.inf
+        for k, (i, actuator) in enumerate(zip(self.joints, self.actuators)):
+            x, _, p_a, p_b = self.state[4 * k : 4 * k + 4]
+            x = min(max(x, -1.0), 1.0)
+            valve, cylinder = actuator.valve, actuator.cylinder
+            y = actuator.piston(q[i], v[i])[0]
+            v_a, v_b = cylinder.volumes(y)
+            leak = 2.0 * valve.centre_leakage + cylinder.internal_leakage + cylinder.external_leakage
+            open_a, open_b = (valve.gain * x, 0.0) if x > 0.0 else (0.0, -valve.gain * x)
+
+            def slope(dp):
+                return (
+                    0.5 / math.sqrt(abs(dp))
+                    if abs(dp) >= valve.transition
+                    else 1.0 / math.sqrt(valve.transition)
+                )
+
+            rate_a = (
+                cylinder.effective_bulk_modulus(p_a)
+                / v_a
+                * (open_a * slope(actuator.supply - p_a) + open_b * slope(p_a - actuator.tank) + leak)
+            )
+            rate_b = (
+                cylinder.effective_bulk_modulus(p_b)
+                / v_b
+                * (open_b * slope(actuator.supply - p_b) + open_a * slope(p_b - actuator.tank) + leak)
+            )
+            worst = max(rate_a, rate_b)
+            if worst > 0.0:
+                best = min(best, DECAY_LIMIT / worst)
+        return best
+
+    def measure(self, q, v, torque_command, base):
+        """Sub-steps per step: the request, or the least stable count; ConfigurationError when
+        the request is below it or it is beyond MAX_SUBSTEPS."""
+        dt = self.dt_ns * 1e-9
+        self.measured_step = min(self.linearized_step(q, v, torque_command, base), self.pressure_step(q, v))
+        least = allowed_substeps(self.dt_ns, math.ceil(dt / (SAFETY * self.measured_step)))
+        if self.requested_substeps:
+            if self.requested_substeps < least:
+                raise ConfigurationError(
+                    f"parameter 'hydraulic_substeps': {self.requested_substeps} sub-steps of dt = {dt:g} s "
+                    f"are {dt / self.requested_substeps:.3g} s, above the largest stable RK4 step "
+                    f"{self.measured_step:.3g} s of the arm with its hydraulics (x {SAFETY}); use at least "
+                    f"{least} (a step of {dt / least:.3g} s), or 0 for automatic"
+                )
+            least = allowed_substeps(self.dt_ns, self.requested_substeps)
+        elif least > MAX_SUBSTEPS:
+            raise ConfigurationError(
+                f"parameter 'dt': the hydraulics need RK4 steps of at most {SAFETY * self.measured_step:.3g} s, "
+                f"more than {MAX_SUBSTEPS} per dt = {dt:g} s"
+            )
+        self.substeps = least
+        return least
+
+    def hold(self, q, torques):
+        """Chamber pressures that give the joint `torques` at q (p_B at its centred equilibrium)."""
+        for k, (i, actuator) in enumerate(zip(self.joints, self.actuators)):
+            _, p_b = actuator.equilibrium_pressures()
+            force = torques[i] / actuator.linkage.moment_arm(q[i])
+            p_a = (force + p_b * actuator.area_b) / actuator.area_a
+            floor = actuator.cylinder.cavitation_pressure
+            if p_a < actuator.tank:
+                p_a = actuator.tank
+                p_b = max((p_a * actuator.area_a - force) / actuator.area_b, floor)
+            self.state[4 * k + 2 : 4 * k + 4] = [
+                float(min(p_a, actuator.supply)),
+                float(min(p_b, actuator.supply)),
+            ]
+
+    # Stepping ----------------------------------------------------------------------------
+    def step(self, q, v, torque_command, currents, base_at, t_ns, wrench=None):
+        """(q, v, the joint torques averaged over the step) after dt, the hydraulic state
+        advanced with them; `base_at(t_ns)` gives the deck motion at any stage time."""
+        n = allowed_substeps(self.dt_ns, math.ceil(self.dt_ns * 1e-9 / (SAFETY * self.pressure_step(q, v))))
+        n = max(n, self.substeps)
+        h_ns = self.dt_ns // n
+        hs = h_ns * 1e-9
+        half = 0.5 * hs
+        sixth = hs / 6.0
+        dof = self.dof
+        q, v, hyd = list(q), list(v), list(self.state)
+        mean = [0.0] * dof
+        ledger = self.ledger
+        for j in range(n):
+            t0 = t_ns + j * h_ns
+            b0, bh, b1 = base_at(t0), base_at(t0 + h_ns // 2), base_at(t0 + h_ns)
+            a1, d1, t1, _ = self.rates(q, v, hyd, torque_command, currents, b0, wrench)
+            q2 = [x + half * y for x, y in zip(q, v)]
+            v2 = [x + half * y for x, y in zip(v, a1)]
+            h2 = [x + half * y for x, y in zip(hyd, d1)]
+            a2, d2, t2, _ = self.rates(q2, v2, h2, torque_command, currents, bh, wrench)
+            q3 = [x + half * y for x, y in zip(q, v2)]
+            v3 = [x + half * y for x, y in zip(v, a2)]
+            h3 = [x + half * y for x, y in zip(hyd, d2)]
+            a3, d3, t3, _ = self.rates(q3, v3, h3, torque_command, currents, bh, wrench)
+            q4 = [x + hs * y for x, y in zip(q, v3)]
+            v4 = [x + hs * y for x, y in zip(v, a3)]
+            h4 = [x + hs * y for x, y in zip(hyd, d3)]
+            a4, d4, t4, _ = self.rates(q4, v4, h4, torque_command, currents, b1, wrench)
+            if ledger is not None:
+                rates = [
+                    self._ledger_rates(*s) for s in ((q, v, hyd), (q2, v2, h2), (q3, v3, h3), (q4, v4, h4))
+                ]
+                for m, (r1, r2, r3, r4) in enumerate(zip(*rates)):
+                    ledger[m] += sixth * (r1 + 2.0 * (r2 + r3) + r4)
+            q = [x + sixth * (k1 + 2.0 * (k2 + k3) + k4) for x, k1, k2, k3, k4 in zip(q, v, v2, v3, v4)]
+            v = [x + sixth * (k1 + 2.0 * (k2 + k3) + k4) for x, k1, k2, k3, k4 in zip(v, a1, a2, a3, a4)]
+            hyd = [x + sixth * (k1 + 2.0 * (k2 + k3) + k4) for x, k1, k2, k3, k4 in zip(hyd, d1, d2, d3, d4)]
+            mean = [
+                m + (k1 + 2.0 * (k2 + k3) + k4) / (6.0 * n) for m, k1, k2, k3, k4 in zip(mean, t1, t2, t3, t4)
+            ]
+            self._clamp(hyd)
+        self.state = hyd
+        self._command = (torque_command, currents)
+        return np.array(q), np.array(v), np.array(mean)
+
+    def _clamp(self, hyd):
+        """No absolute pressure below cavitation: the softening fluid keeps the pressure
+        above it in continuous time, and a step that overshoots is put back (counted)."""
+        for k, actuator in enumerate(self.actuators):
+            floor = actuator.cylinder.cavitation_pressure
+            for m in (4 * k + 2, 4 * k + 3):
+                if hyd[m] < floor:
+                    hyd[m] = floor
+                    self.cavitation_clamps += 1
+
+    def readings(self, q, v):
+        """Per hydraulic joint at (q, v) and the present hydraulic state, the latest step's
+        command held: (joint, length, rate, force p_A A_A - p_B A_B, spool, spool rate,
+        current, p_A, p_B)."""
+        torque_command, currents = self._command
+        out = []
+        for k, (i, actuator) in enumerate(zip(self.joints, self.actuators)):
+            state = self.state[4 * k : 4 * k + 4]
+            current = actuator.rates(
+                q[i], v[i], state, torque_command[i], None if currents is None else currents[k]
+            )[5]
+            _, rate, length, _ = actuator.piston(q[i], v[i])
+            x, xd, p_a, p_b = state
+            force = actuator.cylinder.hydraulic_force(p_a, p_b)
+            out.append((actuator.joint, length, rate, force, x, xd, current, p_a, p_b))
+        return out
