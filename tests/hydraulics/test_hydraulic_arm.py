@@ -63,7 +63,7 @@ def test_each_chamber_conserves_its_oil_over_a_run():
     sim = _simulation()
     run = _track(sim, 200, ledger=True)
     hyd = sim.hydraulics
-    (q0, v0, s0), (q1, v1, s1) = run[0], run[-1]
+    (q0, _, s0), (q1, _, s1) = run[0], run[-1]
     low = min(min(s[4 * k + 2 : 4 * k + 4]) for _, _, s in run for k in range(3))
     assert low > 20e5  # far above cavitation: the bulk modulus is beta there (to e^-20)
     for k, actuator in enumerate(hyd.actuators):
