@@ -35,6 +35,33 @@ def joint_state_message(simulation):
     return message
 
 
+# /arm/actuators: per hydraulic joint J four entries of a JointState (docs/interfaces.md).
+ACTUATOR_ENTRIES = ("cylinder", "spool", "pressure_a", "pressure_b")
+
+
+def actuator_state_message(simulation):
+    """/arm/actuators at the simulation's time, or None without hydraulic joints: for
+    joint J, 'J/cylinder' (position: pin-to-pin length m, velocity: its rate m/s, effort:
+    p_A A_A - p_B A_B N), 'J/spool' (position: opening -1..1, velocity: its rate 1/s,
+    effort: valve current mA), 'J/pressure_a' and 'J/pressure_b' (position: absolute
+    pressure Pa)."""
+    hydraulics = simulation.hydraulics
+    if hydraulics is None:
+        return None
+    message = JointState()
+    message.header.stamp = ns_to_time(simulation.t_ns)
+    names, position, velocity, effort = [], [], [], []
+    for joint, length, rate, force, spool, spool_rate, current, p_a, p_b in hydraulics.readings(
+        simulation.q.tolist(), simulation.v.tolist()
+    ):
+        names += [f"{joint}/{entry}" for entry in ACTUATOR_ENTRIES]
+        position += [length, spool, p_a, p_b]
+        velocity += [rate, spool_rate, 0.0, 0.0]
+        effort += [force, current, 0.0, 0.0]
+    message.name, message.position, message.velocity, message.effort = names, position, velocity, effort
+    return message
+
+
 def _pose(t_ns, frame, position, rotation):
     message = PoseStamped()
     message.header.stamp = ns_to_time(t_ns)

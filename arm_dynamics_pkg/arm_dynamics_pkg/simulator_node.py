@@ -7,10 +7,11 @@ t_k (re-sending the state every `resend_period`, the watchdog after `command_tim
 step. Real time: a wall timer steps every dt / real_time_factor with the command then
 in force. The stepping logic is ArmSimulation's (arm_dynamics_pkg.simulation).
 
-Subscribes /ship/odom + /ship/accel (paired by stamp), /controllers/<name>/joint_torque,
-/arm/active_controller (latched), /arm/tip_wrench. Publishes /clock, /joint_states,
-/arm/tip_pose, /arm/tip_pose_world, /arm/markers, /robot_description and
-/arm/active_controller_state (latched), /diagnostics. Services ~/pause, ~/resume,
+Subscribes /ship/odom + /ship/accel (paired by stamp), /controllers/<name>/joint_torque
+(and /controllers/<name>/valve_command with hydraulic joints), /arm/active_controller
+(latched), /arm/tip_wrench. Publishes /clock, /joint_states, /arm/tip_pose,
+/arm/tip_pose_world, /arm/markers, /robot_description and /arm/active_controller_state
+(latched), /diagnostics, and /arm/actuators with hydraulic joints. Services ~/pause, ~/resume,
 ~/step (one step while paused), ~/reset (initial joint state from the next step on).
 Stops with status 1 on a non-finite state or a joint over its speed limit, with 0 at
 `duration`.
@@ -40,6 +41,7 @@ from arm_dynamics_pkg.arm import load_arm
 from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS
 from arm_dynamics_pkg.simulation import ArmSimulation, SimulationStopped
 from arm_dynamics_pkg.simulator_messages import (
+    actuator_state_message,
     clock_message,
     diagnostics_message,
     joint_state_message,
@@ -98,6 +100,11 @@ class SimulatorNode(Node):
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, "/diagnostics", qos.STATE)
         self.description_pub = self.create_publisher(String, "/robot_description", qos.LATCHED)
         self.active_pub = self.create_publisher(String, "/arm/active_controller_state", qos.LATCHED)
+        self.actuator_pub = (
+            None
+            if self.sim.hydraulics is None
+            else self.create_publisher(JointState, "/arm/actuators", qos.STATE)
+        )
         self.description_pub.publish(String(data=self.arm.urdf))
         self.active_pub.publish(String(data=self.sim.commands.active))
 
@@ -119,6 +126,13 @@ class SimulatorNode(Node):
                 lambda message, name=name: self._on_command(name, message),
                 qos.STATE,
             )
+            if self.sim.hydraulics is not None:
+                self.create_subscription(
+                    JointState,
+                    f"/controllers/{name}/valve_command",
+                    lambda message, name=name: self._on_valve_command(name, message),
+                    qos.STATE,
+                )
         self.create_subscription(String, "/arm/active_controller", self._on_select, qos.LATCHED)
         self.create_subscription(WrenchStamped, "/arm/tip_wrench", self._on_wrench, qos.STATE)
         for service, handler in (
@@ -157,6 +171,16 @@ class SimulatorNode(Node):
     def _on_command(self, controller, message):
         self._heard_a_command = True
         reason = self.sim.offer_command(
+            controller, time_to_ns(message.header.stamp), list(message.name), list(message.effort)
+        )
+        if reason is not None:
+            self._log_rejections()
+        if reason is None or controller == self.sim.commands.active:
+            self._advance()
+
+    def _on_valve_command(self, controller, message):
+        self._heard_a_command = True
+        reason = self.sim.offer_valve_command(
             controller, time_to_ns(message.header.stamp), list(message.name), list(message.effort)
         )
         if reason is not None:
@@ -287,7 +311,10 @@ class SimulatorNode(Node):
         if self._heard_a_command:
             return False
         topic = f"/controllers/{self.sim.commands.active}/joint_torque"
-        if self.count_publishers(topic) == 0:
+        valves = f"/controllers/{self.sim.commands.active}/valve_command"
+        if self.count_publishers(topic) == 0 and (
+            self.sim.hydraulics is None or self.count_publishers(valves) == 0
+        ):
             if not self._said_waiting:
                 self._said_waiting = True
                 self.get_logger().info(f"lockstep: waiting for a publisher on {topic} before the first step")
@@ -359,6 +386,8 @@ class SimulatorNode(Node):
         sim = self.sim
         self.joint_pub.publish(joint_state_message(sim))
         self.clock_pub.publish(clock_message(sim.t_ns))
+        if self.actuator_pub is not None:
+            self.actuator_pub.publish(actuator_state_message(sim))
         if self.tip_pub.get_subscription_count() or self.tip_world_pub.get_subscription_count():
             tip, tip_world = tip_pose_messages(sim)
             self.tip_pub.publish(tip)
@@ -384,6 +413,7 @@ class SimulatorNode(Node):
             # reader hears a heartbeat (DDS: every few seconds), so a writer that exits
             # at once can lose the last state or a latched /arm/active_controller_state.
             for publisher in (
+                *([] if self.actuator_pub is None else [self.actuator_pub]),
                 self.joint_pub,
                 self.clock_pub,
                 self.active_pub,

@@ -18,7 +18,12 @@ from arm_dynamics_pkg.arm import load_arm
 from arm_dynamics_pkg.moving_base_dynamics import points_in_world
 from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS, controller_names
 from arm_dynamics_pkg.simulation import ArmSimulation, SimulationStopped
-from arm_dynamics_pkg.simulator_messages import clock_message, joint_state_message, tip_pose_messages
+from arm_dynamics_pkg.simulator_messages import (
+    actuator_state_message,
+    clock_message,
+    joint_state_message,
+    tip_pose_messages,
+)
 from controllers_pkg.controller_core import ControllerCore, controller_parameters
 from controllers_pkg.controller_messages import torque_message
 from controllers_pkg.laws import CONTROLLER_NAMES
@@ -411,6 +416,9 @@ class _Recorder:
             ("/ship/wave_elevation", PointStamped, qos.SHIP_MOTION),
         ]
         topics += [(f"/controllers/{name}/joint_torque", JointState, qos.STATE) for name in graph.controllers]
+        self.actuators = graph.simulation.hydraulics is not None
+        if self.actuators:
+            topics.append(("/arm/actuators", JointState, qos.STATE))
         for topic, message_type, profile in topics:
             self.writer.add_topic(topic, type_name_of(message_type), _qos_yaml(profile))
         self.now = 0
@@ -437,6 +445,8 @@ class _Recorder:
         self._write("/joint_states", joint_state_message(sim), sim.t_ns)
         self.now = sim.t_ns
         self._write("/clock", clock_message(sim.t_ns))
+        if self.actuators:
+            self._write("/arm/actuators", actuator_state_message(sim), sim.t_ns)
         tip, tip_world = tip_pose_messages(sim)
         self._write("/arm/tip_pose", tip, sim.t_ns)
         self._write("/arm/tip_pose_world", tip_world, sim.t_ns)
