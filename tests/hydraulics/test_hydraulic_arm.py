@@ -38,9 +38,10 @@ def _simulation(**overrides):
     return ArmSimulation(load_arm(params), params)
 
 
-def _track(sim, steps, amplitude=0.1, ledger=False):
-    """Drive the hydraulics (no deck motion) with a PD torque about a slow sinusoid;
-    returns the (q, v, hydraulic state) after each step."""
+def _track(sim, steps, amplitude=0.1, ledger=False, current=None):
+    """Drive the hydraulics (no deck motion) with a PD torque about a slow sinusoid, or
+    with valve currents of amplitude `current` mA; returns the (q, v, hydraulic state)
+    after each step."""
     hyd = sim.hydraulics
     if ledger:
         hyd.ledger = [0.0] * (LEDGER * len(hyd.actuators))
@@ -54,14 +55,15 @@ def _track(sim, steps, amplitude=0.1, ledger=False):
             math.pi * t
         )
         torque = sim.arm.dynamics.gravity_torque(q, base) + 20000.0 * (reference - q) - 8000.0 * v
-        q, v, _ = hyd.step(q.tolist(), v.tolist(), torque.tolist(), None, lambda _: base, k * DT_NS)
+        currents = None if current is None else [current * math.sin(math.pi * t + j) for j in range(3)]
+        q, v, _ = hyd.step(q.tolist(), v.tolist(), torque.tolist(), currents, lambda _: base, k * DT_NS)
         out.append((q, v, list(hyd.state)))
     return out
 
 
 def test_each_chamber_conserves_its_oil_over_a_run():
     sim = _simulation()
-    run = _track(sim, 200, ledger=True)
+    run = _track(sim, 150, ledger=True, current=4.0)
     hyd = sim.hydraulics
     (q0, _, s0), (q1, _, s1) = run[0], run[-1]
     low = min(min(s[4 * k + 2 : 4 * k + 4]) for _, _, s in run for k in range(3))

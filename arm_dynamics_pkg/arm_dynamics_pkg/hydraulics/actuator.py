@@ -121,8 +121,9 @@ HYDRAULIC_PARAMETERS = [
     ),
     ParameterSpec(
         "hydraulic_velocity_feedforward",
-        1.0,
-        "fraction of the flow-matching current fed forward",
+        0.0,
+        "fraction of the flow-matching current fed forward from the piston speed (0: none, the "
+        "valve's own flow-pressure damping stays)",
         minimum=0.0,
     ),
     ParameterSpec(
