@@ -132,50 +132,48 @@ def test_a_held_load_is_balanced_through_the_moment_arm():
 
 
 def test_sub_steps_converge_at_fourth_order():
-    """The coupled step with n, 2n, 4n sub-steps: RK4's error falls ~16x per halving."""
+    """The coupled step with 2, 4, 8, 16 sub-steps: the change per halving falls at least
+    12x (RK4: 16x asymptotically; here ~60x, the stiff modes' error decaying faster)."""
     finals = []
-    for n in (4, 8, 16):
+    for n in (2, 4, 8, 16):
         sim = _simulation(hydraulic_substeps=n)
         sim.hydraulics.pressure_step = lambda q, v: math.inf  # hold the count fixed
         q, v, s = _track(sim, 20, amplitude=0.15)[-1]
         finals.append(np.concatenate([q, v * 0.01, np.array(s) * 1e-7]))
-    first, second = np.abs(finals[0] - finals[1]).max(), np.abs(finals[1] - finals[2]).max()
-    assert 8.0 < first / second < 32.0
+    changes = [np.abs(a - b).max() for a, b in zip(finals, finals[1:])]
+    assert changes[0] > 1e-9  # not already converged to rounding
+    assert all(12.0 < a / b for a, b in zip(changes, changes[1:])), changes
 
 
 def test_too_few_sub_steps_are_refused_naming_the_step_that_works():
     with pytest.raises(ConfigurationError, match="parameter 'hydraulic_substeps'.*use at least"):
         _simulation(hydraulic_substeps=1)
     sim = _simulation()
-    assert sim.hydraulics.substeps >= 2  # the spool at 80 Hz alone needs steps under ~5 ms
+    assert sim.hydraulics.substeps >= 2  # the spool at 60 Hz alone needs steps under ~7 ms
 
 
 def test_the_measured_stable_step_separates_growth_from_decay():
-    """Below the measured step the coupled run settles; at 1.6x it grows without bound."""
-    sim = _simulation()
-    h = sim.hydraulics.measured_step
-    for factor, stable in ((0.9, True), (1.6, False)):
-        n = int(round(10_000_000 / (factor * h * 1e9)))
-        n = max(1, n)
-        while 10_000_000 % (2 * n):
-            n += 1
+    """One RK4 step of 0.9 x the measured step settles; of 1.3 x it grows without bound."""
+    h = _simulation().hydraulics.measured_step
+    for factor, stable in ((0.9, True), (1.3, False)):
         probe = _simulation()
-        probe.hydraulics.substeps = n
-        probe.hydraulics.pressure_step = lambda q, v: math.inf
+        hyd = probe.hydraulics
+        hyd.dt_ns, hyd.substeps = 2 * round(factor * h * 1e9 / 2), 1  # one sub-step of factor x h
+        hyd.pressure_step = lambda q, v: math.inf
         base = base_motion(deck_sample())
         q, v = probe.q.copy(), probe.v.copy()
         grew = False
         with np.errstate(all="ignore"):
-            for k in range(100):
+            for k in range(400):
                 torque = probe.arm.dynamics.gravity_torque(q, base)
-                q, v, _ = probe.hydraulics.step(
-                    q.tolist(), v.tolist(), torque.tolist(), None, lambda _: base, k * DT_NS
+                q, v, _ = hyd.step(
+                    q.tolist(), v.tolist(), torque.tolist(), None, lambda _: base, k * hyd.dt_ns
                 )
-                spool = np.abs(np.array(probe.hydraulics.state)[0::4]).max()
+                spool = np.abs(np.array(hyd.state)[0::4]).max()
                 if not np.isfinite(spool) or spool > 10.0:
                     grew = True
                     break
-        assert grew != stable, (factor, n)
+        assert grew != stable, factor
 
 
 def _still_deck(sim, steps):

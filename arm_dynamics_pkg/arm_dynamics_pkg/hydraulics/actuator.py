@@ -91,7 +91,7 @@ HYDRAULIC_PARAMETERS = [
     ),
     _positive("hydraulic_rated_current", 20.0, "valve rated current, mA (the amplifier's limit)"),
     _positive("hydraulic_rated_pressure_drop", 70e5, "valve rated pressure drop over both edges, Pa"),
-    _positive("hydraulic_valve_frequency", 80.0, "spool natural frequency, Hz"),
+    _positive("hydraulic_valve_frequency", 60.0, "spool natural frequency, Hz"),
     _positive("hydraulic_valve_damping", 0.7, "spool damping ratio"),
     ParameterSpec(
         "hydraulic_valve_leakage_flow",
