@@ -3,6 +3,7 @@
 More in docs/arm_dynamics.md (arm_dynamics_pkg.simulation).
 """
 
+from collections import deque
 from operator import gt, le
 from typing import NamedTuple
 
@@ -102,6 +103,9 @@ class ArmSimulation:
             params["active_controller"],
             seconds_to_ns(params["command_timeout"]),
         )
+        self.command_delay_steps = params["command_delay_steps"]
+        # The decisions (effort, source) of the last command_delay_steps states, oldest first.
+        self._in_flight = deque()
         self.watchdog_policy = params["watchdog_policy"]
         self.hold_damping = params["hold_damping"]
         self.initial_positions = self._initial("initial_positions", params)
@@ -344,12 +348,24 @@ class ArmSimulation:
         self.watchdog_steps += 1
         return self._watchdog_effort(start), WATCHDOG
 
+    def _delayed(self, decision):
+        """The decision that acts over this step: the one made command_delay_steps states ago.
+        Before there is one, the first decision acts (an actuator starts on the controller's
+        first output, not on zero torque, which would drop the arm)."""
+        if not self.command_delay_steps:
+            return decision
+        in_flight = self._in_flight
+        if not in_flight:
+            in_flight.extend([decision] * self.command_delay_steps)
+        in_flight.append(decision)
+        return in_flight.popleft()
+
     def step(self, timed_out=False):
         """Advance one step (see module doc); `timed_out`: the wait for the command expired."""
         times = self.stage_times()
         bases = [self._base(t) for t in times]
         start = bases[0]
-        effort, source = self._command(timed_out, start)
+        effort, source = self._delayed(self._command(timed_out, start))
         saturated = any(map(gt, map(abs, effort.tolist()), self._effort_limits))
         if saturated:
             limits = self.arm.effort_limits

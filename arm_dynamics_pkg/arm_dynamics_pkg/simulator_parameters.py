@@ -16,6 +16,10 @@ MODELS = ("strength_amplifier_3dof", "planar_1dof", "urdf")
 MODES = ("lockstep", "real_time")
 WATCHDOG_POLICIES = ("zero_torque", "hold")
 DEFAULT_CONTROLLERS = "pd, rlc, adaptive_rlc, ship_ff, gravity_hold"
+# One step: a controller's answer to the state at t_k cannot act before t_k+1 (docs/controllers.md).
+DEFAULT_COMMAND_DELAY_STEPS = 1
+# A delay beyond a few steps is no longer a computation delay but a different plant.
+MAX_COMMAND_DELAY_STEPS = 10
 
 ARM_PARAMETERS = [
     ParameterSpec(
@@ -100,6 +104,15 @@ SIMULATION_PARAMETERS = [
         "initial_velocities",
         "",
         "initial joint velocities, 'joint=value, ...' in rad/s (m/s); unnamed joints start at 0",
+    ),
+    ParameterSpec(
+        "command_delay_steps",
+        DEFAULT_COMMAND_DELAY_STEPS,
+        "steps between the state a command answers and the step it acts over: 1 (default) applies the "
+        "command answering t_k over [t_k+1, t_k+2], as a real controller's computation takes a step; 0 "
+        "applies it at once over [t_k, t_k+1]; the controllers design for the same value (shared under /**)",
+        minimum=0,
+        maximum=MAX_COMMAND_DELAY_STEPS,
     ),
     ParameterSpec(
         "mode",

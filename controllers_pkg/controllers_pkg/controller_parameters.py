@@ -6,6 +6,7 @@ controllers. Frequencies in rad/s unless the name says Hz; angles of margins in 
 and gains in dB because that is how loop margins are specified.
 """
 
+from arm_dynamics_pkg.simulator_parameters import DEFAULT_COMMAND_DELAY_STEPS, MAX_COMMAND_DELAY_STEPS
 from shipsim_common.parameter_spec import ParameterSpec
 
 SHIP_SOURCES = ("odom_accel", "imu")
@@ -33,6 +34,14 @@ SAMPLING = [
 
 PD_DESIGN = [
     ParameterSpec(
+        "command_delay_steps",
+        DEFAULT_COMMAND_DELAY_STEPS,
+        "steps of computation delay the simulator applies to a command (its parameter of the same name, "
+        "shared under /**): the design's margins and learning condition are taken with it",
+        minimum=0,
+        maximum=MAX_COMMAND_DELAY_STEPS,
+    ),
+    ParameterSpec(
         "crossover_frequency",
         10.0,
         "loop gain crossover [rad/s] of every joint loop; default 10 rad/s, ten times the sea state 5 "
@@ -45,7 +54,7 @@ PD_DESIGN = [
         "phase_margin",
         60.0,
         "phase margin [deg] the PD is designed for (the paper: 60 deg), "
-        "including the zero-order hold and one step of computation delay",
+        "including the zero-order hold and command_delay_steps of computation delay",
         minimum=20.0,
         maximum=85.0,
     ),

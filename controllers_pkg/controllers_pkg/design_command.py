@@ -16,7 +16,6 @@ from shipsim_common.parameter_spec import ParameterError
 
 from controllers_pkg.laws import resolve_law_parameters
 from controllers_pkg.controller_parameters import PD_DESIGN, SAMPLING
-from controllers_pkg.discrete_loop import DESIGN_DELAY_STEPS
 from controllers_pkg.pd_design import DesignError
 from controllers_pkg.setpoint_linearisation import DRIFT_ALLOWANCE, REDESIGN_DISTANCE, SetpointLinearisation
 from controllers_pkg.setpoints import Setpoint, SetpointRefused, SetpointResolver
@@ -84,13 +83,14 @@ def report(arm, target, design, params):
     gains = design.gains
     lines = [
         f"pd design at q* = {np.round(target, 4).tolist()} rad, dt = {params['dt']:g} s, "
-        f"loop delay {gains.delay * 1e3:g} ms (zero-order hold T/2 + one step T)",
+        f"loop delay {gains.delay * 1e3:g} ms (zero-order hold T/2 + command_delay_steps "
+        f"{params['command_delay_steps']} x T)",
         f"closed joint loop: a = {gains.rate_stiffness:.4g} 1/s^2, d = {gains.rate_damping:.4g} 1/s "
         f"(Kp = M a - dG/dq, Kd = M d), crossover {gains.crossover_frequency:g} rad/s",
         f"aimed at {params['phase_margin'] + DRIFT_ALLOWANCE:g} deg so that {params['phase_margin']:g} deg holds "
         f"while the target stays within {REDESIGN_DISTANCE:g} rad of q* (gains kept there)",
-        f"margins on the exact discrete loop (zero-order hold, {DESIGN_DELAY_STEPS} step of computation "
-        f"delay), each joint's loop broken with the others closed; bounds: phase >= "
+        f"margins on the exact discrete loop (zero-order hold, {params['command_delay_steps']} step(s) of "
+        f"computation delay), each joint's loop broken with the others closed; bounds: phase >= "
         f"{params['phase_margin']:g} deg, upper and lower gain >= {params['gain_margin']:g} dB",
         f"closed-loop spectral radius {design.mimo_margins.spectral_radius:.4f} (< 1: stable)",
         "",

@@ -8,13 +8,14 @@ More in docs/controllers.md (controllers_pkg.discrete_loop).
 from dataclasses import dataclass
 
 import numpy as np
+from arm_dynamics_pkg.simulator_parameters import DEFAULT_COMMAND_DELAY_STEPS
 from scipy.linalg import expm
 from scipy.optimize import brentq
 
-# Steps between the state a command answers and the hold interval it acts over: 1 is the
-# command answering t_k acting over [t_k+1, t_k+2] (a real controller's computation delay),
-# what the design assumes (pd_design.loop_delay).
-DESIGN_DELAY_STEPS = 1
+# Steps between the state a command answers and the hold interval it acts over (the
+# simulator's command_delay_steps): 1 is the command answering t_k acting over
+# [t_k+1, t_k+2] (a real controller's computation delay), the simulator's default.
+DESIGN_DELAY_STEPS = DEFAULT_COMMAND_DELAY_STEPS
 # Margins beyond this are reported as inf [dB].
 MARGIN_CEILING_DB = 60.0
 _GRID_POINTS = 1000

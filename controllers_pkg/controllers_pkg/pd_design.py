@@ -11,9 +11,10 @@ from shipsim_common.threshold_search import least_passing
 from controllers_pkg.discrete_loop import DESIGN_DELAY_STEPS, DiscreteLoop
 
 
-def loop_delay(dt):
-    """Delay [s] the design assumes: zero-order hold (T/2) plus one computation step (T)."""
-    return 1.5 * dt
+def loop_delay(dt, delay_steps=DESIGN_DELAY_STEPS):
+    """Delay [s] the closed form designs for: zero-order hold (T/2) plus the computation
+    delay (`delay_steps` T, the simulator's command_delay_steps)."""
+    return (0.5 + delay_steps) * dt
 
 
 @dataclass(frozen=True)
@@ -75,11 +76,20 @@ def rate_gains(crossover, phase_margin_deg, delay, integral_time=0.0):
     return magnitude * np.cos(lead), magnitude * np.sin(lead) / crossover
 
 
-def design_pd(mass, gravity_stiffness, dt, crossover, phase_margin_deg, integral_time=0.0):
-    """PdGains for the linearised arm (M, K_g at the setpoint) and the control step `dt`."""
+def design_pd(
+    mass,
+    gravity_stiffness,
+    dt,
+    crossover,
+    phase_margin_deg,
+    integral_time=0.0,
+    delay_steps=DESIGN_DELAY_STEPS,
+):
+    """PdGains for the linearised arm (M, K_g at the setpoint), the control step `dt` and
+    `delay_steps` steps of computation delay."""
     mass = np.asarray(mass, dtype=float)
     gravity_stiffness = np.asarray(gravity_stiffness, dtype=float)
-    delay = loop_delay(dt)
+    delay = loop_delay(dt, delay_steps)
     a, d = rate_gains(crossover, phase_margin_deg, delay, integral_time)
     if integral_time > 0.0:  # the series form of the module doc
         stiffness, integral = mass * (a + d / integral_time) - gravity_stiffness, mass * a / integral_time
@@ -158,13 +168,13 @@ def joint_margins(gains, mass, gravity_stiffness, dt):
     return [margins(joint_loop(loop, i), omega) for i in range(loop.shape[-1])]
 
 
-def _reaimed(mass, gravity_stiffness, dt, crossover, aim, integral_time):
+def _reaimed(mass, gravity_stiffness, dt, crossover, aim, integral_time, delay_steps):
     """The closed form re-aimed until the smallest loop-at-a-time phase margin of the
-    coupled continuous model (the delay as e^{−1.5sT}) is `aim` (a few iterations:
+    coupled continuous model (the delay as e^{−(0.5 + d)sT}) is `aim` (a few iterations:
     coupling moves it by about a degree); None when it does not settle."""
     target = aim
     for _ in range(20):
-        gains = design_pd(mass, gravity_stiffness, dt, crossover, aim, integral_time)
+        gains = design_pd(mass, gravity_stiffness, dt, crossover, aim, integral_time, delay_steps)
         shortfall = target - min(m.phase_margin for m in joint_margins(gains, mass, gravity_stiffness, dt))
         if -0.05 <= shortfall <= 0.0:
             return gains
@@ -222,7 +232,7 @@ def design_for_margins(
     first_miss = None
     for aim in [phase_margin_deg] + list(np.arange(np.ceil(phase_margin_deg) + 1.0, 86.0, 1.0)):
         try:
-            gains = _reaimed(mass, gravity_stiffness, dt, crossover, aim, integral_time)
+            gains = _reaimed(mass, gravity_stiffness, dt, crossover, aim, integral_time, delay_steps)
         except DesignError:
             if first_miss is None:
                 raise
@@ -254,7 +264,7 @@ def design_for_margins(
 
 def _meets(mass, gravity_stiffness, dt, crossover, aim, gain_margin_db, integral_time, bound, delay_steps):
     try:
-        gains = _reaimed(mass, gravity_stiffness, dt, crossover, aim, integral_time)
+        gains = _reaimed(mass, gravity_stiffness, dt, crossover, aim, integral_time, delay_steps)
     except DesignError:
         return False
     if gains is None:
@@ -282,18 +292,31 @@ def _working_crossovers(mass, gravity_stiffness, dt, aim, gain_margin_db, integr
     return f"no crossover_frequency in [0.5, 100] rad/s meets them even at dt/10: lower gain_margin{extra}"
 
 
-def meets_margins_decoupled(dt, crossover, phase_margin_deg, gain_margin_db, integral_time):
+def meets_margins_decoupled(
+    dt, crossover, phase_margin_deg, gain_margin_db, integral_time, delay_steps=DESIGN_DELAY_STEPS
+):
     """Whether design_for_margins succeeds on the decoupled joint loop (unit double
     integrator: what the closed form designs every joint for, coupling aside)."""
     unit = np.eye(1)
     try:
-        design_for_margins(unit, 0.0 * unit, dt, crossover, phase_margin_deg, gain_margin_db, integral_time)
+        design_for_margins(
+            unit,
+            0.0 * unit,
+            dt,
+            crossover,
+            phase_margin_deg,
+            gain_margin_db,
+            integral_time,
+            delay_steps=delay_steps,
+        )
     except DesignError:
         return False
     return True
 
 
-def minimum_integral_time(dt, crossover, phase_margin_deg, gain_margin_db, longest=1e4):
+def minimum_integral_time(
+    dt, crossover, phase_margin_deg, gain_margin_db, longest=1e4, delay_steps=DESIGN_DELAY_STEPS
+):
     """The shortest T_i [s] (to 0.1 %, rounded up) with which the decoupled joint loop meets
     both margins (meets_margins_decoupled), None when none up to `longest` does.
 
@@ -301,11 +324,13 @@ def minimum_integral_time(dt, crossover, phase_margin_deg, gain_margin_db, longe
     in T_i (as it is on a scan of the defaults) and bisected from the closed form's bound,
     where the integral lag takes all the lead a PD has left (infeasible there).
     """
-    room = np.pi / 2 - np.radians(phase_margin_deg) - crossover * loop_delay(dt)
+    room = np.pi / 2 - np.radians(phase_margin_deg) - crossover * loop_delay(dt, delay_steps)
     if room <= 0.0:
         return None
     return least_passing(
-        lambda t_i: meets_margins_decoupled(dt, crossover, phase_margin_deg, gain_margin_db, t_i),
+        lambda t_i: meets_margins_decoupled(
+            dt, crossover, phase_margin_deg, gain_margin_db, t_i, delay_steps
+        ),
         1.0 / (crossover * np.tan(room)),
         ceiling=longest,
     )

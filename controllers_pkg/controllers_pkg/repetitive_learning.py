@@ -30,8 +30,9 @@ def decoupled_loop(values):
         values["crossover_frequency"],
         values["phase_margin"] + DRIFT_ALLOWANCE,
         values["integral_time"],
+        values["command_delay_steps"],
     )
-    return DiscreteLoop(unit, 0.0 * unit, gains, values["dt"])
+    return DiscreteLoop(unit, 0.0 * unit, gains, values["dt"], values["command_delay_steps"])
 
 
 def learning_refusal(loop, cutoff_hz, learning_gain, condition=None):

@@ -17,7 +17,6 @@ from shipsim_common.parameter_spec import ParameterError
 from controllers_pkg.controller_parameters import FIXED_LEARNING_GAIN, LEARNING, PD_DESIGN, SAMPLING
 from controllers_pkg.design_command import _ARM_OPTIONS, _add_options, _setpoint
 from controllers_pkg.discrete_loop import (
-    DESIGN_DELAY_STEPS,
     DiscreteLoop,
     largest_converging,
     learning_condition,
@@ -103,7 +102,8 @@ def main(argv=None):
     except (ParameterError, ConfigurationError, SetpointRefused, DesignError) as error:
         print(f"rlc_design: {error}", file=sys.stderr)
         return 2
-    loop = DiscreteLoop(design.mass, design.stiffness, design.gains, params["dt"])
+    delay_steps = params["command_delay_steps"]
+    loop = DiscreteLoop(design.mass, design.stiffness, design.gains, params["dt"], delay_steps)
     cutoff, gain = params["q_filter_cutoff"], params["learning_gain"]
     omega, spectrum = learning_spectrum(loop, cutoff, gain)
     condition = float(spectrum.max())
@@ -111,7 +111,7 @@ def main(argv=None):
     largest = largest_converging(lambda c: learning_condition(loop, c, gain), 0.5 / params["dt"], 0.05)
     print(
         f"rlc learning condition at q* = {np.round(target, 4).tolist()} rad, dt = {params['dt']:g} s, "
-        f"{DESIGN_DELAY_STEPS} step of computation delay, learning_gain {gain:g}, q_filter_cutoff {cutoff:g} Hz"
+        f"{delay_steps} step(s) of computation delay, learning_gain {gain:g}, q_filter_cutoff {cutoff:g} Hz"
     )
     verdict = "converges" if condition < 1.0 else "DIVERGES"
     print(

@@ -29,27 +29,41 @@ class SetpointLinearisation:
         self.design_point = None
         self.gains = self.margins = self.mimo_margins = self.mass = self.stiffness = None
         self.gravity = None
+        self._refused = (None, None)  # (target, DesignError) of the last design that failed
 
     def design_for(self, target):
         """Take `target`; return True when the gains were redesigned. DesignError (a
-        ValueError) leaves everything as it was."""
+        ValueError) leaves everything as it was; asked again for the same target it is
+        raised again at once (finding what would work costs seconds, and a controller
+        asks at every state until its target changes)."""
         redesign = self.design_point is None or np.max(np.abs(target - self.design_point)) > REDESIGN_DISTANCE
         if redesign:
-            p = self.params
+            refused_target, refusal = self._refused
+            if refused_target is not None and np.array_equal(refused_target, target):
+                raise refusal
             mass = self.arm.mass_matrix(target)
             stiffness = gravity_stiffness(self.arm, target)
-            gains, margins, mimo = design_for_margins(
-                mass,
-                stiffness,
-                p["dt"],
-                p["crossover_frequency"],
-                p["phase_margin"] + DRIFT_ALLOWANCE,
-                p["gain_margin"],
-                p["integral_time"],
-                phase_margin_bound=p["phase_margin"],
-                with_mimo=True,
-            )
+            try:
+                gains, margins, mimo = self._design(mass, stiffness)
+            except ValueError as error:
+                self._refused = (np.array(target, dtype=float), error)
+                raise
             self.design_point, self.mass, self.stiffness = target.copy(), mass, stiffness
             self.gains, self.margins, self.mimo_margins = gains, margins, mimo
         self.gravity = gravity_torque(self.arm, target)
         return redesign
+
+    def _design(self, mass, stiffness):
+        p = self.params
+        return design_for_margins(
+            mass,
+            stiffness,
+            p["dt"],
+            p["crossover_frequency"],
+            p["phase_margin"] + DRIFT_ALLOWANCE,
+            p["gain_margin"],
+            p["integral_time"],
+            phase_margin_bound=p["phase_margin"],
+            delay_steps=p["command_delay_steps"],
+            with_mimo=True,
+        )

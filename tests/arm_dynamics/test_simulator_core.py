@@ -16,7 +16,9 @@ DT_NS = 10_000_000
 
 
 def _simulation(**overrides):
-    params = resolve(SIMULATOR_PARAMETERS, {"controllers": "pd, rlc", "command_timeout": 0.05, **overrides})
+    # No computation delay unless asked: these tests follow a command into the step it acts on.
+    given = {"controllers": "pd, rlc", "command_timeout": 0.05, "command_delay_steps": 0, **overrides}
+    params = resolve(SIMULATOR_PARAMETERS, given)
     simulation = ArmSimulation(load_arm(params), params)
     return simulation
 

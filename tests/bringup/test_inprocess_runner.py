@@ -196,7 +196,11 @@ def test_switch_takes_effect_at_its_state_and_starts_the_new_controller_there(sc
     result = run_scenario(scenario, 1.0, schedule=[(switch, "rlc")], controllers=["pd", "rlc"])
     k = int(np.searchsorted(result.t, switch))
     assert result.switches == [(switch, "rlc")]
-    assert list(result.source[:k]) == ["pd"] * k and set(result.source[k:]) == {"rlc"}
+    # rlc's answer to the state at the switch acts command_delay_steps later.
+    delay = scenario["/**"]["command_delay_steps"]
+    assert delay == 1
+    applied = k + delay
+    assert list(result.source[:applied]) == ["pd"] * applied and set(result.source[applied:]) == {"rlc"}
     # The first rlc command is that of a law held at its start while inactive: started at
     # every state before and at the switch, then updated (the controller node's protocol).
     arm = load_arm({"payload_mass": 226.8})
@@ -205,10 +209,10 @@ def test_switch_takes_effect_at_its_state_and_starts_the_new_controller_there(sc
     for j in range(k + 1):
         law.start(result.t[j], result.q[j], result.v[j])
         command = law.update(result.t[j], result.q[j], result.v[j])
-    assert np.array_equal(result.effort[k], np.clip(command, -arm.effort_limits, arm.effort_limits))
-    # Before the switch the running rlc changes nothing: the trajectory is pd's alone.
-    alone = run_scenario(scenario, switch, controllers=["pd"])
-    assert np.array_equal(alone.q, result.q[: k + 1])
+    assert np.array_equal(result.effort[applied], np.clip(command, -arm.effort_limits, arm.effort_limits))
+    # Before the switch acts the running rlc changes nothing: the trajectory is pd's alone.
+    alone = run_scenario(scenario, switch + 0.01 * delay, controllers=["pd"])
+    assert np.array_equal(alone.q, result.q[: applied + 1])
 
 
 def test_a_kept_sea_state_feed_serves_several_runs_with_the_same_bits(scenario):

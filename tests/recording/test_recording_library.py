@@ -14,18 +14,18 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from bringup_scripts.inprocess_runner import run_scenario
+from bringup_scripts.scenario import load_scenario
 from conftest import python_module, streamed_counts, wait_for
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
+from recording_pkg.analysis.command import main as analyze_main
+from recording_pkg.run_file.columns import load_topics
+from recording_pkg.run_file.reader import iter_messages, open_run
+from recording_pkg.run_file.recovery import main as recover_main
+from recording_pkg.run_file.writer import RunWriter
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Reader as RosbagsReader
-
-from bringup_scripts.inprocess_runner import run_scenario
-from recording_pkg.analysis.command import main as analyze_main
-from recording_pkg.run_file.recovery import main as recover_main
-from recording_pkg.run_file.reader import iter_messages, open_run
-from recording_pkg.run_file.writer import RunWriter
-from recording_pkg.run_file.columns import load_topics
 
 LEGACY = Path(__file__).parent / "fixtures" / "legacy_writer_run.mcap"
 # How the fixture was made (with the hand-written writer the library replaced):
@@ -63,7 +63,11 @@ def test_a_legacy_run_reads_as_what_was_written_and_what_the_runner_computes():
     # And what the runner computes today from the same scenario: to the last bits where the
     # dynamics build is the one that wrote the file (Python 3.11 here), within 1e-9 rad
     # elsewhere (another Pinocchio wheel rounds differently).
-    result = run_scenario(LEGACY_RUN["scenario"], LEGACY_RUN["duration"], schedule=LEGACY_RUN["schedule"])
+    # It was recorded before the simulator applied a computation delay (the design assumed
+    # one step): the same run is the simulator's delay 0 with the design's 1.
+    scenario = load_scenario(LEGACY_RUN["scenario"])
+    scenario["simulator"]["command_delay_steps"] = 0
+    result = run_scenario(scenario, LEGACY_RUN["duration"], schedule=LEGACY_RUN["schedule"])
     assert list(states["name"][0]) == result.joint_names
     assert np.array_equal(states["publish_time"], np.round(result.t * 1e9).astype(np.int64))
     assert np.allclose(states["position"], result.q, rtol=0, atol=1e-9)

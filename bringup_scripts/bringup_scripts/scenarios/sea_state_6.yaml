@@ -5,6 +5,9 @@
     use_sim_time: true
     gravity: 9.80665
     dt: 0.01
+    # Steps between the state a command answers and when it acts (simulator and controller
+    # design share it): 1, a real controller's computation step (docs/controllers.md).
+    command_delay_steps: 1
     # The arm, shared so the simulator and every controller load the same model.
     model: strength_amplifier_3dof
     payload_mass: 226.8               # 500 lb

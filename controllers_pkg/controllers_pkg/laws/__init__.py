@@ -80,8 +80,9 @@ def resolve_law_parameters(name: str, params: Mapping[str, Any]) -> dict[str, An
 def _check_design(values):
     """ParameterError naming the parameter to change when the closed-form design does not exist."""
     crossover, margin, dt = values["crossover_frequency"], values["phase_margin"], values["dt"]
+    delay_steps = values["command_delay_steps"]
     try:
-        rate_gains(crossover, margin, loop_delay(dt), values["integral_time"])
+        rate_gains(crossover, margin, loop_delay(dt, delay_steps), values["integral_time"])
     except DesignError as error:
         advice = _integral_time_advice(values) if error.parameter == "integral_time" else ""
         raise ParameterError(error.parameter, f"{error}{advice}") from None
@@ -91,11 +92,19 @@ def _check_design(values):
     unit = np.eye(1)
     try:
         design_for_margins(
-            unit, 0.0 * unit, dt, crossover, margin, values["gain_margin"], values["integral_time"], margin
+            unit,
+            0.0 * unit,
+            dt,
+            crossover,
+            margin,
+            values["gain_margin"],
+            values["integral_time"],
+            margin,
+            delay_steps=delay_steps,
         )
     except DesignError as error:
         if values["integral_time"] > 0.0 and not meets_margins_decoupled(
-            dt, crossover, margin, values["gain_margin"], 0.0
+            dt, crossover, margin, values["gain_margin"], 0.0, delay_steps
         ):
             raise ParameterError(error.parameter, str(error)) from None
         if values["integral_time"] > 0.0:
@@ -106,17 +115,18 @@ def _check_design(values):
 def _integral_time_advice(values):
     """What integral_time would do, for a design its lag makes infeasible."""
     dt, crossover, gain_margin = values["dt"], values["crossover_frequency"], values["gain_margin"]
+    delay_steps = values["command_delay_steps"]
     # ship_ff is designed on the decoupled loop at the phase margin itself, the setpoint-
     # linearised laws DRIFT_ALLOWANCE above it (with the arm's coupling): the longer of the
     # two minima serves ship_ff and is a lower bound for the others.
     aims = (values["phase_margin"], values["phase_margin"] + DRIFT_ALLOWANCE)
-    minima = [minimum_integral_time(dt, crossover, aim, gain_margin) for aim in aims]
+    minima = [minimum_integral_time(dt, crossover, aim, gain_margin, delay_steps=delay_steps) for aim in aims]
     if None not in minima:
         return (
             f"; use integral_time >= {max(minima):g} s (the least the decoupled joint loop takes; the arm's "
             f"gravity stiffness at a setpoint can need more) or 0 (no integral action)"
         )
-    if all(meets_margins_decoupled(dt, crossover, aim, gain_margin, 0.0) for aim in aims):
+    if all(meets_margins_decoupled(dt, crossover, aim, gain_margin, 0.0, delay_steps) for aim in aims):
         return "; no integral_time meets the margins here: use 0 (no integral action)"
     return "; not even a PD without integral action meets the margins here: lower crossover_frequency"
 

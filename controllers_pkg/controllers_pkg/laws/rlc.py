@@ -38,7 +38,13 @@ class RepetitiveLearningLaw(PdLaw):
         if super()._target_changed(target):
             design = self.linearisation
             # The learning condition on the arm's own discrete loop at this setpoint (MIMO).
-            loop = DiscreteLoop(design.mass, design.stiffness, design.gains, self.params["dt"])
+            loop = DiscreteLoop(
+                design.mass,
+                design.stiffness,
+                design.gains,
+                self.params["dt"],
+                self.params["command_delay_steps"],
+            )
             cutoff, gain = self.params["q_filter_cutoff"], self.params["learning_gain"]
             condition = learning_condition(loop, cutoff, gain)
             problem = learning_refusal(loop, cutoff, gain, condition)

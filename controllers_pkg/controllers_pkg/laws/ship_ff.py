@@ -33,6 +33,7 @@ class ShipFeedforwardLaw(ControlLaw):
             params["phase_margin"],
             params["gain_margin"],
             params["integral_time"],
+            delay_steps=params["command_delay_steps"],
         )
         self.rate_stiffness, self.rate_damping = gains.rate_stiffness, gains.rate_damping
         self.rate_integral = gains.integral[0, 0]
