@@ -3,6 +3,7 @@
 More in docs/arm_dynamics.md (arm_dynamics_pkg.simulation).
 """
 
+from collections import deque
 from operator import gt, le
 from typing import NamedTuple
 
@@ -136,6 +137,9 @@ class ArmSimulation:
             params["active_controller"],
             seconds_to_ns(params["command_timeout"]),
         )
+        self.command_delay_steps = params["command_delay_steps"]
+        # The decisions (effort, source) of the last command_delay_steps states, oldest first.
+        self._in_flight = deque()
         self.watchdog_policy = params["watchdog_policy"]
         self.hold_damping = params["hold_damping"]
         self.initial_positions = self._initial("initial_positions", params)
@@ -445,14 +449,27 @@ class ArmSimulation:
         self.watchdog_steps += 1
         return self._watchdog_effort(start), WATCHDOG
 
+    def _delayed(self, decision):
+        """The decision that acts over this step: the one made command_delay_steps states ago.
+        Before there is one, the first decision acts (an actuator starts on the controller's
+        first output, not on zero torque, which would drop the arm)."""
+        if not self.command_delay_steps:
+            return decision
+        in_flight = self._in_flight
+        if not in_flight:
+            in_flight.extend([decision] * self.command_delay_steps)
+        in_flight.append(decision)
+        return in_flight.popleft()
+
     def step(self, timed_out=False):
         """Advance one step (see module doc); `timed_out`: the wait for the command expired."""
         times = self.stage_times()
         bases = [self._base(t) for t in times]
         start = bases[0]
-        effort, source = self._command(timed_out, start)
+        # The valve flag travels with its decision through the command delay line.
+        effort, source, valve = self._delayed((*self._command(timed_out, start), self._valve_in_force))
         currents = None
-        if self._valve_in_force:
+        if valve:
             currents = [float(effort[i]) for i in self.hydraulics.joints]
         limits = self._effort_limits
         if currents is not None:  # the hydraulic joints' entries are currents (the valve saturates them)

@@ -197,7 +197,7 @@ def test_every_joint_ideal_torque_is_the_default_path_bit_for_bit():
 
 
 def test_valve_currents_drive_the_valves_and_bad_ones_are_counted_and_the_run_goes_on():
-    sim = _simulation(actuator="shoulder=hydraulic, elbow=hydraulic")
+    sim = _simulation(actuator="shoulder=hydraulic, elbow=hydraulic", command_delay_steps=0)
     assert [a.joint for a in sim.hydraulics.actuators] == ["shoulder", "elbow"]
     _still_deck(sim, 6)
     gravity = sim.arm.dynamics.gravity_torque(sim.q, sim.current_base())
@@ -217,6 +217,22 @@ def test_valve_currents_drive_the_valves_and_bad_ones_are_counted_and_the_run_go
     assert sim.status()["rejected_valve_commands"] == 1
     assert ("valve command(s)", 1, sim.valve_commands.last_rejection) in sim.rejections()
     assert np.isfinite(sim.q).all() and sim.steps == 3
+
+
+def test_a_valve_command_goes_through_the_command_delay_line():
+    sim = _simulation(command_delay_steps=1)
+    _still_deck(sim, 4)
+    gravity = sim.arm.dynamics.gravity_torque(sim.q, sim.current_base())
+    for _ in range(2):
+        assert sim.offer_command("pd", sim.t_ns, [], gravity) is None
+        sim.step()
+    assert sim.offer_valve_command("pd", sim.t_ns, [], [1.0, 2.0, 3.0]) is None
+    sim.step()  # acts over the torque decision of the state before
+    currents = [r[6] for r in sim.hydraulics.readings(sim.q.tolist(), sim.v.tolist())]
+    assert currents != [1.0, 2.0, 3.0]
+    assert sim.offer_valve_command("pd", sim.t_ns, [], [1.0, 2.0, 3.0]) is None
+    sim.step()  # now the valve command of the state before acts
+    assert [r[6] for r in sim.hydraulics.readings(sim.q.tolist(), sim.v.tolist())] == [1.0, 2.0, 3.0]
 
 
 def test_a_valve_command_without_hydraulic_joints_is_refused():
