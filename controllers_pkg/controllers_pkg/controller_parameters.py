@@ -143,6 +143,15 @@ FEEDFORWARD = [
         "feed the measured deck motion forward (Eq. 21's M_rs q_s'' + NLT_r); "
         "false leaves computed torque with gravity on a level deck only",
     ),
+    ParameterSpec(
+        "actuator_lag",
+        0.0,
+        "time constant in s of a first-order lag between the torque command and the torque applied (a "
+        "hydraulic force loop of bandwidth f: 1 / (2 pi f)); the feedforward is led by it, h + T dh/dt; "
+        "0: no lead (ideal torque)",
+        minimum=0.0,
+        maximum=1.0,
+    ),
 ]
 
 LAW_PARAMETERS = {

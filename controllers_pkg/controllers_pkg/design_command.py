@@ -16,7 +16,7 @@ from shipsim_common.parameter_spec import ParameterError
 
 from controllers_pkg.laws import resolve_law_parameters
 from controllers_pkg.controller_parameters import PD_DESIGN, SAMPLING
-from controllers_pkg.pd_design import DesignError
+from controllers_pkg.pd_design import DesignError, joint_margins, joint_margins_with_actuator
 from controllers_pkg.setpoint_linearisation import DRIFT_ALLOWANCE, REDESIGN_DISTANCE, SetpointLinearisation
 from controllers_pkg.setpoints import Setpoint, SetpointRefused, SetpointResolver
 
@@ -64,6 +64,15 @@ def build_parser():
     )
     _add_options(parser, [spec for spec in ARM_PARAMETERS if spec.name in _ARM_OPTIONS])
     _add_options(parser, SAMPLING + PD_DESIGN)
+    parser.add_argument(
+        "--actuator-bandwidth",
+        type=float,
+        default=0.0,
+        metavar="HZ",
+        help="also print the margins with a first-order actuator lag of this bandwidth between command and "
+        "joint (a hydraulic joint's force loop, the simulator's hydraulic_force_bandwidth, default 10 Hz); "
+        "0 (default): ideal torque only",
+    )
     return parser
 
 
@@ -134,8 +143,40 @@ def main(argv=None):
     except (ParameterError, ConfigurationError, SetpointRefused, DesignError) as error:
         print(f"pd_design: {error}", file=sys.stderr)
         return 2
-    print(report(arm, target, design, params))
+    if not (args.actuator_bandwidth >= 0.0 and np.isfinite(args.actuator_bandwidth)):
+        print(
+            f"pd_design: --actuator-bandwidth {args.actuator_bandwidth!r}: allowed a finite number >= 0 Hz",
+            file=sys.stderr,
+        )
+        return 2
+    text = report(arm, target, design, params)
+    if args.actuator_bandwidth > 0.0:
+        try:
+            text += "\n\n" + actuator_report(arm, design, params, args.actuator_bandwidth)
+        except DesignError as error:
+            print(f"pd_design: with the actuator lag: {error}", file=sys.stderr)
+            return 2
+    print(text)
     return 0
+
+
+def actuator_report(arm, design, params, bandwidth_hz):
+    """The margins of each joint (others closed) on the continuous loop, ideal torque and
+    with a first-order actuator lag of `bandwidth_hz`, side by side."""
+    gains, dt = design.gains, params["dt"]
+    ideal = joint_margins(gains, design.mass, design.stiffness, dt)
+    lagged = joint_margins_with_actuator(gains, design.mass, design.stiffness, dt, bandwidth_hz)
+    lines = [
+        f"with a first-order actuator lag at {bandwidth_hz:g} Hz (continuous loop, hold and delay as e^(-s tau)):",
+        f"{'joint':<10}{'phase deg':>10}{'gain dB':>9}{'crossover rad/s':>16}{'  with the actuator:':<21}"
+        f"{'phase deg':>10}{'gain dB':>9}{'crossover rad/s':>16}",
+    ]
+    for name, a, b in zip(arm.joint_names, ideal, lagged):
+        lines.append(
+            f"{name:<10}{a.phase_margin:>10.2f}{_db(a.gain_margin):>9}{a.crossover_frequency:>16.4g}{'':<21}"
+            f"{b.phase_margin:>10.2f}{_db(b.gain_margin):>9}{b.crossover_frequency:>16.4g}"
+        )
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":

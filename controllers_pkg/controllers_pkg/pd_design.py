@@ -156,6 +156,17 @@ def margins(response, omega):
     return LoopMargins(float(phase_margin), float(gain_margin), float(w_c), float(w_180))
 
 
+def joint_margins_with_actuator(gains, mass, gravity_stiffness, dt, bandwidth_hz):
+    """LoopMargins of each joint's loop with a first-order actuator lag w_a / (s + w_a),
+    w_a = 2 pi `bandwidth_hz`, between the command and the joint (a hydraulic force loop;
+    docs/hydraulics.md), on the continuous loop (the hold and the delay as e^{-s tau})."""
+    omega = analysis_frequencies(gains, dt)
+    s = 1j * omega
+    w_a = 2.0 * np.pi * bandwidth_hz
+    loop = loop_transfer(gains, mass, gravity_stiffness, s) * (w_a / (s + w_a))[:, None, None]
+    return [margins(joint_loop(loop, i), omega) for i in range(loop.shape[-1])]
+
+
 def analysis_frequencies(gains, dt):
     """A log grid from well below crossover to the Nyquist frequency π/T [rad/s]."""
     return np.logspace(np.log10(gains.crossover_frequency / 1e3), np.log10(np.pi / dt), 800)

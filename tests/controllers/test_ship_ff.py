@@ -123,3 +123,28 @@ def test_time_going_back_restarts_the_rate_filter():
     t = np.array([0.0, 0.01, 0.02, 0.01])
     estimates = _rate_derivative_estimates(5.0, t, [0.0, 0.1, 0.2, 0.3])
     assert estimates[2] > 0.0 and estimates[3] == 0.0
+
+
+def test_the_actuator_lag_option_leads_the_feedforward_through_a_lagged_actuator(arm):
+    """Through a first-order actuator lag T (10 Hz force loop), the led feedforward's
+    applied torque follows h far closer than the plain one (error O((wT)^2) vs O(wT))."""
+    lag, dt = 1.0 / (2 * np.pi * 10.0), 0.01
+    model = DeckMotionModel.from_parameters(SEA)
+    q = np.array([0.0, 0.3, 0.2])
+    errors = {}
+    for option in (0.0, lag):
+        law = make_law("ship_ff", {"actuator_lag": option}, arm)
+        law.set_target(q)
+        applied, worst = None, 0.0
+        decay = np.exp(-dt / lag)
+        for k in range(600):
+            t = k * dt
+            sample, _ = model.sample_at(t)
+            command = law.update(t, q, np.zeros(3), sample)  # at the target: the feedforward alone
+            # The exact response of 1/(1 + T s) to the command held over the step.
+            applied = command if applied is None else decay * applied + (1.0 - decay) * command
+            if k > 100:
+                wanted = arm.bias(q, np.zeros(3), model.sample_at(t + dt)[0])
+                worst = max(worst, float(np.abs(applied - wanted).max()))
+        errors[option] = worst
+    assert errors[lag] < errors[0.0] / 3.0, errors

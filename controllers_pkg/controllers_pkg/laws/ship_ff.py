@@ -8,7 +8,9 @@ a, d come from pd_design's closed form for it (same crossover and margins as pd)
 the deck sample is only measured (an IMU: noise, bias, latency) the feedforward is off
 by the measurement error, which the residual PD rejects like any torque disturbance.
 Without a deck sample (or with feedforward off) h is gravity on the level deck. On
-start the integral is cleared.
+start the integral is cleared. With `actuator_lag` T > 0 the feedforward is led by T,
+h + T dh/dt (dh/dt the backward difference over the last update): what a first-order
+actuator lag 1/(1 + T s) then delivers is h to first order in ωT (docs/controllers.md).
 """
 
 import numpy as np
@@ -38,9 +40,12 @@ class ShipFeedforwardLaw(ControlLaw):
         self.rate_stiffness, self.rate_damping = gains.rate_stiffness, gains.rate_damping
         self.rate_integral = gains.integral[0, 0]
         self._integral = np.zeros(self.joint_count)
+        self.actuator_lag = params["actuator_lag"]
+        self._previous_feedforward = None  # (t, h) of the last update, for the lead
 
     def _reset(self, t, q, v):
         self._integral[:] = 0.0
+        self._previous_feedforward = None
 
     def _command(self, t, q, v, ship):
         deck = ship if ship is not None and self.params["feedforward"] else LEVEL_DECK
@@ -53,4 +58,11 @@ class ShipFeedforwardLaw(ControlLaw):
             + self.rate_damping * (self.target_velocity - v)
             + self.rate_integral * self._integral
         )
-        return self.arm.bias(q, v, deck) + mass @ residual
+        feedforward = self.arm.bias(q, v, deck)
+        if self.actuator_lag > 0.0:
+            previous, self._previous_feedforward = self._previous_feedforward, (t, feedforward)
+            if previous is not None and t > previous[0]:
+                feedforward = feedforward + self.actuator_lag * (feedforward - previous[1]) / (
+                    t - previous[0]
+                )
+        return feedforward + mass @ residual
