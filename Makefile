@@ -63,8 +63,10 @@ test: $(STAMP) lint
 test-fast: $(STAMP)
 	SHIPSIM_EXPECT_COMPILED_RK4=$(CAN_COMPILE) ./env.sh $(PY) -m pytest -q tests -m "not graph and not slow" $(PYTEST_ARGS)
 
+# Then the paper's experiments with hydraulic joints beside ideal torque, in process.
 demo: $(STAMP)
 	./env.sh $(PY) -m bringup_scripts.demo_command --output runs/demo
+	./env.sh $(PY) -m bringup_scripts.hydraulic_comparison --output runs/demo/hydraulic
 
 bench: $(STAMP)
 	./env.sh $(PY) -m bench.run --output bench/results.json

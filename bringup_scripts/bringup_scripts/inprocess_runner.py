@@ -72,7 +72,10 @@ class RunResult:
     saturated (N,) whether it was clipped at the effort limits; tip_deck, tip_world
     (N+1, 3) [m] the tip point in `deck` and `world`; switches [(t, name)], the times an
     accepted switch changed the active controller; events, what the nodes logged;
-    stopped, why the simulator stopped early (None when it ran the whole duration).
+    stopped, why the simulator stopped early (None when it ran the whole duration);
+    with hydraulic joints, actuator_joints their names and actuators (N+1, m, 8) their
+    states as on /arm/actuators: cylinder length [m], its rate [m/s], force
+    p_A A_A - p_B A_B [N], spool opening, its rate [1/s], valve current [mA], p_A, p_B [Pa].
     """
 
     joint_names: List[str]
@@ -87,6 +90,8 @@ class RunResult:
     switches: list = field(default_factory=list)
     events: list = field(default_factory=list)
     stopped: Optional[str] = None
+    actuator_joints: list = field(default_factory=list)
+    actuators: Optional[np.ndarray] = None
 
 
 @contextmanager
@@ -120,7 +125,9 @@ class _Trajectory:
     """The RunResult arrays, filled state by state and step by step; the tip points at the
     end, for all states at once (the same kinematics as the simulator's tip poses)."""
 
-    def __init__(self, steps, dof):
+    def __init__(self, steps, dof, hydraulics=None):
+        self.hydraulics = hydraulics
+        self.actuators = None if hydraulics is None else np.empty((steps + 1, len(hydraulics.joints), 8))
         self.t = np.empty(steps + 1)
         self.q, self.v = np.empty((steps + 1, dof)), np.empty((steps + 1, dof))
         self.deck_pose = np.empty((steps + 1, 7))  # position, quaternion x, y, z, w of `deck` in `world`
@@ -131,6 +138,10 @@ class _Trajectory:
     def state(self, k, sim):
         self.t[k], self.q[k], self.v[k] = sim.t_ns / NS_PER_S, sim.q, sim.v
         self.deck_pose[k] = sim.current_base().configuration
+        if self.hydraulics is not None:
+            self.actuators[k] = [
+                reading[1:] for reading in self.hydraulics.readings(sim.q.tolist(), sim.v.tolist())
+            ]
         self.states = k + 1
 
     def step(self, k, record):
@@ -152,6 +163,8 @@ class _Trajectory:
             list(switches),
             events,
             stopped,
+            [] if self.hydraulics is None else [a.joint for a in self.hydraulics.actuators],
+            None if self.actuators is None else self.actuators[:n],
         )
 
 
@@ -315,7 +328,7 @@ class InProcessGraph:
         self._ran = True
         sim = self.simulation
         steps = -(-seconds_to_ns(duration) // sim.dt_ns)
-        trajectory = _Trajectory(steps, sim.arm.dof)
+        trajectory = _Trajectory(steps, sim.arm.dof, sim.hydraulics)
         recorder = None if record is None else _Recorder(record, overwrite, self, argv)
         stopped = None
         try:

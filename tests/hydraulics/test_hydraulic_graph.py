@@ -130,3 +130,23 @@ def test_hydraulic_graph_and_in_process_agree_bit_for_bit(spawn, tmp_path):
         )
     pressures = np.array([actuators[s][1][2::4] + actuators[s][1][3::4] for s in stamps])
     assert np.all(pressures > 0) and np.ptp(pressures) > 1e4  # the chambers worked
+
+
+@pytest.mark.slow
+def test_the_comparison_command_writes_both_actuations_side_by_side(tmp_path, capsys):
+    from bringup_scripts.hydraulic_comparison import main
+
+    assert main(["-o", str(tmp_path), "--duration", "0.3", "--experiments", "irregular_pd"]) == 0
+    report = (tmp_path / "report.md").read_text()
+    assert (
+        "| irregular_pd |" in report
+        and (tmp_path / "figures" / "irregular_pd_hydraulic.png").stat().st_size > 0
+    )
+    import json
+
+    (row,) = json.loads((tmp_path / "metrics.json").read_text())
+    assert row["ideal_torque"]["vertical_rms_in"] != row["hydraulic"]["vertical_rms_in"]  # two different runs
+    assert 0.0 < row["hydraulic"]["least_pressure_bar"] < row["hydraulic"]["peak_pressure_bar"] <= 210.0
+    assert main(["-o", str(tmp_path), "--experiments", "nonesuch"]) == 2
+    assert main(["-o", str(tmp_path), "--duration", "-1"]) == 2
+    assert "hydraulic_comparison:" in capsys.readouterr().err
