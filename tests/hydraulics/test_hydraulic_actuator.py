@@ -182,3 +182,26 @@ def test_the_defaults_size_the_shoulder_for_its_effort_limit():
 def test_every_hydraulic_parameter_is_a_simulator_parameter():
     names = {spec.name for spec in SIMULATOR_PARAMETERS}
     assert {spec.name for spec in HYDRAULIC_PARAMETERS} <= names
+
+
+def test_a_chamber_pulled_empty_stays_above_cavitation_and_softens():
+    # Rod side closed by the valve (spool centred, no leakage), piston pulled out at 0.2 m/s:
+    # the B chamber is compressed, A is expanded: p_A must fall to p_cav and stop there.
+    actuator = _actuator(
+        hydraulic_valve_leakage_flow=0.0, hydraulic_internal_leakage=0.0, hydraulic_external_leakage=0.0
+    )
+    floor = actuator.cylinder.cavitation_pressure
+    q0 = 0.0
+    rate = 0.2 / actuator.linkage.moment_arm(q0)  # rad/s of the joint for 0.2 m/s of the rod
+
+    def f(t, s):
+        return actuator.rates(q0 + rate * t, rate, [0.0, 0.0, s[0], 20e5], 0.0, 0.0)[3:4]
+
+    run = solve_ivp(f, (0.0, 0.2), [50e5], method="LSODA", rtol=1e-9, atol=1.0, dense_output=True)
+    pressures = run.sol(np.linspace(0.0, 0.2, 2001))[0]
+    assert pressures.min() >= floor - 1.0  # never below cavitation (to the solver's 1 Pa tolerance)
+    assert pressures[-1] < floor + 0.2e5  # and it got there: the chamber is near empty of pressure
+    # Softening: at cavitation the bulk modulus is gone, far above it beta is intact.
+    cylinder = actuator.cylinder
+    assert cylinder.effective_bulk_modulus(floor) == 0.0
+    assert cylinder.effective_bulk_modulus(30e5) == pytest.approx(cylinder.bulk_modulus, rel=1e-12)
