@@ -150,3 +150,21 @@ def test_the_comparison_command_writes_both_actuations_side_by_side(tmp_path, ca
     assert main(["-o", str(tmp_path), "--experiments", "nonesuch"]) == 2
     assert main(["-o", str(tmp_path), "--duration", "-1"]) == 2
     assert "hydraulic_comparison:" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_analyze_reads_the_recorded_actuators(tmp_path):
+    from recording_pkg.analysis.metrics import run_metrics
+    from recording_pkg.analysis.run_series import load_run_series
+
+    scenario = load_scenario(SCENARIO)
+    scenario["simulator"]["actuator"] = "shoulder=hydraulic, elbow=hydraulic"
+    record = tmp_path / "run.mcap"
+    result = run_scenario(scenario, 0.3, controllers=["pd"], record=record)
+    metrics = run_metrics(load_run_series(record))["actuators"]
+    assert sorted(metrics) == ["elbow", "shoulder"]
+    for i, joint in enumerate(result.actuator_joints):
+        states = result.actuators[:, i]
+        assert metrics[joint]["pressure_a_bar"]["max"] == float(states[:, 6].max()) / 1e5
+        assert metrics[joint]["current_mA"]["peak"] == float(np.abs(states[:, 5]).max())
+        assert metrics[joint]["force_peak_kN"] == float(np.abs(states[:, 2]).max()) / 1e3

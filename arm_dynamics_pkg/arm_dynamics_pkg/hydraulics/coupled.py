@@ -94,7 +94,11 @@ class HydraulicArm:
             tau[i] = torque
             dh += (dx, ddx, dpa, dpb)
             used.append(current)
-        acceleration = self.arm.joint_accelerations(np.array(q), np.array(v), np.array(tau), base, wrench)
+        arm = self.arm
+        if wrench is None and not arm.friction.active:  # what Arm.joint_accelerations reduces to
+            acceleration = arm.dynamics.joint_accelerations(q, v, np.array(tau), base)
+        else:
+            acceleration = arm.joint_accelerations(np.array(q), np.array(v), np.array(tau), base, wrench)
         return acceleration.tolist(), dh, tau, used
 
     def _ledger_rates(self, q, v, h):

@@ -555,6 +555,32 @@ def missing_states_text(missing):
     )
 
 
+def actuator_metrics(run):
+    """Per hydraulic joint of /arm/actuators: the chamber pressures' range [bar abs], the
+    valve current's peak and RMS [mA], the peak cylinder force [kN]; {} when not recorded."""
+    if run.actuator_position is None:
+        return {}
+    names = run.actuator_position.names
+    position, effort = np.asarray(run.actuator_position.values), np.asarray(run.actuator_effort.values)
+    out = {}
+    for i, name in enumerate(names):
+        joint, _, entry = name.rpartition("/")
+        values = out.setdefault(joint, {})
+        if entry in ("pressure_a", "pressure_b"):
+            values[f"{entry}_bar"] = {
+                "min": float(position[:, i].min()) / 1e5,
+                "max": float(position[:, i].max()) / 1e5,
+            }
+        elif entry == "spool":
+            values["current_mA"] = {
+                "peak": float(np.abs(effort[:, i]).max()),
+                "rms": float(np.sqrt(np.mean(effort[:, i] ** 2))),
+            }
+        elif entry == "cylinder":
+            values["force_peak_kN"] = float(np.abs(effort[:, i]).max()) / 1e3
+    return out
+
+
 def run_metrics(run):
     """The metrics.json entry of one RunSeries."""
     events = diagnostic_events(run)
@@ -582,6 +608,7 @@ def run_metrics(run):
         "deck_acceleration": deck_acceleration_metrics(run),
         "wave_elevation": wave_elevation_metrics(run),
         "sea": sea_metrics(run),
+        "actuators": actuator_metrics(run),
         "controller_switches": controller_switches(run),
         "watchdog_events": [e for e in events if is_watchdog_event(e)],
         "diagnostic_events": events,

@@ -30,6 +30,9 @@ ROBOT_DESCRIPTION = "/robot_description"
 ACCELERATION, WAVE_ELEVATION = "/ship/accel", "/ship/wave_elevation"
 # The simulator's confirmed selection: a refused request on /arm/active_controller is not a switch.
 ACTIVE_CONTROLLER_STATE = "/arm/active_controller_state"
+# The simulator's hydraulic actuators (JointState entries 'joint/cylinder', 'joint/spool',
+# 'joint/pressure_a', 'joint/pressure_b'; docs/interfaces.md), when any joint is hydraulic.
+ACTUATORS = "/arm/actuators"
 _TORQUE_TOPIC = re.compile(r"^/controllers/([^/]+)/joint_torque$")
 
 
@@ -61,6 +64,8 @@ class RunSeries:
     active_controller: Optional[Series] = None
     diagnostics: Optional[Series] = None  # values: list of DiagnosticStatus dicts per message
     robot_description: Optional[str] = None  # the first URDF on /robot_description
+    actuator_position: Optional[Series] = None  # /arm/actuators position (n, 4 m); names its entries
+    actuator_effort: Optional[Series] = None  # /arm/actuators effort (force N, current mA)
 
 
 def _seconds(ns):
@@ -94,6 +99,8 @@ def load_run_series(path):
         request[ROBOT_DESCRIPTION] = ["data"]
     if topics.get(SETPOINT) == "geometry_msgs/msg/PointStamped":
         request[SETPOINT] = ["point", "header.frame_id"]
+    if topics.get(ACTUATORS) == "sensor_msgs/msg/JointState":
+        request[ACTUATORS] = ["name", "position", "effort"]
     torque_topics = {t: m.group(1) for t in topics if (m := _TORQUE_TOPIC.match(t))}
     for topic in torque_topics:
         request[topic] = ["name", "effort"]
@@ -131,6 +138,9 @@ def load_run_series(path):
             series.joint_position = _per_joint(data[JOINT_STATES], "position")
         except ValueError:
             series.joint_position = None
+    if data.get(ACTUATORS) is not None and len(data[ACTUATORS]["log_time"]):
+        series.actuator_position = _per_joint(data[ACTUATORS], "position")
+        series.actuator_effort = _per_joint(data[ACTUATORS], "effort")
     for topic, controller in torque_topics.items():
         if len(data[topic]["log_time"]):
             series.controller_torque[controller] = _per_joint(data[topic], "effort")
