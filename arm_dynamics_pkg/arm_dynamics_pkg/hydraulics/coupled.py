@@ -186,7 +186,9 @@ class HydraulicArm:
         return least
 
     def hold(self, q, torques):
-        """Chamber pressures that give the joint `torques` at q (p_B at its centred equilibrium)."""
+        """Chamber pressures that give the joint `torques` at q (p_B at its centred equilibrium),
+        `torques` then the command the readings assume before the first step."""
+        self._command = ([float(t) for t in torques], None)
         for k, (i, actuator) in enumerate(zip(self.joints, self.actuators)):
             _, p_b = actuator.equilibrium_pressures()
             force = torques[i] / actuator.linkage.moment_arm(q[i])
