@@ -7,6 +7,7 @@ import bisect
 import math
 
 import numpy as np
+from shipsim_common.float_lists import floats
 from shipsim_common.rotations import angular_acceleration, angular_velocity
 from ship_motion_pkg.deck_messages import deck_samples
 from ship_motion_pkg.deck_motion import DeckSample
@@ -16,16 +17,25 @@ from arm_dynamics_pkg.moving_base_dynamics import base_motion, deck_frame_base_m
 
 
 def _hermite(value0, rate0, acc0, value1, rate1, acc1, h, s):
-    """Quintic Hermite on [0, h] at fraction s: (value, d/dt, d2/dt2), numpy arrays."""
-    c1, c2 = h * rate0, 0.5 * h * h * acc0
-    f = value1 - value0 - c1 - c2
-    d = h * rate1 - c1 - 2.0 * c2
-    a = h * h * acc1 - 2.0 * c2
-    c3, c4, c5 = 10.0 * f - 4.0 * d + 0.5 * a, -15.0 * f + 7.0 * d - a, 6.0 * f - 3.0 * d + 0.5 * a
-    value = value0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5))))
-    rate = (c1 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)))) / h
-    acc = (2.0 * c2 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5))) / (h * h)
-    return value, rate, acc
+    """Quintic Hermite on [0, h] at fraction s: (value, d/dt, d2/dt2), numpy arrays.
+
+    Component by component on plain floats (numpy's per-call cost dominates 3-vectors):
+    the same IEEE operations in the same order as the elementwise array expressions, so
+    the same bits."""
+    values, rates, accs = [], [], []
+    hh = h * h
+    for v0, r0, a0, v1, r1, a1 in zip(
+        floats(value0), floats(rate0), floats(acc0), floats(value1), floats(rate1), floats(acc1)
+    ):
+        c1, c2 = h * r0, 0.5 * h * h * a0
+        f = v1 - v0 - c1 - c2
+        d = h * r1 - c1 - 2.0 * c2
+        a = h * h * a1 - 2.0 * c2
+        c3, c4, c5 = 10.0 * f - 4.0 * d + 0.5 * a, -15.0 * f + 7.0 * d - a, 6.0 * f - 3.0 * d + 0.5 * a
+        values.append(v0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5)))))
+        rates.append((c1 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)))) / h)
+        accs.append((2.0 * c2 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5))) / hh)
+    return np.array(values), np.array(rates), np.array(accs)
 
 
 def _wrapped(angle):

@@ -109,3 +109,27 @@ def test_discard_before_the_first_stamp_keeps_everything():
     buffer.discard_before(5)
     assert len(buffer) == 3 and buffer.covers(15)
     assert buffer.sample(15).position[0] == pytest.approx(0.5, abs=1e-12)  # midway, the samples at rest
+
+
+def test_the_float_hermite_has_the_bits_of_the_array_expression():
+    """_hermite runs on plain floats for speed; the same IEEE operations in the same order
+    as the elementwise numpy expression give the same bits (every existing run unchanged)."""
+    from arm_dynamics_pkg.deck_trajectory import _hermite
+
+    def array_hermite(value0, rate0, acc0, value1, rate1, acc1, h, s):
+        c1, c2 = h * rate0, 0.5 * h * h * acc0
+        f = value1 - value0 - c1 - c2
+        d = h * rate1 - c1 - 2.0 * c2
+        a = h * h * acc1 - 2.0 * c2
+        c3, c4, c5 = 10.0 * f - 4.0 * d + 0.5 * a, -15.0 * f + 7.0 * d - a, 6.0 * f - 3.0 * d + 0.5 * a
+        value = value0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5))))
+        rate = (c1 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)))) / h
+        acc = (2.0 * c2 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5))) / (h * h)
+        return value, rate, acc
+
+    rng = np.random.default_rng(5)
+    for _ in range(2000):
+        args = [rng.normal(size=3) * 10 ** rng.uniform(-3, 3) for _ in range(6)]
+        h, s = 10 ** rng.uniform(-4, -1), rng.uniform()
+        for ours, reference in zip(_hermite(*args, h, s), array_hermite(*args, h, s)):
+            assert np.array_equal(ours, reference)
