@@ -168,3 +168,18 @@ def test_analyze_reads_the_recorded_actuators(tmp_path):
         assert metrics[joint]["pressure_a_bar"]["max"] == float(states[:, 6].max()) / 1e5
         assert metrics[joint]["current_mA"]["peak"] == float(np.abs(states[:, 5]).max())
         assert metrics[joint]["force_peak_kN"] == float(np.abs(states[:, 2]).max()) / 1e3
+
+
+@pytest.mark.parametrize(
+    ("params", "message"),
+    [
+        (["actuator:=hydraulic", "hydraulic_rod:=shoulder=0.2"], "parameter 'hydraulic_rod'"),
+        (["actuator:=hydraulic", "hydraulic_substeps:=1"], "parameter 'hydraulic_substeps'"),
+    ],
+)
+def test_the_simulator_refuses_bad_hydraulics_with_one_line(spawn, params, message):
+    args = ["--ros-args"] + [a for p in params for a in ("-p", p)]
+    proc = spawn(python_module("arm_dynamics_pkg.simulator_node", *args), name="simulator")
+    assert proc.wait(timeout=60) == 2
+    lines = [line for line in proc.output().splitlines() if line.strip()]
+    assert len(lines) == 1 and message in lines[0], lines
