@@ -205,3 +205,18 @@ def test_a_chamber_pulled_empty_stays_above_cavitation_and_softens():
     cylinder = actuator.cylinder
     assert cylinder.effective_bulk_modulus(floor) == 0.0
     assert cylinder.effective_bulk_modulus(30e5) == pytest.approx(cylinder.bulk_modulus, rel=1e-12)
+
+
+def test_the_actuator_parameter_names_joints_or_all_of_them():
+    from arm_dynamics_pkg.hydraulics import actuator_kinds
+
+    assert actuator_kinds({"actuator": ""}, JOINTS) == ["ideal_torque"] * 3
+    assert actuator_kinds({"actuator": "hydraulic"}, JOINTS) == ["hydraulic"] * 3
+    assert actuator_kinds({"actuator": "elbow=hydraulic"}, JOINTS) == [
+        "ideal_torque",
+        "ideal_torque",
+        "hydraulic",
+    ]
+    for bad in ("elbow=pneumatic", "wrist=hydraulic", "elbow=hydraulic, elbow=ideal_torque", "elbow"):
+        with pytest.raises(ParameterError, match="parameter 'actuator'"):
+            actuator_kinds({"actuator": bad}, JOINTS)
