@@ -88,7 +88,7 @@ def run_experiment(experiment, output, wall_timeout, progress=None):
 
 
 def _experiment_scenario(experiment, folder):
-    """The scenario file the experiment's nodes read: its scenario with the simulator
+    """The scenario file the experiment's nodes read: its scenario with its overrides, the simulator
     starting paused on the first controller of the schedule and stopping at the
     experiment's duration (so every run records exactly that span of states).
 
@@ -96,17 +96,11 @@ def _experiment_scenario(experiment, folder):
     scenario's `pd` would override: the schedule's switch at t = 0 was then refused until
     rlc had answered a state (a race the demo once lost).
     """
-    return write_scenario_with(
-        experiment.scenario,
-        {
-            "simulator": {
-                "active_controller": experiment.first_controller,
-                "start_paused": True,
-                "duration": experiment.duration,
-            }
-        },
-        folder / "scenario.yaml",
+    changes = {section: dict(values) for section, values in experiment.overrides.items()}
+    changes.setdefault("simulator", {}).update(
+        active_controller=experiment.first_controller, start_paused=True, duration=experiment.duration
     )
+    return write_scenario_with(experiment.scenario, changes, folder / "scenario.yaml")
 
 
 def _shortened(experiment, duration):

@@ -4,7 +4,7 @@ Each is a scenario, the controllers that run as nodes, the switch schedule and t
 duration (the paper's 120 s).
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 
 @dataclass(frozen=True)
@@ -14,6 +14,8 @@ class Experiment:
     controllers: tuple
     schedule: tuple  # ((sim time [s], controller name), ...); the first at t = 0 starts active
     duration: float  # sim seconds
+    # {section: {parameter: value}} set in the scenario for this experiment
+    overrides: dict = field(default_factory=dict)
 
     @property
     def first_controller(self):
@@ -46,6 +48,24 @@ EXPERIMENTS = (
         ("ship_ff",),
         ((0.0, "ship_ff"),),
         PAPER_DURATION,
+    ),
+    # The computation delay: the paper's PD and RLC with the command acting over the step
+    # of the state it answers (command_delay_steps 0), beside the default of one step.
+    Experiment(
+        "regular_rlc_no_delay",
+        "sea_state_5_regular",
+        ("rlc",),
+        ((0.0, "rlc"),),
+        PAPER_DURATION,
+        {"/**": {"command_delay_steps": 0}},
+    ),
+    Experiment(
+        "irregular_pd_no_delay",
+        "sea_state_5_irregular",
+        ("pd",),
+        ((0.0, "pd"),),
+        PAPER_DURATION,
+        {"/**": {"command_delay_steps": 0}},
     ),
     # A controller swap mid-run, by topic, as a user would do it.
     Experiment(

@@ -15,6 +15,7 @@ import pytest
 from matplotlib.image import imread
 
 from bringup_scripts.inprocess_runner import run_scenario
+from bringup_scripts.scenario import load_scenario
 from recording_pkg.analysis import browser
 from recording_pkg.analysis.command import analyze
 from recording_pkg.analysis.findings import findings
@@ -29,6 +30,8 @@ RUNS = {  # label: (scenario, schedule)
     "irregular_pd": ("sea_state_5_irregular", [(0.0, "pd")]),
     "irregular_rlc": ("sea_state_5_irregular", [(0.0, "rlc")]),
     "swap": ("sea_state_5_irregular", [(0.0, "pd"), (2.0, "ship_ff")]),
+    # The irregular pd run again, without the computation delay: the report pairs the two.
+    "pd_no_delay": ("sea_state_5_irregular", [(0.0, "pd")], {"/**": {"command_delay_steps": 0}}),
 }
 # S1 the regular sea, S2 the irregular one (runs in that order); the swap has its own pair.
 FIGURES = {
@@ -51,6 +54,7 @@ TABLES = (
     "effort",
     "tip-error",
     "runs",
+    "delay",
 )
 
 
@@ -58,9 +62,13 @@ TABLES = (
 def report(tmp_path_factory):
     folder = tmp_path_factory.mktemp("report")
     paths = []
-    for label, (scenario, schedule) in RUNS.items():
+    for label, (scenario, schedule, *overrides) in RUNS.items():
         path = folder / f"{label}.mcap"
         controllers = sorted({name for _, name in schedule})
+        if overrides:
+            scenario = load_scenario(scenario)
+            for section, values in overrides[0].items():
+                scenario[section].update(values)
         run_scenario(scenario, DURATION, schedule=schedule, record=str(path), controllers=controllers)
         paths.append(str(path))
     out = folder / "out"
@@ -95,7 +103,7 @@ def test_the_summary_comes_first_and_its_numbers_are_metrics_json(report):
         expected = [deck[d][f"{s}_in"] for d in ("horizontal", "vertical") for s in ("rms", "max")]
         assert [float(cell) for cell in row[4:8]] == pytest.approx(expected, rel=5e-3), row
         assert row[3] == "A"  # every run holds the same joint setpoint: one reference, worded once
-    assert [row[1] for row in rows] == ["pd", "rlc", "pd", "rlc", "pd (0.0 s) → ship_ff (2.0 s)"]
+    assert [row[1] for row in rows] == ["pd", "rlc", "pd", "rlc", "pd (0.0 s) → ship_ff (2.0 s)", "pd"]
     assert text.count("joint setpoint [0.0, 0.3, 0.2] rad") == 1
 
 
@@ -204,6 +212,25 @@ def _synthetic_metrics():
 
 def _verdicts(path):
     return {f.key: f.reproduced for f in findings(json.loads(path.read_text())["runs"])}
+
+
+def test_the_delay_table_pairs_the_runs_that_differ_in_delay_only(report):
+    text = (report / "report.md").read_text()
+    runs = {run["label"]: run for run in metrics_runs(report)}
+    assert runs["irregular_pd"]["command_delay_steps"] == 1
+    assert runs["pd_no_delay"]["command_delay_steps"] == 0
+    [row] = markdown_table(text, "runs (delay 0 / 1) |")
+    assert row[0] == "pd_no_delay / irregular_pd"
+    for direction, cells in (("horizontal", row[2:5]), ("vertical", row[5:8])):
+        without, with_delay = (
+            runs[k]["tip_error"]["deck"][direction]["rms_in"] for k in ("pd_no_delay", "irregular_pd")
+        )
+        assert [float(c) for c in cells] == pytest.approx(
+            [without, with_delay, with_delay / without], rel=5e-3
+        )
+        assert without != with_delay  # the delay changes the run
+    # The findings take the run with the delay the controllers are designed for.
+    assert findings(list(runs.values()))[2].ours.startswith("irregular_pd / irregular_rlc")
 
 
 def test_the_verdicts_flip_when_a_runs_numbers_change(tmp_path):

@@ -85,15 +85,18 @@ def motion_model_of(run):
 
 
 def find_run(runs, motion_model, controller):
-    """The first run of `runs` on a sea of `motion_model` driven by `controller` alone."""
-    for run in runs:
-        if (
-            motion_model_of(run) == motion_model
-            and controller_of(run) == controller
-            and FRAME in run.get("tip_error", {})
-        ):
-            return run
-    return None
+    """The first run of `runs` on a sea of `motion_model` driven by `controller` alone;
+    of several, the first with the computation delay the controllers are designed for
+    (`command_delay_steps` other than 0: the paper's sampled controller)."""
+    found = [
+        run
+        for run in runs
+        if motion_model_of(run) == motion_model
+        and controller_of(run) == controller
+        and FRAME in run.get("tip_error", {})
+    ]
+    delayed = [run for run in found if run.get("command_delay_steps") != 0]
+    return (delayed or found or [None])[0]
 
 
 def error(run, direction, stat="rms", window=False):

@@ -555,6 +555,18 @@ def missing_states_text(missing):
     )
 
 
+def command_delay_steps(run):
+    """The simulator's command_delay_steps of the run (its own section over the shared
+    one), None when the metadata does not say (a run from before the parameter, or a
+    recorder started without the scenario)."""
+    sections = scenario_sections(run.metadata.get(RECORD_NAME, {}))
+    for section in ("simulator", SHARED_SECTION):
+        value = sections.get(section, {}).get("command_delay_steps")
+        if isinstance(value, int) and not isinstance(value, bool):
+            return value
+    return None
+
+
 def run_metrics(run):
     """The metrics.json entry of one RunSeries."""
     events = diagnostic_events(run)
@@ -583,6 +595,7 @@ def run_metrics(run):
         "wave_elevation": wave_elevation_metrics(run),
         "sea": sea_metrics(run),
         "controller_switches": controller_switches(run),
+        "command_delay_steps": command_delay_steps(run),
         "watchdog_events": [e for e in events if is_watchdog_event(e)],
         "diagnostic_events": events,
     }

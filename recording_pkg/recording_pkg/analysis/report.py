@@ -553,6 +553,49 @@ def findings_table(found):
     return Table(["finding", "the paper's statement", "where", "paper", "ours", "verdict"], rows, "findings")
 
 
+def delay_pairs(metrics):
+    """[(index with delay 0, index with delay 1)] of runs on the same sea with the same
+    controller that differ in the simulator's command_delay_steps (0 and 1)."""
+    runs = {}
+    for i, m in enumerate(metrics):
+        delay = m.get("command_delay_steps")
+        if delay in (0, 1):
+            key = ((m.get("sea") or {}).get("key"), controllers_text(m))
+            runs.setdefault(key, {}).setdefault(delay, i)
+    return [(pair[0], pair[1]) for pair in runs.values() if len(pair) == 2]
+
+
+def delay_table(metrics, labels, pairs):
+    """Tip error RMS with and without the computation delay, per pair of delay_pairs."""
+    rows = []
+    for without, with_delay in pairs:
+        cells = []
+        for d in ("horizontal", "vertical"):
+            rms = [
+                metrics[i]["tip_error"].get("deck", {}).get(d, {}).get("rms_in")
+                for i in (without, with_delay)
+            ]
+            cells += [_inches(rms[0]), _inches(rms[1])]
+            cells.append(f"{rms[1] / rms[0]:.3g}" if None not in rms and rms[0] > 0 else "—")
+        rows.append(
+            [f"{labels[without]} / {labels[with_delay]}", controllers_text(metrics[with_delay])] + cells
+        )
+    return Table(
+        [
+            "runs (delay 0 / 1)",
+            "controller",
+            "horizontal RMS, 0 [in]",
+            "horizontal RMS, 1 [in]",
+            "ratio 1/0",
+            "vertical RMS, 0 [in]",
+            "vertical RMS, 1 [in]",
+            "ratio 1/0",
+        ],
+        rows,
+        "delay",
+    )
+
+
 def error_table(metrics, labels):
     rows = []
     for m, label in zip(metrics, labels):
@@ -917,6 +960,17 @@ def write_report_files(runs, metrics, labels, folder):
         elevation_table(metrics, groups, models),
     )
 
+    pairs = delay_pairs(metrics)
+    if pairs:
+        page.add(
+            Heading(2, "Computation delay"),
+            Paragraph(
+                "The same sea and controller with the simulator's `command_delay_steps` 0 (a command acts "
+                "over the step of the state it answers) and 1 (the step after, as on a real controller, "
+                "and what the PD is designed for: docs/controllers.md). Deck frame."
+            ),
+            delay_table(metrics, labels, pairs),
+        )
     page.add(Heading(2, "Joint torque and control effort"))
     page.add(
         Paragraph(
