@@ -36,14 +36,17 @@ class HarmonicSum:
             None  # ((step, count), (cos, sin) of ω·k·step as (2K, count)) of the latest evaluate_grid
         )
 
-    def evaluate(self, t):
-        """(value, rate, acceleration) at times `t` (n,), each (n, m)."""
+    def evaluate(self, t, progress=None):
+        """(value, rate, acceleration) at times `t` (n,), each (n, m). `progress(done, n)`
+        is called after each block of rows (the blocks are the same with or without it)."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         out = np.empty((t.shape[0], 3 * self.channels))
         step = max(1, _CHUNK_ELEMENTS // max(1, self.frequencies.shape[0]))
         for start in range(0, t.shape[0], step):
             rotor = np.exp(1j * np.multiply.outer(t[start : start + step], self.frequencies))
             out[start : start + step] = rotor.view(float) @ self._weights
+            if progress is not None:
+                progress(min(start + step, t.shape[0]), t.shape[0])
         m = self.channels
         return out[:, :m], out[:, m : 2 * m], out[:, 2 * m :]
 

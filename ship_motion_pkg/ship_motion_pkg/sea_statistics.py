@@ -62,8 +62,10 @@ class SeaRecord:
     response: object
 
 
-def generate_record(params, duration, dt=None, response=None):
-    """SeaRecord of `duration` s sampled every `dt` s (default T1/20 of the spectrum)."""
+def generate_record(params, duration, dt=None, response=None, progress=None):
+    """SeaRecord of `duration` s sampled every `dt` s (default T1/20 of the spectrum).
+    `progress(fraction)` is called as the record is evaluated (the ship's motion, then the
+    elevation at a fixed point, each about half the work: one exp per sample and component)."""
     values = resolve(SEA_STATE_PARAMETERS, params)
     if values["motion_model"] != "irregular":
         raise ValueError("statistics need motion_model 'irregular' (a regular sea has no spectrum)")
@@ -75,13 +77,20 @@ def generate_record(params, duration, dt=None, response=None):
     response = load_ship_response(values) if response is None else response
     components = sea_components(values)
     t = np.arange(0.0, duration, dt)
+
+    def half(first):
+        if progress is None:
+            return None
+        return lambda done, total: progress(0.5 * (done / total + (0.0 if first else 1.0)))
+
     motion, _, acceleration = irregular_motion(
         components, response, values["ship_speed"], values["gravity"]
-    ).evaluate(t)
+    ).evaluate(t, half(True))
     fixed_point = HarmonicSum(
         components.frequency, (components.amplitude * np.exp(1j * components.phase))[:, None]
     )
-    return SeaRecord(t, motion, acceleration, fixed_point.evaluate(t)[0][:, 0], values, spectrum, response)
+    elevation = fixed_point.evaluate(t, half(False))[0][:, 0]
+    return SeaRecord(t, motion, acceleration, elevation, values, spectrum, response)
 
 
 def response_significant_amplitudes(record):

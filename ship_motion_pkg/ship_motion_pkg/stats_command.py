@@ -3,6 +3,7 @@ against the targets and the paper's Table 2 comparison, and draw the pictures.""
 
 import argparse
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -144,10 +145,38 @@ def draw_pictures(record, output):
     pyplot.close(figure)
 
 
+class RecordProgress:
+    """`sea_stats: record 40 % of 3600 s, ETA 12 s` on a terminal (stderr), rewritten in
+    place at most every `period` s; nothing in a pipe or a file."""
+
+    def __init__(self, duration, stream=None, period=0.5, clock=time.monotonic):
+        self.duration, self.period, self.clock = duration, period, clock
+        self.stream = sys.stderr if stream is None else stream
+        self.enabled = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.started = clock()
+        self.shown = -float("inf")
+
+    def __call__(self, fraction):
+        now = self.clock()
+        if not self.enabled or (now - self.shown < self.period and fraction < 1.0):
+            return
+        self.shown = now
+        elapsed = now - self.started
+        eta = f", ETA {elapsed * (1.0 - fraction) / fraction:.0f} s" if 0.0 < fraction < 1.0 else ""
+        text = f"sea_stats: record {100.0 * fraction:.0f} % of {self.duration:g} s{eta}"
+        self.stream.write("\r" + text + "\033[K" + ("\n" if fraction >= 1.0 else ""))
+        self.stream.flush()
+
+
 def main(argv=None):
     args = parse_arguments(sys.argv[1:] if argv is None else argv)
     try:
-        record = generate_record(read_parameters(args.params_file, args.param), args.duration, args.dt)
+        record = generate_record(
+            read_parameters(args.params_file, args.param),
+            args.duration,
+            args.dt,
+            progress=RecordProgress(args.duration),
+        )
         rows = sea_statistics(record)
     except (ParameterError, ConfigurationError, ValueError) as error:
         print(f"sea_stats: {error}", file=sys.stderr)

@@ -1,6 +1,8 @@
 """Record statistics against signals with known answers; the sea_stats command."""
 
+import io
 import math
+import os
 
 import numpy as np
 import pytest
@@ -13,7 +15,7 @@ from ship_motion_pkg.record_statistics import (
     zero_crossing_period,
 )
 from ship_motion_pkg.sea_statistics import generate_record, sea_statistics
-from ship_motion_pkg.stats_command import main
+from ship_motion_pkg.stats_command import RecordProgress, main
 
 DT = 0.05
 
@@ -117,3 +119,69 @@ def test_command_help(capsys):
     assert stop.value.code == 0
     out = capsys.readouterr().out
     assert "--output" in out and "--params-file" in out and "Table 2" in out
+
+
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_a_long_record_reports_its_progress_and_has_the_same_bits_without_it():
+    params = {"sea_state": 5, "seed": 3, "direction_count": 1}  # long-crested: 200 components
+    fractions = []
+    record = generate_record(params, 14400.0, progress=fractions.append)  # 4 h: five blocks per channel set
+    assert len(fractions) > 8 and fractions[-1] == 1.0
+    assert all(a < b for a, b in zip(fractions, fractions[1:]))
+    plain = generate_record(params, 14400.0)
+    for field in ("t", "motion", "acceleration", "fixed_point_elevation"):
+        assert np.array_equal(getattr(record, field), getattr(plain, field))
+
+
+def test_the_progress_line_is_rewritten_on_a_terminal_and_silent_in_a_pipe():
+    ticks = iter(range(100))
+    terminal = _Terminal()
+    line = RecordProgress(3600.0, stream=terminal, period=0.5, clock=lambda: next(ticks))
+    for fraction in (0.25, 0.5, 1.0):
+        line(fraction)
+    shown = terminal.getvalue().split("\r")[1:]
+    assert shown[0].startswith("sea_stats: record 25 % of 3600 s, ETA 3 s")  # 1 s for a quarter
+    assert shown[-1] == "sea_stats: record 100 % of 3600 s\033[K\n"
+    piped = io.StringIO()
+    quiet = RecordProgress(3600.0, stream=piped)
+    for fraction in (0.25, 1.0):
+        quiet(fraction)
+    assert piped.getvalue() == ""
+
+
+def test_the_command_shows_progress_on_a_terminal_only(tmp_path):
+    import pty
+    import subprocess
+    import sys
+
+    command = [
+        sys.executable,
+        "-m",
+        "ship_motion_pkg.stats_command",
+        "--duration",
+        "14400",
+        "--no-table2",
+        "-p",
+        "direction_count=1",
+    ]
+    leader, follower = pty.openpty()
+    process = subprocess.Popen(command, stdin=follower, stdout=follower, stderr=follower, close_fds=True)
+    os.close(follower)
+    seen = b""
+    while True:
+        try:
+            chunk = os.read(leader, 4096)
+        except OSError:  # the pty closes with the process
+            break
+        if not chunk:
+            break
+        seen += chunk
+    assert process.wait(timeout=120) == 0
+    os.close(leader)
+    assert b"sea_stats: record 100 % of 14400 s" in seen
+    piped = subprocess.run(command, capture_output=True, text=True, timeout=120)
+    assert piped.returncode == 0 and "sea_stats: record" not in piped.stderr + piped.stdout
