@@ -38,11 +38,17 @@ def _rms(x):
 
 def run_pair(experiment, duration, ship_ff_lag=True):
     """{actuation: RunResult} of `experiment` over `duration` s, both on one sea."""
-    scenario = load_scenario(experiment.scenario)
-    sea = sea_state_feed(scenario, keep=True)
+
+    def scenario_of(experiment):
+        scenario = load_scenario(experiment.scenario)
+        for section, values in getattr(experiment, "overrides", {}).items():
+            scenario.setdefault(section, {}).update(values)
+        return scenario
+
+    sea = sea_state_feed(scenario_of(experiment), keep=True)
     results = {}
     for actuation in ACTUATIONS:
-        scenario = load_scenario(experiment.scenario)
+        scenario = scenario_of(experiment)
         scenario["simulator"]["actuator"] = actuation
         if actuation == "hydraulic" and ship_ff_lag and "ship_ff" in experiment.controllers:
             # The force loop's time constant (hydraulic_force_bandwidth, 10 Hz).
