@@ -128,12 +128,17 @@ SCENARIO_FILE = ROOT / "bringup_scripts" / "bringup_scripts" / "scenarios" / "se
 GRAPH_TIMEOUT = 240.0  # wall s before a stuck graph run is abandoned
 
 
-def _graph_scenario(dt, publish_rate, seconds, folder):
+def _graph_scenario(dt, publish_rate, seconds, folder, simulator=None):
     """The scenario file of a row: the packaged one with its values in their own sections
-    (write_scenario_with: `-p publish_rate:=2000` would leave sea_state at 200 Hz)."""
+    (write_scenario_with: `-p publish_rate:=2000` would leave sea_state at 200 Hz);
+    `simulator`: more simulator parameters (bench.hydraulics: the actuators)."""
     return write_scenario_with(
         SCENARIO_FILE,
-        {"/**": {"dt": dt}, "sea_state": {"publish_rate": publish_rate}, "simulator": {"duration": seconds}},
+        {
+            "/**": {"dt": dt},
+            "sea_state": {"publish_rate": publish_rate},
+            "simulator": {"duration": seconds, **(simulator or {})},
+        },
         Path(folder) / f"graph_dt_{dt:g}.yaml",
     )
 
@@ -160,8 +165,9 @@ def _graph_command(scenario_file):
     ]
 
 
-def _graph_lockstep(dt, publish_rate, seconds):
-    """Real-time factor of the lockstep graph (see module doc) and the command context."""
+def _graph_lockstep(dt, publish_rate, seconds, simulator=None):
+    """Real-time factor of the lockstep graph (see module doc) and the command context;
+    `simulator`: more simulator parameters for the scenario file."""
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.executors import SingleThreadedExecutor
@@ -176,7 +182,7 @@ def _graph_lockstep(dt, publish_rate, seconds):
         ),
     }
     folder = tempfile.TemporaryDirectory()
-    commands = _graph_command(_graph_scenario(dt, publish_rate, seconds, folder.name))
+    commands = _graph_command(_graph_scenario(dt, publish_rate, seconds, folder.name, simulator))
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=int(domain))
     probe = rclpy.create_node("arm_dynamics_bench_probe", context=context)
