@@ -181,7 +181,24 @@ class DeckTrajectory:
             raise LookupError(f"no deck motion at {t_ns} ns (buffer holds {span})")
         i = bisect.bisect_left(self._stamps, t_ns, lo=self._first)
         t0, t1 = self._stamps[i - 1], self._stamps[i]
+        if self._held[t0]._sample is None or self._held[t1]._sample is None:
+            self._samples_from(i - 1)
         return interpolate(t0, self._held[t0].sample, t1, self._held[t1].sample, t_ns)
+
+    def _samples_from(self, index):
+        """The DeckSamples of every stamp held as message numbers from `self._stamps[index]`
+        on, converted in one block (per sample that costs far less; the conversion is
+        elementwise, so its bits do not depend on the block)."""
+        pending = [
+            held
+            for held in map(self._held.__getitem__, self._stamps[index:])
+            if held._sample is None and held.fields is not None
+        ]
+        if pending:
+            for held, sample in zip(
+                pending, deck_samples(np.array([held.fields for held in pending], dtype=float))
+            ):
+                held._sample = sample
 
     def discard_before(self, t_ns):
         """Forget samples no stage at or after `t_ns` can need (keeps the one at or before it)."""
