@@ -15,6 +15,7 @@ EXECUTABLES = {
     "demo": "bringup_scripts.demo_command:main",
     "bringup": "bringup_scripts.bringup_command:main",
     "ctl": "bringup_scripts.ctl_command:main",
+    "campaign": "bringup_scripts.campaign.command:main",
 }
 
 
@@ -46,7 +47,7 @@ setup(
     name=PACKAGE,
     version="0.1.0",
     packages=find_packages(exclude=["test"]),
-    package_data={PACKAGE: ["models/*", "scenarios/*"]},
+    package_data={PACKAGE: ["models/*", "scenarios/*", "campaigns/*"]},
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
@@ -55,7 +56,8 @@ setup(
         ("share/" + PACKAGE + "/foxglove", ["foxglove/shipsim.json"]),
     ]
     + share_files("models")
-    + share_files("scenarios"),
+    + share_files("scenarios")
+    + share_files("campaigns"),
     install_requires=["setuptools"],
     zip_safe=True,
     maintainer="Shipboard manipulator simulator maintainers",
@@ -63,12 +65,13 @@ setup(
     description="Scenarios, the in-process runner, the demo and the venv launcher.",
     license="MIT",
     # Console scripts: the venv stand-in for `ros2 run` (ros2cli is not on PyPI), and
-    # short names for the bringup and the control command.
+    # short names for the bringup, the control command and campaigns.
     entry_points={
         "console_scripts": [
             "shipsim-run = bringup_scripts.run_command:main",
             "shipsim-bringup = bringup_scripts.bringup_command:main",
             "shipsim-ctl = bringup_scripts.ctl_command:main",
+            "shipsim-campaign = bringup_scripts.campaign.command:main",
         ]
     },
 )

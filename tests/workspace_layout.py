@@ -18,6 +18,7 @@ COMMANDS = {
     "recover",
     "bringup",
     "ctl",
+    "campaign",
 }
 
 

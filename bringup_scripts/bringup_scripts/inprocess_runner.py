@@ -65,7 +65,9 @@ class RunResult:
     /joint_states; effort (N, n) [N·m], the torque applied over step k (after
     saturation), source (N,) whose it was (a controller's name or 'watchdog'),
     saturated (N,) whether it was clipped at the effort limits; tip_deck, tip_world
-    (N+1, 3) [m] the tip point in `deck` and `world`; switches [(t, name)], the times an
+    (N+1, 3) [m] the tip point in `deck` and `world`; deck_pose (N+1, 7) the pose of
+    `deck` in `world` the state was computed with (position [m], quaternion x, y, z, w,
+    as on /ship/odom); switches [(t, name)], the times an
     accepted switch changed the active controller; events, what the nodes logged;
     stopped, why the simulator stopped early (None when it ran the whole duration).
     """
@@ -79,6 +81,7 @@ class RunResult:
     saturated: np.ndarray
     tip_deck: np.ndarray
     tip_world: np.ndarray
+    deck_pose: np.ndarray
     switches: list = field(default_factory=list)
     events: list = field(default_factory=list)
     stopped: Optional[str] = None
@@ -93,8 +96,9 @@ def _section(node):
         raise ConfigurationError(f"scenario section '{node}': {error}") from None
 
 
-def _node_values(scenario, node, specs):
-    """The resolved parameters `node` reads from the scenario; ConfigurationError naming the section."""
+def node_values(scenario, node, specs):
+    """The resolved parameters `node` reads from `scenario` (its table `specs`), as the
+    node resolves them; ConfigurationError naming the section."""
     values = node_parameters(scenario, node, {spec.name for spec in specs})
     values.pop("use_sim_time", None)  # every ROS node's own parameter, not in the tables
     with _section(node):
@@ -144,6 +148,7 @@ class _Trajectory:
             self.saturated[:steps],
             tip_deck,
             points_in_world(self.deck_pose[:n], tip_deck),
+            self.deck_pose[:n],
             list(switches),
             events,
             stopped,
@@ -191,11 +196,11 @@ class InProcessGraph:
         self.scenario = load_scenario(scenario) if not isinstance(scenario, dict) else scenario
         self.schedule = _schedule(schedule)
         self.sea = sea_state_feed(self.scenario) if sea is None else sea
-        if self.sea.parameters != _node_values(self.scenario, "sea_state", SEA_STATE_PARAMETERS):
+        if self.sea.parameters != node_values(self.scenario, "sea_state", SEA_STATE_PARAMETERS):
             raise ConfigurationError(
                 "the sea state feed given was built for other sea_state parameters than the scenario's"
             )
-        self.simulator_parameters = _node_values(self.scenario, "simulator", SIMULATOR_PARAMETERS)
+        self.simulator_parameters = node_values(self.scenario, "simulator", SIMULATOR_PARAMETERS)
         with _section("simulator"):
             self.simulation = ArmSimulation(load_arm(self.simulator_parameters), self.simulator_parameters)
         self.events = []
@@ -253,7 +258,7 @@ class InProcessGraph:
         return names
 
     def _controller(self, name):
-        values = _node_values(self.scenario, name, controller_parameters(name))
+        values = node_values(self.scenario, name, controller_parameters(name))
 
         def log(level, text):
             self.events.append(RunEvent(self.simulation.t_ns / NS_PER_S, name, level, text))
@@ -458,7 +463,7 @@ class _Recorder:
 def sea_state_feed(scenario, keep=False):
     """The SeaStateFeed of `scenario`'s sea_state section (dict from load_scenario, or a name or path)."""
     scenario = load_scenario(scenario) if not isinstance(scenario, dict) else scenario
-    parameters = _node_values(scenario, "sea_state", SEA_STATE_PARAMETERS)
+    parameters = node_values(scenario, "sea_state", SEA_STATE_PARAMETERS)
     with _section("sea_state"):  # what the node refuses, though here no lockstep could stall
         check_lookahead(parameters, qos.SHIP_MOTION.depth)
     return SeaStateFeed(parameters, keep)

@@ -60,3 +60,34 @@ class Progress:
         self.stream.flush()
 
     __call__ = show
+
+
+class CaseProgress:
+    """Progress of a batch of cases: `[done/total] cases, x.x cases/min, ETA ...` (with
+    `note`, e.g. how many were skipped); `show(done)` after each case, `done()` at the end."""
+
+    def __init__(self, total, note="", stream=None, period=1.0, clock=time.monotonic):
+        self.total, self.note = total, note
+        self.stream = stream if stream is not None else sys.stdout
+        self.enabled = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.period, self.clock = period, clock
+        self.started = clock()
+        self.last_shown = -float("inf")
+
+    def line(self, done):
+        wall = self.clock() - self.started
+        rate = done / wall * 60.0 if wall > 0 and done > 0 else float("nan")
+        eta = (self.total - done) / rate * 60.0 if rate == rate else float("nan")
+        rate_text = f"{rate:.1f} cases/min" if rate == rate else "… cases/min"
+        note = f" ({self.note})" if self.note else ""
+        return f"[{done}/{self.total}] cases{note}, {rate_text}, ETA {format_eta(eta)}"
+
+    def show(self, done):
+        now = self.clock()
+        if not self.enabled or (now - self.last_shown < self.period and done < self.total):
+            return
+        self.last_shown = now
+        self.stream.write("\r" + self.line(done).ljust(78) + ("\n" if done >= self.total else ""))
+        self.stream.flush()
+
+    __call__ = show
