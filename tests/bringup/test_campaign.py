@@ -15,8 +15,8 @@ import time
 import numpy as np
 import pytest
 import yaml
-from recording_pkg.analysis.metrics import run_metrics
-from recording_pkg.analysis.run_series import load_run_series
+from recording_pkg.analysis.metrics import run_metrics, ship_motion_metrics
+from recording_pkg.analysis.run_series import Series, load_run_series
 
 from bringup_scripts.campaign import (
     LocalEngine,
@@ -39,7 +39,7 @@ FOUR_CASES = {
     "name": "four",
     "scenario": "sea_state_5_irregular",
     "duration": 3.0,
-    "grid": {"controller": ["pd", "rlc"], "wave_heading": {"values": [90, 180], "unit": "deg"}},
+    "grid": {"controller": ["pd", "ship_ff"], "wave_heading": {"values": [90, 180], "unit": "deg"}},
 }
 
 
@@ -52,6 +52,17 @@ def write_campaign(folder, document, name="campaign.yaml"):
 def row_texts(rows):
     """Each row as exact text (floats by repr, NaN included), for comparing bit for bit."""
     return [json.dumps(row, sort_keys=True) for row in rows]
+
+
+@pytest.fixture(scope="module", autouse=True)
+def no_resource_tracker_left():
+    """The local engine's `spawn` start method starts multiprocessing's resource tracker,
+    which lives as long as this process: stopped after the module, so the session's check
+    for processes left behind finds none of ours."""
+    yield
+    from multiprocessing import resource_tracker
+
+    resource_tracker._resource_tracker._stop()
 
 
 @pytest.fixture(scope="module")
@@ -79,7 +90,7 @@ def test_a_grid_expands_in_file_order_with_degrees_in_rad(tmp_path):
         {
             "scenario": "sea_state_5_irregular",
             "duration": 2,
-            "cases": [{"seed": 3}, {"seed": 4, "pd.kp": [1, 2, 3]}],
+            "cases": [{"seed": 3}, {"seed": 4, "pd.crossover_frequency": 12}],
             "grid": {"ship_speed": {"from": 0, "to": 5, "step": 2.5}},
         },
     )
@@ -93,11 +104,8 @@ def test_a_grid_expands_in_file_order_with_degrees_in_rad(tmp_path):
         (4, 5),
     ]
     cases = campaign_cases(crossed)
-    assert cases[3].parameters["pd"]["kp"] == [1.0, 2.0, 3.0] and cases[0].parameters["pd"]["kp"] != [
-        1.0,
-        2.0,
-        3.0,
-    ]
+    assert cases[3].parameters["pd"]["crossover_frequency"] == 12.0
+    assert cases[0].parameters["pd"]["crossover_frequency"] == 10.0
     assert len({c.key for c in cases}) == 6  # every resolved case its own key
 
 
@@ -108,7 +116,10 @@ def test_a_grid_expands_in_file_order_with_degrees_in_rad(tmp_path):
         ({"wave_heading": [0.0, 7.0]}, "axis 'wave_heading': parameter 'wave_heading': 7.0 outside"),
         ({"ship_speed": []}, "axis 'ship_speed': no values"),
         ({"seed": {"from": 5, "to": 1}}, "axis 'seed': no values"),
-        ({"kp": [1.0]}, "axis 'kp': a controller parameter; name the controller's section"),
+        (
+            {"phase_margin": [60.0]},
+            "axis 'phase_margin': a controller parameter; name the controller's section",
+        ),
         ({"controller": ["pd", "lqr"]}, "axis 'controller': 'lqr' is not one of"),
         ({"vessel": ["tugboat"]}, "axis 'vessel': parameter 'vessel': 'tugboat' is not"),
     ],
@@ -181,13 +192,13 @@ def test_the_same_campaign_gives_the_same_rows_on_every_engine_and_worker_count(
     run_campaign(path, folder / "ray2", ray_engine, report=False)
     assert row_texts(read_rows(folder / "local1")) == row_texts(local2)
     assert row_texts(read_rows(folder / "ray2")) == row_texts(local2)
-    # The rows differ between cases: a heading or a controller changes the numbers.
+    # The rows differ between cases: the heading and the controller change the numbers.
     assert len({r["tip_deck_rms_m"] for r in local2}) == 4
 
 
-def test_a_killed_campaign_resumes_without_rerunning_finished_cases(tmp_path):
+def test_a_killed_campaign_resumes_without_rerunning_finished_cases(tmp_path, ray_engine):
     # Two short cases, then long ones: the kill lands while a long one runs.
-    document = dict(FOUR_CASES, grid={"duration": [1.0, 1.0, 40.0, 40.0, 40.0]})
+    document = dict(FOUR_CASES, grid={"duration": [1.0, 1.5, 20.0, 21.0, 22.0]})
     path = write_campaign(tmp_path, document)
     out = tmp_path / "out"
     process = subprocess.Popen(
@@ -217,7 +228,7 @@ def test_a_killed_campaign_resumes_without_rerunning_finished_cases(tmp_path):
         process.wait()
     before = journal.read_text().splitlines()
     assert 2 <= len(before) < 5, "the campaign was not killed midway"
-    run = run_campaign(path, out, LocalEngine(1), report=False)
+    run = run_campaign(path, out, ray_engine, report=False)  # another engine: the same keys
     after = journal.read_text().splitlines()
     assert (run.skipped, run.ran) == (len(before), 5 - len(before))
     assert after[: len(before)] == before  # the finished rows kept as they were
@@ -290,10 +301,10 @@ def test_the_polar_figure_and_the_limit_table_show_the_tables_numbers(tmp_path, 
     assert run.total == 18
 
 
-def test_a_case_row_matches_the_analysis_of_its_recording(tmp_path):
+def test_a_case_row_matches_the_analysis_of_its_recording(tmp_path, ray_engine):
     document = dict(FOUR_CASES, grid={"controller": ["ship_ff"]})
     path = write_campaign(tmp_path, document)
-    run = run_campaign(path, tmp_path / "out", LocalEngine(1), record=True, report=False)
+    run = run_campaign(path, tmp_path / "out", ray_engine, record=True, report=False)
     (row,) = read_rows(tmp_path / "out")
     (mcap,) = (tmp_path / "out" / "runs").glob("*.mcap")
     metrics = run_metrics(load_run_series(mcap))
@@ -304,12 +315,19 @@ def test_a_case_row_matches_the_analysis_of_its_recording(tmp_path):
                 assert row[f"tip_{frame}_{direction}_{stat}_m"] == pytest.approx(
                     recorded, rel=1e-9, abs=1e-12
                 )
-    # The ship motion: from the deck pose at the states here, from /ship/odom's twice as
-    # dense samples in the recording; a 3 s record's statistics agree to a few percent.
-    for dof in ("heave", "roll", "pitch"):
-        assert row[f"ship_{dof}_std"] == pytest.approx(metrics["ship_motion"][dof]["std"], rel=0.03)
+    # The ship motion: from the deck pose at the states here; from /ship/odom (twice as
+    # dense, and on through the look-ahead past the run's end) in the recording, cut to
+    # the run's span; over 3 s, the states' 100 Hz and the samples' 200 Hz give standard
+    # deviations within 1 % (measured: 0.12 % for roll).
+    series = load_run_series(mcap)
+    for name in ("deck_position", "deck_orientation"):
+        kept = getattr(series, name).t <= row["duration"] + 1e-9
+        setattr(series, name, Series(getattr(series, name).t[kept], getattr(series, name).values[kept]))
+    motion = ship_motion_metrics(series)
+    for dof in ("surge", "sway", "heave", "roll", "pitch", "yaw"):
+        assert row[f"ship_{dof}_std"] == pytest.approx(motion[dof]["std"], rel=1e-2)
     # A rerun keeps the case: its recording exists.
-    assert run_campaign(path, tmp_path / "out", LocalEngine(1), record=True, report=False).skipped == 1
+    assert run_campaign(path, tmp_path / "out", ray_engine, record=True, report=False).skipped == 1
     assert run.ran == 1
 
 

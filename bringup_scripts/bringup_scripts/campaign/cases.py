@@ -122,7 +122,7 @@ def case_key(parameters: dict, duration: float) -> str:
 def campaign_cases(campaign: Campaign, record_folder: Path | None = None) -> list[Case]:
     """Every case of `campaign` resolved and keyed; ConfigurationError (one line, naming the
     case and the parameter) for one that no node would accept, before anything runs."""
-    cases = []
+    cases, first = [], {}
     for index, values in enumerate(campaign.points):
         scenario = merged_scenario(campaign, values)
         duration = values.get(DURATION, campaign.duration)
@@ -145,7 +145,8 @@ def campaign_cases(campaign: Campaign, record_folder: Path | None = None) -> lis
         except ConfigurationError as error:
             raise ConfigurationError(f"case {index} {values}: {error}") from None
         key = case_key(parameters, duration)
-        record = None if record_folder is None else str(record_folder / f"case_{index:04d}_{key}.mcap")
+        name = f"case_{first.setdefault(key, index):04d}_{key}.mcap"  # a repeated case shares its file
+        record = None if record_folder is None else str(record_folder / name)
         cases.append(Case(index, values, scenario, controller, duration, parameters, key, record))
     return cases
 

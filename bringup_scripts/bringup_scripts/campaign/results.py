@@ -24,8 +24,7 @@ class ResultStore:
     """The results folder `folder`: `done` {key: row} of the rows journalled so far."""
 
     def __init__(self, folder: Path):
-        self.folder = Path(folder)
-        self.folder.mkdir(parents=True, exist_ok=True)
+        self.folder = Path(folder)  # made by the first row or table written
         self.journal = self.folder / JOURNAL
         self.done = {}
         if self.journal.exists():
@@ -43,6 +42,7 @@ class ResultStore:
 
     def add(self, row: dict) -> None:
         """Journal `row` at once (flushed to the disk before the next case is reported)."""
+        self.folder.mkdir(parents=True, exist_ok=True)
         with self.journal.open("a") as f:
             f.write(json.dumps(row) + "\n")
             f.flush()
@@ -54,6 +54,7 @@ class ResultStore:
         their order, with the case numbers of this campaign; the table."""
         rows = [dict(self.done[c.key], case=c.index) for c in cases if c.key in self.done]
         table = rows_table(rows)
+        self.folder.mkdir(parents=True, exist_ok=True)
         for name, write in ((PARQUET, pq.write_table), (CSV, pa_csv.write_csv)):
             temporary = self.folder / f".{name}.partial"
             write(table, str(temporary))

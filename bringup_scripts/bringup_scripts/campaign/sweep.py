@@ -47,19 +47,30 @@ def run_campaign(
     folder = Path(folder)
     cases = campaign_cases(campaign, folder / "runs" if record else None)
     store = ResultStore(folder)
-    if record:
-        (folder / "runs").mkdir(exist_ok=True)
-    todo = [c for c in cases if not (store.finished(c.key) and (c.record is None or Path(c.record).exists()))]
+    unique = {}
+    for case in cases:  # a case repeated in the campaign runs once
+        unique.setdefault(case.key, case)
+    todo = [
+        c
+        for c in unique.values()
+        if not (store.finished(c.key) and (c.record is None or Path(c.record).exists()))
+    ]
     retried = sum(1 for c in todo if c.key in store.done and store.done[c.key]["status"] == FAILED)
-    skipped = len(cases) - len(todo)
+    skipped = len(unique) - len(todo)
     note = f"{skipped} skipped: results kept" if skipped else ""
-    progress = CaseProgress(len(cases), note, stream=stream if stream is not None else sys.stdout)
+    progress = CaseProgress(len(unique), note, stream=stream if stream is not None else sys.stdout)
     startup, failed, ran = 0.0, 0, 0
     started = time.perf_counter()
     if todo:
         own = getattr(engine, "pool", None) is None and getattr(engine, "task", None) is None
         if own:
-            startup = engine.start()
+            try:
+                startup = engine.start()
+            except BaseException:
+                engine.stop()  # a cluster started before a refusal
+                raise
+        if record:
+            (folder / "runs").mkdir(parents=True, exist_ok=True)
         started = time.perf_counter()
         try:
             progress.show(skipped)
