@@ -3,11 +3,14 @@ of sim each, dt 10 ms, the in-process runner plus the row's metrics) on the loca
 with 1 and with 2 workers and on a local Ray cluster of 2, each without its start-up
 (workers up, modules imported), which is reported beside it; and the whole
 `paper_controllers` campaign (52 cases) on the local engine with every core, start-up,
-tables and report included. Every measurement writes to a new folder, so nothing is
-skipped.
+tables and report included, with the workers' CPU time per case and the machine's load
+average beside it (on a machine shared with other work the wall time says little alone).
+Every measurement writes to a new folder, so nothing is skipped.
 """
 
 import dataclasses
+import os
+import resource
 import tempfile
 import time
 from pathlib import Path
@@ -37,9 +40,13 @@ def run():
         one, one_up = _rate(sample, LocalEngine(1), scratch / "local1")
         two, two_up = _rate(sample, LocalEngine(2), scratch / "local2")
         ray, ray_up = _rate(sample, RayEngine(2), scratch / "ray2")
+        load_before = os.getloadavg()[0]
+        cpu_before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime
         started = time.perf_counter()
-        whole = run_campaign(paper, scratch / "paper", LocalEngine())
+        whole = run_campaign(paper, scratch / "paper", LocalEngine())  # its workers end with it
         wall = time.perf_counter() - started
+        cpu = (resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime - cpu_before) / whole.total
+        load_after = os.getloadavg()[0]
     per_case = wall * every_core() / whole.total
     return [
         {
@@ -83,7 +90,8 @@ def run():
             "unit": "s",
             "target": "<= 120 s",
             "note": f"{whole.total} cases of 120 s on {every_core()} workers, start-up ({whole.startup_s:.1f} s), "
-            f"tables and report included; {per_case:.2f} s per case per core",
+            f"tables and report included; {per_case:.2f} s per case per core of wall time, {cpu:.2f} s of "
+            f"worker CPU per case; load average {load_before:.1f} before, {load_after:.1f} after",
         },
     ]
 

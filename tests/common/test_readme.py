@@ -9,7 +9,16 @@ from conftest import ROOT
 from ship_motion_pkg.table2_comparison import comparison_markdown, table2_comparison
 
 CONFTEST, THIS = "tests/conftest.py", "tests/common/test_readme.py"
-DOCS = ("interfaces", "ship_motion", "arm_dynamics", "controllers", "recording", "performance", "validation")
+DOCS = (
+    "interfaces",
+    "ship_motion",
+    "arm_dynamics",
+    "controllers",
+    "recording",
+    "performance",
+    "validation",
+    "campaigns",
+)
 
 
 @pytest.mark.slow
