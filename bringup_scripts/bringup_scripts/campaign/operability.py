@@ -126,7 +126,8 @@ def polar_figure(grid: PolarGrid, tolerance_m: float, metric: str):
     axes = figure.add_subplot(projection="polar")
     axes.set_theta_zero_location("S")  # following seas (0 deg) at the bottom, head seas on top
     axes.set_theta_direction(-1)
-    theta = np.radians(_edges(grid.headings, 7.5))
+    low, high = min(0.0, grid.headings[0]), max(180.0, grid.headings[-1])
+    theta = np.radians(np.clip(_edges(grid.headings, 7.5), low, high))  # the half circle swept
     radius = _edges(grid.radii, 0.5 if grid.radial == "sea_state" else 0.25)
     radius = np.maximum(radius, 0.0)
     mesh = axes.pcolormesh(theta, radius, grid.error / METRES_PER_INCH, cmap="viridis", shading="flat")
@@ -142,8 +143,10 @@ def polar_figure(grid: PolarGrid, tolerance_m: float, metric: str):
         axes.legend(loc="lower left", bbox_to_anchor=(-0.15, -0.12), fontsize=8)
     axes.set_rorigin(float(radius[0]) - (radius[-1] - radius[0]) * 0.4)
     axes.set_ylim(radius[0], radius[-1])
-    axes.set_thetamin(min(0.0, float(np.degrees(theta[0]))))
-    axes.set_thetamax(max(180.0, float(np.degrees(theta[-1]))))
+    axes.set_thetamin(float(low))
+    axes.set_thetamax(float(high))
+    axes.set_yticks(grid.radii)
+    axes.set_xticks(np.radians(grid.headings))
     unit = "sea state" if grid.radial == "sea_state" else "H1/3 [m]"
     axes.set_title(f"{grid.controller}: wave heading [deg] around, {unit} radially", fontsize=10)
     bar = figure.colorbar(mesh, ax=axes, shrink=0.8, pad=0.1)
@@ -205,7 +208,7 @@ def write_report(folder, rows, campaign_name, swept=(), metric=DEFAULT_METRIC, t
         f"## Limiting {radial} per heading",
         "",
         f"The highest {radial} up to which every case of the heading is within tolerance; "
-        "“none”: not even the lowest swept.",
+        "“none”: not even the lowest swept; the highest swept: all within.",
         "",
         "| " + " | ".join([*groups, "heading [deg]", *names]) + " |",
         "|" + "---|" * (len(groups) + 1 + len(names)),
