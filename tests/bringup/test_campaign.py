@@ -196,6 +196,25 @@ def test_the_same_campaign_gives_the_same_rows_on_every_engine_and_worker_count(
     assert len({r["tip_deck_rms_m"] for r in local2}) == 4
 
 
+def test_the_command_joins_a_running_ray_cluster_by_its_address(four_local, ray_engine):
+    import ray
+
+    path, folder = four_local
+    address = ray.get_runtime_context().gcs_address
+    out = folder / "joined"
+    done = subprocess.run(
+        [sys.executable, "-m", "bringup_scripts.campaign.command", str(path), "-o", str(out)]
+        + ["--engine", "ray", "--address", address],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "4 run (0 failed) on ray" in done.stdout
+    assert row_texts(read_rows(out)) == row_texts(read_rows(folder / "local2"))
+    assert ray.is_initialized()  # the cluster it joined is still up
+
+
 def test_a_killed_campaign_resumes_without_rerunning_finished_cases(tmp_path, ray_engine):
     # Two short cases, then long ones: the kill lands while a long one runs.
     document = dict(FOUR_CASES, grid={"duration": [1.0, 1.5, 20.0, 21.0, 22.0]})
