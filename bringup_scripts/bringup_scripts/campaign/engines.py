@@ -53,6 +53,10 @@ class LocalEngine:
         self.workers = workers or every_core()
         self.pool = None
 
+    @property
+    def running(self) -> bool:
+        return self.pool is not None
+
     def start(self) -> float:
         started = time.perf_counter()
         self.pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"))
@@ -108,6 +112,10 @@ class RayEngine:
         self.started_here = False
         self.task = None
 
+    @property
+    def running(self) -> bool:
+        return self.task is not None
+
     def start(self) -> float:
         import logging
 
@@ -150,7 +158,7 @@ class RayEngine:
 
         if self.started_here and ray.is_initialized():
             ray.shutdown()
-        self.started_here = False
+        self.started_here, self.task = False, None
 
 
 def make_engine(name: str, workers: int | None = None, address: str | None = None):

@@ -62,7 +62,7 @@ def run_campaign(
     startup, failed, ran = 0.0, 0, 0
     started = time.perf_counter()
     if todo:
-        own = getattr(engine, "pool", None) is None and getattr(engine, "task", None) is None
+        own = not engine.running  # started here, stopped here
         if own:
             try:
                 startup = engine.start()
