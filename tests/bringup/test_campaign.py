@@ -11,6 +11,7 @@ import socket
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -153,6 +154,21 @@ def test_an_axis_without_effect_and_an_unanswered_ray_address_are_refused(tmp_pa
     err = capsys.readouterr().err
     assert f"--address 127.0.0.1:{port}: no Ray cluster answers there" in err and err.count("\n") == 1, err
     assert not out.exists()
+
+
+def test_the_installed_command_finds_the_packaged_campaigns():
+    venv = Path(sys.prefix)
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}  # the installed packages only
+    listed = subprocess.run(
+        [str(venv / "bin" / "shipsim-campaign"), "paper_controllers", "-o", "unused", "--dry-run"],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
+    assert listed.returncode == 0, listed.stderr[-2000:]
+    assert "campaign paper_controllers: 52 cases, swept: controller, wave_heading" in listed.stdout
+    assert (venv / "share" / "bringup_scripts" / "campaigns" / "vessels.yaml").is_file()
 
 
 def test_the_progress_line_counts_cases_on_a_terminal_and_is_quiet_in_a_pipe():
