@@ -252,7 +252,7 @@ def test_a_killed_campaign_resumes_without_rerunning_finished_cases(tmp_path, ra
         start_new_session=True,
     )
     journal = out / JOURNAL
-    deadline = time.monotonic() + 120
+    deadline = time.monotonic() + 300  # a loaded machine starts a process slowly
     try:
         while time.monotonic() < deadline and process.poll() is None:
             if journal.exists() and journal.read_text().count("\n") >= 2:
