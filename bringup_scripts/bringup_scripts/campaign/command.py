@@ -108,11 +108,17 @@ def main(argv=None):
             "campaign: interrupted; the finished cases are kept, a rerun goes on from there", file=sys.stderr
         )
         return 130
-    rate = run.ran / run.wall_s * 60.0 if run.wall_s > 0 and run.ran else float("nan")
+    ran = (
+        "nothing to run"
+        if not run.ran
+        else (
+            f"{run.ran} run ({run.failed} failed{f', {run.retried} retried' if run.retried else ''}) on "
+            f"{engine.name} ({engine.workers} workers) in {run.wall_s:.1f} s "
+            f"({run.ran / max(run.wall_s, 1e-9) * 60.0:.1f} cases/min; start-up {run.startup_s:.1f} s)"
+        )
+    )
     print(
-        f"campaign {campaign.name}: {run.total} cases, {run.skipped} skipped (results kept), {run.ran} run "
-        f"({run.failed} failed{f', {run.retried} retried' if run.retried else ''}) on {engine.name} "
-        f"({engine.workers} workers) in {run.wall_s:.1f} s ({rate:.1f} cases/min; start-up {run.startup_s:.1f} s); "
+        f"campaign {campaign.name}: {run.total} cases, {run.skipped} skipped (results kept), {ran}; "
         f"wrote {args.output}/{PARQUET}, {CSV}" + (f", {run.report.name}" if run.report else "")
     )
     return 1 if run.failed else 0

@@ -58,9 +58,7 @@ def run_campaign(
     retried = sum(1 for c in todo if c.key in store.done and store.done[c.key]["status"] == FAILED)
     skipped = len(unique) - len(todo)
     note = f"{skipped} skipped: results kept" if skipped else ""
-    progress = CaseProgress(len(unique), note, stream=stream if stream is not None else sys.stdout)
-    startup, failed, ran = 0.0, 0, 0
-    started = time.perf_counter()
+    startup, failed, ran, wall = 0.0, 0, 0, 0.0
     if todo:
         own = not engine.running  # started here, stopped here
         if own:
@@ -72,6 +70,8 @@ def run_campaign(
         if record:
             (folder / "runs").mkdir(parents=True, exist_ok=True)
         started = time.perf_counter()
+        # Cases per minute from here: the start-up is not the cases' rate.
+        progress = CaseProgress(len(unique), note, stream=stream if stream is not None else sys.stdout)
         try:
             progress.show(skipped)
             for row in engine.run(todo):
@@ -79,10 +79,10 @@ def run_campaign(
                 ran += 1
                 failed += row["status"] == FAILED
                 progress.show(skipped + ran)
+            wall = time.perf_counter() - started  # the last case's end, not the workers'
         finally:
             if own:
                 engine.stop()
-    wall = time.perf_counter() - started
     table = store.write_tables(cases)
     rows = table.to_pylist()
     path = (
