@@ -48,6 +48,19 @@ os.environ["PYTHONPATH"] = os.pathsep.join(
 )
 os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
 os.environ["PYTHONUNBUFFERED"] = "1"
+# Property tests (hypothesis): a bounded number of examples, no per-example deadline (a
+# loaded machine), derandomized so every run tries the same examples (HYPOTHESIS_PROFILE
+# =explore for a random search of more).
+try:
+    from hypothesis import settings as _hypothesis_settings
+
+    _hypothesis_settings.register_profile(
+        "shipsim", max_examples=60, deadline=None, derandomize=True, database=None
+    )
+    _hypothesis_settings.register_profile("explore", max_examples=2000, deadline=None)
+    _hypothesis_settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "shipsim"))
+except ImportError:  # hypothesis is a pinned test dependency; without it those tests fail to import
+    pass
 # Every process this run starts inherits the token, so a test can find leftovers.
 RUN_TOKEN = os.environ.setdefault("SHIPSIM_TEST_RUN", f"{os.getpid()}-{time.time_ns()}")
 

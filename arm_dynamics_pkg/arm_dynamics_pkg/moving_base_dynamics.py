@@ -67,6 +67,12 @@ def base_motion(deck):
 UNIT_TOLERANCE = 1e-6  # on |q|^2 - 1: float32 round trips pass, a scaled quaternion does not
 
 
+# [m/s, rad/s, m/s², rad/s²] the largest deck twist or acceleration component taken: a
+# hundred times what a ship in sea state 9 sees (heave accelerations of a few m/s²), so
+# only a broken publisher's motion is refused.
+SHIP_MOTION_LIMIT = 1e3
+
+
 def ship_motion_problem(numbers):
     """Why the 19 numbers of a row `deck_frame_base_motions` takes cannot be used (a phrase), or None."""
     if not all_finite_floats(numbers):
@@ -74,6 +80,9 @@ def ship_motion_problem(numbers):
     norm = sum(x * x for x in numbers[3:7])
     if abs(norm - 1.0) > UNIT_TOLERANCE:
         return f"orientation quaternion of squared norm {norm:.9g}, not a unit quaternion"
+    largest = max(map(abs, numbers[7:]))
+    if largest > SHIP_MOTION_LIMIT:
+        return f"a twist or acceleration component of {largest:.3g} (SI), above {SHIP_MOTION_LIMIT:g}"
     return None
 
 

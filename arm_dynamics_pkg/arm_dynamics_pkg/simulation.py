@@ -25,6 +25,10 @@ WATCHDOG = "watchdog"
 # partner from growing without end.
 PENDING_HALVES = 10000
 WRENCH_FRAMES = ("world", "deck")
+# [N, N·m] the largest tip force or moment component taken: far above anything the arm's
+# actuators can react (its effort limits are a few 1e4 N·m), so a larger one is a broken
+# publisher's, which would only throw the arm over its speed limit and stop the run.
+TIP_WRENCH_LIMIT = 1e5
 
 
 class SimulationStopped(Exception):
@@ -146,6 +150,9 @@ class ArmSimulation:
         self._ship_pairs = OdomAccelPairs(keep=PENDING_HALVES)
         self.rejected_ship_motion = 0
         self.last_ship_motion_rejection = ""
+        self._newest_received_ns = None  # the newest ship-motion stamp that came (not held)
+        self.held_ship_motion_steps = 0
+        self._ship_motion_gap = None  # real time: 'held' or 'lost' while sea_state's samples do not come
         self.pending_switch = None  # lockstep: the controller a requested switch goes to
         self.events = []  # transitions worth a log line, drained by the caller
         self._resets = 0
@@ -208,7 +215,52 @@ class ArmSimulation:
         if problem is not None:
             return False, self._reject_ship_motion(f"ship motion at {stamp} ns refused: {problem}")
         self.deck.add_message_fields(stamp, numbers)
+        if self._newest_received_ns is None or stamp > self._newest_received_ns:
+            self._newest_received_ns = stamp
+        if self._ship_motion_gap is not None:
+            self._ship_motion_gap = None
+            self.events.append(
+                f"ship motion back at t = {self.t_ns * 1e-9:.6f} s (sample {stamp * 1e-9:.6f} s)"
+            )
         return True, None
+
+    @property
+    def ship_motion_gap(self):
+        """Real time: None, 'held' (the newest deck sample stands in) or 'lost' (stepping stopped)."""
+        return self._ship_motion_gap
+
+    def hold_ship_motion(self, hold_ns):
+        """Real time without the ship motion the next step needs (sea_state lost): cover its
+        stages with the newest deck sample (zero-order hold: pose, velocity and acceleration
+        frozen) while the step ends at most `hold_ns` after the newest sample that came.
+        True when the step can then run; False once the hold is over (the caller waits)."""
+        newest = self.deck.newest_ns
+        times = self.stage_times()
+        if (
+            newest is None
+            or self._newest_received_ns is None
+            or times[-1] - self._newest_received_ns > hold_ns
+        ):
+            if self._ship_motion_gap == "held":
+                self._ship_motion_gap = "lost"
+                self.events.append(
+                    f"ship motion lost: held {hold_ns * 1e-9:g} s past its last sample "
+                    f"({self._newest_received_ns * 1e-9:.6f} s); stepping stops at t = {self.t_ns * 1e-9:.6f} s "
+                    "until it is back"
+                )
+            return False
+        if self._ship_motion_gap is None:
+            self._ship_motion_gap = "held"
+            self.events.append(
+                f"ship motion late at t = {self.t_ns * 1e-9:.6f} s: holding the sample of "
+                f"{newest * 1e-9:.6f} s for up to {hold_ns * 1e-9:g} s"
+            )
+        sample = self.deck.sample(newest)
+        for t in times:
+            if t > newest:
+                self.deck.add(t, sample)
+        self.held_ship_motion_steps += 1
+        return True
 
     def _reject_ship_motion(self, reason):
         self.rejected_ship_motion += 1
@@ -247,6 +299,8 @@ class ArmSimulation:
             "limit_stops": self.limit_stops,
             "rejected_tip_wrenches": self.rejected_wrenches,
             "rejected_ship_motion": self.rejected_ship_motion,
+            "held_ship_motion_steps": self.held_ship_motion_steps,
+            "ship_motion_gap": self._ship_motion_gap or "none",
             "ship_motion_newest": "none" if newest is None else f"{newest * 1e-9:.6f}",
         }
 
@@ -288,6 +342,8 @@ class ArmSimulation:
         values = list(force) + list(moment)
         if frame not in WRENCH_FRAMES or not all(np.isfinite(values)):
             reason = f"tip wrench needs frame_id in {WRENCH_FRAMES} and finite values, got {frame!r} {values}"
+        elif max(map(abs, values)) > TIP_WRENCH_LIMIT:
+            reason = f"tip wrench component above {TIP_WRENCH_LIMIT:g} (N, N·m): {values}"
         elif stamp_ns > self.t_ns:
             reason = (
                 f"tip wrench stamped {stamp_ns} ns, ahead of sim time {self.t_ns} ns (is its publisher "

@@ -5,7 +5,9 @@ at t_k (/joint_states first, the controller's input), then /clock, then the tip 
 markers if anyone subscribes to them; wait for the active controller's command stamped
 t_k (re-sending the state every `resend_period`, the watchdog after `command_timeout`),
 step. Real time: a wall timer steps every dt / real_time_factor with the command then
-in force. The stepping logic is ArmSimulation's (arm_dynamics_pkg.simulation).
+in force; without fresh ship motion the newest deck sample is held for `ship_motion_hold`
+s, then stepping stops until it is back. While a step waits for ship motion, the last
+/clock is re-sent every `resend_period` (a restarted sea_state learns the time). The stepping logic is ArmSimulation's (arm_dynamics_pkg.simulation).
 
 Subscribes /ship/odom + /ship/accel (paired by stamp), /controllers/<name>/joint_torque,
 /arm/active_controller (latched), /arm/tip_wrench. Publishes /clock, /joint_states,
@@ -70,6 +72,7 @@ class SimulatorNode(Node):
         self.lockstep = self.params["mode"] == "lockstep"
         self.duration_ns = seconds_to_ns(self.params["duration"])
         self.marker_every = max(1, round(self.params["marker_period"] / self.sim.dt))
+        self.hold_ns = seconds_to_ns(self.params["ship_motion_hold"])
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
 
         self._published_ns = None
@@ -264,6 +267,8 @@ class SimulatorNode(Node):
     def _on_lockstep_tick(self):
         if self._stopping or self._published_ns != self.sim.t_ns:
             self._warn_if_ship_motion_stale()
+            if not self._stopping:
+                self._resend_clock()
             return
         now = time.monotonic()
         if self._no_controller_yet():
@@ -305,8 +310,11 @@ class SimulatorNode(Node):
                 self._note_waiting()
             return
         if not self.sim.ready():
-            self._note_waiting()
-            return
+            held = self.sim.hold_ship_motion(self.hold_ns)
+            self._drain_events()
+            if not held:
+                self._note_waiting()
+                return
         self._step(False)
         if not self._stopping and self.sim.can_publish():
             self._publish_state()
@@ -314,6 +322,16 @@ class SimulatorNode(Node):
     def _note_waiting(self):
         self._waiting_since = self._waiting_since or time.monotonic()
         self._warn_if_ship_motion_stale()
+        self._resend_clock()
+
+    def _resend_clock(self):
+        """While a step waits for ship motion, /clock (the last one sent) again every
+        resend_period: a sea_state (re)started meanwhile learns where the run is (its
+        /clock subscription is volatile), else it would publish from t = 0."""
+        now = time.monotonic()
+        if self._published_ns is not None and now - self._last_send >= self.params["resend_period"]:
+            self.clock_pub.publish(clock_message(self._published_ns))
+            self._last_send = now
 
     def _warn_if_ship_motion_stale(self):
         if (
@@ -412,13 +430,20 @@ class SimulatorNode(Node):
         )
         self._report_wall, self._report_sim_ns = now, self.sim.t_ns
         rejected = sum(self.sim.commands.rejected.values())
-        problems = rejected > self._rejections_reported or self.sim.watchdog_active or self._last_problem
+        gap = self.sim.ship_motion_gap
+        problems = (
+            rejected > self._rejections_reported or self.sim.watchdog_active or self._last_problem or gap
+        )
         self._rejections_reported = rejected
         self._log_rejections()
+        gap_text = {
+            "held": "ship motion late: holding the newest deck sample",
+            "lost": "ship motion lost: stepping stopped until it is back",
+        }.get(gap, "")
         summary = (
             "watchdog: " + self.params["watchdog_policy"]
             if self.sim.watchdog_active
-            else self._last_problem or ("paused" if self._paused else "running")
+            else gap_text or self._last_problem or ("paused" if self._paused else "running")
         )
         self._publish_diagnostics(DiagnosticStatus.WARN if problems else DiagnosticStatus.OK, summary)
         self._last_problem = ""

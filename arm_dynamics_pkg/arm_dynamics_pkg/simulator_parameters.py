@@ -143,6 +143,14 @@ SIMULATION_PARAMETERS = [
         maximum=3600.0,
     ),
     ParameterSpec(
+        "ship_motion_hold",
+        1.0,
+        "real_time: sim s the newest deck sample is held (zero-order hold) when the ship "
+        "motion stops coming (sea_state lost); beyond it stepping stops until it is back (0: no hold)",
+        minimum=0.0,
+        maximum=3600.0,
+    ),
+    ParameterSpec(
         "watchdog_policy",
         "zero_torque",
         "without a valid command: zero torque, or hold the "

@@ -3,6 +3,7 @@
 The narrative (what it does and why) is in docs/controllers.md.
 """
 
+from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
@@ -78,6 +79,9 @@ class ControllerCore:
         self._last_state: tuple[Sequence[float], Any] | None = None  # (q, ship) of the newest state
         self._said_no_ship = False
         self._in_trouble = False  # a problem was reported and no clean state has followed
+        # Input refused, by kind: unreadable /joint_states, non-finite input (answered with
+        # the gravity hold), setpoints, ship motion; reported on /diagnostics.
+        self.rejected: Counter[str] = Counter()
 
     def _start_setpoint(self, frame, numbers):
         """The start setpoint, checked now as far as it can be without a state.
@@ -160,6 +164,7 @@ class ControllerCore:
                 return
             stamp, row = cdr_fields(*pair)
         except ValueError as error:
+            self.rejected["ship_motion"] += 1
             self._problem(DiagnosticStatus.WARN, f"ship motion refused: {error}", None)
             return
         self.add_deck_sample(stamp, deck_samples(np.array([row]))[0])  # messages_to_sample's arithmetic
@@ -239,6 +244,7 @@ class ControllerCore:
         )
 
     def _refuse(self, text):
+        self.rejected["setpoint"] += 1
         self._log("warning", f"{self.law_name}: {text}")
         self._problem(DiagnosticStatus.WARN, text, None)
 
@@ -253,6 +259,7 @@ class ControllerCore:
             q, v = joint_state_values(message, self.joint_names)
         except ValueError as error:
             self._count_state(stamp_ns)
+            self.rejected["joint_states"] += 1
             self._problem(DiagnosticStatus.ERROR, f"state not answered: {error}", stamp_ns)
             return None
         return torque_message(
@@ -294,6 +301,8 @@ class ControllerCore:
             law.start(t, q, v)
         torque = law.torques(t, q, v, ship)
         problem = law.last_fault or self.resolver.problem
+        if law.last_fault is not None:
+            self.rejected["faulted_states"] += 1
         if problem is not None:
             self._problem(
                 DiagnosticStatus.ERROR if law.last_fault else DiagnosticStatus.WARN, problem, stamp_ns

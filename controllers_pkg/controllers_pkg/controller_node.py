@@ -21,7 +21,8 @@ delivery timing; after that it is answered with the newest earlier sample.
 
 Publishes /diagnostics: each problem (a refused input, a safe command on NaN input, a setpoint
 out of reach), the same one at most once per `DIAGNOSTICS_PERIOD` (1 s wall) while it lasts,
-and "normal operation" when it ends. The behaviour is controller_core's (the in-process
+and "normal operation" when it ends; its values count the input refused by kind
+(`rejected.<kind>`, ControllerCore.rejected). The behaviour is controller_core's (the in-process
 runner drives the same core); this module declares the parameters and wires the topics.
 """
 
@@ -179,7 +180,11 @@ class ControllerNode(Node):
             name=f"controller {self.law_name}",
             message=text,
             hardware_id="arm",
-            values=[KeyValue(key="active", value=str(self.core.active))],
+            values=[KeyValue(key="active", value=str(self.core.active))]
+            + [
+                KeyValue(key=f"rejected.{kind}", value=str(n))
+                for kind, n in sorted(self.core.rejected.items())
+            ],
         )
         message = DiagnosticArray(status=[status])
         if stamp is not None:

@@ -14,6 +14,8 @@ samples at the new time, with one warning: a fresh GridSampler of the same param
 gives the same deck motion bits (grid-aligned blocks), but the IMU noise stream restarts
 at the first block asked for, so with imu_accel_noise or imu_gyro_noise set the /ship/imu
 noise after a jump past the first block differs from the first pass (the warning says so).
+A sea_state started into a run under way (its first /clock past its look-ahead) goes on
+from that clock, as after a jump.
 """
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -71,6 +73,8 @@ class SeaStateNode(Node):
         now = time_to_ns(message.clock)
         if self.newest_clock_ns is not None and now < self.newest_clock_ns:
             self.restart_at(now)
+        elif self.newest_clock_ns is None and now > self.next_index * self.period_ns:
+            self.join_at(now)
         self.newest_clock_ns = now
         end = top_up_end((self.next_index - 1) * self.period_ns, now, self.lookahead_ns, self.period_ns)
         if end is not None:
@@ -91,6 +95,17 @@ class SeaStateNode(Node):
             f"publishing the deck motion again from t = {first * self.period_ns / NS_PER_S:.6f} s{noise}"
         )
         self.sampler = GridSampler(self.sampler.model, ImuModel.from_parameters(self.params), self.period_ns)
+        self.next_index = first
+
+    def join_at(self, clock_ns):
+        """A sea_state started into a run under way (restarted after a crash): its first
+        /clock is past what it has published, so it goes on from the grid point at or
+        before that clock instead of publishing the whole run since t = 0."""
+        first = clock_ns // self.period_ns
+        self.get_logger().info(
+            f"joining a run at /clock = {clock_ns / NS_PER_S:.6f} s: publishing the deck motion "
+            f"from t = {first * self.period_ns / NS_PER_S:.6f} s"
+        )
         self.next_index = first
 
     def publish_until(self, end_ns):

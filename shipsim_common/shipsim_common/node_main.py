@@ -1,13 +1,20 @@
 """The one `main()` every node of the project uses (demo_nodes_py hygiene).
 
 Start-up errors a user can fix (a parameter out of range, an unreadable file) become
-one line on stderr, prefixed with the program's name, and exit status 2; Ctrl-C and
-external shutdown end quietly with status 0; a node ends itself with a status by raising
-NodeExit (with the default executor) or by setting `node.pending_exit = NodeExit(...)`
-(either).
+one line on stderr, prefixed with the program's name, and exit status 2; Ctrl-C, SIGTERM
+and external shutdown end quietly with status 0; a node ends itself with a status by
+raising NodeExit (with the default executor) or by setting `node.pending_exit =
+NodeExit(...)` (either).
+
+A signal only asks the loop to stop: it is acted on between callbacks, and the context is
+shut down after the last one. rclpy's own handler shuts the context down at once, under
+a running callback, whose next publish then fails ("publisher's context is invalid",
+logged as FATAL with a traceback by the executor). A second Ctrl-C interrupts at once.
 """
 
+import signal
 import sys
+import threading
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -47,7 +54,11 @@ class EventsLoop:
 
     def spin(self):
         try:
-            while self._executor.context.ok() and getattr(self._node, "pending_exit", None) is None:
+            while (
+                self._executor.context.ok()
+                and not _stop_requested.is_set()
+                and getattr(self._node, "pending_exit", None) is None
+            ):
                 try:
                     self._executor.spin_once(timeout_sec=0.1)
                 except Exception:
@@ -61,6 +72,43 @@ class EventsLoop:
             self._executor.shutdown()
         if getattr(self._node, "pending_exit", None) is not None:
             raise self._node.pending_exit
+
+
+class _DefaultLoop:
+    """rclpy's default executor, spun once at a time so a requested stop is seen between callbacks."""
+
+    def __init__(self):
+        self._executor = None
+
+    def add_node(self, node):
+        from rclpy.executors import SingleThreadedExecutor
+
+        self._executor = SingleThreadedExecutor()
+        self._executor.add_node(node)
+
+    def spin(self):
+        try:
+            while self._executor.context.ok() and not _stop_requested.is_set():
+                self._executor.spin_once(timeout_sec=0.1)
+        finally:
+            self._executor.shutdown()
+
+
+_stop_requested = threading.Event()  # set by SIGINT or SIGTERM: leave the loop between callbacks
+
+
+def _on_stop_signal(number, _frame):
+    if _stop_requested.is_set():
+        raise KeyboardInterrupt  # a second Ctrl-C: a callback that does not return is interrupted
+    _stop_requested.set()
+
+
+def _install_stop_handlers():
+    """Our SIGINT/SIGTERM handlers (the main thread only: elsewhere rclpy's); the previous ones, or None."""
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    _stop_requested.clear()
+    return {sig: signal.signal(sig, _on_stop_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
 
 
 def _shut_down_soon(context, within=1.0):
@@ -100,21 +148,29 @@ def run_node(node_class, args=None, executor=None, parameters=None):
         print(parameter_help(program, node_description(node_class), parameters))
         return 0
 
+    from rclpy.signals import SignalHandlerOptions
+
     node = None
     status = 0
+    previous_handlers = _install_stop_handlers()
     try:
         _init_arguments = args
         try:
-            rclpy.init(args=args)
+            rclpy.init(
+                args=args,
+                signal_handler_options=SignalHandlerOptions.ALL
+                if previous_handlers is None
+                else SignalHandlerOptions.NO,
+            )
         except RuntimeError as error:  # rclpy's RCLError: a bad --params-file or --ros-args
             print(f"{program}: {str(error).splitlines()[0]}", file=sys.stderr)
             return 2
         node = node_class()
-        if executor is None:
-            rclpy.spin(node)
-        else:
-            executor.add_node(node)
-            executor.spin()
+        if _stop_requested.is_set():
+            return 0  # Ctrl-C while the node was being built
+        loop = _DefaultLoop() if executor is None else executor
+        loop.add_node(node)
+        loop.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ParameterError, ConfigurationError) as error:
@@ -128,4 +184,6 @@ def run_node(node_class, args=None, executor=None, parameters=None):
             node.destroy_node()
         rclpy.try_shutdown()
         _init_arguments = None
+        for sig, handler in (previous_handlers or {}).items():
+            signal.signal(sig, handler)
     return status

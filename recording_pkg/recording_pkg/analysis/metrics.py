@@ -545,6 +545,30 @@ def missing_states(run):
     }
 
 
+def command_gaps(series, step):
+    """Where a controller's commands stop for a while (killed, restarted): {'count': states
+    not answered between its first and last command, 'largest_gap_s', 'at_s'} from the
+    stamps of its /controllers/<name>/joint_torque (each answers the state of its stamp)
+    against the simulator's step `step` [s]."""
+    t = np.unique(np.asarray(series.t, dtype=float))
+    if len(t) < 2 or not step:
+        return {"count": 0, "largest_gap_s": 0.0, "at_s": None}
+    spacing = np.diff(t)
+    missing = np.rint(spacing / step).astype(int) - 1
+    widest, count = int(np.argmax(spacing)), int(missing[missing > 0].sum())
+    return {
+        "count": count,
+        "largest_gap_s": float(spacing[widest]),
+        "at_s": float(t[widest]) if count else None,
+    }
+
+
+def _state_step(run):
+    series = run.joint_position if run.joint_position is not None else run.joint_effort
+    t = np.unique(np.asarray(series.t, dtype=float)) if series is not None else np.empty(0)
+    return float(np.median(np.diff(t))) if len(t) >= 3 else 0.0
+
+
 def missing_states_text(missing):
     """The `missing_states` entry as a phrase, or '' when none is missing."""
     if not missing["count"]:
@@ -577,6 +601,9 @@ def run_metrics(run):
                 name: torque_metrics(s, limits, applied=False) for name, s in run.controller_torque.items()
             },
             "effort_rms_Nm": effort_rms(run.joint_effort),
+            "command_gaps": {
+                name: command_gaps(s, _state_step(run)) for name, s in run.controller_torque.items()
+            },
         },
         "ship_motion": ship_motion_metrics(run),
         "deck_acceleration": deck_acceleration_metrics(run),

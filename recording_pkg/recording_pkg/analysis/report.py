@@ -960,6 +960,12 @@ def write_report_files(runs, metrics, labels, folder):
                 [
                     f"{e['time_s']:.3f} s {e['level']} {e['name']}: {e['message']}"
                     for e in m["watchdog_events"][:10]
+                ]
+                + [
+                    f"{name} silent for {gap['largest_gap_s']:.3f} s after t = {gap['at_s']:.3f} s "
+                    f"({gap['count']} states not answered)"
+                    for name, gap in sorted(m["torque"].get("command_gaps", {}).items())
+                    if gap["count"]
                 ],
             )
         )
