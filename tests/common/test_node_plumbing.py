@@ -1,5 +1,9 @@
 """shipsim_common.ros_parameters and node_main on a real rclpy node (in this process)."""
 
+import re
+import sys
+
+import pytest
 import rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -320,3 +324,49 @@ def test_controller_help_gives_the_shared_topics_after_its_law():
 
     text = node_description(PdNode)
     assert text.startswith("Node `pd`:") and "/controllers/<name>/joint_torque" in text
+
+
+# A node that is always publishing: a Ctrl-C lands in the middle of a callback's publish.
+_BUSY_NODE = """
+import sys
+from rclpy.node import Node
+from std_msgs.msg import UInt32
+from shipsim_common.node_main import EventsLoop, run_node
+
+class Busy(Node):
+    def __init__(self):
+        super().__init__("busy_publisher")
+        self.publisher = self.create_publisher(UInt32, "/busy", 10)
+        self.create_timer(0.001, self.burst)
+        self.create_subscription(UInt32, "/busy", lambda m: self.publisher.publish(m), 10)
+
+    def burst(self):
+        for n in range(200):
+            self.publisher.publish(UInt32(data=n))
+        print("bursting", flush=True)
+
+sys.exit(run_node(Busy, executor=EventsLoop() if sys.argv[1] == "events" else None))
+"""
+
+
+@pytest.mark.parametrize("loop, stops", [("events", 5), ("default", 2)])
+def test_ctrl_c_under_a_publishing_callback_exits_0_without_a_traceback(spawn, loop, stops):
+    """rclpy's own SIGINT handler shut the context down under a running callback: about
+    every other Ctrl-C printed [FATAL] ... publisher's context is invalid and a traceback
+    (EventsExecutor), so several stops are tried."""
+    import signal
+
+    from conftest import wait_for
+
+    proc = spawn([sys.executable, "-c", _BUSY_NODE, loop], name="busy")
+    assert wait_for(lambda: proc.output().count("bursting") > 3 or proc.popen.poll() is not None, 60)
+    statuses = []
+    for _ in range(stops):
+        statuses.append(proc.stop(signal.SIGINT, timeout=20))
+        output = proc.output()
+        assert statuses[-1] == 0 and not re.search(r"Traceback|FATAL|context is invalid", output), output[
+            -3000:
+        ]
+        proc = spawn([sys.executable, "-c", _BUSY_NODE, loop], name="busy")
+        assert wait_for(lambda: proc.output().count("bursting") > 3 or proc.popen.poll() is not None, 60)
+    proc.stop(signal.SIGKILL)
