@@ -187,6 +187,16 @@ def make_plan(args):
     if args.duration is not None:
         simulator["duration"] = args.duration
     plan.changes = {"simulator": simulator}
+    try:
+        from bringup_scripts.scenario import check_scenario
+
+        check_scenario(
+            scenario,
+            {node: _parameter_table(node, known) for node in ("sea_state", "simulator", "recorder", *known)},
+            path,
+        )
+    except ConfigurationError as error:
+        raise UsageError(str(error)) from None
     nodes = {"sea_state", "simulator", "recorder", *controllers}
     for text in args.set or []:
         node, param, value = parse_setting(text)
