@@ -60,6 +60,7 @@ class ControllerNode(Node):
         super().__init__(law_name)
         values = declare_parameters(self, controller_parameters(law_name))
         self._problem = None  # (text, wall time reported)
+        self._log_limit = {}  # level -> (wall time of its last line, lines held back since)
         self.core = ControllerCore(law_name, values, self._log, self._report)
 
         self.command_pub = self.create_publisher(
@@ -156,7 +157,19 @@ class ControllerNode(Node):
         # One call site per severity: rclpy refuses a second severity from the same line.
         if level == "info":
             self.get_logger().info(text)
-        elif level == "warning":
+            return
+        # Warnings and errors come from input (a publisher sending garbage at 1 kHz): at
+        # most one line per DIAGNOSTICS_PERIOD each, the others counted in the next one
+        # (every problem is on /diagnostics, counted in its rejected.<kind> values).
+        now = time.monotonic()
+        last, quiet = self._log_limit.get(level, (-DIAGNOSTICS_PERIOD, 0))
+        if now - last < DIAGNOSTICS_PERIOD:
+            self._log_limit[level] = (last, quiet + 1)
+            return
+        self._log_limit[level] = (now, 0)
+        if quiet:
+            text += f" ({quiet} more {level}s in the last {now - last:.1f} s: see /diagnostics)"
+        if level == "warning":
             self.get_logger().warning(text)
         else:
             self.get_logger().error(text)
@@ -174,7 +187,7 @@ class ControllerNode(Node):
                 return
             self._problem = (text, now)
             if level == DiagnosticStatus.ERROR:
-                self.get_logger().error(f"{self.law_name}: {text}")
+                self._log("error", f"{self.law_name}: {text}")
         status = DiagnosticStatus(
             level=level,
             name=f"controller {self.law_name}",

@@ -5,7 +5,8 @@ taken on the deck at rest at the measured attitude when the deck sample's attitu
 finite (the direction of gravity in the deck frame), else on the level deck. Only finite
 inputs are used: without a finite q the arm is held where it was last measured
 (`last_position`, a float sequence the law keeps up to date on every normal update;
-zero torque before any), without a finite v the damping is left out.
+zero torque before any), without a finite v (or with one whose damping overflows) the
+damping is left out.
 """
 
 import numpy as np
@@ -34,5 +35,7 @@ class SafeHold:
         deck = deck_at_rest(rpy) if rpy is not None and all_finite(rpy) else LEVEL_DECK
         torque = gravity_torque(self.arm, q, deck)
         if v.shape == q.shape and all_finite(v):
-            torque = torque - self.damping_rate * (self.arm.mass_matrix(q) @ v)
-        return torque
+            damped = torque - self.damping_rate * (self.arm.mass_matrix(q) @ v)
+            if all_finite(damped):  # a finite v too large to damp (1e308) overflows: left out too
+                torque = damped
+        return torque if all_finite(torque) else np.zeros(len(self.arm.joint_names))

@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 from geometry_msgs.msg import PointStamped
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from sensor_msgs.msg import JointState
 from ship_motion_pkg.deck_cdr import odom_accel_cdr
@@ -208,6 +208,8 @@ def joint_state(stamp, names, position, velocity):
     return message
 
 
+# Found through the graph: a finite velocity too large to damp overflowed the safe command.
+@example("pd", NOW_NS, JOINTS, [0.0, 0.3, 0.2], [1e308, 1e308, 1e308])
 @_SETTINGS
 @given(
     st.sampled_from(["pd", "ship_ff", "rlc"]),
