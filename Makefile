@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed
 # Every test run gets its own DDS domain and stays on loopback (tests/conftest.py refines).
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 
-.PHONY: demo test test-fast bench lint install lock clean
+.PHONY: demo test test-fast bench soak lint install lock clean
 
 install: $(STAMP)
 
@@ -68,6 +68,12 @@ demo: $(STAMP)
 
 bench: $(STAMP)
 	./env.sh $(PY) -m bench.run --output bench/results.json
+
+# Half an hour of the real-time graph (not part of `make test`): memory, deadlines, the recording.
+SOAK_MINUTES ?= 30
+SOAK_RATE ?= 1000
+soak: $(STAMP)
+	./env.sh $(PY) -m bench.soak --minutes $(SOAK_MINUTES) --rate $(SOAK_RATE) --output runs/soak
 
 lock:
 	rm -rf /tmp/shipsim-lock && $(PYTHON) -m venv /tmp/shipsim-lock

@@ -17,9 +17,14 @@ from pathlib import Path
 import bench
 
 
+NOT_BENCHMARKS = ("run", "soak")  # this table's command and `make soak` (half an hour)
+
+
 def benchmark_modules(only=None):
     names = sorted(
-        m.name for m in pkgutil.iter_modules(bench.__path__) if m.name != "run" and not m.name.startswith("_")
+        m.name
+        for m in pkgutil.iter_modules(bench.__path__)
+        if m.name not in NOT_BENCHMARKS and not m.name.startswith("_")
     )
     return [n for n in names if only is None or n in only]
 

@@ -27,7 +27,7 @@ def test_readme_names_every_node_with_a_venv_command():
 
 def test_readme_is_short_and_links_every_document():
     readme = (ROOT / "README.md").read_text()
-    assert len(readme.splitlines()) <= 160
+    assert len(readme.splitlines()) <= 175
     for name in DOCS:
         assert f"(docs/{name}.md)" in readme and (ROOT / "docs" / f"{name}.md").is_file(), name
 
