@@ -32,6 +32,7 @@ SWAP_PERIOD = 60.0  # [s] wall between controller swaps
 SAMPLE_PERIOD = 10.0  # [s] wall between memory samples
 WARM_UP = 20.0  # [s] wall before the memory baseline (imports, first allocations)
 MEMORY_GROWTH_LIMIT = 50.0  # [MB] per process over the run
+START_SETTLE = 3.0  # [s] wall after the first /clock before the run is measured
 CONTROLLERS = ("pd", "ship_ff")
 
 
@@ -91,9 +92,12 @@ def soak(minutes, rate, output, progress=print):
     try:
         if not wait_running(probe, bringup):
             raise RuntimeError(f"the graph did not start: see {output / 'bringup.log'}")
+        # The first steps may come before the first answer (a watchdog event at t = 0), and
+        # /diagnostics comes once a second: what happened by then is the start's.
+        time.sleep(START_SETTLE)
         started = time.monotonic()
         since = probe.mark()
-        watchdogs_at_start = probe.watchdog_events  # the first steps may come before any answer
+        watchdogs_at_start = probe.watchdog_events
         pids = node_processes(bringup.pid)
         next_sample = next_swap = started
         active = 0

@@ -8,8 +8,6 @@ Ctrl-C of every node in an order of its own: each exits 0 with no traceback.
 import json
 import os
 import math
-import subprocess
-import sys
 import time
 
 import numpy as np
@@ -100,22 +98,10 @@ def test_a_killed_controller_engages_the_watchdog_and_a_restarted_one_takes_over
     assert "watchdog at" not in g.log("simulator").split("watchdog lifted")[-1]  # control resumed
     assert_clean_stop(g, ["simulator", "pd", "sea_state", "recorder"], killed=())
 
-    result = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "recording_pkg.analysis.command",
-            str(g.recording),
-            "-o",
-            str(tmp_path / "an"),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert result.returncode == 0, result.stderr[-2000:]
-    metrics = json.loads((tmp_path / "an" / "metrics.json").read_text())
-    run = metrics["runs"][0] if "runs" in metrics else next(iter(metrics.values()))
+    from recording_pkg.analysis.command import analyze
+
+    analyze([str(g.recording)], str(tmp_path / "analysis"))
+    run = json.loads((tmp_path / "analysis" / "metrics.json").read_text())["runs"][0]
     gap = run["torque"]["command_gaps"]["pd"]
     assert gap["count"] > 50 and gap["at_s"] == pytest.approx(t_kill, abs=0.5), gap
     assert run["watchdog_events"], run["diagnostic_events"][:5]
@@ -123,13 +109,14 @@ def test_a_killed_controller_engages_the_watchdog_and_a_restarted_one_takes_over
 
 def test_a_killed_sea_state_stalls_lockstep_until_it_is_started_again(graph):
     # A long command_timeout: a loaded machine's slow answer is not mistaken for the stall.
-    g = graph(sets=["simulator.ship_motion_timeout=1.0", "simulator.command_timeout=3.0"])
+    g = graph(record=False, sets=["simulator.ship_motion_timeout=1.0", "simulator.command_timeout=3.0"])
     g.up()
     assert g.probe.wait_clock(1.0, 60), g.logs()
+    said = g.log("simulator").count("for ship motion")  # the start may have waited too
     g.kill("sea_state")
     watchdogs = g.log("simulator").count("watchdog at")
     # The simulator runs on through the look-ahead it has (1 s), then waits.
-    assert wait_for(lambda: "for ship motion" in g.log("simulator"), 60), g.logs()
+    assert wait_for(lambda: g.log("simulator").count("for ship motion") > said, 60), g.logs()
     stalled = g.probe.clock
     time.sleep(2.0)
     assert g.probe.clock == stalled
@@ -139,12 +126,12 @@ def test_a_killed_sea_state_stalls_lockstep_until_it_is_started_again(graph):
     assert g.probe.wait_clock(stalled + 1.0, 60), g.logs()
     assert "joining a run at /clock" in g.log("sea_state")
     assert g.log("simulator").count("watchdog at") == watchdogs  # waited, no watchdog
-    assert_clean_stop(g, ["sea_state", "recorder", "simulator", "pd"])
+    assert_clean_stop(g, ["sea_state", "simulator", "pd"])
 
 
 def test_a_killed_sea_state_in_real_time_is_held_then_stepping_stops(graph):
     # A hold longer than the diagnostics period (1 s), so a report falls within it.
-    g = graph(real_time=True, sets=["simulator.ship_motion_hold=2.0"])
+    g = graph(real_time=True, record=False, sets=["simulator.ship_motion_hold=2.0"])
     g.up()
     assert g.probe.wait_clock(1.0, 60), g.logs()
     g.kill("sea_state")
@@ -160,7 +147,7 @@ def test_a_killed_sea_state_in_real_time_is_held_then_stepping_stops(graph):
     g.start("sea_state", running=True)
     assert g.probe.wait_clock(stopped + 1.0, 60), g.logs()
     assert "ship motion back" in g.log("simulator")
-    assert_clean_stop(g, ["pd", "simulator", "recorder", "sea_state"])
+    assert_clean_stop(g, ["pd", "simulator", "sea_state"])
 
 
 def test_a_killed_simulator_leaves_the_others_running_and_a_new_one_is_followed(graph):
