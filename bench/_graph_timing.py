@@ -73,8 +73,11 @@ class TimingProbe:
 
         self.rclpy = rclpy
         self.String = String
+        from rclpy.signals import SignalHandlerOptions
+
         self.context = rclpy.Context()
-        rclpy.init(context=self.context)
+        # Python's own Ctrl-C (KeyboardInterrupt): the command stops the bringup it started.
+        rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
         self.node = rclpy.create_node("timing_probe", context=self.context)
         self.lock = threading.Lock()
         self.clocks = []  # (wall, sim ns)

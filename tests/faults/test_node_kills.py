@@ -15,7 +15,6 @@ import pytest
 from conftest import wait_for
 from fault_graph import FaultGraph, log_line_times
 
-from recording_pkg.run_file.reader import iter_messages, open_run
 from recording_pkg.run_file.recovery import recover
 
 pytestmark = [pytest.mark.graph, pytest.mark.flaky(reruns=int(os.environ.get("SHIPSIM_RERUNS", "2")))]
@@ -50,12 +49,17 @@ def assert_clean_stop(g, order, killed=()):
 
 
 def joint_state_stamps(path):
-    """/joint_states header stamps [s] in file order (reads a recovered or finalised file)."""
-    run = open_run(path)
-    try:
-        return [publish * 1e-9 for _, _, publish, _ in iter_messages(run, ["/joint_states"])]
-    finally:
-        run.close()
+    """/joint_states header stamps [s] in the order written (log times are sim times, so
+    a second run's interleave with the first's in log-time order)."""
+    from mcap.reader import make_reader
+
+    with open(path, "rb") as handle:
+        return [
+            message.publish_time * 1e-9
+            for _, _, message in make_reader(handle).iter_messages(
+                topics=["/joint_states"], log_time_order=False
+            )
+        ]
 
 
 def first_run_is_contiguous(stamps):
