@@ -81,11 +81,17 @@ MAKERS = {
 }
 
 
+# Bytes that are no message, on topics the nodes read as typed messages (rclpy then
+# fails to deserialise them before any callback). Not on /clock: bytes that do decode are
+# a valid time, a jump the nodes follow by design (tests/ship_motion/test_sea_state_timing).
+RAW_ON_TYPED = ("/joint_states", "/arm/setpoint", "/arm/tip_wrench")
+
+
 def fuzzed_messages(seed, count):
     """`count` (topic, message or bytes), every topic in turn, the content drawn by `seed`."""
     rng = random.Random(seed)
-    topics = sorted(MAKERS)
-    return [(topics[k % len(topics)], MAKERS[topics[k % len(topics)]](rng)) for k in range(count)]
+    makers = sorted(MAKERS.items()) + [(topic, _garbage) for topic in RAW_ON_TYPED]
+    return [(makers[k % len(makers)][0], makers[k % len(makers)][1](rng)) for k in range(count)]
 
 
 TYPES = {
