@@ -1,13 +1,13 @@
 """Killing any node of the running graph (separate processes), and starting it again.
 
-Each test runs the bringup's graph (calm sea, pd, a recorder) node by node, kills one
+Each test runs the bringup's graph (calm sea, pd, a recorder where the test reads the
+recording) node by node, kills one
 node with SIGKILL mid-run, checks what the others do, starts it again, and ends with a
 Ctrl-C of every node in an order of its own: each exits 0 with no traceback.
 """
 
 import json
 import os
-import math
 import time
 
 import numpy as np
@@ -164,8 +164,8 @@ def test_a_killed_simulator_leaves_the_others_running_and_a_new_one_is_followed(
     with g.probe.lock:
         g.probe.clock = None
     g.start("simulator", running=True)
-    # Lockstep steps only on the active controller's answers: the new run advancing is
-    # pd following it from t = 0; ship_ff (inactive) answers too or the switch below fails.
+    # Lockstep steps only on the active controller's answers: the new run advancing, with
+    # no watchdog, is pd following it from t = 0.
     assert g.probe.wait_clock(1.0, 60), g.logs()
     assert "watchdog at" not in g.log("simulator")
     assert_clean_stop(g, ["pd", "ship_ff", "sea_state", "simulator", "recorder"])
@@ -187,4 +187,3 @@ def test_a_killed_recorder_does_not_disturb_the_graph_and_its_file_recovers(grap
     contiguous, last = first_run_is_contiguous(joint_state_stamps(fixed))
     # The recorder closes a chunk every second: at most that much (and the open chunk) is lost.
     assert contiguous and at_kill - 2.5 <= last <= at_kill + 0.5, (last, at_kill)
-    assert math.isfinite(last)
