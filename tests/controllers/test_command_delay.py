@@ -99,8 +99,9 @@ def _measured_and_designed(simulator_delay, design_delay, joint):
 @pytest.mark.parametrize("joint", [0, 1, 2])
 def test_the_simulated_loop_has_the_phase_margin_designed_for_its_delay(delay_steps, joint):
     (measured, crossover), designed = _measured_and_designed(delay_steps, delay_steps, joint)
-    # 2 deg: the tolerance asked of the design; the frequency grid's interpolation costs ~0.1 deg.
-    assert measured == pytest.approx(designed.phase_margin, abs=2.0)
+    # The two agree to 0.01 deg here (linear regime, whole periods); 0.25 deg leaves room
+    # for the crossover's interpolation on the frequency grid only.
+    assert measured == pytest.approx(designed.phase_margin, abs=0.25)
     assert crossover == pytest.approx(designed.crossover_frequency, rel=0.05)
 
 
