@@ -632,12 +632,14 @@ class ArmSimulation:
         return self._base(self.t_ns)
 
     def reset(self):
-        """Initial joint state again, watchdog cleared; time and the commands held go on."""
+        """Initial joint state again, watchdog cleared, the delay line emptied (its commands
+        answered states before the reset); time and the commands held go on."""
         self.q = self.initial_positions.copy()
         self.v = self.initial_velocities.copy()
         self.effort = np.zeros(self.arm.dof)
         if self.hydraulics is not None:
             self.hydraulics.state = list(self._initial_hydraulics)
         self.watchdog_active = False
+        self._in_flight.clear()
         self._resets += 1
         self.events.append(f"reset to the initial joint state at t = {self.t_ns * 1e-9:.6f} s")

@@ -70,8 +70,8 @@ def build_parser():
         default=0.0,
         metavar="HZ",
         help="also print the margins with a first-order actuator lag of this bandwidth between command and "
-        "joint (a hydraulic joint's force loop, the simulator's hydraulic_force_bandwidth, default 10 Hz); "
-        "0 (default): ideal torque only",
+        "joint (a hydraulic joint's force loop: the simulator's hydraulic_force_bandwidth, whose default is 10 Hz); "
+        "default 0: ideal torque only",
     )
     return parser
 

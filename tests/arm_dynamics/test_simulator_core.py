@@ -317,3 +317,18 @@ def test_refused_ship_motion_is_counted_in_the_status_and_the_rejections():
     status = simulation.status()
     assert status["rejected_ship_motion"] == 1 and status["t"] == "0.000000" and status["steps"] == 0
     assert ("ship motion message(s)", 1, reason) in simulation.rejections()
+
+
+def test_a_reset_empties_the_command_delay_line():
+    simulation = _simulation(command_delay_steps=1)
+    _still_deck(simulation, 4)
+    commands = [np.array([10.0 * k, -9000.0, -2500.0]) for k in range(1, 4)]
+    applied = []
+    for k, command in enumerate(commands):
+        simulation.offer_command("pd", k * DT_NS, simulation.arm.joint_names, command)
+        applied.append(simulation.step().effort)
+        if k == 1:
+            simulation.reset()  # the answer to the state before it is not applied after it
+    np.testing.assert_array_equal(applied[0], commands[0])  # the first acts until one is a step old
+    np.testing.assert_array_equal(applied[1], commands[0])
+    np.testing.assert_array_equal(applied[2], commands[2])

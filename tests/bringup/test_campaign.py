@@ -373,3 +373,26 @@ def test_bad_campaign_files_are_refused_before_anything_runs(tmp_path):
         load_campaign(write_campaign(tmp_path, {"scenario": "calm", "grids": {}}))
     with pytest.raises(ConfigurationError, match="'cases' is empty"):
         load_campaign(write_campaign(tmp_path, {"scenario": "calm", "cases": []}))
+
+
+def test_a_row_after_a_torn_journal_line_is_kept(tmp_path):
+    from bringup_scripts.campaign.results import ResultStore
+
+    folder = tmp_path / "results"
+    store = ResultStore(folder)
+    store.add({"key": "a", "status": "ok"})
+    with (folder / JOURNAL).open("a") as f:
+        f.write('{"key": "b", "sta')  # a kill inside the write
+    ResultStore(folder).add({"key": "c", "status": "ok"})
+    assert set(ResultStore(folder).done) == {"a", "c"}
+
+
+def test_a_cell_no_case_ran_in_is_not_operable():
+    rows = [
+        {"controller": "pd", "wave_heading_deg": h, "sea_state": s, "status": "ok", "tip_deck_rms_m": 0.001}
+        for h, s in ((0.0, 4), (0.0, 5), (90.0, 5))  # nothing ran at 90 deg in sea state 4
+    ]
+    grid = polar_grid(rows, "pd", "tip_deck_rms_m", 0.0254)
+    assert grid.operable.tolist() == [[True, False], [True, True]]
+    limits, _ = limiting_table(rows, "tip_deck_rms_m", 0.0254)
+    assert [limit["pd"] for limit in limits.values()] == [5, None]

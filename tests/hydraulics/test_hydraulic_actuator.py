@@ -220,3 +220,11 @@ def test_the_actuator_parameter_names_joints_or_all_of_them():
     for bad in ("elbow=pneumatic", "wrist=hydraulic", "elbow=hydraulic, elbow=ideal_torque", "elbow"):
         with pytest.raises(ParameterError, match="parameter 'actuator'"):
             actuator_kinds({"actuator": bad}, JOINTS)
+
+
+def test_without_any_leakage_the_centred_valve_holds_mid_pressure_and_it_stays_put():
+    actuator = _actuator(hydraulic_valve_leakage_flow=0.0, hydraulic_external_leakage=0.0)
+    p_a, p_b = actuator.equilibrium_pressures()
+    assert p_a == p_b == pytest.approx(0.5 * (actuator.supply + actuator.tank))
+    settled = _settle(actuator, 0.3, [0.0, 0.0, p_a, p_b], 0.0, 0.5)
+    assert settled[2:] == pytest.approx([p_a, p_b], rel=1e-9)

@@ -212,7 +212,11 @@ class HydraulicActuator:
         c_i, c_e = self.cylinder.internal_leakage, self.cylinder.external_leakage
         # g (p_s - p) = g (p - p_t) + c_e (p - p_t) + c_i (p_A - p_B): symmetric, so p_A = p_B.
         del c_i
-        p = (g * self.supply + (g + c_e) * self.tank) / (2.0 * g + c_e)
+        if 2.0 * g + c_e == 0.0:
+            # No leakage at all: closed chambers hold any pressure at rest; take mid-pressure.
+            p = 0.5 * (self.supply + self.tank)
+        else:
+            p = (g * self.supply + (g + c_e) * self.tank) / (2.0 * g + c_e)
         return p, p
 
     def piston(self, q, qd):

@@ -73,6 +73,7 @@ def polar_grid(rows, controller, metric, tolerance_m, radial=None) -> PolarGrid:
         operable[i, j] &= within(r, metric, tolerance_m)
         if r["status"] != FAILED and r[metric] is not None and not math.isnan(r[metric]):
             error[i, j] = np.fmax(error[i, j], r[metric])
+    operable &= cases > 0  # a cell no case ran in is not known to be operable
     return PolarGrid(controller, radial, headings, radii, error, operable, cases)
 
 

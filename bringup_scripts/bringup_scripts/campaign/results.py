@@ -43,8 +43,16 @@ class ResultStore:
     def add(self, row: dict) -> None:
         """Journal `row` at once (flushed to the disk before the next case is reported)."""
         self.folder.mkdir(parents=True, exist_ok=True)
-        with self.journal.open("a") as f:
-            f.write(json.dumps(row) + "\n")
+        with self.journal.open("a+b") as f:
+            # A campaign killed inside a write left a line without its end: end it, so
+            # this row is not glued onto it (the torn line is skipped when read).
+            if f.tell() > 0:
+                f.seek(-1, os.SEEK_END)
+                torn = f.read(1) != b"\n"
+                f.seek(0, os.SEEK_END)
+                if torn:
+                    f.write(b"\n")
+            f.write((json.dumps(row) + "\n").encode())
             f.flush()
             os.fsync(f.fileno())
         self.done[row["key"]] = row
