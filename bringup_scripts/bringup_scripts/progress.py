@@ -66,8 +66,9 @@ class CaseProgress:
     """Progress of a batch of cases: `[done/total] cases, x.x cases/min, ETA ...` (with
     `note`, e.g. how many were skipped); `show(done)` after each case, `done()` at the end."""
 
-    def __init__(self, total, note="", stream=None, period=1.0, clock=time.monotonic):
+    def __init__(self, total, note="", stream=None, period=1.0, clock=time.monotonic, skipped=0):
         self.total, self.note = total, note
+        self.skipped = skipped  # done before this run (results kept): not in its rate
         self.stream = stream if stream is not None else sys.stdout
         self.enabled = bool(getattr(self.stream, "isatty", lambda: False)())
         self.period, self.clock = period, clock
@@ -76,7 +77,8 @@ class CaseProgress:
 
     def line(self, done):
         wall = self.clock() - self.started
-        rate = done / wall * 60.0 if wall > 0 and done > 0 else float("nan")
+        ran = done - self.skipped
+        rate = ran / wall * 60.0 if wall > 0 and ran > 0 else float("nan")
         eta = (self.total - done) / rate * 60.0 if rate == rate else float("nan")
         rate_text = f"{rate:.1f} cases/min" if rate == rate else "… cases/min"
         note = f" ({self.note})" if self.note else ""

@@ -180,10 +180,10 @@ def test_the_progress_line_counts_cases_on_a_terminal_and_is_quiet_in_a_pipe():
     screen, pipe = Terminal(), io.StringIO()
     for stream in (screen, pipe):
         now[0] = 0.0
-        progress = CaseProgress(10, "2 skipped: results kept", stream=stream, clock=lambda: now[0])
+        progress = CaseProgress(10, "2 skipped: results kept", stream=stream, clock=lambda: now[0], skipped=2)
         now[0] = 30.0
-        progress.show(5)  # 5 cases in 30 s: 10 cases/min, 5 left: 30 s
-    assert "[5/10] cases (2 skipped: results kept), 10.0 cases/min, ETA 30 s" in screen.getvalue()
+        progress.show(5)  # 3 cases ran in 30 s (2 were kept): 6 cases/min, 5 left: 50 s
+    assert "[5/10] cases (2 skipped: results kept), 6.0 cases/min, ETA 50 s" in screen.getvalue()
     assert pipe.getvalue() == ""
 
 

@@ -71,7 +71,9 @@ def run_campaign(
             (folder / "runs").mkdir(parents=True, exist_ok=True)
         started = time.perf_counter()
         # Cases per minute from here: the start-up is not the cases' rate.
-        progress = CaseProgress(len(unique), note, stream=stream if stream is not None else sys.stdout)
+        progress = CaseProgress(
+            len(unique), note, stream=stream if stream is not None else sys.stdout, skipped=skipped
+        )
         try:
             progress.show(skipped)
             for row in engine.run(todo):
