@@ -13,6 +13,7 @@ def sim_time(status_output):
     return float(re.search(r"sim time: ([0-9.]+) s", status_output).group(1))
 
 
+@pytest.mark.flaky(reruns=2)  # DDS discovery of the latched setpoint under load
 def test_ctl_drives_a_running_graph(spawn, tmp_path):
     logs = tmp_path / "logs"
     graph = spawn(

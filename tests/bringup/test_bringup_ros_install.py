@@ -26,6 +26,8 @@ PIP_ONLY = {
     "rosbags": "rosbags",
     "lz4": "mcap",
     "zstandard": "mcap",
+    "pyarrow": "pyarrow",  # not in Ubuntu 24.04's apt
+    "ray": "ray",
 }
 ROS_MODULES = {
     "rclpy",
