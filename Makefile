@@ -28,7 +28,7 @@ $(DEPS_STAMP): requirements.txt
 # headers are found it must build (make stops otherwise); elsewhere it is skipped and the
 # Python path runs.
 COMPILED_STAMP := $(VENV)/.compiled
-COMPILED_SOURCES := $(wildcard arm_dynamics_pkg/src/*.cpp)
+COMPILED_SOURCES := $(wildcard arm_dynamics_pkg/src/*.cpp arm_dynamics_pkg/src/*.hpp)
 CAN_COMPILE = $(shell command -v c++ >/dev/null 2>&1 && test -f "$$($(PY) -c 'import sysconfig; print(sysconfig.get_paths()["include"])')/Python.h" && echo 1)
 
 $(COMPILED_STAMP): $(DEPS_STAMP) $(COMPILED_SOURCES) arm_dynamics_pkg/setup.py

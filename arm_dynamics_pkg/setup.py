@@ -95,7 +95,7 @@ def compiled_rk4_extension():
         ],
         # No fused multiply-add: the same roundings as the Python path's arithmetic.
         extra_compile_args=["-std=c++17", "-O2", "-g0", "-ffp-contract=off", "-Wno-deprecated-declarations"],
-        depends=[os.path.join("src", "moving_base_rk4.cpp")],
+        depends=[os.path.join("src", "moving_base_rk4.cpp"), os.path.join("src", "hydraulic_actuator.hpp")],
         optional=True,
         language="c++",
     )
@@ -112,6 +112,7 @@ class BuildExtensions(build_ext):
         inplace = os.path.join(here, *ext.name.split(".")) + sysconfig.get_config_var("EXT_SUFFIX")
         inputs = (
             ext.sources
+            + list(ext.depends)
             + [os.path.join(here, "setup.py")]
             + [os.path.join(folder, f"lib{name}.so") for folder in ext.library_dirs for name in ext.libraries]
         )

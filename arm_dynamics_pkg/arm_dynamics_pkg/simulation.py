@@ -222,7 +222,12 @@ class ArmSimulation:
         """How a step without a tip wrench runs here, for a start-up line: 'compiled RK4
         step', or the Python path and why."""
         if self.hydraulics is not None:
-            return f"Python RK4 of the arm with its hydraulics, {self.hydraulics.substeps} sub-steps"
+            substeps = f"{self.hydraulics.substeps} sub-steps"
+            if self.arm.friction.active:
+                return f"Python RK4 of the arm with its hydraulics (joint friction), {substeps}"
+            if self.hydraulics.compiled() is None:
+                return f"Python RK4 of the arm with its hydraulics ({self.hydraulics.compiled_note()}), {substeps}"
+            return f"compiled RK4 of the arm with its hydraulics, {substeps}"
         if not self._rk4:
             return f"Python {self.integrator} step"
         if self.arm.friction.active:

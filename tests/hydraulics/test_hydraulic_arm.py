@@ -243,3 +243,18 @@ def test_a_valve_command_without_hydraulic_joints_is_refused():
 def test_a_start_outside_the_cylinder_stroke_is_refused():
     with pytest.raises(ConfigurationError, match="parameter 'initial_positions'.*cylinder's stroke"):
         _simulation(initial_positions="elbow=1.45")
+
+
+def test_a_chamber_emptying_into_cavitation_stays_finite():
+    """Full valve currents swing the arm until a chamber empties faster than it is fed:
+    near p_cav the softening fluid makes the pressure decay ~1000x stiffer (beta_e' =
+    beta / p_air), which the per-step sub-step count must follow, else RK4 diverges."""
+    sim = _simulation()
+    run = _track(sim, 200, current=20.0)
+    hyd = sim.hydraulics
+    pressures = np.array([s for _, _, s in run])[:, [2, 3, 6, 7, 10, 11]]
+    floor = hyd.actuators[0].cylinder.cavitation_pressure
+    assert np.isfinite(pressures).all()
+    assert pressures.min() < 1e5  # a chamber did reach cavitation
+    assert pressures.min() >= floor
+    assert pressures.max() < 2.0 * hyd.actuators[0].supply

@@ -12,11 +12,60 @@ import math
 import numpy as np
 from shipsim_common.errors import ConfigurationError
 
+from arm_dynamics_pkg.compiled_rk4 import compiled_rk4
+from arm_dynamics_pkg.hydraulics.linkage import RackLinkage
+
 # Fraction of the largest stable RK4 step actually used: the linearization holds at one
 # state, and the stiffness changes with chamber volumes and spool opening along a run.
 SAFETY = 0.7
 MAX_SUBSTEPS = 1000
 DECAY_LIMIT = 2.785  # RK4 on the negative real axis (integrators.DECAY_STABILITY_LIMIT)
+
+# The numbers of one actuator the compiled step takes (src/hydraulic_actuator.hpp, enum
+# Field): (name, how to read it from a HydraulicActuator).
+COMPILED_FIELDS = (
+    ("joint", lambda a, i: float(i)),
+    ("rack", lambda a, i: 1.0 if isinstance(a.linkage, RackLinkage) else 0.0),
+    ("base_radius", lambda a, i: getattr(a.linkage, "base_radius", 0.0)),
+    ("rod_radius", lambda a, i: getattr(a.linkage, "rod_radius", 0.0)),
+    ("angle_offset", lambda a, i: getattr(a.linkage, "angle_offset", 0.0)),
+    ("pitch_radius", lambda a, i: getattr(a.linkage, "pitch_radius", 0.0)),
+    ("centre_length", lambda a, i: getattr(a.linkage, "centre_length", 0.0)),
+    ("retracted_length", lambda a, i: a.retracted_length),
+    ("supply", lambda a, i: a.supply),
+    ("tank", lambda a, i: a.tank),
+    ("valve_gain", lambda a, i: a.valve.gain),
+    ("centre_leakage", lambda a, i: a.valve.centre_leakage),
+    ("transition", lambda a, i: a.valve.transition),
+    ("rated_current", lambda a, i: a.valve.rated_current),
+    ("omega", lambda a, i: a.valve.omega),
+    ("damping", lambda a, i: a.valve.damping),
+    ("area_a", lambda a, i: a.area_a),
+    ("area_b", lambda a, i: a.area_b),
+    ("stroke", lambda a, i: a.cylinder.stroke),
+    ("dead_volume_a", lambda a, i: a.cylinder.dead_volume_a),
+    ("dead_volume_b", lambda a, i: a.cylinder.dead_volume_b),
+    ("bulk_modulus", lambda a, i: a.cylinder.bulk_modulus),
+    ("internal_leakage", lambda a, i: a.cylinder.internal_leakage),
+    ("external_leakage", lambda a, i: a.cylinder.external_leakage),
+    ("viscous_friction", lambda a, i: a.cylinder.viscous_friction),
+    ("coulomb_friction", lambda a, i: a.cylinder.coulomb_friction),
+    ("coulomb_velocity", lambda a, i: a.cylinder.coulomb_velocity),
+    ("stop_stiffness", lambda a, i: a.cylinder.stop_stiffness),
+    ("stop_damping", lambda a, i: a.cylinder.stop_damping),
+    ("cavitation_pressure", lambda a, i: a.cylinder.cavitation_pressure),
+    ("air_release_pressure", lambda a, i: a.cylinder.air_release_pressure),
+    ("loop_gain", lambda a, i: a.loop.gain),
+    ("velocity_feedforward", lambda a, i: a.loop.velocity_feedforward),
+    ("loop_rated_current", lambda a, i: a.loop.rated_current),
+    ("flow_per_current_a", lambda a, i: a.loop.flow_per_current_a),
+    ("flow_per_current_b", lambda a, i: a.loop.flow_per_current_b),
+)
+
+
+def compiled_fields(actuator, joint):
+    """The numbers of `actuator` (on joint index `joint`) in the compiled step's order."""
+    return [float(read(actuator, joint)) for _, read in COMPILED_FIELDS]
 
 
 def rk4_amplification(z):
@@ -80,6 +129,7 @@ class HydraulicArm:
         self.substeps = None  # measured at the first step (it needs the deck's attitude)
         self.measured_step = None
         self.ledger = None  # set to a list of zeros to integrate the flow and energy ledger
+        self._compiled = None  # (stepper or None, why not), made on the first step
 
     # The right-hand side ---------------------------------------------------------------
     def rates(self, q, v, h, torque_command, currents, base, wrench):
@@ -128,14 +178,17 @@ class HydraulicArm:
         return largest_stable_step(np.linalg.eigvals(jacobian))
 
     def pressure_step(self, q, v):
-        """The largest stable step of the chambers' own pressure decay at this state (its
-        rate beta / V dQ/dp grows as the spool opens onto a small drop or a volume shrinks)."""
+        """The largest stable step of the chambers' own pressure decay at this state: the
+        diagonal of the Jacobian of p' = beta_e(p) / V (Q - V' - leakage), both of its terms,
+        beta_e / V dQ/dp (grows as the spool opens onto a small drop or a volume shrinks) and
+        beta_e'(p) / V (Q - V' - leakage) (near cavitation, a chamber emptying faster than it
+        is fed: beta_e' is beta / p_air there)."""
         best = math.inf
         for k, (i, actuator) in enumerate(zip(self.joints, self.actuators)):
             x, _, p_a, p_b = self.state[4 * k : 4 * k + 4]
             x = min(max(x, -1.0), 1.0)
             valve, cylinder = actuator.valve, actuator.cylinder
-            y = actuator.piston(q[i], v[i])[0]
+            y, yd = actuator.piston(q[i], v[i])[:2]
             v_a, v_b = cylinder.volumes(y)
             leak = 2.0 * valve.centre_leakage + cylinder.internal_leakage + cylinder.external_leakage
             open_a, open_b = (valve.gain * x, 0.0) if x > 0.0 else (0.0, -valve.gain * x)
@@ -147,16 +200,20 @@ class HydraulicArm:
                     else 1.0 / math.sqrt(valve.transition)
                 )
 
+            q_pa, q_at, q_pb, q_bt = valve.flows(x, actuator.supply, actuator.tank, p_a, p_b)
+            internal, out_a, out_b = cylinder.leakages(p_a, p_b, actuator.tank)
+            net_a = q_pa - q_at - cylinder.area_a * yd - internal - out_a
+            net_b = q_pb - q_bt + cylinder.area_b * yd + internal - out_b
             rate_a = (
                 cylinder.effective_bulk_modulus(p_a)
                 / v_a
                 * (open_a * slope(actuator.supply - p_a) + open_b * slope(p_a - actuator.tank) + leak)
-            )
+            ) + abs(cylinder.bulk_modulus_slope(p_a) * net_a / v_a)
             rate_b = (
                 cylinder.effective_bulk_modulus(p_b)
                 / v_b
                 * (open_b * slope(actuator.supply - p_b) + open_a * slope(p_b - actuator.tank) + leak)
-            )
+            ) + abs(cylinder.bulk_modulus_slope(p_b) * net_b / v_b)
             worst = max(rate_a, rate_b)
             if worst > 0.0:
                 best = min(best, DECAY_LIMIT / worst)
@@ -203,12 +260,63 @@ class HydraulicArm:
             ]
 
     # Stepping ----------------------------------------------------------------------------
+    def compiled(self):
+        """The compiled arm's stepper with these actuators loaded, or None (the arm's compiled
+        RK4 step is not available: `compiled_note` says why)."""
+        if self._compiled is None:
+            dynamics = self.arm.dynamics
+            shared = dynamics.compiled_rk4()  # None where not built, switched off or disagreeing
+            if shared is None:
+                self._compiled = (None, dynamics.compiled_rk4_note())
+            elif not hasattr(shared, "hydraulic_step"):
+                self._compiled = (None, "the compiled step was built without hydraulics (rebuild it)")
+            else:
+                # A stepper of its own: its actuators are this arm's, whoever else shares the arm.
+                stepper, why = compiled_rk4(dynamics.floating, dynamics.fixed)
+                if stepper is not None:
+                    stepper.set_hydraulics([compiled_fields(a, i) for i, a in zip(self.joints, self.actuators)])
+                self._compiled = (stepper, why)
+        return self._compiled[0]
+
+    def compiled_note(self):
+        """Why `compiled()` is None ('' when it is not)."""
+        self.compiled()
+        return self._compiled[1] or ""
+
     def step(self, q, v, torque_command, currents, base_at, t_ns, wrench=None):
         """(q, v, the joint torques averaged over the step) after dt, the hydraulic state
-        advanced with them; `base_at(t_ns)` gives the deck motion at any stage time."""
-        n = allowed_substeps(self.dt_ns, math.ceil(self.dt_ns * 1e-9 / (SAFETY * self.pressure_step(q, v))))
-        n = max(n, self.substeps)
+        advanced with them; `base_at(t_ns)` gives the deck motion at any stage time.
+        Compiled where built, except with the ledger, a tip wrench or joint friction."""
+        # Near cavitation the chambers stiffen by orders of magnitude for a few steps; past
+        # MAX_SUBSTEPS the clamp at p_cav (counted) bounds what a too-long sub-step can do.
+        stepper = None
+        if self.ledger is None and wrench is None and not self.arm.friction.active:
+            stepper = self.compiled()
+        if stepper is not None:
+            q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
+            state = np.asarray(self.state, dtype=float)
+            stable = stepper.pressure_step(q, v, state)
+        else:
+            stable = self.pressure_step(q, v)
+        least = min(math.ceil(self.dt_ns * 1e-9 / (SAFETY * stable)), MAX_SUBSTEPS)
+        n = max(allowed_substeps(self.dt_ns, least), self.substeps)
         h_ns = self.dt_ns // n
+        if stepper is not None:
+            half_ns = h_ns // 2
+            motions = np.array([base_at(t_ns + m * half_ns).motion for m in range(2 * n + 1)])
+            q, v, hyd, mean, clamps = stepper.hydraulic_step(
+                q,
+                v,
+                state,
+                np.asarray(torque_command, dtype=float),
+                np.asarray(() if currents is None else currents, dtype=float),
+                motions,
+                h_ns * 1e-9,
+            )
+            self.state = hyd.tolist()
+            self.cavitation_clamps += clamps
+            self._command = (torque_command, currents)
+            return q, v, mean
         hs = h_ns * 1e-9
         half = 0.5 * hs
         sixth = hs / 6.0
@@ -264,6 +372,16 @@ class HydraulicArm:
         command held: (joint, length, rate, force p_A A_A - p_B A_B, spool, spool rate,
         current, p_A, p_B)."""
         torque_command, currents = self._command
+        stepper = self.compiled()  # the same bits as the loop below, cheaper
+        if stepper is not None:
+            rows = stepper.hydraulic_readings(
+                np.asarray(q, dtype=float),
+                np.asarray(v, dtype=float),
+                np.asarray(self.state, dtype=float),
+                np.asarray(torque_command, dtype=float),
+                np.asarray(() if currents is None else currents, dtype=float),
+            ).tolist()
+            return [(actuator.joint, *row) for actuator, row in zip(self.actuators, rows)]
         out = []
         for k, (i, actuator) in enumerate(zip(self.joints, self.actuators)):
             state = self.state[4 * k : 4 * k + 4]

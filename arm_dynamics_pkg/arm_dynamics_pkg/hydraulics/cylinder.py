@@ -47,6 +47,12 @@ class Cylinder:
         nears cavitation, so the fluid softens and the pressure cannot cross p_cav."""
         return self.bulk_modulus * -math.expm1(-(p - self.cavitation_pressure) / self.air_release_pressure)
 
+    def bulk_modulus_slope(self, p):
+        """d beta_e / dp: beta / p_air at cavitation, beta e^-20 / p_air above 21 bar."""
+        return self.bulk_modulus / self.air_release_pressure * math.exp(
+            -(p - self.cavitation_pressure) / self.air_release_pressure
+        )
+
     def leakages(self, p_a, p_b, p_t):
         """(internal A->B, external A->tank, external B->tank), m^3/s."""
         return (
