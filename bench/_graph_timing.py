@@ -6,9 +6,12 @@ the simulator steps on a wall timer every dt, so against that schedule:
 
 - lateness of step k: (w_k - w_0) - k·dt, less its smallest value (the delivery delay
   common to all), in ms: p50, p99, max;
-- missed deadlines: the periods the simulator fell behind the wall clock over the
-  window, round((w_end - w_0)/dt) - (k_end - k_0) (a late timer skips the periods it
-  missed, so a miss is a step the wall clock owes at the end);
+- owed steps: the periods the simulator is behind the wall clock at the end of the
+  window, round((w_end - w_0)/dt) - (k_end - k_0) (its catch-up makes up short delays,
+  so this grows only when the graph cannot keep up);
+- the simulator's own schedule counters over the window, from its /diagnostics (once a
+  second): missed deadlines (steps that ended after their period), skipped periods
+  (beyond the catch-up) and catch-up steps (arm_dynamics_pkg.real_time_schedule);
 - answer latency: the arrival of the active controller's command for a state minus the
   arrival of that state (what the controller adds, as a subscriber sees it).
 """
@@ -24,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
+SCHEDULE_COUNTERS = ("missed_deadlines", "skipped_periods", "catch_up_steps")
 
 
 def bringup_argv(rate, controllers, record, log_dir, scenario="calm", duration=None, extra=()):
@@ -84,6 +88,7 @@ class TimingProbe:
         self.states = {}  # stamp ns -> wall
         self.commands = {name: {} for name in controllers}  # name -> {stamp ns: wall}
         self.watchdog_events = 0
+        self.schedule = {}  # the simulator's real-time counters, newest /diagnostics
         self.active = None
         self.node.create_subscription(Clock, "/clock", self._on_clock, qos.CLOCK)
         self.node.create_subscription(JointState, "/joint_states", self._on_state, qos.STATE)
@@ -135,6 +140,9 @@ class TimingProbe:
                 for kv in status.values:
                     if kv.key == "watchdog_events":
                         self.watchdog_events = max(self.watchdog_events, int(kv.value))
+                    elif kv.key in SCHEDULE_COUNTERS:
+                        with self.lock:
+                            self.schedule[kv.key] = int(kv.value)
 
     def _on_active(self, message):
         self.active = message.data
@@ -149,14 +157,20 @@ class TimingProbe:
     def mark(self):
         """A point in the record to measure from (`stats(since=...)`)."""
         with self.lock:
-            return len(self.clocks)
+            return len(self.clocks), dict(self.schedule)
 
-    def stats(self, dt, since=0, active=None):
-        """The figures of the module doc over the /clock messages from index `since` on."""
+    def stats(self, dt, since=(0, {}), active=None):
+        """The figures of the module doc over the /clock messages from the mark `since` on."""
+        index, schedule_at_start = since
         with self.lock:
-            clocks = np.array(self.clocks[since:], dtype=float)
+            clocks = np.array(self.clocks[index:], dtype=float)
             states = dict(self.states)
             commands = {name: dict(c) for name, c in self.commands.items()}
+            schedule = {
+                key: value - schedule_at_start.get(key, 0) if key in self.schedule else None
+                for key in SCHEDULE_COUNTERS
+                for value in [self.schedule.get(key)]
+            }
         if len(clocks) < 3:
             return {"steps": 0}
         wall, sim = clocks[:, 0], clocks[:, 1] * 1e-9
@@ -179,7 +193,8 @@ class TimingProbe:
             "lateness_ms_p50": float(np.percentile(lateness, 50) * 1e3),
             "lateness_ms_p99": float(np.percentile(lateness, 99) * 1e3),
             "lateness_ms_max": float(lateness.max() * 1e3),
-            "missed_deadlines": max(owed, 0),
+            "owed_steps": max(owed, 0),
+            **schedule,
             "answer_latency_ms_p50": float(np.percentile(latencies, 50)) if len(latencies) else float("nan"),
             "answer_latency_ms_p99": float(np.percentile(latencies, 99)) if len(latencies) else float("nan"),
             "watchdog_events": self.watchdog_events,

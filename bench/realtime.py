@@ -3,8 +3,9 @@
 The bringup's graph (sea_state, the simulator in real_time mode, pd and ship_ff, the
 recorder) on the calm scenario at 100 Hz and at 1 kHz (dt = 1/rate, sea_state at
 2/dt), each for WINDOW wall seconds after a warm-up; figures from bench/_graph_timing
-(the lateness of each step against the wall clock, the periods missed, the active
-controller's answer latency), as a subscriber in this process sees them. The machine's
+(the lateness of each step against the wall clock, the simulator's missed deadlines,
+skipped periods and catch-up steps, the steps owed at the end, the active controller's
+answer latency), as a subscriber in this process sees them. The machine's
 other load counts in: compare the two rates within one run.
 """
 
@@ -41,6 +42,11 @@ def measure(rate, folder, window=WINDOW, controllers=CONTROLLERS):
     return figures
 
 
+def _count(value):
+    """A simulator counter for the table: NaN when its /diagnostics did not carry it."""
+    return float("nan") if value is None else value
+
+
 def run():
     rows = []
     with tempfile.TemporaryDirectory(prefix="shipsim-realtime-") as scratch:
@@ -67,9 +73,30 @@ def run():
                 },
                 {
                     "name": f"realtime {rate} Hz: missed deadlines",
-                    "value": f["missed_deadlines"],
+                    "value": _count(f["missed_deadlines"]),
                     "unit": "steps",
                     "target": "0",
+                    "note": "steps that ended after their period (the simulator's count)",
+                },
+                {
+                    "name": f"realtime {rate} Hz: skipped periods",
+                    "value": _count(f["skipped_periods"]),
+                    "unit": "steps",
+                    "target": "0",
+                    "note": "periods given up beyond the catch-up",
+                },
+                {
+                    "name": f"realtime {rate} Hz: catch-up steps",
+                    "value": _count(f["catch_up_steps"]),
+                    "unit": "steps",
+                    "note": "steps a late wake-up took after its first",
+                },
+                {
+                    "name": f"realtime {rate} Hz: owed at the end",
+                    "value": f["owed_steps"],
+                    "unit": "steps",
+                    "target": "0",
+                    "note": "the wall clock's periods less the steps taken, as the probe sees it",
                 },
                 {
                     "name": f"realtime {rate} Hz: real-time factor",

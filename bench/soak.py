@@ -151,7 +151,7 @@ def soak(minutes, rate, output, progress=print):
     checks = {
         "memory growth under 50 MB": all(g is not None and g < MEMORY_GROWTH_LIMIT for g in growth.values()),
         "no watchdog events": figures.get("watchdog_events", 1) == 0,
-        "no missed deadlines": figures.get("missed_deadlines", 1) == 0,
+        "no missed deadlines": figures.get("missed_deadlines") == 0 and figures.get("skipped_periods") == 0,
         "no dropped states": record.get("missing_states") == 0,
         "recording finalised": bool(record.get("finalised")),
         "graph ran to the end, stopped with 0": alive and status == 0,
@@ -192,6 +192,7 @@ def main(argv=None):
     print(
         f"soak: {summary['minutes']:g} min at {summary['rate_hz']:g} Hz: real-time factor "
         f"{t.get('real_time_factor', float('nan')):.3f}, missed deadlines {t.get('missed_deadlines')}, "
+        f"skipped periods {t.get('skipped_periods')}, catch-up steps {t.get('catch_up_steps')}, "
         f"lateness p99 {t.get('lateness_ms_p99', float('nan')):.1f} ms, watchdog events {t.get('watchdog_events')}, "
         f"missing states {summary['recording'].get('missing_states')}, memory growth (MB) "
         + ", ".join(

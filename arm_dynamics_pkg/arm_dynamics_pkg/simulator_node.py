@@ -4,10 +4,13 @@ Lockstep (docs/design.md): once the ship motion covers the next step, publish th
 at t_k (/joint_states first, the controller's input), then /clock, then the tip poses and
 markers if anyone subscribes to them; wait for the active controller's command stamped
 t_k (re-sending the state every `resend_period`, the watchdog after `command_timeout`),
-step. Real time: a wall timer steps every dt / real_time_factor with the command then
-in force; without fresh ship motion the newest deck sample is held for `ship_motion_hold`
-s, then stepping stops until it is back. While a step waits for ship motion, the last
-/clock is re-sent every `resend_period` (a restarted sea_state learns the time). The stepping logic is ArmSimulation's (arm_dynamics_pkg.simulation).
+step. Real time: step k is due at k · dt / real_time_factor of the wall clock and taken
+with the command then in force, a late wake-up taking the steps it owes
+(arm_dynamics_pkg.real_time_schedule); without fresh ship motion the newest deck sample
+is held for `ship_motion_hold` s, then stepping stops until it is back. While a step
+waits for ship motion, the last /clock is re-sent every `resend_period` (a restarted
+sea_state learns the time). The stepping logic is ArmSimulation's
+(arm_dynamics_pkg.simulation).
 
 Subscribes /ship/odom + /ship/accel (paired by stamp), /controllers/<name>/joint_torque
 (and /controllers/<name>/valve_command with hydraulic joints), /arm/active_controller
@@ -40,6 +43,7 @@ from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from arm_dynamics_pkg.arm import load_arm
+from arm_dynamics_pkg.real_time_schedule import RealTimeSchedule
 from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS
 from arm_dynamics_pkg.simulation import ArmSimulation, SimulationStopped
 from arm_dynamics_pkg.simulator_messages import (
@@ -94,6 +98,7 @@ class SimulatorNode(Node):
         self._rejection_log_wall = -math.inf
         self._report_wall, self._report_sim_ns = time.monotonic(), 0
         self._real_time_factor = float("nan")
+        self.schedule = RealTimeSchedule(self.sim.dt / self.params["real_time_factor"])
 
         self.clock_pub = self.create_publisher(ClockMessage, "/clock", qos.CLOCK)
         self.joint_pub = self.create_publisher(JointState, "/joint_states", qos.STATE)
@@ -327,24 +332,33 @@ class SimulatorNode(Node):
         return False
 
     def _on_real_time_tick(self):
-        """Step with the command in force, then publish the new state for the next tick."""
-        if not self._may_step():
-            return
-        if self._published_ns != self.sim.t_ns:  # the state is published one tick before its step
-            if self.sim.can_publish():
-                self._publish_state()
-            else:
-                self._note_waiting()
-            return
-        if not self.sim.ready():
-            held = self.sim.hold_ship_motion(self.hold_ns)
-            self._drain_events()
-            if not held:
-                self._note_waiting()
+        """The steps due on the wall clock (one, or those a late wake-up owes): each with
+        the command in force, its new state published for the next."""
+        for taken in range(self.schedule.max_catch_up):
+            if not self._may_step():
+                self.schedule.restart()
                 return
-        self._step(False)
-        if not self._stopping and self.sim.can_publish():
-            self._publish_state()
+            if not self.schedule.due(time.monotonic(), first=taken == 0):
+                return
+            if self._published_ns != self.sim.t_ns:  # the state is published one tick before its step
+                if self.sim.can_publish():
+                    self._publish_state()
+                else:
+                    self._note_waiting()
+                self.schedule.restart()
+                return
+            if not self.sim.ready():
+                held = self.sim.hold_ship_motion(self.hold_ns)
+                self._drain_events()
+                if not held:
+                    self._note_waiting()
+                    self.schedule.restart()
+                    return
+            self.schedule.started(time.monotonic(), first=taken == 0)
+            self._step(False)
+            if not self._stopping and self.sim.can_publish():
+                self._publish_state()
+            self.schedule.ended(time.monotonic())
 
     def _note_waiting(self):
         self._waiting_since = self._waiting_since or time.monotonic()
@@ -500,6 +514,7 @@ class SimulatorNode(Node):
             if math.isfinite(self._real_time_factor)
             else "n/a",
             "paused": self._paused,
+            **({} if self.lockstep else self.schedule.figures()),
             **counters,
         }
         self.diagnostics_pub.publish(
