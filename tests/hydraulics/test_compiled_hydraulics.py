@@ -36,7 +36,12 @@ def _either_path_on_request(monkeypatch):
 def _simulation(**overrides):
     params = resolve(
         SIMULATOR_PARAMETERS,
-        {"actuator": "hydraulic", "initial_positions": "shoulder=0.3, elbow=0.2", "controllers": "pd", **overrides},
+        {
+            "actuator": "hydraulic",
+            "initial_positions": "shoulder=0.3, elbow=0.2",
+            "controllers": "pd",
+            **overrides,
+        },
     )
     return ArmSimulation(load_arm(params), params)
 
@@ -59,13 +64,19 @@ def _run(steps, current=None, stiffness=20000.0, amplitude=0.1, seed=5, **overri
     rows = []
     for k in range(steps):
         t = k * sim.dt_ns * 1e-9
-        target = q0 + amplitude * np.array([math.sin(2.0), math.sin(3.0), math.sin(4.0)]) * math.sin(math.pi * t)
-        torque = sim.arm.dynamics.gravity_torque(q, base_at(k * sim.dt_ns)) + stiffness * (target - q) - 8000.0 * v
+        target = q0 + amplitude * np.array([math.sin(2.0), math.sin(3.0), math.sin(4.0)]) * math.sin(
+            math.pi * t
+        )
+        torque = (
+            sim.arm.dynamics.gravity_torque(q, base_at(k * sim.dt_ns)) + stiffness * (target - q) - 8000.0 * v
+        )
         currents = None if current is None else [current * math.sin(math.pi * t + j) for j in range(3)]
         q, v, mean = hyd.step(q.tolist(), v.tolist(), torque.tolist(), currents, base_at, k * sim.dt_ns)
         readings = [x for row in hyd.readings(q, v) for x in row[1:]]  # after the joint name
         stepper = hyd.compiled()
-        stable = hyd.pressure_step(q, v) if stepper is None else stepper.pressure_step(q, v, np.array(hyd.state))
+        stable = (
+            hyd.pressure_step(q, v) if stepper is None else stepper.pressure_step(q, v, np.array(hyd.state))
+        )
         rows.append(np.concatenate([q, v, hyd.state, mean, readings, [stable]]))
     return np.array(rows), hyd.cavitation_clamps, sim
 
@@ -85,7 +96,9 @@ def test_the_compiled_step_is_the_python_paths_to_the_bit(case, monkeypatch):
     assert sim.stepping_note().startswith("compiled RK4 of the arm with its hydraulics")
     monkeypatch.setenv(PYTHON_ONLY_VARIABLE, "1")  # read when a simulation makes its stepper
     python, python_clamps, sim = _run(120, **CASES[case])
-    assert sim.stepping_note().startswith(f"Python RK4 of the arm with its hydraulics ({PYTHON_ONLY_VARIABLE}")
+    assert sim.stepping_note().startswith(
+        f"Python RK4 of the arm with its hydraulics ({PYTHON_ONLY_VARIABLE}"
+    )
     assert np.ptp(python[:, :3], axis=0).max() > 0.01  # the arm moved
     np.testing.assert_array_equal(compiled, python)
     assert compiled_clamps == python_clamps
@@ -118,7 +131,9 @@ def test_two_simulations_of_one_arm_keep_their_own_actuators():
     small = ArmSimulation(arm, resolve(SIMULATOR_PARAMETERS, {**params, "hydraulic_supply_pressure": 100e5}))
     large = ArmSimulation(arm, params)
     assert small.hydraulics.compiled() is not large.hydraulics.compiled()
-    fields = dict(zip((name for name, _ in COMPILED_FIELDS), compiled_fields(small.hydraulics.actuators[0], 0)))
+    fields = dict(
+        zip((name for name, _ in COMPILED_FIELDS), compiled_fields(small.hydraulics.actuators[0], 0))
+    )
     assert fields["supply"] == 100e5 and fields["joint"] == 0.0
 
 

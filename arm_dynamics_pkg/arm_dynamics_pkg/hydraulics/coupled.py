@@ -274,7 +274,9 @@ class HydraulicArm:
                 # A stepper of its own: its actuators are this arm's, whoever else shares the arm.
                 stepper, why = compiled_rk4(dynamics.floating, dynamics.fixed)
                 if stepper is not None:
-                    stepper.set_hydraulics([compiled_fields(a, i) for i, a in zip(self.joints, self.actuators)])
+                    stepper.set_hydraulics(
+                        [compiled_fields(a, i) for i, a in zip(self.joints, self.actuators)]
+                    )
                 self._compiled = (stepper, why)
         return self._compiled[0]
 

@@ -49,8 +49,10 @@ class Cylinder:
 
     def bulk_modulus_slope(self, p):
         """d beta_e / dp: beta / p_air at cavitation, beta e^-20 / p_air above 21 bar."""
-        return self.bulk_modulus / self.air_release_pressure * math.exp(
-            -(p - self.cavitation_pressure) / self.air_release_pressure
+        return (
+            self.bulk_modulus
+            / self.air_release_pressure
+            * math.exp(-(p - self.cavitation_pressure) / self.air_release_pressure)
         )
 
     def leakages(self, p_a, p_b, p_t):
