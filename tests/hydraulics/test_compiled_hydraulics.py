@@ -114,7 +114,7 @@ def test_the_cases_reach_the_branches_they_name():
     hyd = sim.hydraulics
     past = False
     for row in rows:
-        for k, (i, actuator) in enumerate(zip(hyd.joints, hyd.actuators)):
+        for i, actuator in zip(hyd.joints, hyd.actuators):
             y = actuator.piston(row[i], 0.0)[0]
             past |= y < 0.0 or y > actuator.cylinder.stroke
     assert past
