@@ -182,10 +182,16 @@ def joint_margins(gains, mass, gravity_stiffness, dt):
 def _reaimed(mass, gravity_stiffness, dt, crossover, aim, integral_time, delay_steps):
     """The closed form re-aimed until the smallest loop-at-a-time phase margin of the
     coupled continuous model (the delay as e^{−(0.5 + d)sT}) is `aim` (a few iterations:
-    coupling moves it by about a degree); None when it does not settle."""
+    coupling moves it by about a degree); None when it does not settle or a re-aim needs
+    more lead than a PD has."""
     target = aim
     for _ in range(20):
-        gains = design_pd(mass, gravity_stiffness, dt, crossover, aim, integral_time, delay_steps)
+        try:
+            gains = design_pd(mass, gravity_stiffness, dt, crossover, aim, integral_time, delay_steps)
+        except DesignError:
+            if aim == target:
+                raise
+            return None  # the coupling asks more lead than a PD has: the aim is not the user's
         shortfall = target - min(m.phase_margin for m in joint_margins(gains, mass, gravity_stiffness, dt))
         if -0.05 <= shortfall <= 0.0:
             return gains

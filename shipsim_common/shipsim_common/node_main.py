@@ -12,6 +12,7 @@ a running callback, whose next publish then fails ("publisher's context is inval
 logged as FATAL with a traceback by the executor). A second Ctrl-C interrupts at once.
 """
 
+import gc
 import signal
 import sys
 import threading
@@ -166,6 +167,10 @@ def run_node(node_class, args=None, executor=None, parameters=None):
             print(f"{program}: {str(error).splitlines()[0]}", file=sys.stderr)
             return 2
         node = node_class()
+        # The node's long-lived objects (models, tables, modules) leave the collector's
+        # generations, so a full collection has little to walk and does not stall a step.
+        gc.collect()
+        gc.freeze()
         if _stop_requested.is_set():
             return 0  # Ctrl-C while the node was being built
         loop = _DefaultLoop() if executor is None else executor

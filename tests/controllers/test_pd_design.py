@@ -179,6 +179,22 @@ def test_an_integral_time_too_short_for_the_margins_is_named_with_its_minimum():
     )
 
 
+@pytest.mark.graph  # through the command's process
+def test_a_coupling_that_asks_more_lead_than_a_pd_has_is_refused_with_a_remedy_that_works():
+    """At dt 40 ms the arm's coupling re-aims the closed form past the lead a PD has: the
+    refusal names the user's bound (60 deg, aimed 1 deg above), not the re-aim's, and the
+    remedy it gives then designs."""
+    refused = _design_command("--dt", "0.04", "--crossover-frequency", "5")
+    assert refused.returncode == 2, refused.stdout
+    text = refused.stderr
+    assert f"{60 + DRIFT_ALLOWANCE:g} deg phase margin" in text, text
+    assert not re.search(r"cannot give (?!6[01] )[0-9.]+ deg", text), text
+    remedy = re.search(r"use dt <= ([0-9.]+) s \(with crossover_frequency ([0-9.]+)", text)
+    assert remedy, text
+    works = _design_command("--dt", remedy.group(1), "--crossover-frequency", remedy.group(2))
+    assert works.returncode == 0, works.stderr
+
+
 def _design_command(*args):
     return subprocess.run(
         [sys.executable, "-m", "controllers_pkg.design_command", *args],
