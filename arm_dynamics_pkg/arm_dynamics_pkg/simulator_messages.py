@@ -67,7 +67,9 @@ def _pose(t_ns, frame, position, rotation):
     message.header.stamp = ns_to_time(t_ns)
     message.header.frame_id = frame
     message.pose.position.x, message.pose.position.y, message.pose.position.z = (float(p) for p in position)
-    x, y, z, w = pinocchio.Quaternion(np.asarray(rotation)).coeffs()
+    # Column-major: eigenpy 3.13 leaks the copy it makes of a row-major 3x3 (about 80 B a
+    # quaternion, two per published state: 0.5 MB a minute at 50 Hz).
+    x, y, z, w = pinocchio.Quaternion(np.asfortranarray(rotation, dtype=float)).coeffs()
     orientation = message.pose.orientation
     orientation.x, orientation.y, orientation.z, orientation.w = float(x), float(y), float(z), float(w)
     return message
