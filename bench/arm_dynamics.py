@@ -137,7 +137,9 @@ def _graph_scenario(dt, publish_rate, seconds, folder, simulator=None):
         {
             "/**": {"dt": dt},
             "sea_state": {"publish_rate": publish_rate},
-            "simulator": {"duration": seconds, **(simulator or {})},
+            # Reports five times a wall second: the factor is taken between the first and
+            # the last, and a fast graph finishes a short run within two of the default 1 s.
+            "simulator": {"duration": seconds, "diagnostics_period": 0.2, **(simulator or {})},
         },
         Path(folder) / f"graph_dt_{dt:g}.yaml",
     )

@@ -20,7 +20,7 @@ from bringup_scripts.scenario import load_scenario
 SCENARIO = "sea_state_5_irregular"
 SUBSTAGE_RATE = 400.0  # [Hz] 2 n / dt with n = 2 sub-steps of dt = 10 ms
 PAPER_SECONDS = 120.0
-GRAPH_SECONDS = 20.0  # through the node graph (the factor does not depend on the length)
+GRAPH_SECONDS = 60.0  # through the node graph (the factor does not depend on the length)
 
 
 def _timed(actuator, seconds, publish_rate=None):
