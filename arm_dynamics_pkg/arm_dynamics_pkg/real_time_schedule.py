@@ -22,7 +22,6 @@ class RealTimeSchedule:
         self.period = float(period)
         self.max_catch_up = int(max_catch_up)
         self._due = None  # wall time at which the next step is due
-        self.steps = 0
         self.missed_deadlines = 0  # steps that ended after their period
         self.skipped_periods = 0  # periods given up beyond the catch-up
         self.catch_up_steps = 0  # steps taken after another in the same wake-up

@@ -543,9 +543,15 @@ class ArmSimulation:
         wrench = self._tip_wrench(start)
         arm = self.arm
         if self.hydraulics is not None:
-            q, v, effort = self.hydraulics.step(
-                self.q.tolist(), self.v.tolist(), effort.tolist(), currents, self._base, self.t_ns, wrench
-            )
+            try:
+                q, v, effort = self.hydraulics.step(
+                    self.q.tolist(), self.v.tolist(), effort.tolist(), currents, self._base, self.t_ns, wrench
+                )
+            except (OverflowError, ZeroDivisionError, ValueError) as error:
+                # The Python path's math raises where the compiled one gives inf or NaN.
+                raise SimulationStopped(
+                    f"hydraulic state out of range at t = {(self.t_ns + self.dt_ns) * 1e-9:.6f} s ({error}); stopped"
+                ) from None
             if not all(np.isfinite(self.hydraulics.state)):
                 raise SimulationStopped(
                     f"non-finite hydraulic state at t = {(self.t_ns + self.dt_ns) * 1e-9:.6f} s; stopped"

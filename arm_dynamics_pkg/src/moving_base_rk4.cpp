@@ -92,10 +92,8 @@ class MovingBaseRk4 {
     check(v, "v");
     check(tau, "tau");
     check_hydraulic(hydraulic);
+    check_currents(currents);
     const int count = static_cast<int>(actuators_.size());
-    if (currents.size() != 0 && currents.size() != count) {
-      throw std::invalid_argument("one valve current per hydraulic actuator, or none");
-    }
     if (motions.rows() < 3 || motions.rows() % 2 != 1 || motions.cols() != kMotionSize) {
       throw std::invalid_argument("the deck motions are 2 n + 1 rows of 19 numbers");
     }
@@ -161,6 +159,7 @@ class MovingBaseRk4 {
     check(v, "v");
     check(tau, "tau");
     check_hydraulic(hydraulic);
+    check_currents(currents);
     const bool given = currents.size() != 0;
     Eigen::Matrix<double, Eigen::Dynamic, 8, Eigen::RowMajor> out(actuators_.size(), 8);
     for (std::size_t k = 0; k < actuators_.size(); ++k) {
@@ -210,6 +209,12 @@ class MovingBaseRk4 {
       rates[4 * k + 3] = r.pressure_rate_b;
     }
     acceleration = accelerations(q, v, tau, motion);
+  }
+
+  void check_currents(const ConstVector& currents) const {
+    if (currents.size() != 0 && currents.size() != static_cast<Eigen::Index>(actuators_.size())) {
+      throw std::invalid_argument("one valve current per hydraulic actuator, or none");
+    }
   }
 
   void check_hydraulic(const ConstVector& hydraulic) const {

@@ -14,12 +14,13 @@ import numpy as np
 import pytest
 from shipsim_common.parameter_spec import resolve
 
-from arm_deck_samples import random_deck
+from arm_deck_samples import deck_sample, random_deck
 from arm_dynamics_pkg import load_arm
 from arm_dynamics_pkg.compiled_rk4 import PYTHON_ONLY_VARIABLE, MovingBaseRk4
+from arm_dynamics_pkg.hydraulics import coupled
 from arm_dynamics_pkg.hydraulics.coupled import COMPILED_FIELDS, compiled_fields
 from arm_dynamics_pkg.moving_base_dynamics import base_motion
-from arm_dynamics_pkg.simulation import ArmSimulation
+from arm_dynamics_pkg.simulation import ArmSimulation, SimulationStopped
 from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS
 
 built = pytest.mark.skipif(
@@ -86,6 +87,8 @@ CASES = {
     "valve currents": {"current": 6.0},
     "a stiff pull": {"stiffness": 400000.0, "amplitude": 2.0},
     "full currents, cavitating": {"current": 20.0},  # also into an end stop
+    # the force loop's flow-matching feedforward, both directions of piston speed
+    "velocity feedforward": {"hydraulic_velocity_feedforward": 0.8, "amplitude": 0.5},
 }
 
 
@@ -153,3 +156,49 @@ def test_bad_shapes_are_refused_with_what_was_expected():
         stepper.hydraulic_step(zeros, zeros, state, zeros, np.zeros(0), motions[:4], 0.005)
     with pytest.raises(ValueError, match=f"{len(COMPILED_FIELDS)} numbers"):
         stepper.set_hydraulics([[0.0] * (len(COMPILED_FIELDS) - 1)])
+
+
+@built
+def test_a_compiled_step_that_reads_a_field_wrongly_is_refused_at_start(monkeypatch):
+    """A build from other sources (or fields in another order) runs other physics: the
+    start-up check of one step against the Python path puts the Python path in its place."""
+    correct = coupled.compiled_fields
+    index = [name for name, _ in COMPILED_FIELDS].index("dead_volume_b")
+
+    def misread(actuator, joint):
+        fields = correct(actuator, joint)
+        fields[index] *= 1.5
+        return fields
+
+    monkeypatch.setattr(coupled, "compiled_fields", misread)
+    sim = _simulation()
+    assert "the compiled hydraulic step disagrees with the Python path" in sim.stepping_note()
+    assert sim.hydraulics.compiled() is None
+    monkeypatch.setattr(coupled, "compiled_fields", correct)
+    assert _simulation().stepping_note().startswith("compiled RK4 of the arm with its hydraulics")
+
+
+@pytest.mark.parametrize("python_only", [False, True], ids=["compiled", "python"])
+def test_a_hydraulic_state_out_of_range_stops_the_run_with_a_reason_on_either_path(python_only, monkeypatch):
+    """A chamber far below cavitation (what a too-long sub-step could leave): the Python
+    path's exp overflows where the compiled one gives inf; both stop the same way."""
+    if python_only:
+        monkeypatch.setenv(PYTHON_ONLY_VARIABLE, "1")
+    elif MovingBaseRk4 is None or not hasattr(MovingBaseRk4, "hydraulic_step"):
+        pytest.skip("the compiled RK4 step with hydraulics is not built here")
+    sim = _simulation()
+    for k in range(5):
+        sim.deck.add(k * sim.dt_ns // 2, deck_sample())
+    sim.hydraulics.state[2] = -1e9  # [Pa]
+    assert sim.offer_command("pd", 0, [], [0.0, 0.0, 0.0]) is None
+    with pytest.raises(SimulationStopped, match=r"hydraulic state.* at t = 0\.010000 s"):
+        sim.step()
+
+
+@built
+def test_the_compiled_readings_refuse_a_wrong_number_of_currents():
+    hyd = _simulation().hydraulics
+    stepper = hyd.compiled()
+    q, v = np.zeros(3), np.zeros(3)
+    with pytest.raises(ValueError, match="one valve current per hydraulic actuator"):
+        stepper.hydraulic_readings(q, v, np.array(hyd.state), np.zeros(3), np.zeros(2))

@@ -240,7 +240,46 @@ class HydraulicArm:
                 f"more than {MAX_SUBSTEPS} per dt = {dt:g} s"
             )
         self.substeps = least
+        self._check_compiled(q, torque_command, base)
         return least
+
+    def _check_compiled(self, q, torque_command, base):
+        """One step from the start on both paths, the arm moving and the command off
+        balance: a compiled step built from other sources, or reading a field out of order,
+        would run other physics. Then the Python path serves and the note says why."""
+        stepper = self.compiled()
+        if stepper is None or self.arm.friction.active:
+            return  # with joint friction every step runs in Python
+        v = [0.05 * (k + 1) for k in range(self.dof)]
+        command = [1.1 * t + 50.0 for t in torque_command]
+        n, still = self.substeps, lambda t_ns: base
+        saved = (list(self.state), self.cavitation_clamps, self._command)
+        ledger, self.ledger = self.ledger, None
+        python_bound = self.pressure_step(q, v)
+        compiled_bound = stepper.pressure_step(
+            np.asarray(q, float), np.asarray(v, float), np.asarray(self.state)
+        )
+        outcomes = []
+        for step in (
+            lambda: self._python_step(n, q, v, command, None, still, 0, None),
+            lambda: self._compiled_step(stepper, n, q, v, command, None, still, 0),
+        ):
+            self.state, self.cavitation_clamps, self._command = list(saved[0]), saved[1], saved[2]
+            outcomes.append(np.concatenate([*step(), self.state, [self.cavitation_clamps]]))
+        self.state, self.cavitation_clamps, self._command = saved
+        self.ledger = ledger
+        python, compiled = outcomes
+        python_bound, compiled_bound = np.array([python_bound]), np.array([compiled_bound])
+        # Equal to the bit where built as the project builds it; 1e-9 leaves room for
+        # another compiler's rounding, and a wrong field is off by far more.
+        if not all(
+            np.all(np.abs(a - b) <= 1e-9 * np.abs(a) + 1e-300)
+            for a, b in ((python, compiled), (python_bound, compiled_bound))
+        ):
+            self._compiled = (
+                None,
+                "the compiled hydraulic step disagrees with the Python path (built from other sources? rebuild it)",
+            )
 
     def hold(self, q, torques):
         """Chamber pressures that give the joint `torques` at q (p_B at its centred equilibrium),
@@ -295,30 +334,37 @@ class HydraulicArm:
         if self.ledger is None and wrench is None and not self.arm.friction.active:
             stepper = self.compiled()
         if stepper is not None:
-            q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
-            state = np.asarray(self.state, dtype=float)
-            stable = stepper.pressure_step(q, v, state)
+            stable = stepper.pressure_step(
+                np.asarray(q, dtype=float), np.asarray(v, dtype=float), np.asarray(self.state, dtype=float)
+            )
         else:
             stable = self.pressure_step(q, v)
         least = min(math.ceil(self.dt_ns * 1e-9 / (SAFETY * stable)), MAX_SUBSTEPS)
         n = max(allowed_substeps(self.dt_ns, least), self.substeps)
-        h_ns = self.dt_ns // n
         if stepper is not None:
-            half_ns = h_ns // 2
-            motions = np.array([base_at(t_ns + m * half_ns).motion for m in range(2 * n + 1)])
-            q, v, hyd, mean, clamps = stepper.hydraulic_step(
-                q,
-                v,
-                state,
-                np.asarray(torque_command, dtype=float),
-                np.asarray(() if currents is None else currents, dtype=float),
-                motions,
-                h_ns * 1e-9,
-            )
-            self.state = hyd.tolist()
-            self.cavitation_clamps += clamps
-            self._command = (torque_command, currents)
-            return q, v, mean
+            return self._compiled_step(stepper, n, q, v, torque_command, currents, base_at, t_ns)
+        return self._python_step(n, q, v, torque_command, currents, base_at, t_ns, wrench)
+
+    def _compiled_step(self, stepper, n, q, v, torque_command, currents, base_at, t_ns):
+        h_ns = self.dt_ns // n
+        half_ns = h_ns // 2
+        motions = np.array([base_at(t_ns + m * half_ns).motion for m in range(2 * n + 1)])
+        q, v, hyd, mean, clamps = stepper.hydraulic_step(
+            np.asarray(q, dtype=float),
+            np.asarray(v, dtype=float),
+            np.asarray(self.state, dtype=float),
+            np.asarray(torque_command, dtype=float),
+            np.asarray(() if currents is None else currents, dtype=float),
+            motions,
+            h_ns * 1e-9,
+        )
+        self.state = hyd.tolist()
+        self.cavitation_clamps += clamps
+        self._command = (torque_command, currents)
+        return q, v, mean
+
+    def _python_step(self, n, q, v, torque_command, currents, base_at, t_ns, wrench):
+        h_ns = self.dt_ns // n
         hs = h_ns * 1e-9
         half = 0.5 * hs
         sixth = hs / 6.0
