@@ -9,6 +9,7 @@ and counted. Waiting (paused, no ship motion) restarts the schedule at the next 
 """
 
 import math
+from collections.abc import Callable
 
 MAX_CATCH_UP = 10  # steps one wake-up may take: a hiccup of up to ten periods is made good
 
@@ -45,6 +46,23 @@ class RealTimeSchedule:
             self.skipped_periods += skipped
             self._due += skipped * self.period
         return now >= self._due - (0.5 * self.period if first else 0.0)
+
+    def take_due_steps(
+        self, clock: Callable[[], float], ready: Callable[[], bool], step: Callable[[], object]
+    ) -> int:
+        """One wake-up: while a step is due at `clock()` (at most max_catch_up of them),
+        `ready()` says whether it can be taken (False: it waits, and the schedule restarts)
+        and `step()` takes it. The number of steps taken."""
+        taken = 0
+        while taken < self.max_catch_up and self.due(clock(), first=taken == 0):
+            if not ready():
+                self.restart()
+                break
+            self.started(clock(), first=taken == 0)
+            step()
+            self.ended(clock())
+            taken += 1
+        return taken
 
     def started(self, now: float, first: bool) -> None:
         """A step starts at `now`; `first` when it is the wake-up's first step."""

@@ -334,31 +334,34 @@ class SimulatorNode(Node):
     def _on_real_time_tick(self):
         """The steps due on the wall clock (one, or those a late wake-up owes): each with
         the command in force, its new state published for the next."""
-        for taken in range(self.schedule.max_catch_up):
-            if not self._may_step():
-                self.schedule.restart()
-                return
-            if not self.schedule.due(time.monotonic(), first=taken == 0):
-                return
-            if self._published_ns != self.sim.t_ns:  # the state is published one tick before its step
-                if self.sim.can_publish():
-                    self._publish_state()
-                else:
-                    self._note_waiting()
-                self.schedule.restart()
-                return
-            if not self.sim.ready():
-                held = self.sim.hold_ship_motion(self.hold_ns)
-                self._drain_events()
-                if not held:
-                    self._note_waiting()
-                    self.schedule.restart()
-                    return
-            self.schedule.started(time.monotonic(), first=taken == 0)
-            self._step(False)
-            if not self._stopping and self.sim.can_publish():
+        if not self._may_step():
+            self.schedule.restart()
+            return
+        self.schedule.take_due_steps(time.monotonic, self._ready_for_real_time_step, self._real_time_step)
+
+    def _ready_for_real_time_step(self):
+        """Whether the step due can run now; else it waits (for its state to be published,
+        or for ship motion beyond the hold)."""
+        if not self._may_step():
+            return False
+        if self._published_ns != self.sim.t_ns:  # the state is published one tick before its step
+            if self.sim.can_publish():
                 self._publish_state()
-            self.schedule.ended(time.monotonic())
+            else:
+                self._note_waiting()
+            return False
+        if not self.sim.ready():
+            held = self.sim.hold_ship_motion(self.hold_ns)
+            self._drain_events()
+            if not held:
+                self._note_waiting()
+                return False
+        return True
+
+    def _real_time_step(self):
+        self._step(False)
+        if not self._stopping and self.sim.can_publish():
+            self._publish_state()
 
     def _note_waiting(self):
         self._waiting_since = self._waiting_since or time.monotonic()

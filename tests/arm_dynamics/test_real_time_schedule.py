@@ -11,15 +11,15 @@ from arm_dynamics_pkg.real_time_schedule import RealTimeSchedule
 PERIOD = 0.01
 
 
-def wake(schedule, now, cost=0.0):
-    """The simulator node's loop at one wake-up: (steps taken, the wall time after them)."""
-    taken = 0
-    while taken < schedule.max_catch_up and schedule.due(now, first=taken == 0):
-        schedule.started(now, first=taken == 0)
-        now += cost
-        schedule.ended(now)
-        taken += 1
-    return taken, now
+def wake(schedule, now, cost=0.0, ready=lambda: True):
+    """One wake-up of the node's loop (RealTimeSchedule.take_due_steps) at wall time `now`,
+    each step costing `cost` s: (steps taken, the wall time after them)."""
+    clock = [now]
+
+    def step():
+        clock[0] += cost
+
+    return schedule.take_due_steps(lambda: clock[0], ready, step), clock[0]
 
 
 def test_a_punctual_timer_takes_one_step_per_period_and_misses_nothing():
@@ -51,6 +51,18 @@ def test_periods_beyond_the_catch_up_are_skipped_and_counted():
     assert wake(schedule, 0.25)[0] == 4
     assert schedule.skipped_periods == 21
     assert wake(schedule, 0.26)[0] == 1  # step 26's slot: no debt left
+
+
+def test_a_step_that_must_wait_is_not_taken_and_restarts_the_schedule():
+    schedule = RealTimeSchedule(PERIOD)
+    wake(schedule, 0.0)
+    # Steps 1..3 are due by 0.03, but the first must wait (its inputs are not there).
+    assert wake(schedule, 0.03, ready=lambda: False)[0] == 0
+    assert wake(schedule, 0.5)[0] == 1  # the debt went with the restart
+    assert (schedule.missed_deadlines, schedule.skipped_periods, schedule.catch_up_steps) == (0, 0, 0)
+    answers = iter([True, True, False])  # a wake-up owing three steps takes two
+    assert wake(schedule, 0.53, ready=lambda: next(answers))[0] == 2
+    assert wake(schedule, 0.6)[0] == 1
 
 
 def test_a_restart_forgets_the_debt_of_a_pause():
