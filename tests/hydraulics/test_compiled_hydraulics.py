@@ -138,6 +138,18 @@ def test_two_simulations_of_one_arm_keep_their_own_actuators():
         zip((name for name, _ in COMPILED_FIELDS), compiled_fields(small.hydraulics.actuators[0], 0))
     )
     assert fields["supply"] == 100e5 and fields["joint"] == 0.0
+    # Built after `small`, `large` must not have changed what small's stepper computes.
+    base = base_motion(random_deck(np.random.default_rng(1)))
+    q, v, torque = [0.1, 0.3, 0.2], [0.2, -0.1, 0.3], [2000.0, -30000.0, 15000.0]
+    ends = []
+    for hyd in (small.hydraulics, large.hydraulics):
+        start = list(hyd.state)
+        compiled = hyd._compiled_step(hyd.compiled(), 2, q, v, torque, None, lambda t: base, 0)
+        hyd.state = list(start)
+        python = hyd._python_step(2, q, v, torque, None, lambda t: base, 0, None)
+        np.testing.assert_array_equal(np.concatenate(compiled), np.concatenate(python))
+        ends.append(np.concatenate(compiled))
+    assert not np.array_equal(*ends)  # the supply pressures differ
 
 
 @built
