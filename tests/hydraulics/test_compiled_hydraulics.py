@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 from shipsim_common.parameter_spec import resolve
 
+from hydraulic_simulation import hydraulic_simulation as _simulation
 from arm_deck_samples import deck_sample, random_deck
 from arm_dynamics_pkg import load_arm
 from arm_dynamics_pkg.compiled_rk4 import PYTHON_ONLY_VARIABLE, MovingBaseRk4
@@ -32,19 +33,6 @@ built = pytest.mark.skipif(
 @pytest.fixture(autouse=True)
 def _either_path_on_request(monkeypatch):
     monkeypatch.delenv(PYTHON_ONLY_VARIABLE, raising=False)  # a user's shell may have set it
-
-
-def _simulation(**overrides):
-    params = resolve(
-        SIMULATOR_PARAMETERS,
-        {
-            "actuator": "hydraulic",
-            "initial_positions": "shoulder=0.3, elbow=0.2",
-            "controllers": "pd",
-            **overrides,
-        },
-    )
-    return ArmSimulation(load_arm(params), params)
 
 
 def _run(steps, current=None, stiffness=20000.0, amplitude=0.1, seed=5, **overrides):

@@ -13,29 +13,13 @@ import numpy as np
 import pinocchio
 import pytest
 from shipsim_common.errors import ConfigurationError
-from shipsim_common.parameter_spec import resolve
 
+from hydraulic_simulation import hydraulic_simulation as _simulation
 from arm_deck_samples import deck_sample
-from arm_dynamics_pkg import load_arm
 from arm_dynamics_pkg.moving_base_dynamics import base_motion
-from arm_dynamics_pkg.simulation import ArmSimulation
-from arm_dynamics_pkg.simulator_parameters import SIMULATOR_PARAMETERS
 
 DT_NS = 10_000_000
 LEDGER = 11  # entries per actuator (HydraulicActuator.power_ledger)
-
-
-def _simulation(**overrides):
-    params = resolve(
-        SIMULATOR_PARAMETERS,
-        {
-            "actuator": "hydraulic",
-            "initial_positions": "shoulder=0.3, elbow=0.2",
-            "controllers": "pd",
-            **overrides,
-        },
-    )
-    return ArmSimulation(load_arm(params), params)
 
 
 def _track(sim, steps, amplitude=0.1, ledger=False, current=None):
