@@ -79,12 +79,17 @@ def test_a_killed_controller_engages_the_watchdog_and_a_restarted_one_takes_over
     assert g.probe.wait_clock(1.0, 60), g.logs()
     with g.probe.lock:
         tip_at_kill = np.array(g.probe.tips[-1][1])
-    killed_at = time.time()
+    killed_at, killed_monotonic = time.time(), time.monotonic()  # the logs' clock, the probe's
     g.kill("pd")
+    # A loaded machine can start the run with a watchdog event of its own (the first answer
+    # late): only what comes after the kill counts.
     assert wait_for(
-        lambda: any(s[4].get("watchdog_active") == "True" for s in g.probe.simulator_statuses()), 30
+        lambda: any(
+            s[4].get("watchdog_active") == "True" for s in g.probe.simulator_statuses(since=killed_monotonic)
+        ),
+        30,
     ), g.logs()
-    engaged = log_line_times(g.log("simulator"), r"watchdog at t = ")
+    engaged = [t for t in log_line_times(g.log("simulator"), r"watchdog at t = ") if t >= killed_at]
     assert engaged, g.log("simulator")
     # Engaged within command_timeout (0.5 s wall) of the kill, plus a loaded machine's slack.
     assert engaged[0] - killed_at < 0.5 + 2.0, engaged[0] - killed_at
@@ -95,8 +100,9 @@ def test_a_killed_controller_engages_the_watchdog_and_a_restarted_one_takes_over
     drift = max(np.linalg.norm(p - tip_at_kill) for p in held)
     assert drift < HOLD_ENVELOPE, drift
 
+    lifts = g.log("simulator").count("watchdog lifted")
     g.start("pd", running=True)
-    assert wait_for(lambda: "watchdog lifted" in g.log("simulator"), 60), g.logs()
+    assert wait_for(lambda: g.log("simulator").count("watchdog lifted") > lifts, 60), g.logs()
     lifted = g.probe.clock
     assert g.probe.wait_clock(lifted + 1.0, 60), g.logs()
     assert "watchdog at" not in g.log("simulator").split("watchdog lifted")[-1]  # control resumed
