@@ -167,9 +167,8 @@ class TimingProbe:
             states = dict(self.states)
             commands = {name: dict(c) for name, c in self.commands.items()}
             schedule = {
-                key: value - schedule_at_start.get(key, 0) if key in self.schedule else None
+                key: self.schedule[key] - schedule_at_start.get(key, 0) if key in self.schedule else None
                 for key in SCHEDULE_COUNTERS
-                for value in [self.schedule.get(key)]
             }
         if len(clocks) < 3:
             return {"steps": 0}

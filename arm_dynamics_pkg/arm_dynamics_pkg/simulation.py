@@ -91,7 +91,8 @@ def _still_level_deck():
 def hydraulic_arm(arm, params, dt_ns, initial_positions):
     """The HydraulicArm of the joints whose `actuator` is hydraulic, or None when every
     joint is ideal_torque. Its sub-steps are measured here, on a still level deck at the
-    initial state with its chambers holding the arm against gravity."""
+    initial state with its chambers holding the arm against gravity, and its compiled step
+    checked against the Python path there."""
     kinds = actuator_kinds({"actuator": params.get("actuator", "")}, arm.joint_names)
     if "hydraulic" not in kinds:
         return None
@@ -112,6 +113,7 @@ def hydraulic_arm(arm, params, dt_ns, initial_positions):
     holding = arm.dynamics.gravity_torque(initial_positions, still)
     hydraulics.hold(initial_positions, holding)
     hydraulics.measure(initial_positions, np.zeros(arm.dof), holding.tolist(), still)
+    hydraulics.check_compiled(initial_positions, holding.tolist(), still)
     return hydraulics
 
 

@@ -240,10 +240,9 @@ class HydraulicArm:
                 f"more than {MAX_SUBSTEPS} per dt = {dt:g} s"
             )
         self.substeps = least
-        self._check_compiled(q, torque_command, base)
         return least
 
-    def _check_compiled(self, q, torque_command, base):
+    def check_compiled(self, q, torque_command, base):
         """One step from the start on both paths, the arm moving and the command off
         balance: a compiled step built from other sources, or reading a field out of order,
         would run other physics. Then the Python path serves and the note says why."""
@@ -256,26 +255,19 @@ class HydraulicArm:
         saved = (list(self.state), self.cavitation_clamps, self._command)
         ledger, self.ledger = self.ledger, None
         python_bound = self.pressure_step(q, v)
+        python = self._python_step(n, q, v, command, None, still, 0, None)
+        python = np.concatenate([[python_bound], *python, self.state, [self.cavitation_clamps]])
+        self.state, self.cavitation_clamps, self._command = list(saved[0]), saved[1], saved[2]
         compiled_bound = stepper.pressure_step(
             np.asarray(q, float), np.asarray(v, float), np.asarray(self.state)
         )
-        outcomes = []
-        for step in (
-            lambda: self._python_step(n, q, v, command, None, still, 0, None),
-            lambda: self._compiled_step(stepper, n, q, v, command, None, still, 0),
-        ):
-            self.state, self.cavitation_clamps, self._command = list(saved[0]), saved[1], saved[2]
-            outcomes.append(np.concatenate([*step(), self.state, [self.cavitation_clamps]]))
+        compiled = self._compiled_step(stepper, n, q, v, command, None, still, 0)
+        compiled = np.concatenate([[compiled_bound], *compiled, self.state, [self.cavitation_clamps]])
         self.state, self.cavitation_clamps, self._command = saved
         self.ledger = ledger
-        python, compiled = outcomes
-        python_bound, compiled_bound = np.array([python_bound]), np.array([compiled_bound])
         # Equal to the bit where built as the project builds it; 1e-9 leaves room for
         # another compiler's rounding, and a wrong field is off by far more.
-        if not all(
-            np.all(np.abs(a - b) <= 1e-9 * np.abs(a) + 1e-300)
-            for a, b in ((python, compiled), (python_bound, compiled_bound))
-        ):
+        if not np.all(np.abs(python - compiled) <= 1e-9 * np.abs(python) + 1e-300):
             self._compiled = (
                 None,
                 "the compiled hydraulic step disagrees with the Python path (built from other sources? rebuild it)",
@@ -334,9 +326,8 @@ class HydraulicArm:
         if self.ledger is None and wrench is None and not self.arm.friction.active:
             stepper = self.compiled()
         if stepper is not None:
-            stable = stepper.pressure_step(
-                np.asarray(q, dtype=float), np.asarray(v, dtype=float), np.asarray(self.state, dtype=float)
-            )
+            q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)  # once, for both calls
+            stable = stepper.pressure_step(q, v, np.asarray(self.state, dtype=float))
         else:
             stable = self.pressure_step(q, v)
         least = min(math.ceil(self.dt_ns * 1e-9 / (SAFETY * stable)), MAX_SUBSTEPS)
