@@ -36,6 +36,12 @@ from pathlib import Path
 import yaml
 
 from bringup_scripts.graph_bringup import wait_until_unchanged
+from bringup_scripts.graph_listeners import (
+    describe_missing,
+    graph_listeners,
+    missing_subscribers,
+    node_subscribers,
+)
 from bringup_scripts.run_command import ament_environment, find_executable
 from bringup_scripts.scenario import load_scenario, scenario_path, write_scenario_with
 
@@ -376,13 +382,7 @@ class Monitor:
 
     def missing_subscribers(self, wanted):
         """{topic: [node names]} of `wanted` not yet subscribed."""
-        missing = {}
-        for topic, nodes in wanted.items():
-            have = {info.node_name for info in self.node.get_subscriptions_info_by_topic(topic)}
-            lacking = sorted(set(nodes) - have)
-            if lacking:
-                missing[topic] = lacking
-        return missing
+        return missing_subscribers(node_subscribers(self.node), wanted)
 
     def trigger(self, service, timeout=10.0):
         from std_srvs.srv import Trigger
@@ -421,18 +421,7 @@ class Monitor:
 
 def _listeners(plan):
     """{topic: nodes that must subscribe to it} before the simulator resumes."""
-    wanted = {"/joint_states": set(plan.controllers)}
-    if plan.record is not None:
-        for topic in [
-            "/clock",
-            "/joint_states",
-            "/arm/tip_pose",
-            "/arm/tip_pose_world",
-            "/arm/active_controller_state",
-            "/robot_description",
-        ] + [f"/controllers/{name}/joint_torque" for name in plan.controllers]:
-            wanted.setdefault(topic, set()).add("recorder")
-    return wanted
+    return graph_listeners(plan.controllers, "recorder" if plan.record is not None else None)
 
 
 class Stop(Exception):
@@ -488,10 +477,7 @@ def run_foreground(plan, log_dir, status_period, paused, out=None):
             )
             missing = monitor.missing_subscribers(_listeners(plan))
             if missing and not failure:
-                printer.line(
-                    "[bringup] still not subscribed after 60 s: "
-                    + "; ".join(f"{t} lacks {', '.join(n)}" for t, n in missing.items())
-                )
+                printer.line("[bringup] still not subscribed after 60 s: " + describe_missing(missing))
         if not failure and stopping["signal"] is None:
             _wait(monitor, lambda: False, 1.0, running, stopping, "")  # late matches get the paused state
             if paused:

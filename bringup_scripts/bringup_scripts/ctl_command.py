@@ -225,21 +225,23 @@ def service(name):
 
 
 def resume(ctl, args):
-    """~/resume, with --after: once those nodes subscribe to /joint_states (a graph started
-    paused, so that they and a recorder have every state from t = 0)."""
-    if args.after:
+    """~/resume, with --after/--recorder: once those nodes listen (a graph started paused, so
+    that its controllers and recorder have every state from t = 0)."""
+    from bringup_scripts.graph_listeners import (
+        describe_missing,
+        graph_listeners,
+        missing_subscribers,
+        node_subscribers,
+    )
 
-        def subscribed():
-            return set(args.after) <= {
-                i.node_name for i in ctl.node.get_subscriptions_info_by_topic("/joint_states")
-            }
+    wanted = graph_listeners(args.after or (), args.recorder)
+    if wanted:
 
-        if not ctl.spin_until(subscribed, args.timeout):
-            have = {i.node_name for i in ctl.node.get_subscriptions_info_by_topic("/joint_states")}
-            raise Failure(
-                f"{', '.join(sorted(set(args.after) - have))} not subscribed to /joint_states in "
-                f"{args.timeout:g} s; not resumed"
-            )
+        def missing():
+            return missing_subscribers(node_subscribers(ctl.node), wanted)
+
+        if not ctl.spin_until(lambda: not missing(), args.timeout):
+            raise Failure(f"not subscribed in {args.timeout:g} s: {describe_missing(missing())}; not resumed")
         ctl.spin_until(lambda: False, SETTLE)  # seen here is not yet matched there
     service("resume")(ctl, args)
 
@@ -389,7 +391,13 @@ def build_parser():
         "--after",
         nargs="+",
         metavar="NODE",
-        help="first wait (up to --timeout) until these nodes subscribe to /joint_states",
+        help="first wait (up to --timeout) until these controller nodes subscribe to /joint_states",
+    )
+    p.add_argument(
+        "--recorder",
+        metavar="NODE",
+        help="also wait until this recorder node subscribes to /clock, the states, the tip poses, "
+        "the active controller, the robot description and each --after controller's torques",
     )
     p.set_defaults(run=resume)
     p = commands.add_parser("step", help="N steps while paused")

@@ -19,6 +19,7 @@ from pathlib import Path
 
 from bringup_scripts.experiments import EXPERIMENTS
 from bringup_scripts.graph_bringup import GraphProcesses, wait_until_unchanged
+from bringup_scripts.graph_listeners import graph_listeners
 from bringup_scripts.progress import Progress
 from bringup_scripts.scenario import write_scenario_with
 from bringup_scripts.supervisor import Supervisor
@@ -64,7 +65,7 @@ def run_experiment(experiment, output, wall_timeout, progress=None):
         # recording starts at t = 0 and no controller misses a state. Seen here is not yet
         # matched there: the paused simulator re-sends its state every resend_period, so a
         # short settle lets the late-matched ones have it.
-        failure = supervisor.wait_for_subscribers(_listeners(experiment), 60.0)
+        failure = supervisor.wait_for_subscribers(graph_listeners(experiment.controllers, "recorder"), 60.0)
         time.sleep(MATCH_SETTLE)
         failure = failure or supervisor.trigger("/simulator/resume")
         failure = failure or supervisor.run_until(
@@ -109,21 +110,6 @@ def _shortened(experiment, duration):
     return replace(
         experiment, duration=duration, schedule=tuple((t * scale, name) for t, name in experiment.schedule)
     )
-
-
-def _listeners(experiment):
-    """{topic: nodes that must subscribe to it} before the simulator may step."""
-    recorded = [
-        "/clock",
-        "/joint_states",
-        "/arm/tip_pose",
-        "/arm/tip_pose_world",
-        "/arm/active_controller_state",
-        "/robot_description",
-    ] + [f"/controllers/{name}/joint_torque" for name in experiment.controllers]
-    wanted = {topic: {"recorder"} for topic in recorded}
-    wanted["/joint_states"] |= set(experiment.controllers)
-    return wanted
 
 
 def _positive_seconds(text):

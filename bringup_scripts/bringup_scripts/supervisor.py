@@ -8,6 +8,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
+from bringup_scripts.graph_listeners import describe_missing, missing_subscribers, node_subscribers
 from shipsim_common import qos
 from shipsim_common.stamps import NS_PER_S, time_to_ns
 
@@ -45,17 +46,11 @@ class Supervisor:
         """
         deadline = time.monotonic() + timeout
         while True:
-            missing = {
-                topic: sorted(
-                    set(nodes) - {info.node_name for info in self.node.get_subscriptions_info_by_topic(topic)}
-                )
-                for topic, nodes in wanted.items()
-            }
-            missing = {topic: nodes for topic, nodes in missing.items() if nodes}
+            missing = missing_subscribers(node_subscribers(self.node), wanted)
             if not missing:
                 return ""
             if time.monotonic() > deadline:
-                return "; ".join(f"{topic} lacks {', '.join(nodes)}" for topic, nodes in missing.items())
+                return describe_missing(missing)
             self.executor.spin_once(timeout_sec=0.1)
 
     def trigger(self, service, timeout=10.0):

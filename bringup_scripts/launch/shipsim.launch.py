@@ -7,8 +7,8 @@ Arguments as `bringup`'s options (the same plan and merged params file, written 
 temporary folder): scenario a packaged name or a YAML file; controllers separated by
 spaces or commas; record an MCAP file that must not exist (empty: no recorder); duration
 in simulated seconds (0: until Ctrl-C), after which the simulator exits and the launch
-shuts down. With a recording the simulator starts paused and `shipsim-ctl resume --after
-recorder <controllers>` resumes it once they listen. Ctrl-C reaches every node at once
+shuts down. With a recording the simulator starts paused and `shipsim-ctl resume --recorder
+recorder --after <controllers>` resumes it once they listen. Ctrl-C reaches every node at once
 (the recorder finalises its file on it); `bringup` stops them in order instead.
 """
 
@@ -80,8 +80,9 @@ def _graph(context):
                     "--timeout",
                     "120",
                     "resume",
-                    "--after",
+                    "--recorder",
                     "recorder",
+                    "--after",
                     *plan.controllers,
                 ],
                 name="resume",

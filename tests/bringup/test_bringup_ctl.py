@@ -93,5 +93,12 @@ def test_resume_after_waits_for_the_named_subscribers():
     result = ctl("--timeout", "1", "resume", "--after", "nobody_here")
     assert (
         result.returncode == 1
-        and "nobody_here not subscribed to /joint_states in 1 s; not resumed" in result.stderr
-    )
+        and "not subscribed in 1 s: /joint_states lacks nobody_here; not resumed" in result.stderr
+    ), result.stderr
+
+
+def test_resume_with_a_recorder_waits_for_it_on_each_controllers_torques():
+    result = ctl("--timeout", "1", "resume", "--recorder", "no_recorder", "--after", "pd")
+    assert result.returncode == 1, result.stderr
+    assert "/controllers/pd/joint_torque lacks no_recorder" in result.stderr, result.stderr
+    assert "/joint_states lacks no_recorder, pd" in result.stderr, result.stderr

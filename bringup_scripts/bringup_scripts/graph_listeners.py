@@ -1,0 +1,54 @@
+"""Who must listen before a paused simulator resumes, so a run is whole from t = 0.
+
+One rule for `bringup`, `demo`, `shipsim-ctl resume` (and so `ros2 launch`) and the tests:
+each controller subscribes to /joint_states; a recorder subscribes to the timing, state
+and pose topics and to every controller's torques (it finds topics by polling the graph,
+so it can follow /joint_states well before a controller's torque topic).
+"""
+
+from collections.abc import Callable, Iterable, Mapping
+
+RECORDED_FROM_START = (
+    "/clock",
+    "/joint_states",
+    "/arm/tip_pose",
+    "/arm/tip_pose_world",
+    "/arm/active_controller_state",
+    "/robot_description",
+)
+
+
+def torque_topic(controller: str) -> str:
+    return f"/controllers/{controller}/joint_torque"
+
+
+def graph_listeners(controllers: Iterable[str], recorder: str | None = None) -> dict[str, set[str]]:
+    """{topic: node names that must subscribe to it} before the simulator resumes."""
+    controllers = list(controllers)
+    wanted = {"/joint_states": set(controllers)}
+    if recorder is not None:
+        for topic in [*RECORDED_FROM_START, *map(torque_topic, controllers)]:
+            wanted.setdefault(topic, set()).add(recorder)
+    return {topic: nodes for topic, nodes in wanted.items() if nodes}
+
+
+def missing_subscribers(
+    subscribers_of: Callable[[str], Iterable[str]], wanted: Mapping[str, Iterable[str]]
+) -> dict[str, list[str]]:
+    """{topic: sorted node names} of `wanted` that `subscribers_of(topic)` does not list."""
+    missing = {}
+    for topic, nodes in wanted.items():
+        lacking = sorted(set(nodes) - set(subscribers_of(topic)))
+        if lacking:
+            missing[topic] = lacking
+    return missing
+
+
+def describe_missing(missing: Mapping[str, Iterable[str]]) -> str:
+    """'/topic lacks a, b; /other lacks c' ('' when nothing is missing)."""
+    return "; ".join(f"{topic} lacks {', '.join(nodes)}" for topic, nodes in missing.items())
+
+
+def node_subscribers(node) -> Callable[[str], list[str]]:
+    """`subscribers_of` for an rclpy node: the names of the nodes subscribed to a topic."""
+    return lambda topic: [info.node_name for info in node.get_subscriptions_info_by_topic(topic)]

@@ -1,0 +1,35 @@
+"""The rule for who must listen before a paused simulator resumes (ROS-free)."""
+
+from bringup_scripts.graph_listeners import (
+    describe_missing,
+    graph_listeners,
+    missing_subscribers,
+)
+
+
+def test_controllers_listen_to_the_states_and_a_recorder_to_every_controllers_torques():
+    wanted = graph_listeners(["pd", "ship_ff"], "recorder")
+    assert wanted["/joint_states"] == {"pd", "ship_ff", "recorder"}
+    # the recorder polls the graph: following /joint_states does not mean it follows these
+    assert wanted["/controllers/pd/joint_torque"] == {"recorder"}
+    assert wanted["/controllers/ship_ff/joint_torque"] == {"recorder"}
+    for topic in ("/clock", "/arm/tip_pose", "/arm/tip_pose_world", "/robot_description"):
+        assert wanted[topic] == {"recorder"}
+
+
+def test_without_a_recorder_only_the_controllers_are_waited_for():
+    assert graph_listeners(["pd"]) == {"/joint_states": {"pd"}}
+    assert graph_listeners([]) == {}
+
+
+def test_missing_names_each_topic_and_the_nodes_it_lacks():
+    subscribed = {
+        "/joint_states": ["pd", "recorder", "ship_ff"],
+        "/controllers/pd/joint_torque": ["recorder"],
+    }
+    wanted = graph_listeners(["pd", "ship_ff"], "recorder")
+    missing = missing_subscribers(lambda topic: subscribed.get(topic, []), wanted)
+    assert "/joint_states" not in missing and "/controllers/pd/joint_torque" not in missing
+    assert missing["/controllers/ship_ff/joint_torque"] == ["recorder"]
+    assert "/controllers/ship_ff/joint_torque lacks recorder" in describe_missing(missing)
+    assert describe_missing({}) == ""
