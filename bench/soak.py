@@ -13,10 +13,11 @@ an incomplete recording), 2 for bad options.
 
 import argparse
 import json
-import math
 import sys
 import time
 from pathlib import Path
+
+from shipsim_common.argument_types import positive_number
 
 from bench._graph_timing import (
     TimingProbe,
@@ -163,16 +164,6 @@ def soak(minutes, rate, output, progress=print):
     return summary
 
 
-def _positive(text):
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}")
-    return value
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(
         prog="soak",
@@ -180,9 +171,11 @@ def main(argv=None):
         "recorder) and check memory growth, missed deadlines, watchdog events and the recording.",
         epilog="make soak SOAK_MINUTES=30 SOAK_RATE=1000 runs this; writes OUTPUT/summary.json and memory.png.",
     )
-    parser.add_argument("--minutes", type=_positive, default=30.0, help="wall minutes to run (default 30)")
     parser.add_argument(
-        "--rate", type=_positive, default=1000.0, help="steps per second, 1/dt (default 1000)"
+        "--minutes", type=positive_number(), default=30.0, help="wall minutes to run (default 30)"
+    )
+    parser.add_argument(
+        "--rate", type=positive_number(), default=1000.0, help="steps per second, 1/dt (default 1000)"
     )
     parser.add_argument("--output", default="runs/soak", help="folder for summary.json, memory.png, logs")
     args = parser.parse_args(argv)

@@ -35,6 +35,7 @@ from pathlib import Path
 
 import yaml
 
+from shipsim_common.argument_types import positive_number
 from bringup_scripts.graph_bringup import wait_until_unchanged
 from bringup_scripts.graph_listeners import (
     describe_missing,
@@ -595,16 +596,6 @@ def _signal_group(popen, sig):
 # --- command line -----------------------------------------------------------------------------
 
 
-def _seconds(text):
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be a finite number of seconds > 0, got {text!r}")
-    return value
-
-
 def build_parser():
     try:
         names = ", ".join(controller_names())
@@ -645,7 +636,7 @@ def build_parser():
     )
     parser.add_argument(
         "--duration",
-        type=_seconds,
+        type=positive_number("seconds"),
         metavar="S",
         help="stop after S simulated seconds (default: run until Ctrl-C)",
     )
@@ -668,7 +659,7 @@ def build_parser():
     )
     parser.add_argument(
         "--status-period",
-        type=_seconds,
+        type=positive_number("seconds"),
         default=STATUS_PERIOD,
         metavar="S",
         help=f"wall seconds between status lines (default {STATUS_PERIOD:g})",

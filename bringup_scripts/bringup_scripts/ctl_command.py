@@ -22,9 +22,10 @@ switch), 2 for bad input.
 """
 
 import argparse
-import math
 import sys
 import time
+
+from shipsim_common.argument_types import finite_number, positive_count, positive_number
 
 USAGE_ERROR = 2
 FAILED = 1
@@ -300,30 +301,6 @@ def status(ctl, args):
     print(f"nodes: {' '.join(nodes)}")
 
 
-def _finite(text):
-    value = float(text)
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
-    return value
-
-
-def _positive(text):
-    value = _finite(text)
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
-    return value
-
-
-def _count(text):
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be a whole number >= 1, got {text!r}")
-    return value
-
-
 def build_parser():
     parser = argparse.ArgumentParser(
         prog="shipsim-ctl",
@@ -333,7 +310,10 @@ def build_parser():
         "shipsim-ctl wrench 0 0 -500 --duration 2; shipsim-ctl pause; shipsim-ctl step 10; shipsim-ctl status",
     )
     parser.add_argument(
-        "--timeout", type=_positive, default=10.0, help="wall seconds to wait for the graph (default 10)"
+        "--timeout",
+        type=positive_number("seconds"),
+        default=10.0,
+        help="wall seconds to wait for the graph (default 10)",
     )
     parser.add_argument(
         "--simulator", default="simulator", help="the simulator's node name (default simulator)"
@@ -345,15 +325,15 @@ def build_parser():
     p = commands.add_parser("setpoint", help="a tip target in the deck or world frame, or joint positions")
     group = p.add_mutually_exclusive_group(required=True)
     group.add_argument(
-        "--deck", nargs=3, type=_finite, metavar=("X", "Y", "Z"), help="tip target in m, deck frame"
+        "--deck", nargs=3, type=finite_number, metavar=("X", "Y", "Z"), help="tip target in m, deck frame"
     )
     group.add_argument(
-        "--world", nargs=3, type=_finite, metavar=("X", "Y", "Z"), help="tip target in m, world frame"
+        "--world", nargs=3, type=finite_number, metavar=("X", "Y", "Z"), help="tip target in m, world frame"
     )
     group.add_argument(
         "--joints",
         nargs="+",
-        type=_finite,
+        type=finite_number,
         metavar="Q",
         help="joint positions in rad (m), in the arm's joint order",
     )
@@ -362,11 +342,11 @@ def build_parser():
     )
     p.set_defaults(run=setpoint)
     p = commands.add_parser("wrench", help="an external force (and torque) on the tip")
-    p.add_argument("force", nargs=3, type=_finite, metavar=("FX", "FY", "FZ"), help="force in N")
+    p.add_argument("force", nargs=3, type=finite_number, metavar=("FX", "FY", "FZ"), help="force in N")
     p.add_argument(
         "--torque",
         nargs=3,
-        type=_finite,
+        type=finite_number,
         default=[0.0, 0.0, 0.0],
         metavar=("TX", "TY", "TZ"),
         help="moment in N m (default 0 0 0)",
@@ -376,7 +356,7 @@ def build_parser():
     )
     p.add_argument(
         "--duration",
-        type=_positive,
+        type=positive_number("seconds"),
         metavar="S",
         help="remove it after S simulated seconds (default: it stays until the next wrench)",
     )
@@ -401,7 +381,7 @@ def build_parser():
     )
     p.set_defaults(run=resume)
     p = commands.add_parser("step", help="N steps while paused")
-    p.add_argument("count", type=_count, metavar="N")
+    p.add_argument("count", type=positive_count, metavar="N")
     p.set_defaults(run=step)
     commands.add_parser(
         "status", help="sim time, real-time factor, active controller, watchdog, nodes"

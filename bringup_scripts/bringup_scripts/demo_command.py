@@ -9,7 +9,6 @@ into metrics.json and report.md.
 """
 
 import argparse
-import math
 import os
 import random
 import sys
@@ -17,6 +16,7 @@ import time
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+from shipsim_common.argument_types import positive_number
 from bringup_scripts.experiments import EXPERIMENTS
 from bringup_scripts.graph_bringup import GraphProcesses, wait_until_unchanged
 from bringup_scripts.graph_listeners import graph_listeners
@@ -112,17 +112,6 @@ def _shortened(experiment, duration):
     )
 
 
-def _positive_seconds(text):
-    """argparse type: a finite number of seconds > 0 (nan and inf refused with the rest)."""
-    try:
-        seconds = float(text)
-    except ValueError:
-        seconds = math.nan
-    if not (math.isfinite(seconds) and seconds > 0):
-        raise argparse.ArgumentTypeError(f"must be a finite number of seconds > 0, got {text!r}")
-    return seconds
-
-
 def main(argv=None):
     names = [e.name for e in EXPERIMENTS]
     parser = argparse.ArgumentParser(
@@ -140,14 +129,14 @@ def main(argv=None):
     )
     parser.add_argument(
         "--duration",
-        type=_positive_seconds,
+        type=positive_number("seconds"),
         default=None,
         help="sim seconds per experiment, switch times scaled alike (default: each experiment's own, "
         "the paper's 120 s)",
     )
     parser.add_argument(
         "--wall-timeout",
-        type=_positive_seconds,
+        type=positive_number("seconds"),
         default=600.0,
         help="give up an experiment after this many wall-clock seconds (default 600)",
     )

@@ -40,6 +40,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from ship_motion_pkg.lookahead import check_lookahead, top_up_end
 from ship_motion_pkg.sea_state_parameters import SEA_STATE_PARAMETERS
+from shipsim_common.argument_types import positive_number
 from shipsim_common import qos
 from shipsim_common.errors import ConfigurationError
 from shipsim_common.parameter_spec import ParameterError, resolve
@@ -528,16 +529,6 @@ def _switch_argument(text):
     return seconds, name
 
 
-def _positive(text):
-    try:
-        value = float(text)
-    except ValueError:
-        value = float("nan")
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"{text!r} is not a positive number of seconds")
-    return value
-
-
 def parser():
     result = argparse.ArgumentParser(
         prog="run_inprocess",
@@ -550,7 +541,7 @@ def parser():
     result.add_argument("scenario", help="packaged scenario name (e.g. sea_state_5_irregular) or a YAML file")
     result.add_argument(
         "--duration",
-        type=_positive,
+        type=positive_number("seconds"),
         default=None,
         help="sim seconds to run (default: the scenario's simulator 'duration', if set)",
     )

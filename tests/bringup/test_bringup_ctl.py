@@ -72,6 +72,8 @@ def test_ctl_drives_a_running_graph(spawn, tmp_path):
         (["setpoint", "--deck", "1", "2"], "expected 3 arguments"),
         (["setpoint", "--joints", "0", "0.3", "--names", "slew"], "--names has 1 names for 2 positions"),
         (["wrench", "0", "0", "nan"], "must be a finite number"),
+        (["wrench", "0", "0", "up"], "must be a finite number, got 'up'"),
+        (["--timeout", "0", "pause"], "argument --timeout: must be a finite number of seconds > 0, got '0'"),
         (["fly"], "invalid choice: 'fly'"),
     ],
 )
