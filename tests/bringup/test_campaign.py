@@ -154,6 +154,10 @@ def test_an_axis_without_effect_and_an_unanswered_ray_address_are_refused(tmp_pa
     err = capsys.readouterr().err
     assert f"--address 127.0.0.1:{port}: no Ray cluster answers there" in err and err.count("\n") == 1, err
     assert not out.exists()
+    workers = ["--engine", "ray", "--address", f"127.0.0.1:{port}", "--workers", "2"]
+    assert main([str(good), "-o", str(out), *workers]) == 2
+    err = capsys.readouterr().err
+    assert "--workers: the Ray cluster at 127.0.0.1" in err and err.count("\n") == 1, err
 
 
 def test_the_installed_command_finds_the_packaged_campaigns():
@@ -226,7 +230,8 @@ def test_the_command_joins_a_running_ray_cluster_by_its_address(four_local, ray_
         timeout=300,
     )
     assert done.returncode == 0, done.stderr[-2000:]
-    assert "4 run (0 failed) on ray" in done.stdout
+    cpus = int(ray.cluster_resources()["CPU"])
+    assert f"4 run (0 failed) on ray ({cpus} workers)" in done.stdout, done.stdout
     assert row_texts(read_rows(out)) == row_texts(read_rows(folder / "local2"))
     assert ray.is_initialized()  # the cluster it joined is still up
 
@@ -283,6 +288,58 @@ def test_a_failing_case_is_recorded_and_the_rest_complete(tmp_path, ray_engine):
     assert "## Cases that did not run to the end" in run.report.read_text()
     again = run_campaign(path, tmp_path / "out", ray_engine, report=False)
     assert (again.skipped, again.ran, again.retried) == (3, 3, 3)  # a failed case is tried again
+
+
+def _dies_on_seed_2(case):
+    """A case function whose worker process is killed on the case of seed 2 (as the kernel's
+    out-of-memory killer would); module level, so a spawned worker can import it."""
+    if case.values.get("seed") == 2:
+        os.kill(os.getpid(), signal.SIGKILL)
+    from bringup_scripts.campaign.cases import run_case
+
+    return run_case(case)
+
+
+THREE_SEEDS = dict(FOUR_CASES, duration=1.0, grid={"seed": [1, 2, 3]})
+
+
+def test_a_dead_local_worker_ends_the_run_in_one_line_and_a_rerun_goes_on(tmp_path, capsys, monkeypatch):
+    import bringup_scripts.campaign.command as command
+
+    path = write_campaign(tmp_path, THREE_SEEDS)
+    out = tmp_path / "out"
+    monkeypatch.setattr(command, "make_engine", lambda *args: LocalEngine(1, task=_dies_on_seed_2))
+    assert main([str(path), "-o", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "campaign: a worker process died" in err and "run the command again" in err, err
+    assert "Traceback" not in err and err.count("\n") <= 2, err  # the progress line, then the reason
+    kept = [json.loads(line) for line in (out / JOURNAL).read_text().splitlines()]
+    assert [r["seed"] for r in kept] == [1] and kept[0]["status"] == "ok"
+    monkeypatch.undo()
+    assert main([str(path), "-o", str(out)]) == 0
+    assert "1 skipped" in capsys.readouterr().out
+    assert [r["status"] for r in read_rows(out)] == ["ok"] * 3
+
+
+def test_a_dead_ray_worker_fails_its_case_and_the_rest_complete(tmp_path, ray_engine):
+    def dies_on_seed_2(case):  # pickled by value: a Ray worker need not import the tests
+        import os
+        import signal
+
+        from bringup_scripts.campaign.cases import run_case
+
+        if case.values.get("seed") == 2:
+            os.kill(os.getpid(), signal.SIGKILL)
+        return run_case(case)
+
+    path = write_campaign(tmp_path, THREE_SEEDS)
+    run = run_campaign(path, tmp_path / "out", RayEngine(task=dies_on_seed_2), report=False)
+    rows = read_rows(tmp_path / "out")
+    assert [r["status"] for r in rows] == ["ok", "failed", "ok"] and run.failed == 1
+    assert rows[1]["error"].startswith("worker died: WorkerCrashedError"), rows[1]["error"]
+    again = run_campaign(path, tmp_path / "out", ray_engine, report=False)
+    assert (again.skipped, again.ran, again.retried) == (2, 1, 1)
+    assert [r["status"] for r in read_rows(tmp_path / "out")] == ["ok"] * 3
 
 
 def test_the_polar_figure_and_the_limit_table_show_the_tables_numbers(tmp_path, ray_engine):

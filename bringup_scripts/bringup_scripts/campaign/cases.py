@@ -218,6 +218,19 @@ def parameter_columns(case: Case) -> dict:
     return row
 
 
+def failed_row(case: Case, error: str) -> dict:
+    """The row of a case that gave no metrics: its parameters and `error` (one line)."""
+    row = {
+        "key": case.key,
+        "case": case.index,
+        "status": FAILED,
+        "error": error.splitlines()[0] if error else "",
+    }
+    row.update(parameter_columns(case))
+    row["code_version"] = code_version()
+    return row
+
+
 def run_case(case: Case) -> dict:
     """The result row of `case`: status ('ok', 'stopped' early by the simulator, 'failed'
     with its error), parameters and metrics. Never raises for a failing case."""
@@ -230,6 +243,6 @@ def run_case(case: Case) -> dict:
         if result.stopped:
             row["status"], row["error"] = STOPPED, result.stopped
     except Exception as error:  # recorded in the table; the campaign goes on
-        row["status"], row["error"] = FAILED, f"{type(error).__name__}: {error}".splitlines()[0]
+        return failed_row(case, f"{type(error).__name__}: {error}")
     row["code_version"] = code_version()
     return row

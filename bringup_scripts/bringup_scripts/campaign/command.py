@@ -1,37 +1,17 @@
 """`campaign CAMPAIGN.yaml -o DIR`: a sweep of the in-process runner, locally or on Ray."""
 
 import argparse
-import math
 import sys
 
+from shipsim_common.argument_types import positive_count, positive_number
 from shipsim_common.errors import ConfigurationError
 
 from bringup_scripts.campaign.campaign_file import load_campaign
 from bringup_scripts.campaign.cases import campaign_cases
-from bringup_scripts.campaign.engines import every_core, make_engine
+from bringup_scripts.campaign.engines import WorkerDied, every_core, make_engine
 from bringup_scripts.campaign.operability import DEFAULT_METRIC, TIP_METRICS
 from bringup_scripts.campaign.results import CSV, PARQUET
 from bringup_scripts.campaign.sweep import run_campaign
-
-
-def _positive_int(text):
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number >= 1")
-    return value
-
-
-def _tolerance(text):
-    try:
-        value = float(text)
-    except ValueError:
-        value = float("nan")
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"{text!r} is not a positive number of inches")
-    return value
 
 
 def parser():
@@ -53,10 +33,11 @@ def parser():
     )
     result.add_argument(
         "--workers",
-        type=_positive_int,
+        type=positive_count,
         default=None,
         metavar="N",
-        help=f"worker processes, or the CPUs of a local Ray cluster (default: every core, {every_core()} here)",
+        help=f"worker processes, or the CPUs of a local Ray cluster (default: every core, {every_core()} here; "
+        "not with --address: a joined cluster uses all its CPUs)",
     )
     result.add_argument(
         "--address",
@@ -67,7 +48,7 @@ def parser():
     result.add_argument("--record", action="store_true", help="write each case's MCAP to DIR/runs/")
     result.add_argument(
         "--tolerance",
-        type=_tolerance,
+        type=positive_number("inches"),
         default=1.0,
         metavar="INCHES",
         help="tip-error tolerance of the operability report (default: 1 inch)",
@@ -103,6 +84,9 @@ def main(argv=None):
     except ConfigurationError as error:
         print(f"campaign: {error}", file=sys.stderr)
         return 2
+    except WorkerDied as error:
+        print(f"campaign: {error}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print(
             "campaign: interrupted; the finished cases are kept, a rerun goes on from there", file=sys.stderr

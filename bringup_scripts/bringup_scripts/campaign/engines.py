@@ -3,7 +3,9 @@
 Both run `cases.run_case` on each case and yield the rows as cases finish; the rows do
 not depend on the engine, the worker count or the order (a case depends on its resolved
 parameters only). `start()` returns the start-up time (workers up, modules imported), so
-throughput can be measured without it.
+throughput can be measured without it. A worker process that dies (killed, out of memory)
+fails its case on Ray, whose tasks are isolated, and ends a local run with `WorkerDied`
+(a broken process pool cannot say which case killed it); finished rows are kept either way.
 """
 
 import multiprocessing
@@ -11,14 +13,19 @@ import os
 import socket
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from urllib.parse import urlsplit
 
 from shipsim_common.errors import ConfigurationError
 
-from bringup_scripts.campaign.cases import code_version, run_case
+from bringup_scripts.campaign.cases import code_version, failed_row, run_case
 
 WARM_UP_HOLD_S = 0.3  # each warm-up task holds its worker this long, so every worker gets one
 ADDRESS_TIMEOUT_S = 5.0
+
+
+class WorkerDied(RuntimeError):
+    """A local worker process died mid-case; the rows yielded before it are kept."""
 
 
 def every_core() -> int:
@@ -49,8 +56,9 @@ class LocalEngine:
 
     name = "local"
 
-    def __init__(self, workers: int | None = None):
+    def __init__(self, workers: int | None = None, task=run_case):
         self.workers = workers or every_core()
+        self.task = task  # what a worker runs on each case (a module-level function)
         self.pool = None
 
     @property
@@ -66,12 +74,19 @@ class LocalEngine:
 
     def run(self, cases):
         """Yield the row of each of `cases` as it finishes."""
-        pending = {self.pool.submit(run_case, case) for case in cases}
+        pending = {self.pool.submit(self.task, case) for case in cases}
         try:
             while pending:
                 done, pending = wait(pending, return_when=FIRST_COMPLETED)
                 for future in done:
-                    yield future.result()
+                    try:
+                        yield future.result()
+                    except BrokenProcessPool:
+                        self.stop()
+                        raise WorkerDied(
+                            "a worker process died (killed, or out of memory?); the finished cases are "
+                            "kept: run the command again to go on from there"
+                        ) from None
         finally:
             for future in pending:
                 future.cancel()
@@ -103,12 +118,14 @@ def check_address(address: str) -> None:
 class RayEngine:
     """Ray tasks of one CPU each: on the cluster at `address`, or (None) on a local one of
     `workers` CPUs that starts here and stops with `stop()`. In a process already
-    connected to Ray, that connection is used and left open."""
+    connected to Ray, that connection is used and left open. After `start()`, `workers`
+    is the CPU count of the cluster the cases run on."""
 
     name = "ray"
 
-    def __init__(self, workers: int | None = None, address: str | None = None):
+    def __init__(self, workers: int | None = None, address: str | None = None, task=run_case):
         self.workers, self.address = workers or every_core(), address
+        self.case_function = task  # what a task runs on each case
         self.started_here = False
         self.task = None
 
@@ -134,9 +151,10 @@ class RayEngine:
                 where = f"--address {self.address}" if self.address else "a local Ray cluster"
                 raise ConfigurationError(f"{where}: {str(error).splitlines()[0]}") from None
             self.started_here = True
-        self.task = ray.remote(num_cpus=1, max_retries=0)(run_case)
+        self.task = ray.remote(num_cpus=1, max_retries=0)(self.case_function)
         warm = ray.remote(num_cpus=1)(_warm_up)
         count = int(ray.cluster_resources().get("CPU", 1))
+        self.workers = count  # a joined cluster has its own CPUs; a local one has `workers`
         where = f"the Ray cluster at {self.address}" if self.address else "a Ray worker"
         _check_code(ray.get([warm.remote(WARM_UP_HOLD_S) for _ in range(count)]), where)
         return time.perf_counter() - started
@@ -144,11 +162,16 @@ class RayEngine:
     def run(self, cases):
         import ray
 
-        pending = [self.task.remote(case) for case in cases]
+        case_of = {self.task.remote(case): case for case in cases}
+        pending = list(case_of)
         try:
             while pending:
                 done, pending = ray.wait(pending, num_returns=1)
-                yield ray.get(done[0])
+                try:
+                    row = ray.get(done[0])
+                except ray.exceptions.RayError as error:  # its worker or node died
+                    row = failed_row(case_of[done[0]], f"worker died: {type(error).__name__}: {error}")
+                yield row
         finally:
             for ref in pending:
                 ray.cancel(ref, force=True)
@@ -162,6 +185,10 @@ class RayEngine:
 
 
 def make_engine(name: str, workers: int | None = None, address: str | None = None):
+    if name == "ray" and address is not None and workers is not None:
+        raise ConfigurationError(
+            f"--workers: the Ray cluster at {address} runs cases on all its CPUs; leave --workers out"
+        )
     if name == "ray":
         return RayEngine(workers, address)
     if address is not None:
