@@ -212,9 +212,15 @@ class ArmSimulation:
         self.held_ship_motion_steps = 0
         self._ship_motion_gap = None  # real time: 'held' or 'lost' while sea_state's samples do not come
         self.pending_switch = None  # lockstep: the controller a requested switch goes to
-        self.events = []  # transitions worth a log line, drained by the caller
+        self.events = []  # (level, text) of transitions worth a log line, drained by the caller
+        for text in self.hydraulics.hold_warnings if self.hydraulics is not None else ():
+            self._event("warning", text)
         self._resets = 0
         self._tip_poses = (None, None)  # ((t_ns, resets), tip_poses()) of the latest state asked
+
+    def _event(self, level, text):
+        """A line for the caller's log at `level` ('info' or 'warning')."""
+        self.events.append((level, text))
 
     def _initial(self, name, params):
         values = joint_values(name, params[name], self.arm.joint_names)
@@ -291,8 +297,8 @@ class ArmSimulation:
             self._newest_received_ns = stamp
         if self._ship_motion_gap is not None:
             self._ship_motion_gap = None
-            self.events.append(
-                f"ship motion back at t = {self.t_ns * 1e-9:.6f} s (sample {stamp * 1e-9:.6f} s)"
+            self._event(
+                "info", f"ship motion back at t = {self.t_ns * 1e-9:.6f} s (sample {stamp * 1e-9:.6f} s)"
             )
         return True, None
 
@@ -315,17 +321,19 @@ class ArmSimulation:
         ):
             if self._ship_motion_gap == "held":
                 self._ship_motion_gap = "lost"
-                self.events.append(
+                self._event(
+                    "info",
                     f"ship motion lost: held {hold_ns * 1e-9:g} s past its last sample "
                     f"({self._newest_received_ns * 1e-9:.6f} s); stepping stops at t = {self.t_ns * 1e-9:.6f} s "
-                    "until it is back"
+                    "until it is back",
                 )
             return False
         if self._ship_motion_gap is None:
             self._ship_motion_gap = "held"
-            self.events.append(
+            self._event(
+                "info",
                 f"ship motion late at t = {self.t_ns * 1e-9:.6f} s: holding the sample of "
-                f"{newest * 1e-9:.6f} s for up to {hold_ns * 1e-9:g} s"
+                f"{newest * 1e-9:.6f} s for up to {hold_ns * 1e-9:g} s",
             )
         sample = self.deck.sample(newest)
         for t in times:
@@ -496,18 +504,20 @@ class ArmSimulation:
         if effort is not None:
             if self.watchdog_active:
                 self.watchdog_active = False
-                self.events.append(
+                self._event(
+                    "info",
                     f"watchdog lifted at t = {self.t_ns * 1e-9:.6f} s: "
-                    f"{self.commands.active!r} commands again"
+                    f"{self.commands.active!r} commands again",
                 )
             return effort, self.commands.active
         if not self.watchdog_active:
             self.watchdog_active = True
             self.watchdog_events += 1
             why = "timed out waiting for" if timed_out else "no valid recent command from"
-            self.events.append(
+            self._event(
+                "warning",
                 f"watchdog at t = {self.t_ns * 1e-9:.6f} s: {why} {self.commands.active!r}; "
-                f"applying {self.watchdog_policy}"
+                f"applying {self.watchdog_policy}",
             )
         self.watchdog_steps += 1
         return self._watchdog_effort(start), WATCHDOG
@@ -655,4 +665,4 @@ class ArmSimulation:
         self.watchdog_active = False
         self._in_flight.clear()
         self._resets += 1
-        self.events.append(f"reset to the initial joint state at t = {self.t_ns * 1e-9:.6f} s")
+        self._event("info", f"reset to the initial joint state at t = {self.t_ns * 1e-9:.6f} s")

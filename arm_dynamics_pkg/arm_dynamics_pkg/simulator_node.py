@@ -464,8 +464,8 @@ class SimulatorNode(Node):
     # --- reporting ----------------------------------------------------------------------
 
     def _drain_events(self):
-        for event in self.sim.events:
-            self.get_logger().warning(event) if "watchdog at" in event else self.get_logger().info(event)
+        for level, text in self.sim.events:
+            self.get_logger().warning(text) if level == "warning" else self.get_logger().info(text)
         self.sim.events.clear()
 
     def _report(self):

@@ -397,12 +397,8 @@ class InProcessGraph:
 
     def _drain_simulator_events(self):
         sim = self.simulation
-        for text in sim.events:
-            self.events.append(
-                RunEvent(
-                    sim.t_ns / NS_PER_S, "simulator", "warning" if "watchdog at" in text else "info", text
-                )
-            )
+        for level, text in sim.events:
+            self.events.append(RunEvent(sim.t_ns / NS_PER_S, "simulator", level, text))
         sim.events.clear()
 
 

@@ -85,7 +85,7 @@ def test_bad_command_rejected_counted_previous_stays_until_timeout(names, effort
             assert record.source == WATCHDOG and not record.effort.any()
     assert sum(simulation.commands.rejected.values()) == 9 and reason in simulation.commands.last_rejection
     assert simulation.watchdog_events == 1 and simulation.watchdog_steps == 4
-    assert any("watchdog at t = 0.060000 s" in e for e in simulation.events)
+    assert ("warning", "watchdog at t = 0.060000 s") in [(level, e[:26]) for level, e in simulation.events]
 
 
 def test_command_stamped_ahead_of_sim_time_is_rejected_and_does_not_lock_out_later_ones():
@@ -141,7 +141,7 @@ def test_watchdog_on_timeout_then_lifted_when_commands_resume():
         and np.array_equal(record.effort, [4.0, 5.0, 6.0])
         and not simulation.watchdog_active
     )
-    assert any("watchdog lifted" in e for e in simulation.events)
+    assert any(level == "info" and "watchdog lifted" in e for level, e in simulation.events)
 
 
 def test_hold_policy_is_gravity_compensation_plus_damping():

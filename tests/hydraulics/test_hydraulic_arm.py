@@ -115,6 +115,22 @@ def test_a_held_load_is_balanced_through_the_moment_arm():
             assert net * actuator.linkage.moment_arm(q[i]) == pytest.approx(load[i], rel=1e-3), joint
 
 
+def test_a_load_the_supply_cannot_hold_is_a_warning_and_the_joint_sags():
+    held = _simulation()
+    assert held.events == []
+    weak = _simulation(hydraulic_supply_pressure=20e5)  # the elbow needs 26 bar at its start
+    assert [(level, text[:55]) for level, text in weak.events] == [
+        ("warning", "joint 'elbow' cannot hold its initial load: it needs 26")
+    ], weak.events
+    assert "above the supply's 20.0 bar" in weak.events[0][1]
+    elbow = weak.arm.joint_names.index("elbow")
+    sag = [
+        abs(run[-1][0][elbow] - run[0][0][elbow])
+        for run in (_track(s, 100, amplitude=0.0) for s in (held, weak))
+    ]
+    assert sag[1] > 5.0 * sag[0] and sag[1] > 2e-3, sag  # 14x and 5 mrad when written
+
+
 def test_sub_steps_converge_at_fourth_order():
     """The coupled step with 2, 4, 8, 16 sub-steps: the change per halving falls at least
     12x (RK4: 16x asymptotically; here ~60x, the stiff modes' error decaying faster)."""

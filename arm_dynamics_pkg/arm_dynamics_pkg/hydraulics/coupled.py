@@ -130,6 +130,7 @@ class HydraulicArm:
         self.measured_step = None
         self.ledger = None  # set to a list of zeros to integrate the flow and energy ledger
         self._compiled = None  # (stepper or None, why not), made on the first step
+        self.hold_warnings = []  # the joints `hold` could not hold within the supply
 
     # The right-hand side ---------------------------------------------------------------
     def rates(self, q, v, h, torque_command, currents, base, wrench):
@@ -275,8 +276,11 @@ class HydraulicArm:
 
     def hold(self, q, torques):
         """Chamber pressures that give the joint `torques` at q (p_B at its centred equilibrium),
-        `torques` then the command the readings assume before the first step."""
+        `torques` then the command the readings assume before the first step. Returns a line
+        for each joint whose hold needs more than the supply pressure (clipped to it: that
+        joint cannot hold the load and moves from the first step)."""
         self._command = ([float(t) for t in torques], None)
+        short = []
         for k, (i, actuator) in enumerate(zip(self.joints, self.actuators)):
             _, p_b = actuator.equilibrium_pressures()
             force = torques[i] / actuator.linkage.moment_arm(q[i])
@@ -285,10 +289,20 @@ class HydraulicArm:
             if p_a < actuator.tank:
                 p_a = actuator.tank
                 p_b = max((p_a * actuator.area_a - force) / actuator.area_b, floor)
+            needed = max(p_a, p_b)
+            if needed > actuator.supply:
+                chamber = "A" if p_a >= p_b else "B"
+                short.append(
+                    f"joint {actuator.joint!r} cannot hold its initial load: it needs {needed * 1e-5:.1f} bar in "
+                    f"chamber {chamber}, above the supply's {actuator.supply * 1e-5:.1f} bar, and moves from the "
+                    "first step (raise hydraulic_supply_pressure or lighten the load)"
+                )
             self.state[4 * k + 2 : 4 * k + 4] = [
                 float(min(p_a, actuator.supply)),
                 float(min(p_b, actuator.supply)),
             ]
+        self.hold_warnings = short
+        return short
 
     # Stepping ----------------------------------------------------------------------------
     def compiled(self):
