@@ -165,6 +165,7 @@ class SimulatorNode(Node):
             f"{self.params['mode']}, "
             f"active controller {self.sim.commands.active!r}"
         )
+        self._drain_events()  # start-up warnings, before a paused start waits
 
     # --- inputs -------------------------------------------------------------------------
 

@@ -14,6 +14,9 @@ by side), with the QoS the topics need:
                               latest /clock (the simulator refuses later stamps); with
                               --duration a zero wrench S simulated seconds later
   pause | resume | reset      /simulator/<service> (std_srvs/Trigger)
+  resume --after NODE .. [--recorder NODE]
+                              first waits until those controllers subscribe to /joint_states
+                              and the recorder to what it records from t = 0
   step N                      /simulator/step N times (paused only)
   status                      the simulator's /diagnostics and the nodes in the graph
 
@@ -237,12 +240,14 @@ def resume(ctl, args):
 
     wanted = graph_listeners(args.after or (), args.recorder)
     if wanted:
+        last = [wanted]
 
-        def missing():
-            return missing_subscribers(node_subscribers(ctl.node), wanted)
+        def all_listen():
+            last[0] = missing_subscribers(node_subscribers(ctl.node), wanted)
+            return not last[0]
 
-        if not ctl.spin_until(lambda: not missing(), args.timeout):
-            raise Failure(f"not subscribed in {args.timeout:g} s: {describe_missing(missing())}; not resumed")
+        if not ctl.spin_until(all_listen, args.timeout):
+            raise Failure(f"not subscribed in {args.timeout:g} s: {describe_missing(last[0])}; not resumed")
         ctl.spin_until(lambda: False, SETTLE)  # seen here is not yet matched there
     service("resume")(ctl, args)
 

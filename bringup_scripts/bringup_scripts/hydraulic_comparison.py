@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from shipsim_common.argument_types import positive_number
 from shipsim_common.errors import ConfigurationError
 
 from bringup_scripts.experiments import EXPERIMENTS
@@ -173,7 +174,10 @@ def build_parser():
         "-o", "--output", required=True, help="folder for report.md, metrics.json and figures/"
     )
     parser.add_argument(
-        "--duration", type=float, default=120.0, help="sim seconds per run (default: 120, the paper's)"
+        "--duration",
+        type=positive_number("seconds"),
+        default=120.0,
+        help="sim seconds per run (default: 120, the paper's)",
     )
     parser.add_argument(
         "--experiments",
@@ -189,13 +193,11 @@ def main(argv=None):
     args = build_parser().parse_args(argv)
     known = {e.name: e for e in EXPERIMENTS}
     unknown = [name for name in args.experiments if name not in known]
-    if unknown or not (args.duration > 0 and np.isfinite(args.duration)):
-        what = (
-            f"unknown experiment {unknown[0]!r} (known: {', '.join(COMPARED)})"
-            if unknown
-            else (f"--duration {args.duration!r} must be a positive number of seconds")
+    if unknown:
+        print(
+            f"hydraulic_comparison: unknown experiment {unknown[0]!r} (known: {', '.join(COMPARED)})",
+            file=sys.stderr,
         )
-        print(f"hydraulic_comparison: {what}", file=sys.stderr)
         return 2
     output = Path(args.output)
     (output / "figures").mkdir(parents=True, exist_ok=True)

@@ -337,6 +337,7 @@ class InProcessGraph:
         trajectory = _Trajectory(steps, sim.arm.dof, sim.hydraulics)
         recorder = None if record is None else _Recorder(record, overwrite, self, argv)
         stopped = None
+        self._drain_simulator_events()  # what it says at start (a hold the supply cannot give)
         try:
             if recorder is not None:
                 recorder.start(sim)

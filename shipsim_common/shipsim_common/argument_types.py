@@ -31,7 +31,6 @@ def positive_number(unit: str = "") -> Callable[[str], float]:
             raise argparse.ArgumentTypeError(f"must be {what}, got {text!r}")
         return value
 
-    parse.__name__ = f"positive number of {unit}" if unit else "positive number"
     return parse
 
 

@@ -234,6 +234,10 @@ def test_the_command_joins_a_running_ray_cluster_by_its_address(four_local, ray_
     assert f"4 run (0 failed) on ray ({cpus} workers)" in done.stdout, done.stdout
     assert row_texts(read_rows(out)) == row_texts(read_rows(folder / "local2"))
     assert ray.is_initialized()  # the cluster it joined is still up
+    joined = RayEngine(workers=5)  # already connected: the cluster's CPUs, not the 5 asked for
+    joined.start()
+    assert joined.workers == cpus != 5
+    joined.stop()
 
 
 def test_a_killed_campaign_resumes_without_rerunning_finished_cases(tmp_path, ray_engine):

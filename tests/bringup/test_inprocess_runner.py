@@ -62,6 +62,13 @@ def test_near_miss_of_a_shared_key_is_warned_as_each_node_would(scenario):
     assert warnings == [("simulator", text), ("pd", text)]  # pd's arm model has a payload too; sea_state none
 
 
+def test_a_start_up_warning_of_the_simulation_is_an_event_at_t_0(scenario):
+    weak = changed(scenario, "simulator", actuator="hydraulic", hydraulic_supply_pressure=20e5)
+    events = run_scenario(weak, 0.02).events
+    held = [e for e in events if e.node == "simulator" and "cannot hold its initial load" in e.text]
+    assert [(e.t, e.level) for e in held] == [(0.0, "warning")], events
+
+
 def test_unknown_or_unheard_controllers_and_bad_schedules_are_refused(scenario):
     with pytest.raises(ConfigurationError, match="unknown controller 'lqr'; known: pd, rlc"):
         run_scenario(scenario, 1.0, schedule=[(0.5, "lqr")])
@@ -84,7 +91,7 @@ def test_command_line_errors_are_one_line_with_status_2(capsys, tmp_path):
     error = capsys.readouterr().err.strip()
     assert error.startswith("run_inprocess: scenario 'sea_state_9'") and "\n" not in error
     for argv, words in (
-        (["calm", "--duration", "-1"], "not a positive number"),
+        (["calm", "--duration", "-1"], "must be a finite number of seconds > 0, got '-1'"),
         (["calm", "--duration", "1", "--switch", "rlc"], "is not TIME:NAME"),
         (["calm", "--duration", "1", "--controller", "lqr"], "invalid choice: 'lqr'"),
         (["calm", "--duration", "1", "--controller", "pd", "--switch", "1:rlc"], "not allowed with"),

@@ -14,6 +14,7 @@ import time
 
 import rclpy
 from bringup_scripts.bringup_command import _listeners, build_parser, make_plan, write_params
+from bringup_scripts.graph_listeners import missing_subscribers, node_subscribers
 from bringup_scripts.graph_bringup import GraphProcesses, wait_until_unchanged
 from conftest import wait_for
 from diagnostic_msgs.msg import DiagnosticArray
@@ -97,12 +98,7 @@ class Probe:
             self.node.destroy_client(client)
 
     def missing_subscribers(self, wanted):
-        missing = {}
-        for topic, nodes in wanted.items():
-            have = {info.node_name for info in self.node.get_subscriptions_info_by_topic(topic)}
-            if set(nodes) - have:
-                missing[topic] = sorted(set(nodes) - have)
-        return missing
+        return missing_subscribers(node_subscribers(self.node), wanted)
 
     def close(self):
         self.executor.shutdown()

@@ -148,8 +148,11 @@ def test_the_comparison_command_writes_both_actuations_side_by_side(tmp_path, ca
     assert row["ideal_torque"]["vertical_rms_in"] != row["hydraulic"]["vertical_rms_in"]  # two different runs
     assert 0.0 < row["hydraulic"]["least_pressure_bar"] < row["hydraulic"]["peak_pressure_bar"] <= 210.0
     assert main(["-o", str(tmp_path), "--experiments", "nonesuch"]) == 2
-    assert main(["-o", str(tmp_path), "--duration", "-1"]) == 2
-    assert "hydraulic_comparison:" in capsys.readouterr().err
+    assert "hydraulic_comparison: unknown experiment 'nonesuch'" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as stop:
+        main(["-o", str(tmp_path), "--duration", "-1"])
+    assert stop.value.code == 2
+    assert "argument --duration: must be a finite number of seconds > 0, got '-1'" in capsys.readouterr().err
 
 
 @pytest.mark.slow

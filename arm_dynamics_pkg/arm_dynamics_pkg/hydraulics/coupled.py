@@ -276,9 +276,9 @@ class HydraulicArm:
 
     def hold(self, q, torques):
         """Chamber pressures that give the joint `torques` at q (p_B at its centred equilibrium),
-        `torques` then the command the readings assume before the first step. Returns a line
-        for each joint whose hold needs more than the supply pressure (clipped to it: that
-        joint cannot hold the load and moves from the first step)."""
+        `torques` then the command the readings assume before the first step. `hold_warnings`
+        gets a line for each joint whose hold needs more than the supply pressure (clipped
+        to it: that joint cannot hold the load and moves from the first step)."""
         self._command = ([float(t) for t in torques], None)
         short = []
         for k, (i, actuator) in enumerate(zip(self.joints, self.actuators)):
@@ -302,7 +302,6 @@ class HydraulicArm:
                 float(min(p_b, actuator.supply)),
             ]
         self.hold_warnings = short
-        return short
 
     # Stepping ----------------------------------------------------------------------------
     def compiled(self):

@@ -78,15 +78,16 @@ class LocalEngine:
         try:
             while pending:
                 done, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for future in done:
-                    try:
+                broken = [f for f in done if isinstance(f.exception(), BrokenProcessPool)]
+                for future in done:  # the rows that came with the break are kept too
+                    if future not in broken:
                         yield future.result()
-                    except BrokenProcessPool:
-                        self.stop()
-                        raise WorkerDied(
-                            "a worker process died (killed, or out of memory?); the finished cases are "
-                            "kept: run the command again to go on from there"
-                        ) from None
+                if broken:
+                    self.stop()
+                    raise WorkerDied(
+                        "a worker process died (killed, or out of memory?); the finished cases are "
+                        "kept: run the command again to go on from there"
+                    )
         finally:
             for future in pending:
                 future.cancel()
@@ -169,7 +170,11 @@ class RayEngine:
                 done, pending = ray.wait(pending, num_returns=1)
                 try:
                     row = ray.get(done[0])
-                except ray.exceptions.RayError as error:  # its worker or node died
+                except (
+                    ray.exceptions.WorkerCrashedError,
+                    ray.exceptions.NodeDiedError,
+                    ray.exceptions.OutOfMemoryError,
+                ) as error:  # its worker or node died: the case failed, the others go on
                     row = failed_row(case_of[done[0]], f"worker died: {type(error).__name__}: {error}")
                 yield row
         finally:
