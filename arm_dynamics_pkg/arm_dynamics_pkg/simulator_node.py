@@ -337,6 +337,14 @@ class SimulatorNode(Node):
         the command in force, its new state published for the next."""
         if not self._may_step():
             self.schedule.restart()
+            # Paused, the state is re-sent as in lockstep, so a node that joins meanwhile
+            # (or a tool waiting for the answers before it resumes) has it.
+            if (
+                not self._stopping
+                and time.monotonic() - self._last_send >= self.params["resend_period"]
+                and self.sim.can_publish()
+            ):
+                self._publish_state()
             return
         self.schedule.take_due_steps(time.monotonic, self._ready_for_real_time_step, self._real_time_step)
 
@@ -518,6 +526,13 @@ class SimulatorNode(Node):
             if math.isfinite(self._real_time_factor)
             else "n/a",
             "paused": self._paused,
+            # the controllers whose command topic has a publisher here (`shipsim-ctl status`
+            # waits until its own view of the graph has them too)
+            "controllers_publishing": " ".join(
+                name
+                for name in sim.commands.controllers
+                if self.count_publishers(f"/controllers/{name}/joint_torque")
+            ),
             **({} if self.lockstep else self.schedule.figures()),
             **counters,
         }

@@ -144,8 +144,8 @@ SIMULATION_PARAMETERS = [
     ParameterSpec(
         "resend_period",
         0.2,
-        "lockstep: wall s between re-sends of the state while a command "
-        "is awaited (a controller that joined late gets it; re-sends repeat the same message)",
+        "wall s between re-sends of the state while paused (either mode) or, in lockstep, while a "
+        "command is awaited (a controller that joined late gets it; re-sends repeat the same message)",
         minimum=0.001,
         maximum=60.0,
     ),

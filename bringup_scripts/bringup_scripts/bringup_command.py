@@ -37,12 +37,6 @@ import yaml
 
 from shipsim_common.argument_types import positive_number
 from bringup_scripts.graph_bringup import wait_until_unchanged
-from bringup_scripts.graph_listeners import (
-    describe_missing,
-    graph_listeners,
-    missing_subscribers,
-    node_subscribers,
-)
 from bringup_scripts.run_command import ament_environment, find_executable
 from bringup_scripts.scenario import load_scenario, scenario_path, write_scenario_with
 
@@ -381,10 +375,6 @@ class Monitor:
     def has_node(self, name):
         return any(n == name for n, _ in self.node.get_node_names_and_namespaces())
 
-    def missing_subscribers(self, wanted):
-        """{topic: [node names]} of `wanted` not yet subscribed."""
-        return missing_subscribers(node_subscribers(self.node), wanted)
-
     def trigger(self, service, timeout=10.0):
         from std_srvs.srv import Trigger
 
@@ -420,9 +410,9 @@ class Monitor:
         self.rclpy.try_shutdown(context=self.context)
 
 
-def _listeners(plan):
-    """{topic: nodes that must subscribe to it} before the simulator resumes."""
-    return graph_listeners(plan.controllers, "recorder" if plan.record is not None else None)
+def _recorder(plan):
+    """The recorder's node name, or None without a recording."""
+    return "recorder" if plan.record is not None else None
 
 
 class Stop(Exception):
@@ -468,19 +458,16 @@ def run_foreground(plan, log_dir, status_period, paused, out=None):
                 if failure:
                     break
         if not failure:
-            failure = _wait(
-                monitor,
-                lambda: not monitor.missing_subscribers(_listeners(plan)),
-                60.0,
-                running,
-                stopping,
-                "",
-            )
-            missing = monitor.missing_subscribers(_listeners(plan))
+            # Resumed once the recorder has written the paused state and every controller's
+            # answer to it (resume_readiness): the run is whole from t = 0.
+            from bringup_scripts.resume_readiness import ResumeReadiness
+
+            readiness = ResumeReadiness(monitor.node, plan.controllers, _recorder(plan))
+            failure = _wait(monitor, lambda: not readiness.missing(), 60.0, running, stopping, "")
+            missing = readiness.missing()
             if missing and not failure:
-                printer.line("[bringup] still not subscribed after 60 s: " + describe_missing(missing))
+                printer.line(f"[bringup] not ready after 60 s ({missing}); going on")
         if not failure and stopping["signal"] is None:
-            _wait(monitor, lambda: False, 1.0, running, stopping, "")  # late matches get the paused state
             if paused:
                 printer.line("[bringup] paused: resume with `shipsim-ctl resume`")
             else:

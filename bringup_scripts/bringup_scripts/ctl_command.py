@@ -15,8 +15,8 @@ by side), with the QoS the topics need:
                               --duration a zero wrench S simulated seconds later
   pause | resume | reset      /simulator/<service> (std_srvs/Trigger)
   resume --after NODE .. [--recorder NODE]
-                              first waits until those controllers subscribe to /joint_states
-                              and the recorder to what it records from t = 0
+                              first waits until those controllers answer the paused state
+                              and the recorder has written it and their answers
   step N                      /simulator/step N times (paused only)
   status                      the simulator's /diagnostics and the nodes in the graph
 
@@ -229,26 +229,20 @@ def service(name):
 
 
 def resume(ctl, args):
-    """~/resume, with --after/--recorder: once those nodes listen (a graph started paused, so
-    that its controllers and recorder have every state from t = 0)."""
-    from bringup_scripts.graph_listeners import (
-        describe_missing,
-        graph_listeners,
-        missing_subscribers,
-        node_subscribers,
-    )
+    """~/resume, with --after/--recorder: once those nodes have the paused state (a graph
+    started paused, so that its controllers and recorder have every state from t = 0)."""
+    from bringup_scripts.resume_readiness import ResumeReadiness
 
-    wanted = graph_listeners(args.after or (), args.recorder)
-    if wanted:
-        last = [wanted]
+    if args.after or args.recorder:
+        readiness = ResumeReadiness(ctl.node, args.after or (), args.recorder)
+        last = [""]
 
-        def all_listen():
-            last[0] = missing_subscribers(node_subscribers(ctl.node), wanted)
+        def ready():
+            last[0] = readiness.missing()
             return not last[0]
 
-        if not ctl.spin_until(all_listen, args.timeout):
-            raise Failure(f"not subscribed in {args.timeout:g} s: {describe_missing(last[0])}; not resumed")
-        ctl.spin_until(lambda: False, SETTLE)  # seen here is not yet matched there
+        if not ctl.spin_until(ready, args.timeout):
+            raise Failure(f"after {args.timeout:g} s, {last[0]}; not resumed")
     service("resume")(ctl, args)
 
 
@@ -277,7 +271,9 @@ def status(ctl, args):
     ctl.spin_until(lambda: active, 1.0)
     seen = {"nodes": None, "since": time.monotonic()}
 
-    def nodes_settled():  # a new participant learns the graph over about a second
+    def nodes_settled():
+        # A new participant learns the graph over a second or, when an announcement was
+        # missed, a few: settled once steady and holding the controllers the simulator hears.
         names = sorted(
             f"{ns.rstrip('/')}/{n}"
             for n, ns in ctl.node.get_node_names_and_namespaces()
@@ -285,7 +281,9 @@ def status(ctl, args):
         )
         if names != seen["nodes"]:
             seen.update(nodes=names, since=time.monotonic())
-        return time.monotonic() - seen["since"] >= SETTLE
+        heard = {kv.key: kv.value for kv in found["simulator"].values}.get("controllers_publishing", "")
+        known = {name.rsplit("/", 1)[-1] for name in names}
+        return time.monotonic() - seen["since"] >= SETTLE and set(heard.split()) <= known
 
     ctl.spin_until(nodes_settled, args.timeout)
     nodes = seen["nodes"]
@@ -376,13 +374,14 @@ def build_parser():
         "--after",
         nargs="+",
         metavar="NODE",
-        help="first wait (up to --timeout) until these controller nodes subscribe to /joint_states",
+        help="first wait (up to --timeout) until these controllers subscribe to /joint_states and "
+        "answer the paused state",
     )
     p.add_argument(
         "--recorder",
         metavar="NODE",
-        help="also wait until this recorder node subscribes to /clock, the states, the tip poses, "
-        "the active controller, the robot description and each --after controller's torques",
+        help="also wait until this recorder node subscribes to what it must have from t = 0 and its "
+        "~/status shows the paused state and each --after controller's answer written",
     )
     p.set_defaults(run=resume)
     p = commands.add_parser("step", help="N steps while paused")

@@ -12,20 +12,17 @@ import argparse
 import os
 import random
 import sys
-import time
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 from shipsim_common.argument_types import positive_number
 from bringup_scripts.experiments import EXPERIMENTS
 from bringup_scripts.graph_bringup import GraphProcesses, wait_until_unchanged
-from bringup_scripts.graph_listeners import graph_listeners
 from bringup_scripts.progress import Progress
 from bringup_scripts.scenario import write_scenario_with
 from bringup_scripts.supervisor import Supervisor
 
 
-MATCH_SETTLE = 1.0  # [s] wall between seeing every subscriber and resuming the simulator
 # [s] wall for the simulator to stop by itself at the duration: it publishes its last
 # state and waits until its reliable readers acknowledged it (simulator_node._stop);
 # an interrupt before that had lost the final state's /clock and tip poses.
@@ -61,12 +58,10 @@ def run_experiment(experiment, output, wall_timeout, progress=None):
         for controller in experiment.controllers:
             graph.start("controllers_pkg", controller, controller, scenario)
         graph.start("arm_dynamics_pkg", "simulator", "simulator", scenario)
-        # The simulator waits paused until the recorder and every controller listen, so the
-        # recording starts at t = 0 and no controller misses a state. Seen here is not yet
-        # matched there: the paused simulator re-sends its state every resend_period, so a
-        # short settle lets the late-matched ones have it.
-        failure = supervisor.wait_for_subscribers(graph_listeners(experiment.controllers, "recorder"), 60.0)
-        time.sleep(MATCH_SETTLE)
+        # The simulator waits paused until the recorder has written its state and every
+        # controller's answer (resume_readiness), so the recording starts at t = 0 and no
+        # controller misses a state.
+        failure = supervisor.wait_until_ready(experiment.controllers, "recorder", 60.0)
         failure = failure or supervisor.trigger("/simulator/resume")
         failure = failure or supervisor.run_until(
             experiment.duration,

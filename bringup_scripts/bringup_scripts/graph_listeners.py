@@ -3,7 +3,11 @@
 One rule for `bringup`, `demo`, `shipsim-ctl resume` (and so `ros2 launch`) and the tests:
 each controller subscribes to /joint_states; a recorder subscribes to the timing, state
 and pose topics and to every controller's torques (it finds topics by polling the graph,
-so it can follow /joint_states well before a controller's torque topic).
+so it can follow /joint_states well before a controller's torque topic). Seen in the
+graph is not yet matched (DDS discovery between two processes can lag seconds behind
+what a third one sees), so then the paused state must be seen to arrive: a recorder
+that has written the repeated topics and every controller's torque (an answer, so the
+controller has the state too), or, without one, a torque from each controller.
 """
 
 from collections.abc import Callable, Iterable, Mapping
@@ -30,6 +34,20 @@ def graph_listeners(controllers: Iterable[str], recorder: str | None = None) -> 
         for topic in [*RECORDED_FROM_START, *map(torque_topic, controllers)]:
             wanted.setdefault(topic, set()).add(recorder)
     return {topic: nodes for topic, nodes in wanted.items() if nodes}
+
+
+# Re-sent while the simulator is paused (the tip poses once someone subscribes).
+REPEATED_WHILE_PAUSED = ("/clock", "/joint_states", "/arm/tip_pose", "/arm/tip_pose_world")
+
+
+def recorded_first(controllers: Iterable[str]) -> list[str]:
+    """The topics a recorder must have written before the simulator resumes."""
+    return [*REPEATED_WHILE_PAUSED, *map(torque_topic, controllers)]
+
+
+def unwritten(counts: Mapping[str, int], topics: Iterable[str]) -> list[str]:
+    """Those of `topics` with no message in `counts` ({topic: messages written})."""
+    return [topic for topic in topics if counts.get(topic, 0) < 1]
 
 
 def missing_subscribers(

@@ -8,7 +8,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from bringup_scripts.graph_listeners import describe_missing, missing_subscribers, node_subscribers
+from bringup_scripts.resume_readiness import ResumeReadiness
 from shipsim_common import qos
 from shipsim_common.stamps import NS_PER_S, time_to_ns
 
@@ -39,18 +39,15 @@ class Supervisor:
             self.executor.spin_once(timeout_sec=0.1)
         return False
 
-    def wait_for_subscribers(self, wanted, timeout):
-        """Wait until each topic of `wanted` {topic: node names} has those nodes subscribed.
-
-        Returns '' or what is still missing after `timeout` s.
-        """
+    def wait_until_ready(self, controllers, recorder, timeout):
+        """Wait until the paused simulator may resume (resume_readiness): '' or, after
+        `timeout` s, what is still missing."""
+        readiness = ResumeReadiness(self.node, controllers, recorder)
         deadline = time.monotonic() + timeout
         while True:
-            missing = missing_subscribers(node_subscribers(self.node), wanted)
-            if not missing:
-                return ""
-            if time.monotonic() > deadline:
-                return describe_missing(missing)
+            missing = readiness.missing()
+            if not missing or time.monotonic() > deadline:
+                return missing
             self.executor.spin_once(timeout_sec=0.1)
 
     def trigger(self, service, timeout=10.0):

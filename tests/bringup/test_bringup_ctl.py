@@ -13,7 +13,7 @@ def sim_time(status_output):
     return float(re.search(r"sim time: ([0-9.]+) s", status_output).group(1))
 
 
-@pytest.mark.flaky(reruns=2)  # DDS discovery of the latched setpoint under load
+@pytest.mark.flaky(reruns=2)  # DDS discovery under load
 def test_ctl_drives_a_running_graph(spawn, tmp_path):
     logs = tmp_path / "logs"
     graph = spawn(
@@ -95,7 +95,7 @@ def test_resume_after_waits_for_the_named_subscribers():
     result = ctl("--timeout", "1", "resume", "--after", "nobody_here")
     assert (
         result.returncode == 1
-        and "not subscribed in 1 s: /joint_states lacks nobody_here; not resumed" in result.stderr
+        and "after 1 s, not subscribed: /joint_states lacks nobody_here; not resumed" in result.stderr
     ), result.stderr
 
 

@@ -4,7 +4,10 @@ from bringup_scripts.graph_listeners import (
     describe_missing,
     graph_listeners,
     missing_subscribers,
+    recorded_first,
+    unwritten,
 )
+from recording_pkg.recorder import recorded_counts, status_values
 
 
 def test_controllers_listen_to_the_states_and_a_recorder_to_every_controllers_torques():
@@ -33,3 +36,24 @@ def test_missing_names_each_topic_and_the_nodes_it_lacks():
     assert missing["/controllers/ship_ff/joint_torque"] == ["recorder"]
     assert "/controllers/ship_ff/joint_torque lacks recorder" in describe_missing(missing)
     assert describe_missing({}) == ""
+
+
+def test_a_recorder_must_have_written_the_paused_state_and_every_controllers_answer():
+    first = recorded_first(["pd", "ship_ff"])
+    assert {
+        "/clock",
+        "/joint_states",
+        "/controllers/pd/joint_torque",
+        "/controllers/ship_ff/joint_torque",
+    } <= set(first)
+    # as the launch's recording had it when pd never got a state before resuming
+    counts = {"/clock": 4, "/joint_states": 4, "/arm/tip_pose": 4, "/arm/tip_pose_world": 4}
+    counts["/controllers/ship_ff/joint_torque"] = 4
+    assert unwritten(counts, first) == ["/controllers/pd/joint_torque"]
+    assert unwritten({**counts, "/controllers/pd/joint_torque": 1}, first) == []
+
+
+def test_the_recorder_status_reads_back_its_counts():
+    values = status_values("/tmp/run.mcap", {"/joint_states": 12, "/clock": 3})
+    assert ("file", "/tmp/run.mcap") in values
+    assert recorded_counts(values + [("messages /x", "not a number")]) == {"/joint_states": 12, "/clock": 3}

@@ -13,8 +13,8 @@ import threading
 import time
 
 import rclpy
-from bringup_scripts.bringup_command import _listeners, build_parser, make_plan, write_params
-from bringup_scripts.graph_listeners import missing_subscribers, node_subscribers
+from bringup_scripts.bringup_command import _recorder, build_parser, make_plan, write_params
+from bringup_scripts.resume_readiness import ResumeReadiness
 from bringup_scripts.graph_bringup import GraphProcesses, wait_until_unchanged
 from conftest import wait_for
 from diagnostic_msgs.msg import DiagnosticArray
@@ -97,9 +97,6 @@ class Probe:
         finally:
             self.node.destroy_client(client)
 
-    def missing_subscribers(self, wanted):
-        return missing_subscribers(node_subscribers(self.node), wanted)
-
     def close(self):
         self.executor.shutdown()
         self.node.destroy_node()
@@ -149,11 +146,9 @@ class FaultGraph:
             self.start(spec.name)
             if spec.name == "recorder":
                 assert wait_for(lambda: "recorder" in self.node_names() or self.dead(), timeout), self.logs()
-        assert wait_for(
-            lambda: not self.probe.missing_subscribers(_listeners(self.plan)) or self.dead(), timeout, 0.2
-        ), self.probe.missing_subscribers(_listeners(self.plan))
+        readiness = ResumeReadiness(self.probe.node, self.plan.controllers, _recorder(self.plan))
+        assert wait_for(lambda: not readiness.missing() or self.dead(), timeout, 0.2), readiness.missing()
         assert not self.dead(), self.logs()
-        time.sleep(1.0)  # late matches get the paused state (as the bringup waits)
         failure = self.probe.trigger("/simulator/resume")
         assert not failure, failure + self.logs()
 

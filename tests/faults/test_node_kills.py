@@ -183,6 +183,8 @@ def test_a_killed_recorder_does_not_disturb_the_graph_and_its_file_recovers(grap
     g = graph()
     g.up()
     assert g.probe.wait_clock(2.0, 60), g.logs()
+    time.sleep(3.0)  # three chunk periods of wall time (lockstep may run far ahead of the wall)
+    killed_at = time.monotonic()
     g.kill("recorder")
     at_kill = g.probe.clock
     assert g.probe.wait_clock(at_kill + 1.0, 60), g.logs()
@@ -191,5 +193,8 @@ def test_a_killed_recorder_does_not_disturb_the_graph_and_its_file_recovers(grap
     fixed = tmp_path / "fixed.mcap"
     recover(g.recording, fixed)
     contiguous, last = first_run_is_contiguous(joint_state_stamps(fixed))
-    # The recorder closes a chunk every second: at most that much (and the open chunk) is lost.
-    assert contiguous and at_kill - 2.5 <= last <= at_kill + 0.5, (last, at_kill)
+    # The recorder closes a chunk every second of wall time: what it had 2.5 s before the
+    # kill (a period, its 0.1 s timer, a margin for the load) is in a closed chunk.
+    with g.probe.lock:
+        kept = max(t for wall, t in g.probe.clocks if wall <= killed_at - 2.5)
+    assert contiguous and kept <= last <= at_kill + 0.5, (last, kept, at_kill)

@@ -159,6 +159,29 @@ def decoded_messages(path):
     return summary, messages, metadata
 
 
+def test_the_recorder_reports_what_it_wrote_on_its_status_and_does_not_record_it(spawn, graph, tmp_path):
+    from recording_pkg.recorder import recorded_counts
+
+    statuses = []
+    graph.node.create_subscription(DiagnosticArray, "/recorder/status", statuses.append, LATCHED)
+    path = tmp_path / "run.mcap"
+    recorder = start_recorder(spawn, path)
+    assert graph.wait_subscribed(["/joint_states", "/clock"]), recorder.output()
+    graph.run(50)
+
+    def written():
+        last = statuses[-1].status[0] if statuses else None
+        return {} if last is None else recorded_counts((kv.key, kv.value) for kv in last.values)
+
+    assert wait_for(lambda: written().get("/joint_states") == 50, 10), (written(), recorder.output())
+    status = statuses[-1].status[0]
+    assert status.name == "recorder" and status.message == f"recording into {path}", status
+    assert written()["/clock"] == 50 and "/recorder/status" not in written()
+    assert recorder.stop(signal.SIGINT, timeout=15) == 0, recorder.output()
+    _, messages, _ = decoded_messages(path)
+    assert len(messages["/joint_states"]) == 50 and "/recorder/status" not in messages
+
+
 def test_recording_is_complete_and_read_by_mcap_and_rosbags(spawn, graph, tmp_path):
     path = tmp_path / "run.mcap"
     steps = 600  # 3 s at 200 Hz, four state topics

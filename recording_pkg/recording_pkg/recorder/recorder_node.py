@@ -6,14 +6,18 @@ are picked up by looking at the graph every `graph_poll_period`; a volatile topi
 what it publishes before that look, so start the recorder first. SIGINT and SIGTERM
 finalise the file; see run_file.writer for what a SIGKILL can lose. A write that fails
 (disk full) stops the recorder with status 1 and a one-line error; the chunks written
-stay readable.
+stay readable. Every `status_period` it reports the messages written per topic on
+~/status (recorder_status), which it does not record.
 """
 
 import sys
 import time
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+
+from shipsim_common import qos
 
 from shipsim_common.node_main import ConfigurationError, EventsLoop, NodeExit, run_node
 from shipsim_common.ros_parameters import declare_parameters
@@ -21,6 +25,7 @@ from shipsim_common.ros_parameters import declare_parameters
 
 from recording_pkg.run_file import rosbag2_layout
 from recording_pkg.run_file import message_types
+from recording_pkg.recorder.recorder_status import STATUS_TOPIC, status_values
 from recording_pkg.recorder.settings import (
     RECORDER_PARAMETERS,
     TopicSelection,
@@ -71,6 +76,10 @@ class RecorderNode(Node):
         self.create_timer(self.settings["graph_poll_period"], self.poll_graph, clock=steady)
         if self.settings["chunk_period"] > 0:
             self.create_timer(min(0.1, self.settings["chunk_period"] / 2), self.close_old_chunk, clock=steady)
+        self.status_pub = self.create_publisher(DiagnosticArray, f"~/{STATUS_TOPIC}", qos.LATCHED)
+        self.status_topic = self.status_pub.topic_name
+        if self.settings["status_period"] > 0:
+            self.create_timer(self.settings["status_period"], self.report_status, clock=steady)
         self.poll_graph()
         self.get_logger().info(f"recording into {self.writer.path}")
 
@@ -90,7 +99,21 @@ class RecorderNode(Node):
             self.subscribe(topic, types[0], publishers, record)
 
     def records(self, topic):
+        if topic == self.status_topic:
+            return False  # its own reports
         return self.selection.wants(topic) or (self.tf is not None and topic == self.tf.description_topic)
+
+    def report_status(self):
+        status = DiagnosticStatus(name=self.get_name(), hardware_id=str(self.writer.path))
+        if self.failure is not None:
+            status.level, status.message = DiagnosticStatus.ERROR, self.failure
+        else:
+            status.level, status.message = DiagnosticStatus.OK, f"recording into {self.writer.path}"
+        counts = {topic: n for topic, (_, n) in self.writer.topics().items()}
+        status.values = [KeyValue(key=k, value=v) for k, v in status_values(str(self.writer.path), counts)]
+        message = DiagnosticArray(status=[status])
+        message.header.stamp = self.get_clock().now().to_msg()
+        self.status_pub.publish(message)
 
     def feeds_timing_or_tf(self, topic):
         return (self.sim_time and topic == CLOCK_TOPIC) or (

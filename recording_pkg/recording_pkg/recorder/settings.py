@@ -61,6 +61,14 @@ RECORDER_PARAMETERS = [
         min_exclusive=False,
     ),
     ParameterSpec(
+        "status_period",
+        0.5,
+        "wall seconds between reports on ~/status (latched DiagnosticArray: the file and the "
+        "messages written per topic); 0: none",
+        minimum=0.0,
+        maximum=3600.0,
+    ),
+    ParameterSpec(
         "queue_depth",
         10000,
         "history depth of every subscription: at least the deepest transient-local "
