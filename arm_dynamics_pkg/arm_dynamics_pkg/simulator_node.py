@@ -9,8 +9,8 @@ with the command then in force, a late wake-up taking the steps it owes
 (arm_dynamics_pkg.real_time_schedule); without fresh ship motion the newest deck sample
 is held for `ship_motion_hold` s, then stepping stops until it is back. While a step
 waits for ship motion, the last /clock is re-sent every `resend_period` (a restarted
-sea_state learns the time). The stepping logic is ArmSimulation's
-(arm_dynamics_pkg.simulation).
+sea_state learns the time). Paused (either mode), the state is re-sent every
+`resend_period`. The stepping logic is ArmSimulation's (arm_dynamics_pkg.simulation).
 
 Subscribes /ship/odom + /ship/accel (paired by stamp), /controllers/<name>/joint_torque
 (and /controllers/<name>/valve_command with hydraulic joints), /arm/active_controller
@@ -236,6 +236,8 @@ class SimulatorNode(Node):
 
     def _on_resume(self, request, response):
         self._paused, self._single_steps = False, 0
+        if self._waiting_since:  # waits are timed from here, not from the paused re-sends
+            self._waiting_since = time.monotonic()
         response.success, response.message = True, f"resumed at t = {self.sim.t_ns * 1e-9:.6f} s"
         self._advance()
         return response

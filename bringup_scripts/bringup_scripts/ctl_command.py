@@ -33,6 +33,7 @@ from shipsim_common.argument_types import finite_number, positive_count, positiv
 USAGE_ERROR = 2
 FAILED = 1
 SETTLE = 1.0  # [s] wall the matched subscribers must stay the same before a volatile publish
+NODES_WAIT = 5.0  # [s] wall `status` waits at most for the controllers the simulator hears
 
 
 class Failure(Exception):
@@ -241,7 +242,9 @@ def resume(ctl, args):
             last[0] = readiness.missing()
             return not last[0]
 
-        if not ctl.spin_until(ready, args.timeout):
+        done = ctl.spin_until(ready, args.timeout)
+        readiness.close()
+        if not done:
             raise Failure(f"after {args.timeout:g} s, {last[0]}; not resumed")
     service("resume")(ctl, args)
 
@@ -271,9 +274,12 @@ def status(ctl, args):
     ctl.spin_until(lambda: active, 1.0)
     seen = {"nodes": None, "since": time.monotonic()}
 
+    started = time.monotonic()
+
     def nodes_settled():
         # A new participant learns the graph over a second or, when an announcement was
-        # missed, a few: settled once steady and holding the controllers the simulator hears.
+        # missed, a few: settled once steady and holding the controllers the simulator hears
+        # (a killed one it still counts until its lease ends: at most NODES_WAIT).
         names = sorted(
             f"{ns.rstrip('/')}/{n}"
             for n, ns in ctl.node.get_node_names_and_namespaces()
@@ -283,7 +289,8 @@ def status(ctl, args):
             seen.update(nodes=names, since=time.monotonic())
         heard = {kv.key: kv.value for kv in found["simulator"].values}.get("controllers_publishing", "")
         known = {name.rsplit("/", 1)[-1] for name in names}
-        return time.monotonic() - seen["since"] >= SETTLE and set(heard.split()) <= known
+        steady = time.monotonic() - seen["since"] >= SETTLE
+        return steady and (set(heard.split()) <= known or time.monotonic() - started >= NODES_WAIT)
 
     ctl.spin_until(nodes_settled, args.timeout)
     nodes = seen["nodes"]

@@ -26,13 +26,17 @@ def torque_topic(controller: str) -> str:
     return f"/controllers/{controller}/joint_torque"
 
 
-def graph_listeners(controllers: Iterable[str], recorder: str | None = None) -> dict[str, set[str]]:
-    """{topic: node names that must subscribe to it} before the simulator resumes."""
+def graph_listeners(
+    controllers: Iterable[str], recorder: str | None = None, records: Callable[[str], bool] | None = None
+) -> dict[str, set[str]]:
+    """{topic: node names that must subscribe to it} before the simulator resumes;
+    `records(topic)`: whether the recorder's selection takes it (default: every topic)."""
     controllers = list(controllers)
     wanted = {"/joint_states": set(controllers)}
     if recorder is not None:
         for topic in [*RECORDED_FROM_START, *map(torque_topic, controllers)]:
-            wanted.setdefault(topic, set()).add(recorder)
+            if records is None or records(topic):
+                wanted.setdefault(topic, set()).add(recorder)
     return {topic: nodes for topic, nodes in wanted.items() if nodes}
 
 
@@ -40,9 +44,11 @@ def graph_listeners(controllers: Iterable[str], recorder: str | None = None) -> 
 REPEATED_WHILE_PAUSED = ("/clock", "/joint_states", "/arm/tip_pose", "/arm/tip_pose_world")
 
 
-def recorded_first(controllers: Iterable[str]) -> list[str]:
-    """The topics a recorder must have written before the simulator resumes."""
-    return [*REPEATED_WHILE_PAUSED, *map(torque_topic, controllers)]
+def recorded_first(controllers: Iterable[str], records: Callable[[str], bool] | None = None) -> list[str]:
+    """The topics a recorder must have written before the simulator resumes (those its
+    selection takes, `records`)."""
+    topics = [*REPEATED_WHILE_PAUSED, *map(torque_topic, controllers)]
+    return [topic for topic in topics if records is None or records(topic)]
 
 
 def unwritten(counts: Mapping[str, int], topics: Iterable[str]) -> list[str]:

@@ -1,11 +1,12 @@
 """Whether a paused simulator may resume: graph_listeners' rule, watched on an rclpy node.
 
 `missing()` is '' once every listener subscribes (as the graph shows it) and the paused
-state is seen to arrive: on the recorder's ~/status, or as each controller's answer.
+state is seen to arrive: on the recorder's ~/status (within the topics its selection
+takes), or as each controller's answer. `close()` drops the subscriptions it made.
 """
 
 from diagnostic_msgs.msg import DiagnosticArray
-from recording_pkg.recorder import STATUS_TOPIC, recorded_counts
+from recording_pkg.recorder import STATUS_TOPIC, recorded_counts, recorded_selection
 from sensor_msgs.msg import JointState
 from shipsim_common import qos
 
@@ -25,33 +26,47 @@ class ResumeReadiness:
 
     def __init__(self, node, controllers, recorder=None):
         self.node, self.controllers, self.recorder = node, list(controllers), recorder
-        self.wanted = graph_listeners(self.controllers, recorder)
-        self.counts = None  # the recorder's latest {topic: messages written}
+        self.status = None  # the recorder's latest [(key, value)]
         self.answered = set()
+        self.subscriptions = []
         if recorder is not None:
-            node.create_subscription(
-                DiagnosticArray, f"/{recorder}/{STATUS_TOPIC}", self._on_status, qos.LATCHED
+            self.subscriptions.append(
+                node.create_subscription(
+                    DiagnosticArray, f"/{recorder}/{STATUS_TOPIC}", self._on_status, qos.LATCHED
+                )
             )
         else:
             for name in self.controllers:
-                node.create_subscription(
-                    JointState, torque_topic(name), lambda _, name=name: self.answered.add(name), qos.STATE
+                self.subscriptions.append(
+                    node.create_subscription(
+                        JointState,
+                        torque_topic(name),
+                        lambda _, name=name: self.answered.add(name),
+                        qos.STATE,
+                    )
                 )
 
     def _on_status(self, message):
         for status in message.status:
             if status.name == self.recorder:
-                self.counts = recorded_counts((kv.key, kv.value) for kv in status.values)
+                self.status = [(kv.key, kv.value) for kv in status.values]
 
     def missing(self) -> str:
         """'' when the simulator may resume, else what is still missing (one line)."""
-        unsubscribed = missing_subscribers(node_subscribers(self.node), self.wanted)
+        if self.recorder is not None and self.status is None:
+            return f"no status from /{self.recorder}/{STATUS_TOPIC} yet"
+        records = None if self.status is None else recorded_selection(self.status).wants
+        wanted = graph_listeners(self.controllers, self.recorder, records)
+        unsubscribed = missing_subscribers(node_subscribers(self.node), wanted)
         if unsubscribed:
             return f"not subscribed: {describe_missing(unsubscribed)}"
         if self.recorder is not None:
-            if self.counts is None:
-                return f"no status from /{self.recorder}/{STATUS_TOPIC} yet"
-            lacking = unwritten(self.counts, recorded_first(self.controllers))
+            lacking = unwritten(recorded_counts(self.status), recorded_first(self.controllers, records))
             return f"{self.recorder} has not written {', '.join(lacking)} yet" if lacking else ""
         silent = [name for name in self.controllers if name not in self.answered]
         return f"no answer yet from {', '.join(silent)}" if silent else ""
+
+    def close(self):
+        for subscription in self.subscriptions:
+            self.node.destroy_subscription(subscription)
+        self.subscriptions = []

@@ -44,11 +44,14 @@ class Supervisor:
         `timeout` s, what is still missing."""
         readiness = ResumeReadiness(self.node, controllers, recorder)
         deadline = time.monotonic() + timeout
-        while True:
-            missing = readiness.missing()
-            if not missing or time.monotonic() > deadline:
-                return missing
-            self.executor.spin_once(timeout_sec=0.1)
+        try:
+            while True:
+                missing = readiness.missing()
+                if not missing or time.monotonic() > deadline:
+                    return missing
+                self.executor.spin_once(timeout_sec=0.1)
+        finally:
+            readiness.close()
 
     def trigger(self, service, timeout=10.0):
         """Call a std_srvs/Trigger service; return '' or why it failed."""

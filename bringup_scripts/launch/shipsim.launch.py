@@ -8,7 +8,8 @@ temporary folder): scenario a packaged name or a YAML file; controllers separate
 spaces or commas; record an MCAP file that must not exist (empty: no recorder); duration
 in simulated seconds (0: until Ctrl-C), after which the simulator exits and the launch
 shuts down. With a recording the simulator starts paused and `shipsim-ctl resume --recorder
-recorder --after <controllers>` resumes it once they listen. Ctrl-C reaches every node at once
+recorder --after <controllers>` resumes it once the recorder has written the paused
+state and every controller's answer. Ctrl-C reaches every node at once
 (the recorder finalises its file on it); `bringup` stops them in order instead.
 """
 
@@ -63,8 +64,9 @@ def _graph(context):
         plan = make_plan(build_parser().parse_args(argv))
     except UsageError as error:
         raise RuntimeError(f"shipsim.launch.py: {error}") from None
-    # With a recorder, the simulator starts paused and is resumed once the recorder and every
-    # controller subscribe (launch starts all at once: a slow recorder missed a short run).
+    # With a recorder, the simulator starts paused and is resumed once the recorder has the
+    # paused state and every controller's answer (launch starts all at once: a slow
+    # recorder or a late DDS match missed the start of a short run).
     paused = plan.record is not None
     params = write_params(
         plan, Path(tempfile.mkdtemp(prefix="shipsim-launch-")) / "params.yaml", start_paused=paused

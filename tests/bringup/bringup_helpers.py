@@ -64,6 +64,20 @@ def last_stamp(path, topic="/joint_states"):
         )
 
 
+def distinct_steps(path, topic, dt=0.01):
+    """The sorted distinct publish times (= header stamps) of `topic`, in whole steps of
+    `dt` (a paused simulator's re-sends repeat a stamp)."""
+    from mcap.reader import make_reader
+
+    with open(path, "rb") as f:
+        return sorted(
+            {
+                round(message.publish_time * 1e-9 / dt)
+                for _, _, message in make_reader(f).iter_messages(topics=[topic])
+            }
+        )
+
+
 def node_logs(log_dir):
     return {p.stem: p.read_text(errors="replace") for p in Path(log_dir).glob("*.log")}
 

@@ -11,6 +11,7 @@ import yaml
 
 from bringup_helpers import (
     bringup_argv,
+    distinct_steps,
     last_stamp,
     node_logs,
     recording_summary,
@@ -181,10 +182,16 @@ def test_runs_to_its_duration_with_prefixed_output_logs_status_and_recording(spa
     assert status_times(output) and "active pd" in output and "watchdog events 0" in output
     assert _stop_lines(output) == ["[bringup] stopping sea_state, pd, ship_ff", "[bringup] stopping recorder"]
     counts = recording_summary(recording)
-    # t = 0 .. 3 s, every state (the paused state at t = 0 is re-sent until the resume)
-    assert counts["/clock"] >= 301 and counts["/joint_states"] >= 301, counts
+    # t = 0 .. 3 s, every state and both controllers' answers to it (distinct stamps: the
+    # paused state at t = 0 is re-sent until the resume)
+    for topic in (
+        "/clock",
+        "/joint_states",
+        "/controllers/pd/joint_torque",
+        "/controllers/ship_ff/joint_torque",
+    ):
+        assert distinct_steps(recording, topic) == list(range(301)), (topic, counts)
     assert abs(last_stamp(recording) - 3.0) < 1e-9
-    assert counts["/controllers/ship_ff/joint_torque"] >= 300
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])

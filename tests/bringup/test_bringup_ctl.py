@@ -102,5 +102,4 @@ def test_resume_after_waits_for_the_named_subscribers():
 def test_resume_with_a_recorder_waits_for_it_on_each_controllers_torques():
     result = ctl("--timeout", "1", "resume", "--recorder", "no_recorder", "--after", "pd")
     assert result.returncode == 1, result.stderr
-    assert "/controllers/pd/joint_torque lacks no_recorder" in result.stderr, result.stderr
-    assert "/joint_states lacks no_recorder, pd" in result.stderr, result.stderr
+    assert "after 1 s, no status from /no_recorder/status yet; not resumed" in result.stderr, result.stderr

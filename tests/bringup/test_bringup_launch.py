@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from bringup_helpers import install_kit, last_stamp, recording_summary, ros2_env
+from bringup_helpers import distinct_steps, install_kit, last_stamp, recording_summary, ros2_env
 
 
 @pytest.fixture(scope="module")
@@ -42,9 +42,10 @@ def test_ros2_launch_runs_the_graph_to_its_duration_with_a_recording(ros2, spawn
         assert f"[{name}-" in output, name
     assert "reached duration" in output
     counts = recording_summary(recording)
-    # paused until the recorder and both controllers listen: every state from t = 0
-    assert counts["/joint_states"] >= 301 and counts["/controllers/pd/joint_torque"] >= 301, counts
-    assert counts["/controllers/ship_ff/joint_torque"] >= 301, counts
+    # paused until the recorder has the state and both controllers' answers: every step
+    # from t = 0 (distinct stamps: the paused re-sends repeat t = 0)
+    for topic in ("/joint_states", "/controllers/pd/joint_torque", "/controllers/ship_ff/joint_torque"):
+        assert distinct_steps(recording, topic) == list(range(301)), (topic, counts)
     assert "[resume-" in output and "resumed at t = 0.000000 s" in output, output[-3000:]
     assert abs(last_stamp(recording) - 3.0) < 1e-9
 

@@ -7,7 +7,7 @@ from bringup_scripts.graph_listeners import (
     recorded_first,
     unwritten,
 )
-from recording_pkg.recorder import recorded_counts, status_values
+from recording_pkg.recorder import recorded_counts, recorded_selection, status_values
 
 
 def test_controllers_listen_to_the_states_and_a_recorder_to_every_controllers_torques():
@@ -57,3 +57,16 @@ def test_the_recorder_status_reads_back_its_counts():
     values = status_values("/tmp/run.mcap", {"/joint_states": 12, "/clock": 3})
     assert ("file", "/tmp/run.mcap") in values
     assert recorded_counts(values + [("messages /x", "not a number")]) == {"/joint_states": 12, "/clock": 3}
+
+
+def test_the_rule_waits_only_for_what_the_recorders_selection_takes():
+    values = status_values(
+        "/tmp/run.mcap", {"/joint_states": 2}, {"exclude": "tip_pose", "topics": "", "regex": ""}
+    )
+    records = recorded_selection(values).wants
+    first = recorded_first(["pd"], records)
+    assert "/arm/tip_pose" not in first and "/arm/tip_pose_world" not in first and "/joint_states" in first
+    wanted = graph_listeners(["pd"], "recorder", records)
+    assert "/arm/tip_pose" not in wanted and wanted["/controllers/pd/joint_torque"] == {"recorder"}
+    only_states = recorded_selection(status_values("/tmp/run.mcap", {}, {"topics": "/joint_states"})).wants
+    assert recorded_first(["pd"], only_states) == ["/joint_states"]

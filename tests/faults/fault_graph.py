@@ -147,7 +147,10 @@ class FaultGraph:
             if spec.name == "recorder":
                 assert wait_for(lambda: "recorder" in self.node_names() or self.dead(), timeout), self.logs()
         readiness = ResumeReadiness(self.probe.node, self.plan.controllers, _recorder(self.plan))
-        assert wait_for(lambda: not readiness.missing() or self.dead(), timeout, 0.2), readiness.missing()
+        ready = wait_for(lambda: not readiness.missing() or self.dead(), timeout, 0.2)
+        missing = readiness.missing()
+        readiness.close()
+        assert ready, missing
         assert not self.dead(), self.logs()
         failure = self.probe.trigger("/simulator/resume")
         assert not failure, failure + self.logs()

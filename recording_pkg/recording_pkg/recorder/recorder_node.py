@@ -110,7 +110,9 @@ class RecorderNode(Node):
         else:
             status.level, status.message = DiagnosticStatus.OK, f"recording into {self.writer.path}"
         counts = {topic: n for topic, (_, n) in self.writer.topics().items()}
-        status.values = [KeyValue(key=k, value=v) for k, v in status_values(str(self.writer.path), counts)]
+        selection = {name: self.settings[name] for name in ("topics", "regex", "exclude")}
+        values = status_values(str(self.writer.path), counts, selection)
+        status.values = [KeyValue(key=k, value=v) for k, v in values]
         message = DiagnosticArray(status=[status])
         message.header.stamp = self.get_clock().now().to_msg()
         self.status_pub.publish(message)
@@ -192,6 +194,7 @@ class RecorderNode(Node):
     def _fail(self, reason):
         self.failure = reason
         self.pending_exit = NodeExit(1, reason)
+        self.report_status()  # the loop ends before the next report
 
     def destroy_node(self):
         writer = getattr(self, "writer", None)

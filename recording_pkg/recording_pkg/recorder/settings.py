@@ -63,9 +63,9 @@ RECORDER_PARAMETERS = [
     ParameterSpec(
         "status_period",
         0.5,
-        "wall seconds between reports on ~/status (latched DiagnosticArray: the file and the "
-        "messages written per topic); 0: none",
-        minimum=0.0,
+        "wall seconds between reports on ~/status (latched DiagnosticArray: the file, the "
+        "selection and the messages written per topic), which bringup and shipsim-ctl resume wait on",
+        minimum=0.01,
         maximum=3600.0,
     ),
     ParameterSpec(
