@@ -462,19 +462,13 @@ def run_foreground(plan, log_dir, status_period, paused, out=None):
             # answer to it (resume_readiness): the run is whole from t = 0.
             from bringup_scripts.resume_readiness import ResumeReadiness
 
-            readiness, missing = ResumeReadiness(monitor.node, plan.controllers, _recorder(plan)), [""]
-
-            def ready():
-                missing[0] = readiness.missing()
-                return not missing[0]
-
+            readiness = ResumeReadiness(monitor.node, plan.controllers, _recorder(plan))
             try:
-                failure = _wait(monitor, ready, 60.0, running, stopping, "")
+                failure = _wait(monitor, readiness.ready, 60.0, running, stopping, "")
             finally:
                 readiness.close()
-            missing = missing[0]
-            if missing and not failure:
-                printer.line(f"[bringup] not ready after 60 s ({missing}); going on")
+            if readiness.why_not and not failure:
+                printer.line(f"[bringup] not ready after 60 s ({readiness.why_not}); going on")
         if not failure and stopping["signal"] is None:
             if paused:
                 printer.line("[bringup] paused: resume with `shipsim-ctl resume`")

@@ -236,16 +236,10 @@ def resume(ctl, args):
 
     if args.after or args.recorder:
         readiness = ResumeReadiness(ctl.node, args.after or (), args.recorder)
-        last = [""]
-
-        def ready():
-            last[0] = readiness.missing()
-            return not last[0]
-
-        done = ctl.spin_until(ready, args.timeout)
+        done = ctl.spin_until(readiness.ready, args.timeout)
         readiness.close()
         if not done:
-            raise Failure(f"after {args.timeout:g} s, {last[0]}; not resumed")
+            raise Failure(f"after {args.timeout:g} s, {readiness.why_not}; not resumed")
     service("resume")(ctl, args)
 
 

@@ -45,11 +45,9 @@ class Supervisor:
         readiness = ResumeReadiness(self.node, controllers, recorder)
         deadline = time.monotonic() + timeout
         try:
-            while True:
-                missing = readiness.missing()
-                if not missing or time.monotonic() > deadline:
-                    return missing
+            while not readiness.ready() and time.monotonic() <= deadline:
                 self.executor.spin_once(timeout_sec=0.1)
+            return readiness.why_not
         finally:
             readiness.close()
 

@@ -147,10 +147,9 @@ class FaultGraph:
             if spec.name == "recorder":
                 assert wait_for(lambda: "recorder" in self.node_names() or self.dead(), timeout), self.logs()
         readiness = ResumeReadiness(self.probe.node, self.plan.controllers, _recorder(self.plan))
-        ready = wait_for(lambda: not readiness.missing() or self.dead(), timeout, 0.2)
-        missing = readiness.missing()
+        ready = wait_for(lambda: readiness.ready() or self.dead(), timeout, 0.2)
         readiness.close()
-        assert ready, missing
+        assert ready, readiness.why_not
         assert not self.dead(), self.logs()
         failure = self.probe.trigger("/simulator/resume")
         assert not failure, failure + self.logs()
